@@ -1,0 +1,43 @@
+# Every third-party dependency, found once, exposed as dvs::<name> targets.
+find_package(Threads REQUIRED)
+
+# Debian's xsimd 8.1 package exports a target that links a library called `xtl` without finding
+# it. Installing xtl-dev and finding xtl first gives that name a real (header-only) target. In a
+# cross build the x86 package config would put the host's /usr/include on the target's include
+# path, so there the headers are exposed through a directory that holds nothing but xsimd.
+add_library(dvs_xsimd INTERFACE)
+add_library(dvs::xsimd ALIAS dvs_xsimd)
+if(CMAKE_CROSSCOMPILING)
+  find_path(DVS_XSIMD_HEADER_ROOT xsimd/xsimd.hpp PATHS /usr/include NO_CMAKE_FIND_ROOT_PATH
+            REQUIRED)
+  set(_dvs_xsimd_shim ${CMAKE_BINARY_DIR}/third_party_include)
+  file(MAKE_DIRECTORY ${_dvs_xsimd_shim})
+  file(CREATE_LINK ${DVS_XSIMD_HEADER_ROOT}/xsimd ${_dvs_xsimd_shim}/xsimd SYMBOLIC)
+  target_include_directories(dvs_xsimd SYSTEM INTERFACE ${_dvs_xsimd_shim})
+else()
+  find_package(xtl REQUIRED)
+  find_package(xsimd 8 REQUIRED)
+  target_link_libraries(dvs_xsimd INTERFACE xsimd)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+if(DVS_WITH_OPENCV)
+  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video calib3d features2d)
+endif()
+
+if(DVS_BUILD_TESTS)
+  if(CMAKE_CROSSCOMPILING)
+    # Debian ships GoogleTest's source; build it for the target instead of needing an arm64 package.
+    set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+    set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
+    add_subdirectory(/usr/src/googletest ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
+  else()
+    find_package(GTest REQUIRED)
+  endif()
+  include(GoogleTest)
+endif()
+
+if(DVS_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+endif()

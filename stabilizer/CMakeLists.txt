@@ -1,0 +1,4 @@
+add_subdirectory(core)
+if(DVS_WITH_OPENCV)
+  add_subdirectory(video)
+endif()

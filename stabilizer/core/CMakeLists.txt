@@ -1,0 +1,7 @@
+# libdvs_core: sensors, rotation pipeline (float and fixed point), warp mesh, features, the
+# network, losses, the online stabilizer. Depends on dvs_engine and Eigen; never on OpenCV.
+add_library(dvs_core STATIC
+  src/quaternion.cpp
+)
+target_include_directories(dvs_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(dvs_core PUBLIC dvs_engine Eigen3::Eigen PRIVATE dvs_warnings)

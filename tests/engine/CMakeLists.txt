@@ -1,0 +1,15 @@
+dvs_add_test(engine_simd_tests
+  SOURCES simd_level_test.cpp dot_kernel_test.cpp
+  LIBS dvs_engine
+  LABELS engine)
+
+# Prove that the x86 dispatch stays correct on a CPU with SSE2 only: qemu-user emulates the
+# plain x86-64 CPU model (no AVX), so any AVX instruction outside the dispatched kernels traps.
+find_program(DVS_QEMU_X86_64 qemu-x86_64-static)
+if(DVS_QEMU_X86_64 AND NOT CMAKE_CROSSCOMPILING AND NOT DVS_SANITIZE AND NOT DVS_NATIVE
+   AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  add_test(NAME engine_simd_tests_on_sse2_only_cpu
+           COMMAND ${DVS_QEMU_X86_64} -cpu qemu64 $<TARGET_FILE:engine_simd_tests> --gtest_brief=1)
+  set_tests_properties(engine_simd_tests_on_sse2_only_cpu PROPERTIES
+                       LABELS engine ENVIRONMENT "DVS_EXPECT_BEST_SIMD=sse2")
+endif()

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Installs what dvs needs, builds it, and stabilizes the bundled real sample with the bundled
+# weights; prints where the output went.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+bash tools/install-deps.sh
+build_dir=${DVS_BUILD_DIR:-build}
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DDVS_BUILD_TESTS=OFF \
+  -DDVS_BUILD_BENCH=OFF
+cmake --build "$build_dir" -j "$(nproc)"
+
+if [ ! -x "$build_dir/tools/dvs_run" ]; then
+  echo "demo: dvs_run is not there yet (issue: dvs_run and the online stabilizer API)."
+  echo "demo: what this build can run today:"
+  "$build_dir/tools/dvs_sysinfo"
+  exit 0
+fi
+mkdir -p out
+"$build_dir/tools/dvs_run" tests/data/phone-sample/sample.mp4 -o out/sample_stabilized.mp4
+echo "demo: stabilized video written to $(pwd)/out/sample_stabilized.mp4"

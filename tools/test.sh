@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Installs what the suite needs, configures and builds dvs in build/, runs every test with ctest.
+# Environment: DVS_BUILD_DIR (default build), DVS_WERROR (ON in CI), DVS_JOBS (default nproc).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+bash tools/install-deps.sh --test
+build_dir=${DVS_BUILD_DIR:-build}
+jobs=${DVS_JOBS:-$(nproc)}
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DDVS_WERROR="${DVS_WERROR:-OFF}"
+cmake --build "$build_dir" -j "$jobs"
+ctest --test-dir "$build_dir" -j "$jobs" --output-on-failure
