@@ -12,8 +12,8 @@ namespace dvs::core {
 // rotations are closer than 1e-6 rad, where the sin(θ) divisor loses precision.
 Quat slerp(const Quat& a, const Quat& b, double u);
 
-// Normalized linear interpolation: cheaper; its angle deviates from slerp's by at most about
-// θ³/40 rad for an arc of θ rad (0.0006° at θ = 0.1 rad), and it is exact at u = 0, 1/2, 1.
+// Normalized linear interpolation: cheaper; its rotation deviates from slerp's by at most about
+// θ³/240 rad between rotations θ rad apart (0.00024° at θ = 0.1 rad); exact at u = 0, 1/2, 1.
 Quat nlerp(const Quat& a, const Quat& b, double u);
 
 }  // namespace dvs::core
