@@ -1,0 +1,106 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "dvs/core/sensors/sensor_log_builder.hpp"
+
+namespace dvs::core {
+
+// Gyroflow .gcsv v1.3:
+//   GYROFLOW IMU LOG            (or CAMERA IMU LOG)
+//   key,value                   version, id, orientation, tscale, gscale, ascale, mscale,
+//   ...                         frame_readout_time (ms), frame_readout_direction (0..3), others
+//   t,gx,gy,gz[,ax,ay,az[,mx,my,mz]]   (first column may be "time")
+//   rows of integers or decimals: t * tscale = s, g * gscale = rad/s, a * ascale = g.
+// Time 0 is the video's first frame, shifted by GcsvOptions::time_offset_ns.
+struct GcsvMetadata {
+  std::string magic;  // first line
+  std::string version;
+  std::string id;
+  std::string orientation = "XYZ";
+  double tscale = 0.001;  // Gyroflow's default (ms)
+  double gscale = 1.0;
+  double ascale = 1.0;
+  double mscale = 1.0;
+  std::optional<double> frame_readout_time_ms;
+  int frame_readout_direction = 0;  // 0 top->bottom, 1 bottom->top, 2 left->right, 3 right->left
+  std::map<std::string, std::string> other;  // every other key, as written
+  std::vector<std::string> columns;          // the header row
+};
+
+struct GcsvSample {
+  TimeNs t_ns = 0;
+  Eigen::Vector3d gyro = Eigen::Vector3d::Zero();  // rad/s, image frame
+  std::optional<Eigen::Vector3d> accel;            // g, image frame
+  std::optional<Eigen::Vector3d> mag;              // scaled, image frame
+};
+
+struct GcsvOptions {
+  // Overrides the file's orientation string when set.
+  std::optional<Eigen::Matrix3d> axis_map;
+  TimeNs time_offset_ns = 0;  // added to every time
+  SensorLimits limits;
+};
+
+struct GcsvLog {
+  GcsvMetadata meta;
+  SensorLog log;  // gyro in the image frame; no frames (they come from the video)
+  std::vector<Eigen::Vector3d>
+      accel;  // one per gyro sample when the file has accelerometer columns
+};
+
+// Incremental parser: feed lines in order; the builder receives the gyro samples.
+class GcsvParser {
+ public:
+  GcsvParser(SensorLogBuilder& out, std::string file, GcsvOptions options = {});
+  void feed_line(std::string_view line);
+  // Throws if the file ended before the header row or without a sample.
+  void finish();
+  const GcsvMetadata& metadata() const { return meta_; }
+  bool in_data() const { return state_ == State::kData; }
+  const Eigen::Matrix3d& axis_map() const { return map_; }
+  // Called for every accepted row with everything it held (accelerometer, magnetometer).
+  std::function<void(const GcsvSample&)> on_sample;
+
+ private:
+  enum class State { kMagic, kMeta, kData };
+  void parse_meta(std::string_view line, const LineRef& at);
+  void parse_row(std::string_view line, const LineRef& at);
+
+  SensorLogBuilder& out_;
+  std::string file_;
+  GcsvOptions options_;
+  GcsvMetadata meta_;
+  Eigen::Matrix3d map_ = Eigen::Matrix3d::Identity();
+  State state_ = State::kMagic;
+  std::size_t line_ = 0;
+  std::size_t rows_ = 0;
+  int accel_col_ = -1;
+  int mag_col_ = -1;
+};
+
+GcsvLog read_gcsv(const std::string& path, const GcsvOptions& options = {},
+                  SensorWarnings* warnings = nullptr);
+GcsvLog parse_gcsv_text(std::string_view text, const std::string& name,
+                        const GcsvOptions& options = {}, SensorWarnings* warnings = nullptr);
+
+struct GcsvWriteOptions {
+  std::string id = "dvs";
+  std::string orientation = "XYZ";  // the device frame to write in (inverse-mapped from image)
+  std::optional<double> frame_readout_time_ms;
+  int frame_readout_direction = 0;
+};
+// Writes log.gyro (image-frame rad/s) as a .gcsv v1.3: times as integer ns (tscale 1e-9) relative
+// to `time_zero_ns` (the first video frame), rates with 17 digits. accel, if not empty, must match
+// log.gyro in length.
+void write_gcsv(const std::string& path, const SensorLog& log, const GcsvWriteOptions& options,
+                TimeNs time_zero_ns = 0, const std::vector<Eigen::Vector3d>& accel = {});
+std::string format_gcsv(const SensorLog& log, const GcsvWriteOptions& options,
+                        TimeNs time_zero_ns = 0, const std::vector<Eigen::Vector3d>& accel = {});
+
+}  // namespace dvs::core

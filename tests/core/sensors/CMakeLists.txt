@@ -1,0 +1,12 @@
+dvs_add_test(core_sensors_tests
+  SOURCES
+    axis_map_test.cpp
+    flo_test.cpp
+    gcsv_test.cpp
+    paper_dataset_test.cpp
+    phone_capture_test.cpp
+    plain_csv_test.cpp
+    sensor_log_builder_test.cpp
+    text_fields_test.cpp
+  LIBS dvs_core
+  LABELS core sensors)
