@@ -3,9 +3,33 @@
 add_library(dvs_engine STATIC
   src/simd/level.cpp
   src/kernels/dot.cpp
+  src/core/tensor.cpp
+  src/core/arena.cpp
+  src/ops/conv.cpp
+  src/ops/conv_reference.cpp
+  src/ops/pool.cpp
+  src/ops/pool_reference.cpp
+  src/ops/elementwise.cpp
+  src/ops/elementwise_reference.cpp
+  src/ops/linear.cpp
+  src/ops/linear_reference.cpp
+  src/ops/lstm.cpp
+  src/ops/lstm_reference.cpp
+  src/autodiff/tape.cpp
+  src/nn/init.cpp
+  src/nn/layers.cpp
+  src/nn/network.cpp
 )
+# Kernel sources: compiled once per instruction set. They hold only raw-pointer loops over xsimd
+# and explicit specializations, so no inline function compiled with AVX flags can be shared with
+# (and picked by the linker for) the baseline path.
 dvs_add_simd_kernels(dvs_engine
   src/kernels/dot.kernel.cpp
+  src/ops/conv.kernel.cpp
+  src/ops/pool.kernel.cpp
+  src/ops/elementwise.kernel.cpp
+  src/ops/linear.kernel.cpp
+  src/ops/lstm.kernel.cpp
 )
 target_include_directories(dvs_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dvs_engine PUBLIC dvs::xsimd PRIVATE dvs_warnings)

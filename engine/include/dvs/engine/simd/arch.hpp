@@ -4,6 +4,14 @@
 // It maps the DVS_SIMD_ARCH_<name> macro of the generated file to an xsimd architecture and to
 // the matching dvs::simd::Level, so a kernel is written once against `Arch` and `kLevel`.
 
+// GCC 12's AVX-512 intrinsic headers start some intrinsics from _mm512_undefined_*(), which its
+// flow analysis then reports as uninitialized once xsimd's math (exp, tanh, max) is inlined.
+// Kernel sources only: the warning is a known false positive there.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
 #include <xsimd/xsimd.hpp>
 
 #include "dvs/engine/simd/level.hpp"

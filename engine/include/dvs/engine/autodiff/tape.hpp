@@ -1,0 +1,122 @@
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "dvs/engine/arena.hpp"
+#include "dvs/engine/simd/level.hpp"
+#include "dvs/engine/tensor.hpp"
+
+namespace dvs::engine {
+
+// A trainable tensor with its gradient. `version` increases whenever `value` changes (optimizer
+// step, loading), so layers that keep a derived form (packed weights) know to rebuild it.
+struct Parameter {
+  std::string name;
+  Tensor value;
+  Tensor grad;
+  std::uint64_t version = 0;
+
+  Parameter() = default;
+  Parameter(std::string n, const Shape& shape) : name(std::move(n)), value(shape), grad(shape) {}
+};
+
+// A value on the tape (an index; cheap to copy).
+struct Var {
+  int id = -1;
+  bool valid() const { return id >= 0; }
+};
+
+class Tape;
+struct TapeNode;
+using BackwardFn = void (*)(Tape& tape, const TapeNode& node);
+
+// One recorded op. The op's forward decides what it keeps: input/output values, parameters, a
+// pointer to the layer (`op`) and arena memory of its own (`saved`, e.g. argmax indices).
+struct TapeNode {
+  BackwardFn backward = nullptr;
+  int in[4] = {-1, -1, -1, -1};
+  int out[2] = {-1, -1};
+  Parameter* params[4] = {nullptr, nullptr, nullptr, nullptr};
+  const void* op = nullptr;
+  void* saved = nullptr;
+  int iarg = 0;
+};
+
+// Which implementation the ops run: the SIMD kernels at `level`, or the plain references.
+struct Backend {
+  simd::Level level = simd::best_level();
+  bool reference = false;
+};
+
+// Reverse-mode autodiff over a flat list of nodes: the forward pass appends a node per op, and
+// backward() walks the list from the end, each node adding its inputs' and parameters' gradient
+// contributions (+=). A whole unrolled sequence is one tape; there is no recursion anywhere, so
+// the depth of the graph is limited by memory only. All values, gradients and saved data live in
+// one Arena; clear() keeps that memory for the next sequence, so a repeated step of the same
+// shapes allocates nothing once warm.
+class Tape {
+ public:
+  explicit Tape(bool recording = true, Backend backend = {});
+
+  bool recording() const { return recording_; }
+  void set_recording(bool on) { recording_ = on; }
+  const Backend& backend() const { return backend_; }
+  void set_backend(const Backend& b) { backend_ = b; }
+
+  // External memory, read-only, never copied and never differentiated.
+  Var constant(const float* data, const Shape& shape);
+  // Fresh arena memory (not initialised); requires_grad only matters while recording.
+  Var make(const Shape& shape, bool requires_grad);
+  Var make_zeroed(const Shape& shape, bool requires_grad);
+  // The same data (and gradient) seen with another shape of the same size.
+  Var reshape(Var v, const Shape& shape);
+
+  const float* data(Var v) const { return values_[idx(v)].data; }
+  float* mutable_data(Var v);
+  const Shape& shape(Var v) const { return values_[idx(v)].shape; }
+  bool requires_grad(Var v) const { return values_[idx(v)].requires_grad; }
+  // The gradient buffer of v (allocated zeroed on first use); v must require grad.
+  float* grad(Var v);
+  // The gradient if any contribution reached v, else null.
+  const float* grad_or_null(Var v) const;
+
+  float* scratch(std::size_t floats) { return arena_.alloc(floats); }
+  template <class T>
+  T* scratch_as(std::size_t count) {
+    return arena_.alloc_as<T>(count);
+  }
+
+  void record(const TapeNode& node);
+  // Runs every recorded node in reverse order. Seed the outputs' gradients first via grad().
+  void backward();
+  // Forgets all values and nodes; keeps the memory.
+  void clear();
+
+  std::size_t node_count() const { return nodes_.size(); }
+  std::size_t value_count() const { return values_.size(); }
+  std::size_t arena_bytes_in_use() const { return arena_.used_floats() * sizeof(float); }
+  std::size_t arena_bytes_peak() const { return arena_.peak_floats() * sizeof(float); }
+
+ private:
+  struct Value {
+    float* data = nullptr;
+    float* grad = nullptr;
+    Shape shape;
+    bool requires_grad = false;
+    bool external = false;
+    int alias_of = -1;
+  };
+  std::size_t idx(Var v) const;
+  int root(int id) const;
+
+  std::vector<Value> values_;
+  std::vector<TapeNode> nodes_;
+  Arena arena_;
+  Backend backend_;
+  bool recording_;
+};
+
+}  // namespace dvs::engine

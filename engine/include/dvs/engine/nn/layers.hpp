@@ -1,0 +1,73 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "dvs/engine/autodiff/tape.hpp"
+#include "dvs/engine/nn/init.hpp"
+#include "dvs/engine/ops/lstm.hpp"
+
+namespace dvs::engine::nn {
+
+// Layers own their parameters and record themselves on a Tape: forward computes with the tape's
+// backend (SIMD or reference) and, while the tape records, leaves a node whose backward adds the
+// gradients. The same calls serve inference (tape not recording) and training.
+
+class Conv3x3 {
+ public:
+  Conv3x3(std::string name, int cin, int cout);
+  // x [n][cin][h][w] -> [n][cout][h][w], ReLU applied when `relu`.
+  Var forward(Tape& tape, Var x, bool relu) const;
+  // x -> max-pool_k(ReLU(conv(x))) in one pass: [n][cout][h/k][w/k].
+  Var forward_relu_pool(Tape& tape, Var x, int k) const;
+  void init(Rng& rng);
+  std::vector<Parameter*> parameters() { return {&weight, &bias}; }
+
+  int cin, cout;
+  mutable Parameter weight;  // [cout][cin][3][3]
+  mutable Parameter bias;    // [cout]
+};
+
+class Linear {
+ public:
+  Linear(std::string name, int in, int out);
+  // x [n][in] -> [n][out], ReLU applied when `relu`.
+  Var forward(Tape& tape, Var x, bool relu) const;
+  void init(Rng& rng);
+  std::vector<Parameter*> parameters() { return {&weight, &bias}; }
+
+  int in, out;
+  mutable Parameter weight;  // [out][in]
+  mutable Parameter bias;    // [out]
+};
+
+class LstmCell {
+ public:
+  struct State {
+    Var h, c;  // [n][hidden] each
+  };
+  LstmCell(std::string name, int in, int hidden);
+  State forward(Tape& tape, Var x, State state) const;
+  void init(Rng& rng);
+  std::vector<Parameter*> parameters() { return {&w_ih, &w_hh, &b_ih, &b_hh}; }
+
+  int in, hidden;
+  mutable Parameter w_ih;  // [4*hidden][in], gates (i, f, g, o)
+  mutable Parameter w_hh;  // [4*hidden][hidden]
+  mutable Parameter b_ih;  // [4*hidden]
+  mutable Parameter b_hh;  // [4*hidden]
+
+ private:
+  const ops::LstmPacked& packed() const;
+  mutable ops::LstmPacked packed_;
+  mutable std::uint64_t packed_versions_ = ~std::uint64_t{0};
+};
+
+// Parameter-free ops.
+Var relu(Tape& tape, Var x);
+Var maxpool(Tape& tape, Var x, int k);  // NCHW
+Var concat(Tape& tape, Var a, Var b);   // [n][a] ++ [n][b]
+Var quat_normalize(Tape& tape, Var q);  // [n][4]
+
+}  // namespace dvs::engine::nn

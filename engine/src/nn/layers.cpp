@@ -1,0 +1,478 @@
+#include "dvs/engine/nn/layers.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include "dvs/engine/ops/conv.hpp"
+#include "dvs/engine/ops/elementwise.hpp"
+#include "dvs/engine/ops/linear.hpp"
+#include "dvs/engine/ops/pool.hpp"
+
+namespace dvs::engine::nn {
+namespace {
+
+// The message is built only on failure: a shape check on every step must not allocate.
+template <class Message>
+void expect(bool ok, Message&& message) {
+  if (!ok) {
+    throw std::invalid_argument(message());
+  }
+}
+
+bool needs_grad(const Tape& tape, Var v) {
+  return tape.recording() && tape.requires_grad(v);
+}
+
+float* grad_if(Tape& tape, Var v) {
+  return needs_grad(tape, v) ? tape.grad(v) : nullptr;
+}
+
+ops::Conv3x3Shape conv_shape(const Tape& tape, Var x, const Conv3x3& layer) {
+  const Shape& s = tape.shape(x);
+  expect(s.rank == 4 && s[1] == layer.cin, [&] {
+    return layer.weight.name + ": expected input [n][" + std::to_string(layer.cin) +
+           "][h][w], got " + s.to_string();
+  });
+  return {static_cast<int>(s[0]), layer.cin, layer.cout, static_cast<int>(s[2]),
+          static_cast<int>(s[3])};
+}
+
+// ---- conv (+ ReLU) ----
+void conv_backward(Tape& tape, const TapeNode& node) {
+  const auto& layer = *static_cast<const Conv3x3*>(node.op);
+  const Var x{node.in[0]}, y{node.out[0]};
+  const ops::Conv3x3Shape s = conv_shape(tape, x, layer);
+  const float* gy = tape.grad_or_null(y);
+  float* dy = tape.scratch(s.out_numel());
+  if (node.iarg) {  // ReLU: only positive outputs pass the gradient
+    std::memset(dy, 0, s.out_numel() * sizeof(float));
+    ops::relu_backward_reference(tape.data(y), gy, dy, s.out_numel());
+  } else {
+    std::memcpy(dy, gy, s.out_numel() * sizeof(float));
+  }
+  float* dx = grad_if(tape, x);
+  if (tape.backend().reference) {
+    ops::conv3x3_backward_reference(s, tape.data(x), layer.weight.value.data(), dy, dx,
+                                    layer.weight.grad.data(), layer.bias.grad.data());
+  } else {
+    float* scratch = tape.scratch(ops::conv3x3_backward_scratch_floats(s));
+    ops::conv3x3_backward(s, tape.data(x), layer.weight.value.data(), dy, dx,
+                          layer.weight.grad.data(), layer.bias.grad.data(), scratch,
+                          tape.backend().level);
+  }
+}
+
+// ---- fused conv + ReLU + max-pool ----
+void conv_pool_backward(Tape& tape, const TapeNode& node) {
+  const auto& layer = *static_cast<const Conv3x3*>(node.op);
+  const Var x{node.in[0]}, y{node.out[0]};
+  const ops::Conv3x3Shape s = conv_shape(tape, x, layer);
+  const int k = node.iarg;
+  const ops::MaxPoolShape ps{s.n * s.cout, s.h, s.w, k};
+  const std::size_t pooled = std::size_t(ps.planes) * ps.out_h() * ps.out_w();
+  // The pooled output is max(ReLU(conv)); its gradient reaches the window's argmax only where
+  // the output is positive.
+  float* gp = tape.scratch(pooled);
+  const float* gy = tape.grad_or_null(y);
+  const float* yv = tape.data(y);
+  for (std::size_t i = 0; i < pooled; ++i) {
+    gp[i] = yv[i] > 0.0f ? gy[i] : 0.0f;
+  }
+  float* dconv = tape.scratch(s.out_numel());
+  std::memset(dconv, 0, s.out_numel() * sizeof(float));
+  ops::maxpool_backward_reference(ps, gp, static_cast<const std::uint8_t*>(node.saved), dconv);
+  float* dx = grad_if(tape, x);
+  if (tape.backend().reference) {
+    ops::conv3x3_backward_reference(s, tape.data(x), layer.weight.value.data(), dconv, dx,
+                                    layer.weight.grad.data(), layer.bias.grad.data());
+  } else {
+    float* scratch = tape.scratch(ops::conv3x3_backward_scratch_floats(s));
+    ops::conv3x3_backward(s, tape.data(x), layer.weight.value.data(), dconv, dx,
+                          layer.weight.grad.data(), layer.bias.grad.data(), scratch,
+                          tape.backend().level);
+  }
+}
+
+// ---- linear (+ ReLU) ----
+void linear_backward(Tape& tape, const TapeNode& node) {
+  const auto& layer = *static_cast<const Linear*>(node.op);
+  const Var x{node.in[0]}, y{node.out[0]};
+  const ops::LinearShape s{static_cast<int>(tape.shape(x)[0]), layer.in, layer.out};
+  const std::size_t n = std::size_t(s.n) * s.out;
+  const float* gy = tape.grad_or_null(y);
+  float* dy = tape.scratch(n);
+  if (node.iarg) {
+    std::memset(dy, 0, n * sizeof(float));
+    ops::relu_backward_reference(tape.data(y), gy, dy, n);
+  } else {
+    std::memcpy(dy, gy, n * sizeof(float));
+  }
+  float* dx = grad_if(tape, x);
+  if (tape.backend().reference) {
+    ops::linear_backward_reference(s, tape.data(x), layer.weight.value.data(), dy, dx,
+                                   layer.weight.grad.data(), layer.bias.grad.data());
+  } else {
+    ops::linear_backward(s, tape.data(x), layer.weight.value.data(), dy, dx,
+                         layer.weight.grad.data(), layer.bias.grad.data(), tape.backend().level);
+  }
+}
+
+// ---- LSTM cell ----
+void lstm_backward(Tape& tape, const TapeNode& node) {
+  const auto& layer = *static_cast<const LstmCell*>(node.op);
+  const Var x{node.in[0]}, h{node.in[1]}, c{node.in[2]};
+  const Var h_out{node.out[0]}, c_out{node.out[1]};
+  const ops::LstmShape s{static_cast<int>(tape.shape(x)[0]), layer.in, layer.hidden};
+  float* scratch = tape.scratch(std::size_t(s.n) * 4 * s.hidden);
+  const float* gates = static_cast<const float*>(node.saved);
+  float* dx = grad_if(tape, x);
+  float* dh = grad_if(tape, h);
+  float* dc = grad_if(tape, c);
+  const float* ghy = tape.grad_or_null(h_out);
+  const float* gcy = tape.grad_or_null(c_out);
+  auto& l = layer;
+  if (tape.backend().reference) {
+    ops::lstm_backward_reference(s, tape.data(x), tape.data(h), tape.data(c), l.w_ih.value.data(),
+                                 l.w_hh.value.data(), gates, tape.data(c_out), ghy, gcy, dx, dh, dc,
+                                 l.w_ih.grad.data(), l.w_hh.grad.data(), l.b_ih.grad.data(),
+                                 l.b_hh.grad.data(), scratch);
+  } else {
+    ops::lstm_backward(s, tape.data(x), tape.data(h), tape.data(c), l.w_ih.value.data(),
+                       l.w_hh.value.data(), gates, tape.data(c_out), ghy, gcy, dx, dh, dc,
+                       l.w_ih.grad.data(), l.w_hh.grad.data(), l.b_ih.grad.data(),
+                       l.b_hh.grad.data(), scratch, tape.backend().level);
+  }
+}
+
+void relu_backward_node(Tape& tape, const TapeNode& node) {
+  const Var x{node.in[0]}, y{node.out[0]};
+  if (!needs_grad(tape, x)) {
+    return;
+  }
+  const std::size_t n = static_cast<std::size_t>(tape.shape(y).numel());
+  ops::relu_backward(tape.data(y), tape.grad_or_null(y), tape.grad(x), n, tape.backend().level);
+}
+
+void maxpool_backward_node(Tape& tape, const TapeNode& node) {
+  const Var x{node.in[0]}, y{node.out[0]};
+  if (!needs_grad(tape, x)) {
+    return;
+  }
+  const Shape& s = tape.shape(x);
+  const ops::MaxPoolShape ps{static_cast<int>(s[0] * s[1]), static_cast<int>(s[2]),
+                             static_cast<int>(s[3]), node.iarg};
+  ops::maxpool_backward(ps, tape.grad_or_null(y), static_cast<const std::uint8_t*>(node.saved),
+                        tape.grad(x), tape.backend().level);
+}
+
+void concat_backward_node(Tape& tape, const TapeNode& node) {
+  const Var a{node.in[0]}, b{node.in[1]}, y{node.out[0]};
+  const std::size_t rows = static_cast<std::size_t>(tape.shape(a)[0]);
+  const std::size_t na = static_cast<std::size_t>(tape.shape(a).numel()) / rows;
+  const std::size_t nb = static_cast<std::size_t>(tape.shape(b).numel()) / rows;
+  ops::concat_backward(tape.grad_or_null(y), na, nb, grad_if(tape, a), grad_if(tape, b), rows,
+                       tape.backend().level);
+}
+
+void normalize_backward_node(Tape& tape, const TapeNode& node) {
+  const Var q{node.in[0]}, y{node.out[0]};
+  if (!needs_grad(tape, q)) {
+    return;
+  }
+  ops::quat_normalize_backward(tape.data(q), tape.grad_or_null(y), tape.grad(q),
+                               static_cast<std::size_t>(tape.shape(q)[0]));
+}
+
+bool any_requires_grad(const Tape& tape, std::initializer_list<Var> vars) {
+  for (Var v : vars) {
+    if (tape.requires_grad(v)) {
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+Conv3x3::Conv3x3(std::string name, int cin_, int cout_)
+    : cin(cin_),
+      cout(cout_),
+      weight(name + ".weight", Shape({cout_, cin_, 3, 3}, Layout::kNCHW)),
+      bias(name + ".bias", Shape({cout_})) {}
+
+void Conv3x3::init(Rng& rng) {
+  xavier_uniform(weight.value, cin * 9, cout * 9, rng);
+  bias.value.fill(0.0f);
+  ++weight.version;
+  ++bias.version;
+}
+
+Var Conv3x3::forward(Tape& tape, Var x, bool relu) const {
+  const ops::Conv3x3Shape s = conv_shape(tape, x, *this);
+  const Var y = tape.make(Shape::nchw(s.n, s.cout, s.h, s.w), true);
+  float* yd = tape.mutable_data(y);
+  if (tape.backend().reference) {
+    ops::conv3x3_forward_reference(s, tape.data(x), weight.value.data(), bias.value.data(), yd);
+    if (relu) {
+      ops::relu_forward_reference(yd, yd, s.out_numel());
+    }
+  } else {
+    float* scratch = tape.scratch(ops::conv3x3_scratch_floats(s));
+    ops::conv3x3_forward(s, tape.data(x), weight.value.data(), bias.value.data(), yd, relu, scratch,
+                         tape.backend().level);
+  }
+  TapeNode node;
+  node.backward = conv_backward;
+  node.in[0] = x.id;
+  node.out[0] = y.id;
+  node.params[0] = &weight;
+  node.params[1] = &bias;
+  node.op = this;
+  node.iarg = relu ? 1 : 0;
+  tape.record(node);
+  return y;
+}
+
+Var Conv3x3::forward_relu_pool(Tape& tape, Var x, int k) const {
+  const ops::Conv3x3Shape s = conv_shape(tape, x, *this);
+  expect(k >= 1 && k <= 16 && k <= s.h && k <= s.w, [&] {
+    return weight.name + ": pool " + std::to_string(k) + " does not fit " +
+           tape.shape(x).to_string();
+  });
+  const ops::MaxPoolShape ps{s.n * s.cout, s.h, s.w, k};
+  const Var y = tape.make(Shape::nchw(s.n, s.cout, ps.out_h(), ps.out_w()), true);
+  const std::size_t pooled = static_cast<std::size_t>(tape.shape(y).numel());
+  std::uint8_t* argmax = tape.recording() ? tape.scratch_as<std::uint8_t>(pooled) : nullptr;
+  float* yd = tape.mutable_data(y);
+  if (tape.backend().reference) {
+    float* conv = tape.scratch(s.out_numel());
+    ops::conv3x3_forward_reference(s, tape.data(x), weight.value.data(), bias.value.data(), conv);
+    ops::relu_forward_reference(conv, conv, s.out_numel());
+    ops::maxpool_forward_reference(ps, conv, yd, argmax);
+  } else {
+    float* scratch = tape.scratch(ops::conv3x3_scratch_floats(s));
+    ops::conv3x3_relu_maxpool_forward(s, k, tape.data(x), weight.value.data(), bias.value.data(),
+                                      yd, argmax, scratch, tape.backend().level);
+  }
+  TapeNode node;
+  node.backward = conv_pool_backward;
+  node.in[0] = x.id;
+  node.out[0] = y.id;
+  node.params[0] = &weight;
+  node.params[1] = &bias;
+  node.op = this;
+  node.saved = argmax;
+  node.iarg = k;
+  tape.record(node);
+  return y;
+}
+
+// ---------------------------------------------------------------------------------------------
+Linear::Linear(std::string name, int in_, int out_)
+    : in(in_),
+      out(out_),
+      weight(name + ".weight", Shape({out_, in_})),
+      bias(name + ".bias", Shape({out_})) {}
+
+void Linear::init(Rng& rng) {
+  xavier_uniform(weight.value, in, out, rng);
+  bias.value.fill(0.0f);
+  ++weight.version;
+  ++bias.version;
+}
+
+Var Linear::forward(Tape& tape, Var x, bool relu) const {
+  const Shape& xs = tape.shape(x);
+  expect(xs.rank >= 1 && xs.numel() == xs[0] * in, [&] {
+    return weight.name + ": expected input [n][" + std::to_string(in) + "], got " + xs.to_string();
+  });
+  const ops::LinearShape s{static_cast<int>(xs[0]), in, out};
+  const Var y = tape.make(Shape::nc(s.n, out), true);
+  float* yd = tape.mutable_data(y);
+  if (tape.backend().reference) {
+    ops::linear_forward_reference(s, tape.data(x), weight.value.data(), bias.value.data(), yd);
+    if (relu) {
+      ops::relu_forward_reference(yd, yd, std::size_t(s.n) * out);
+    }
+  } else {
+    ops::linear_forward(s, tape.data(x), weight.value.data(), bias.value.data(), yd, relu,
+                        tape.backend().level);
+  }
+  TapeNode node;
+  node.backward = linear_backward;
+  node.in[0] = x.id;
+  node.out[0] = y.id;
+  node.params[0] = &weight;
+  node.params[1] = &bias;
+  node.op = this;
+  node.iarg = relu ? 1 : 0;
+  tape.record(node);
+  return y;
+}
+
+// ---------------------------------------------------------------------------------------------
+LstmCell::LstmCell(std::string name, int in_, int hidden_)
+    : in(in_),
+      hidden(hidden_),
+      w_ih(name + ".w_ih", Shape({4 * hidden_, in_})),
+      w_hh(name + ".w_hh", Shape({4 * hidden_, hidden_})),
+      b_ih(name + ".b_ih", Shape({4 * hidden_})),
+      b_hh(name + ".b_hh", Shape({4 * hidden_})) {
+  packed_ = ops::lstm_pack(ops::LstmShape{1, in, hidden}, w_ih.value.data(), w_hh.value.data(),
+                           b_ih.value.data(), b_hh.value.data());
+}
+
+void LstmCell::init(Rng& rng) {
+  const float bound = 1.0f / std::sqrt(static_cast<float>(hidden));
+  for (Parameter* p : parameters()) {
+    uniform(p->value, bound, rng);
+    ++p->version;
+  }
+}
+
+const ops::LstmPacked& LstmCell::packed() const {
+  const std::uint64_t versions = w_ih.version + w_hh.version + b_ih.version + b_hh.version;
+  if (versions != packed_versions_) {
+    ops::lstm_repack(packed_, w_ih.value.data(), w_hh.value.data(), b_ih.value.data(),
+                     b_hh.value.data());
+    packed_versions_ = versions;
+  }
+  return packed_;
+}
+
+LstmCell::State LstmCell::forward(Tape& tape, Var x, State state) const {
+  const Shape& xs = tape.shape(x);
+  const int n = static_cast<int>(xs[0]);
+  expect(xs.numel() == std::int64_t(n) * in, [&] {
+    return w_ih.name + ": expected input [n][" + std::to_string(in) + "], got " + xs.to_string();
+  });
+  expect(tape.shape(state.h).numel() == std::int64_t(n) * hidden &&
+             tape.shape(state.c).numel() == std::int64_t(n) * hidden,
+         [&] {
+           return w_ih.name + ": state must be [" + std::to_string(n) + "][" +
+                  std::to_string(hidden) + "]";
+         });
+  const ops::LstmShape s{n, in, hidden};
+  const State out{tape.make(Shape::nc(n, hidden), true), tape.make(Shape::nc(n, hidden), true)};
+  float* gates = tape.recording() ? tape.scratch(std::size_t(n) * 4 * hidden) : nullptr;
+  if (tape.backend().reference) {
+    ops::lstm_forward_reference(s, tape.data(x), tape.data(state.h), tape.data(state.c),
+                                w_ih.value.data(), w_hh.value.data(), b_ih.value.data(),
+                                b_hh.value.data(), tape.mutable_data(out.h),
+                                tape.mutable_data(out.c), gates);
+  } else {
+    ops::lstm_forward(s, packed(), tape.data(x), tape.data(state.h), tape.data(state.c),
+                      tape.mutable_data(out.h), tape.mutable_data(out.c), gates,
+                      tape.backend().level);
+  }
+  TapeNode node;
+  node.backward = lstm_backward;
+  node.in[0] = x.id;
+  node.in[1] = state.h.id;
+  node.in[2] = state.c.id;
+  node.out[0] = out.h.id;
+  node.out[1] = out.c.id;
+  node.params[0] = &w_ih;
+  node.params[1] = &w_hh;
+  node.params[2] = &b_ih;
+  node.params[3] = &b_hh;
+  node.op = this;
+  node.saved = gates;
+  tape.record(node);
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+Var relu(Tape& tape, Var x) {
+  const Var y = tape.make(tape.shape(x), any_requires_grad(tape, {x}));
+  const std::size_t n = static_cast<std::size_t>(tape.shape(x).numel());
+  if (tape.backend().reference) {
+    ops::relu_forward_reference(tape.data(x), tape.mutable_data(y), n);
+  } else {
+    ops::relu_forward(tape.data(x), tape.mutable_data(y), n, tape.backend().level);
+  }
+  TapeNode node;
+  node.backward = relu_backward_node;
+  node.in[0] = x.id;
+  node.out[0] = y.id;
+  if (tape.requires_grad(y)) {
+    tape.record(node);
+  }
+  return y;
+}
+
+Var maxpool(Tape& tape, Var x, int k) {
+  const Shape& s = tape.shape(x);
+  expect(s.rank == 4, [&] { return "maxpool: expected NCHW input, got " + s.to_string(); });
+  const ops::MaxPoolShape ps{static_cast<int>(s[0] * s[1]), static_cast<int>(s[2]),
+                             static_cast<int>(s[3]), k};
+  expect(k >= 1 && k <= 16 && k <= ps.h && k <= ps.w,
+         [&] { return "maxpool: window " + std::to_string(k) + " does not fit " + s.to_string(); });
+  const bool grad = any_requires_grad(tape, {x});
+  const Var y = tape.make(Shape::nchw(s[0], s[1], ps.out_h(), ps.out_w()), grad);
+  const std::size_t n = static_cast<std::size_t>(tape.shape(y).numel());
+  std::uint8_t* argmax = tape.scratch_as<std::uint8_t>(n);
+  if (tape.backend().reference) {
+    ops::maxpool_forward_reference(ps, tape.data(x), tape.mutable_data(y), argmax);
+  } else {
+    ops::maxpool_forward(ps, tape.data(x), tape.mutable_data(y), argmax, tape.backend().level);
+  }
+  TapeNode node;
+  node.backward = maxpool_backward_node;
+  node.in[0] = x.id;
+  node.out[0] = y.id;
+  node.saved = argmax;
+  node.iarg = k;
+  if (tape.requires_grad(y)) {
+    tape.record(node);
+  }
+  return y;
+}
+
+Var concat(Tape& tape, Var a, Var b) {
+  const Shape& sa = tape.shape(a);
+  const Shape& sb = tape.shape(b);
+  expect(sa[0] == sb[0], [&] {
+    return "concat: batch sizes differ: " + sa.to_string() + " and " + sb.to_string();
+  });
+  const std::size_t rows = static_cast<std::size_t>(sa[0]);
+  const std::size_t na = static_cast<std::size_t>(sa.numel()) / rows;
+  const std::size_t nb = static_cast<std::size_t>(sb.numel()) / rows;
+  const Var y = tape.make(Shape::nc(sa[0], static_cast<std::int64_t>(na + nb)),
+                          any_requires_grad(tape, {a, b}));
+  if (tape.backend().reference) {
+    ops::concat_forward_reference(tape.data(a), na, tape.data(b), nb, tape.mutable_data(y), rows);
+  } else {
+    ops::concat_forward(tape.data(a), na, tape.data(b), nb, tape.mutable_data(y), rows,
+                        tape.backend().level);
+  }
+  TapeNode node;
+  node.backward = concat_backward_node;
+  node.in[0] = a.id;
+  node.in[1] = b.id;
+  node.out[0] = y.id;
+  if (tape.requires_grad(y)) {
+    tape.record(node);
+  }
+  return y;
+}
+
+Var quat_normalize(Tape& tape, Var q) {
+  const Shape& s = tape.shape(q);
+  expect(s.numel() == s[0] * 4,
+         [&] { return "quat_normalize: expected [n][4], got " + s.to_string(); });
+  const Var y = tape.make(s, any_requires_grad(tape, {q}));
+  ops::quat_normalize_forward(tape.data(q), tape.mutable_data(y), static_cast<std::size_t>(s[0]));
+  TapeNode node;
+  node.backward = normalize_backward_node;
+  node.in[0] = q.id;
+  node.out[0] = y.id;
+  if (tape.requires_grad(y)) {
+    tape.record(node);
+  }
+  return y;
+}
+
+}  // namespace dvs::engine::nn

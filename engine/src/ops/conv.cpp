@@ -1,0 +1,141 @@
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+#include "dvs/engine/ops/conv.hpp"
+#include "dvs/engine/simd/dispatch.hpp"
+#include "kernels.hpp"
+
+namespace dvs::engine::ops {
+namespace {
+
+// Row stride of the zero-bordered copies: room for the border, a whole over-reading strip, and a
+// multiple of 16 floats so rows start on cache lines.
+int padded_stride(int w) {
+  return (w + 2 + 15) / 16 * 16 + 64;
+}
+std::size_t padded_plane(const Conv3x3Shape& s) {
+  return std::size_t(s.h + 2) * padded_stride(s.w);
+}
+std::size_t rowbuf_floats(const Conv3x3Shape& s) {
+  return std::size_t(kernels::kConvRowBufRows) * padded_stride(s.w);
+}
+
+// Copies `channels` planes of h x w into the zero-bordered layout.
+void pad_planes(const float* src, int channels, int h, int w, float* dst) {
+  const int ps = padded_stride(w);
+  const std::size_t plane = std::size_t(h + 2) * ps;
+  std::memset(dst, 0, channels * plane * sizeof(float));
+  for (int c = 0; c < channels; ++c) {
+    for (int y = 0; y < h; ++y) {
+      std::memcpy(dst + c * plane + std::size_t(y + 1) * ps + 1, src + (std::size_t(c) * h + y) * w,
+                  std::size_t(w) * sizeof(float));
+    }
+  }
+}
+
+void check(const Conv3x3Shape& s) {
+  if (s.n < 0 || s.cin <= 0 || s.cout <= 0 || s.h <= 0 || s.w <= 0) {
+    throw std::invalid_argument("conv3x3: bad shape n=" + std::to_string(s.n) + " cin=" +
+                                std::to_string(s.cin) + " cout=" + std::to_string(s.cout) +
+                                " h=" + std::to_string(s.h) + " w=" + std::to_string(s.w));
+  }
+}
+
+}  // namespace
+
+std::size_t conv3x3_scratch_floats(const Conv3x3Shape& s) {
+  return std::size_t(s.cin) * padded_plane(s) + rowbuf_floats(s);
+}
+
+void conv3x3_forward(const Conv3x3Shape& s, const float* x, const float* weight, const float* bias,
+                     float* y, bool relu, float* scratch, simd::Level level) {
+  check(s);
+  float* xpad = scratch;
+  kernels::ConvImage img{xpad,
+                         padded_stride(s.w),
+                         s.cin,
+                         s.cout,
+                         s.h,
+                         s.w,
+                         weight,
+                         bias,
+                         xpad + std::size_t(s.cin) * padded_plane(s)};
+  for (int n = 0; n < s.n; ++n) {
+    pad_planes(x + std::size_t(n) * s.cin * s.h * s.w, s.cin, s.h, s.w, xpad);
+    float* yn = y + std::size_t(n) * s.cout * s.h * s.w;
+    simd::with_level(level, [&](auto l) { kernels::Conv<l.value>::forward(img, yn, relu, false); });
+  }
+}
+
+void conv3x3_relu_maxpool_forward(const Conv3x3Shape& s, int k, const float* x, const float* weight,
+                                  const float* bias, float* y, std::uint8_t* argmax, float* scratch,
+                                  simd::Level level) {
+  check(s);
+  if (k < 1 || k > kernels::kConvMaxPool || k > s.h || k > s.w) {
+    throw std::invalid_argument("conv3x3_relu_maxpool: pool size " + std::to_string(k) +
+                                " must be in [1, 16] and fit the " + std::to_string(s.h) + "x" +
+                                std::to_string(s.w) + " image");
+  }
+  float* xpad = scratch;
+  kernels::ConvImage img{xpad,
+                         padded_stride(s.w),
+                         s.cin,
+                         s.cout,
+                         s.h,
+                         s.w,
+                         weight,
+                         bias,
+                         xpad + std::size_t(s.cin) * padded_plane(s)};
+  const std::size_t out_image = std::size_t(s.cout) * (s.h / k) * (s.w / k);
+  for (int n = 0; n < s.n; ++n) {
+    pad_planes(x + std::size_t(n) * s.cin * s.h * s.w, s.cin, s.h, s.w, xpad);
+    float* yn = y + n * out_image;
+    std::uint8_t* an = argmax ? argmax + n * out_image : nullptr;
+    simd::with_level(level, [&](auto l) { kernels::Conv<l.value>::forward_pool(img, k, yn, an); });
+  }
+}
+
+std::size_t conv3x3_backward_scratch_floats(const Conv3x3Shape& s) {
+  const Conv3x3Shape t{1, s.cout, s.cin, s.h, s.w};
+  return std::size_t(s.cin + s.cout) * padded_plane(s) + rowbuf_floats(s) + t.weight_numel();
+}
+
+void conv3x3_backward(const Conv3x3Shape& s, const float* x, const float* weight, const float* dy,
+                      float* dx, float* dweight, float* dbias, float* scratch, simd::Level level) {
+  check(s);
+  const int ps = padded_stride(s.w);
+  float* xpad = scratch;
+  float* dypad = xpad + std::size_t(s.cin) * padded_plane(s);
+  float* rowbuf = dypad + std::size_t(s.cout) * padded_plane(s);
+  float* wt = rowbuf + rowbuf_floats(s);
+  // dx is the convolution of dy with the weights flipped in space and transposed in channels.
+  for (int co = 0; co < s.cout; ++co) {
+    for (int ci = 0; ci < s.cin; ++ci) {
+      for (int t = 0; t < 9; ++t) {
+        wt[(std::size_t(ci) * s.cout + co) * 9 + (8 - t)] =
+            weight[(std::size_t(co) * s.cin + ci) * 9 + t];
+      }
+    }
+  }
+  const kernels::ConvImage transposed{dypad, ps, s.cout, s.cin, s.h, s.w, wt, nullptr, rowbuf};
+  const std::size_t in_image = std::size_t(s.cin) * s.h * s.w;
+  const std::size_t out_image = std::size_t(s.cout) * s.h * s.w;
+  for (int n = 0; n < s.n; ++n) {
+    pad_planes(dy + n * out_image, s.cout, s.h, s.w, dypad);
+    if (dx) {
+      simd::with_level(level, [&](auto l) {
+        kernels::Conv<l.value>::forward(transposed, dx + n * in_image, false, true);
+      });
+    }
+    if (dweight || dbias) {
+      pad_planes(x + n * in_image, s.cin, s.h, s.w, xpad);
+      simd::with_level(level, [&](auto l) {
+        kernels::Conv<l.value>::weight_grad(xpad, dypad, ps, s.cin, s.cout, s.h, s.w, dweight,
+                                            dbias);
+      });
+    }
+  }
+}
+
+}  // namespace dvs::engine::ops

@@ -1,0 +1,245 @@
+// Compiled once per instruction set by dvs_add_simd_kernels. Everything here is either an
+// explicit specialization for this level or has internal linkage (see arch.hpp).
+#include "dvs/engine/simd/arch.hpp"
+#include "kernels.hpp"
+
+namespace dvs::engine::kernels {
+namespace {
+
+using namespace dvs::simd::this_arch;
+constexpr int V = static_cast<int>(kFloatLanes);
+// Output channels per register block: 8 where there are 32 vector registers, else 4.
+#if defined(DVS_SIMD_ARCH_avx512) || defined(DVS_SIMD_ARCH_neon64)
+constexpr int kBlock = 8;
+#else
+constexpr int kBlock = 4;
+#endif
+constexpr int kMaxStrip = 3;  // vectors of pixels per register block
+
+// Computes one output row for channels co0..co0+CB of one strip of S vectors starting at x0,
+// into out[c * out_stride + x0 ...] (bias added, no activation).
+template <int CB, int S>
+inline void conv_strip(const ConvImage& a, int co0, int y, int x0, float* out,
+                       std::size_t out_stride) {
+  const std::size_t plane = std::size_t(a.h + 2) * a.ps;
+  FloatBatch acc[CB][S];
+  for (int c = 0; c < CB; ++c) {
+    const FloatBatch b(a.bias ? a.bias[co0 + c] : 0.0f);
+    for (int s = 0; s < S; ++s) {
+      acc[c][s] = b;
+    }
+  }
+  const std::size_t wstride = std::size_t(a.cin) * 9;
+  const float* wbase = a.weight + std::size_t(co0) * wstride;
+  for (int ci = 0; ci < a.cin; ++ci) {
+    const float* xr = a.xpad + ci * plane + std::size_t(y) * a.ps + x0;
+    const float* wc = wbase + ci * 9;
+    for (int ky = 0; ky < 3; ++ky) {
+      const float* r = xr + std::size_t(ky) * a.ps;
+      for (int kx = 0; kx < 3; ++kx) {
+        FloatBatch v[S];
+        for (int s = 0; s < S; ++s) {
+          v[s] = FloatBatch::load_unaligned(r + kx + s * V);
+        }
+        for (int c = 0; c < CB; ++c) {
+          const FloatBatch wv(wc[c * wstride + ky * 3 + kx]);
+          for (int s = 0; s < S; ++s) {
+            acc[c][s] = xsimd::fma(v[s], wv, acc[c][s]);
+          }
+        }
+      }
+    }
+  }
+  for (int c = 0; c < CB; ++c) {
+    for (int s = 0; s < S; ++s) {
+      acc[c][s].store_unaligned(out + c * out_stride + x0 + s * V);
+    }
+  }
+}
+
+// One output row (columns [0, width)) for a channel block into out (stride between channels).
+template <int CB, int S>
+void conv_row(const ConvImage& a, int co0, int y, int width, float* out, std::size_t stride) {
+  for (int x0 = 0; x0 < width; x0 += S * V) {
+    conv_strip<CB, S>(a, co0, y, x0, out, stride);
+  }
+}
+
+template <int S>
+void conv_row_any(const ConvImage& a, int cb, int co0, int y, int width, float* out,
+                  std::size_t stride) {
+  switch (cb) {
+    case 1:
+      return conv_row<1, S>(a, co0, y, width, out, stride);
+    case 2:
+      return conv_row<2, S>(a, co0, y, width, out, stride);
+    case 3:
+      return conv_row<3, S>(a, co0, y, width, out, stride);
+    case 4:
+      return conv_row<4, S>(a, co0, y, width, out, stride);
+#if defined(DVS_SIMD_ARCH_avx512) || defined(DVS_SIMD_ARCH_neon64)
+    case 5:
+      return conv_row<5, S>(a, co0, y, width, out, stride);
+    case 6:
+      return conv_row<6, S>(a, co0, y, width, out, stride);
+    case 7:
+      return conv_row<7, S>(a, co0, y, width, out, stride);
+    case 8:
+      return conv_row<8, S>(a, co0, y, width, out, stride);
+#endif
+    default:
+      return;
+  }
+}
+
+// Narrow images waste fewer lanes with shorter strips.
+void conv_row_dispatch(const ConvImage& a, int cb, int co0, int y, int width, float* out,
+                       std::size_t stride) {
+  const int vectors = (width + V - 1) / V;
+  if (vectors >= kMaxStrip) {
+    conv_row_any<kMaxStrip>(a, cb, co0, y, width, out, stride);
+  } else if (vectors == 2) {
+    conv_row_any<2>(a, cb, co0, y, width, out, stride);
+  } else {
+    conv_row_any<1>(a, cb, co0, y, width, out, stride);
+  }
+}
+
+int min_int(int a, int b) {
+  return a < b ? a : b;
+}
+
+}  // namespace
+
+template <>
+void Conv<kLevel>::forward(const ConvImage& a, float* y, bool relu, bool accumulate) {
+  const std::size_t plane = std::size_t(a.h) * a.w;
+  const FloatBatch zero(0.0f);
+  for (int co0 = 0; co0 < a.cout; co0 += kBlock) {
+    const int cb = min_int(kBlock, a.cout - co0);
+    for (int yy = 0; yy < a.h; ++yy) {
+      conv_row_dispatch(a, cb, co0, yy, a.w, a.rowbuf, std::size_t(a.ps));
+      for (int c = 0; c < cb; ++c) {
+        const float* src = a.rowbuf + std::size_t(c) * a.ps;
+        float* dst = y + (co0 + c) * plane + std::size_t(yy) * a.w;
+        int x = 0;
+        for (; x + V <= a.w; x += V) {
+          FloatBatch v = FloatBatch::load_unaligned(src + x);
+          if (relu) {
+            v = xsimd::select(v > zero, v, zero);
+          }
+          if (accumulate) {
+            v += FloatBatch::load_unaligned(dst + x);
+          }
+          v.store_unaligned(dst + x);
+        }
+        for (; x < a.w; ++x) {
+          float v = src[x];
+          if (relu && !(v > 0.0f)) {
+            v = 0.0f;
+          }
+          dst[x] = accumulate ? dst[x] + v : v;
+        }
+      }
+    }
+  }
+}
+
+template <>
+void Conv<kLevel>::forward_pool(const ConvImage& a, int k, float* y, std::uint8_t* argmax) {
+  const int oh = a.h / k, ow = a.w / k;
+  const int width = ow * k;  // floor mode: columns past the last full window are never read
+  const std::size_t rows_stride = std::size_t(k) * a.ps;
+  float* vmax = a.rowbuf + std::size_t(kConvMaxBlock) * kConvMaxPool * a.ps;
+  float* vidx = vmax + a.ps;
+  for (int co0 = 0; co0 < a.cout; co0 += kBlock) {
+    const int cb = min_int(kBlock, a.cout - co0);
+    for (int py = 0; py < oh; ++py) {
+      for (int r = 0; r < k; ++r) {
+        conv_row_dispatch(a, cb, co0, py * k + r, width, a.rowbuf + std::size_t(r) * a.ps,
+                          rows_stride);
+      }
+      for (int c = 0; c < cb; ++c) {
+        const float* rows = a.rowbuf + c * rows_stride;
+        // Column maxima over the window's rows (first row wins ties), then the row maximum over
+        // each window's columns (first column wins ties).
+        for (int x = 0; x < width; x += V) {
+          FloatBatch best = FloatBatch::load_unaligned(rows + x);
+          FloatBatch best_r(0.0f);
+          for (int r = 1; r < k; ++r) {
+            const FloatBatch v = FloatBatch::load_unaligned(rows + std::size_t(r) * a.ps + x);
+            const auto greater = v > best;
+            best = xsimd::select(greater, v, best);
+            best_r = xsimd::select(greater, FloatBatch(static_cast<float>(r)), best_r);
+          }
+          best.store_unaligned(vmax + x);
+          best_r.store_unaligned(vidx + x);
+        }
+        const std::size_t out_off = (std::size_t(co0 + c) * oh + py) * ow;
+        for (int ox = 0; ox < ow; ++ox) {
+          const int x0 = ox * k;
+          float best = vmax[x0];
+          int best_i = static_cast<int>(vidx[x0]) * k;
+          for (int kx = 1; kx < k; ++kx) {
+            if (vmax[x0 + kx] > best) {
+              best = vmax[x0 + kx];
+              best_i = static_cast<int>(vidx[x0 + kx]) * k + kx;
+            }
+          }
+          y[out_off + ox] = best > 0.0f ? best : 0.0f;
+          if (argmax) {
+            argmax[out_off + ox] = static_cast<std::uint8_t>(best_i);
+          }
+        }
+      }
+    }
+  }
+}
+
+template <>
+void Conv<kLevel>::weight_grad(const float* xpad, const float* dypad, int ps, int cin, int cout,
+                               int h, int w, float* dweight, float* dbias) {
+  const std::size_t plane = std::size_t(h + 2) * ps;
+  for (int co = 0; co < cout; ++co) {
+    const float* dyc = dypad + co * plane;
+    if (dbias) {
+      FloatBatch sum(0.0f);
+      for (int yy = 0; yy < h; ++yy) {
+        const float* r = dyc + std::size_t(yy + 1) * ps + 1;
+        for (int x = 0; x < w; x += V) {
+          sum += FloatBatch::load_unaligned(r + x);  // zeros past w
+        }
+      }
+      dbias[co] += xsimd::hadd(sum);
+    }
+    if (!dweight) {
+      continue;
+    }
+    for (int ci = 0; ci < cin; ++ci) {
+      const float* xc = xpad + ci * plane;
+      FloatBatch acc[9];
+      for (int t = 0; t < 9; ++t) {
+        acc[t] = FloatBatch(0.0f);
+      }
+      for (int yy = 0; yy < h; ++yy) {
+        const float* dr = dyc + std::size_t(yy + 1) * ps + 1;
+        const float* x0r = xc + std::size_t(yy) * ps;
+        for (int x = 0; x < w; x += V) {
+          const FloatBatch d = FloatBatch::load_unaligned(dr + x);
+          for (int ky = 0; ky < 3; ++ky) {
+            const float* xr = x0r + std::size_t(ky) * ps + x;
+            acc[ky * 3 + 0] = xsimd::fma(d, FloatBatch::load_unaligned(xr), acc[ky * 3 + 0]);
+            acc[ky * 3 + 1] = xsimd::fma(d, FloatBatch::load_unaligned(xr + 1), acc[ky * 3 + 1]);
+            acc[ky * 3 + 2] = xsimd::fma(d, FloatBatch::load_unaligned(xr + 2), acc[ky * 3 + 2]);
+          }
+        }
+      }
+      float* dw = dweight + (std::size_t(co) * cin + ci) * 9;
+      for (int t = 0; t < 9; ++t) {
+        dw[t] += xsimd::hadd(acc[t]);
+      }
+    }
+  }
+}
+
+}  // namespace dvs::engine::kernels

@@ -1,0 +1,40 @@
+#include "dvs/engine/ops/elementwise.hpp"
+#include "dvs/engine/simd/dispatch.hpp"
+#include "kernels.hpp"
+
+namespace dvs::engine::ops {
+
+void relu_forward(const float* x, float* y, std::size_t n, simd::Level level) {
+  simd::with_level(level, [&](auto l) { kernels::Elementwise<l.value>::relu_forward(x, y, n); });
+}
+
+void relu_backward(const float* y, const float* dy, float* dx, std::size_t n, simd::Level level) {
+  simd::with_level(level,
+                   [&](auto l) { kernels::Elementwise<l.value>::relu_backward(y, dy, dx, n); });
+}
+
+void concat_forward(const float* a, std::size_t na, const float* b, std::size_t nb, float* y,
+                    std::size_t rows, simd::Level level) {
+  simd::with_level(level, [&](auto l) {
+    for (std::size_t r = 0; r < rows; ++r) {
+      kernels::Elementwise<l.value>::copy(a + r * na, y + r * (na + nb), na);
+      kernels::Elementwise<l.value>::copy(b + r * nb, y + r * (na + nb) + na, nb);
+    }
+  });
+}
+
+void concat_backward(const float* dy, std::size_t na, std::size_t nb, float* da, float* db,
+                     std::size_t rows, simd::Level level) {
+  simd::with_level(level, [&](auto l) {
+    for (std::size_t r = 0; r < rows; ++r) {
+      if (da) {
+        kernels::Elementwise<l.value>::add(dy + r * (na + nb), da + r * na, na);
+      }
+      if (db) {
+        kernels::Elementwise<l.value>::add(dy + r * (na + nb) + na, db + r * nb, nb);
+      }
+    }
+  });
+}
+
+}  // namespace dvs::engine::ops

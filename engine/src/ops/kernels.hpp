@@ -1,0 +1,80 @@
+#pragma once
+
+// Kernel families compiled once per instruction set (the *.kernel.cpp files). Each family is a
+// class template over the level whose static members are defined, by explicit specialization,
+// in the kernel source compiled for that level. Only plain aggregates and raw pointers cross
+// this boundary: kernel sources define nothing shared with ordinary sources (see arch.hpp).
+
+#include <cstddef>
+#include <cstdint>
+
+#include "dvs/engine/simd/level.hpp"
+
+namespace dvs::engine::kernels {
+
+// One image of a 3x3 convolution over a zero-bordered input: xpad is [cin][h+2][ps] with the
+// image at row 1, column 1 and zeros elsewhere (ps >= w + 66, so any strip may over-read).
+struct ConvImage {
+  const float* xpad;
+  int ps;
+  int cin, cout, h, w;
+  const float* weight;  // [cout][cin][3][3]
+  const float* bias;    // [cout] or null
+  float* rowbuf;        // kConvRowBufRows * ps floats
+};
+// Rows of row buffer the kernels may use (channel block x pool window, plus two for pooling).
+inline constexpr int kConvMaxBlock = 8;
+inline constexpr int kConvMaxPool = 16;
+inline constexpr int kConvRowBufRows = kConvMaxBlock * kConvMaxPool + 2;
+
+template <simd::Level L>
+struct Conv {
+  // y [cout][h][w]: y = conv (+ bias), then ReLU if relu; y += that instead if accumulate.
+  static void forward(const ConvImage& a, float* y, bool relu, bool accumulate);
+  // y [cout][h/k][w/k] = max-pool_k(ReLU(conv)), argmax nullable.
+  static void forward_pool(const ConvImage& a, int k, float* y, std::uint8_t* argmax);
+  // dweight [cout][cin][9] += correlation of dypad and xpad; dbias += sums of dy. dypad has the
+  // layout of xpad with cout channels.
+  static void weight_grad(const float* xpad, const float* dypad, int ps, int cin, int cout, int h,
+                          int w, float* dweight, float* dbias);
+};
+
+template <simd::Level L>
+struct Pool {
+  static void forward(int planes, int h, int w, int k, const float* x, float* y,
+                      std::uint8_t* argmax);
+};
+
+template <simd::Level L>
+struct Elementwise {
+  static void relu_forward(const float* x, float* y, std::size_t n);
+  static void relu_backward(const float* y, const float* dy, float* dx, std::size_t n);
+  static void copy(const float* src, float* dst, std::size_t n);
+  static void add(const float* src, float* dst, std::size_t n);  // dst += src
+};
+
+template <simd::Level L>
+struct Linear {
+  static void forward(int n, int in, int out, const float* x, const float* weight,
+                      const float* bias, float* y, bool relu);
+  static void backward(int n, int in, int out, const float* x, const float* weight, const float* dy,
+                       float* dx, float* dweight, float* dbias);
+};
+
+template <simd::Level L>
+struct Lstm {
+  // Packed layout: see dvs/engine/ops/lstm.hpp. panels = ceil(hidden / 16).
+  static void forward(int n, int in, int hidden, const float* w_ih_packed, const float* w_hh_packed,
+                      const float* bias_packed, const float* x, const float* h, const float* c,
+                      float* h_out, float* c_out, float* gates);
+};
+
+}  // namespace dvs::engine::kernels
+
+namespace dvs::engine::ops {
+// Shared by both LSTM backward paths: gate pre-activation gradients into dgates [n][4H], and
+// dc += dc_total * f.
+struct LstmShape;
+void lstm_gate_gradients(const LstmShape& s, const float* c, const float* gates, const float* c_out,
+                         const float* dh_out, const float* dc_out, float* dc, float* dgates);
+}  // namespace dvs::engine::ops

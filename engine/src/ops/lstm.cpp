@@ -1,0 +1,84 @@
+#include <stdexcept>
+
+#include "dvs/engine/ops/linear.hpp"
+#include "dvs/engine/ops/lstm.hpp"
+#include "dvs/engine/simd/dispatch.hpp"
+#include "kernels.hpp"
+
+namespace dvs::engine::ops {
+namespace {
+constexpr int kPanel = 4 * kLstmPanelUnits;
+int panels(int hidden) {
+  return (hidden + kLstmPanelUnits - 1) / kLstmPanelUnits;
+}
+
+// Canonical [4H][in] -> panels [p][k][gate][unit] (zeros for units past hidden).
+void pack_matrix(const float* w, int rows_in, int hidden, float* out) {
+  for (int p = 0; p < panels(hidden); ++p) {
+    for (int k = 0; k < rows_in; ++k) {
+      float* dst = out + (std::size_t(p) * rows_in + k) * kPanel;
+      for (int g = 0; g < 4; ++g) {
+        for (int u = 0; u < kLstmPanelUnits; ++u) {
+          const int unit = p * kLstmPanelUnits + u;
+          dst[g * kLstmPanelUnits + u] =
+              unit < hidden ? w[(std::size_t(g) * hidden + unit) * rows_in + k] : 0.0f;
+        }
+      }
+    }
+  }
+}
+}  // namespace
+
+LstmPacked lstm_pack(const LstmShape& s, const float* w_ih, const float* w_hh, const float* b_ih,
+                     const float* b_hh) {
+  LstmPacked p;
+  p.shape = s;
+  const std::size_t np = std::size_t(panels(s.hidden));
+  p.w_ih = aligned_alloc_floats(np * s.in * kPanel);
+  p.w_hh = aligned_alloc_floats(np * s.hidden * kPanel);
+  p.bias = aligned_alloc_floats(np * kPanel);
+  lstm_repack(p, w_ih, w_hh, b_ih, b_hh);
+  return p;
+}
+
+void lstm_repack(LstmPacked& p, const float* w_ih, const float* w_hh, const float* b_ih,
+                 const float* b_hh) {
+  const LstmShape& s = p.shape;
+  pack_matrix(w_ih, s.in, s.hidden, p.w_ih.get());
+  pack_matrix(w_hh, s.hidden, s.hidden, p.w_hh.get());
+  for (int q = 0; q < panels(s.hidden); ++q) {
+    for (int g = 0; g < 4; ++g) {
+      for (int u = 0; u < kLstmPanelUnits; ++u) {
+        const int unit = q * kLstmPanelUnits + u;
+        const std::size_t row = std::size_t(g) * s.hidden + unit;
+        p.bias[std::size_t(q) * kPanel + g * kLstmPanelUnits + u] =
+            unit < s.hidden ? b_ih[row] + b_hh[row] : 0.0f;
+      }
+    }
+  }
+}
+
+void lstm_forward(const LstmShape& s, const LstmPacked& p, const float* x, const float* h,
+                  const float* c, float* h_out, float* c_out, float* gates, simd::Level level) {
+  if (p.shape.in != s.in || p.shape.hidden != s.hidden) {
+    throw std::invalid_argument("lstm_forward: packed weights are for another shape");
+  }
+  simd::with_level(level, [&](auto l) {
+    kernels::Lstm<l.value>::forward(s.n, s.in, s.hidden, p.w_ih.get(), p.w_hh.get(), p.bias.get(),
+                                    x, h, c, h_out, c_out, gates);
+  });
+}
+
+void lstm_backward(const LstmShape& s, const float* x, const float* h, const float* c,
+                   const float* w_ih, const float* w_hh, const float* gates, const float* c_out,
+                   const float* dh_out, const float* dc_out, float* dx, float* dh, float* dc,
+                   float* dw_ih, float* dw_hh, float* db_ih, float* db_hh, float* scratch,
+                   simd::Level level) {
+  lstm_gate_gradients(s, c, gates, c_out, dh_out, dc_out, dc, scratch);
+  const LinearShape in{s.n, s.in, 4 * s.hidden};
+  const LinearShape hid{s.n, s.hidden, 4 * s.hidden};
+  linear_backward(in, x, w_ih, scratch, dx, dw_ih, db_ih, level);
+  linear_backward(hid, h, w_hh, scratch, dh, dw_hh, db_hh, level);
+}
+
+}  // namespace dvs::engine::ops

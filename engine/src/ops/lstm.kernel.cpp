@@ -1,0 +1,132 @@
+// Compiled once per instruction set by dvs_add_simd_kernels (see arch.hpp for the rules).
+#include "dvs/engine/simd/arch.hpp"
+#include "kernels.hpp"
+
+namespace dvs::engine::kernels {
+namespace {
+using namespace dvs::simd::this_arch;
+constexpr int V = static_cast<int>(kFloatLanes);
+constexpr int kUnits = 16;          // hidden units per panel (dvs::engine::ops::kLstmPanelUnits)
+constexpr int kPanel = 4 * kUnits;  // floats per input in a panel
+constexpr int kNV = kPanel / V;     // vectors per panel row
+// Batch rows per pass over a panel: as many as the register file holds.
+#if defined(DVS_SIMD_ARCH_avx512)
+constexpr int kRows = 4;
+#elif defined(DVS_SIMD_ARCH_neon64)
+constexpr int kRows = 1;
+#else
+constexpr int kRows = 1;
+#endif
+
+FloatBatch sigmoid(FloatBatch v) {
+  return FloatBatch(1.0f) / (FloatBatch(1.0f) + xsimd::exp(-v));
+}
+
+// Sums of one panel for R batch rows: pre[r][0..64) = bias + W_ih x_r + W_hh h_r.
+template <int R>
+void panel_sums(int in, int hidden, const float* wi, const float* wh, const float* bias,
+                const float* x, const float* h, float (*pre)[kPanel]) {
+  FloatBatch acc[R][kNV];
+  for (int j = 0; j < kNV; ++j) {
+    const FloatBatch b = FloatBatch::load_unaligned(bias + j * V);
+    for (int r = 0; r < R; ++r) {
+      acc[r][j] = b;
+    }
+  }
+  for (int k = 0; k < in; ++k) {
+    const float* w = wi + std::size_t(k) * kPanel;
+    for (int r = 0; r < R; ++r) {
+      const FloatBatch xv(x[std::size_t(r) * in + k]);
+      for (int j = 0; j < kNV; ++j) {
+        acc[r][j] = xsimd::fma(FloatBatch::load_unaligned(w + j * V), xv, acc[r][j]);
+      }
+    }
+  }
+  for (int k = 0; k < hidden; ++k) {
+    const float* w = wh + std::size_t(k) * kPanel;
+    for (int r = 0; r < R; ++r) {
+      const FloatBatch hv(h[std::size_t(r) * hidden + k]);
+      for (int j = 0; j < kNV; ++j) {
+        acc[r][j] = xsimd::fma(FloatBatch::load_unaligned(w + j * V), hv, acc[r][j]);
+      }
+    }
+  }
+  for (int r = 0; r < R; ++r) {
+    for (int j = 0; j < kNV; ++j) {
+      acc[r][j].store_unaligned(pre[r] + j * V);
+    }
+  }
+}
+
+// Activations and the state update of one panel for one batch row.
+void panel_update(const float* pre, int u0, int units, int hidden, const float* c, float* h_out,
+                  float* c_out, float* gates) {
+  alignas(64) float cin[kUnits];
+  alignas(64) float act[kPanel];
+  alignas(64) float cn[kUnits];
+  alignas(64) float hn[kUnits];
+  for (int u = 0; u < kUnits; ++u) {
+    cin[u] = u < units ? c[u0 + u] : 0.0f;
+  }
+  for (int u = 0; u < kUnits; u += V) {
+    const FloatBatch i = sigmoid(FloatBatch::load_unaligned(pre + u));
+    const FloatBatch f = sigmoid(FloatBatch::load_unaligned(pre + kUnits + u));
+    const FloatBatch g = xsimd::tanh(FloatBatch::load_unaligned(pre + 2 * kUnits + u));
+    const FloatBatch o = sigmoid(FloatBatch::load_unaligned(pre + 3 * kUnits + u));
+    const FloatBatch cv = xsimd::fma(f, FloatBatch::load_aligned(cin + u), i * g);
+    cv.store_aligned(cn + u);
+    (o * xsimd::tanh(cv)).store_aligned(hn + u);
+    i.store_aligned(act + u);
+    f.store_aligned(act + kUnits + u);
+    g.store_aligned(act + 2 * kUnits + u);
+    o.store_aligned(act + 3 * kUnits + u);
+  }
+  for (int u = 0; u < units; ++u) {
+    c_out[u0 + u] = cn[u];
+    h_out[u0 + u] = hn[u];
+  }
+  if (gates) {
+    for (int g = 0; g < 4; ++g) {
+      for (int u = 0; u < units; ++u) {
+        gates[g * hidden + u0 + u] = act[g * kUnits + u];
+      }
+    }
+  }
+}
+
+}  // namespace
+
+template <>
+void Lstm<kLevel>::forward(int n, int in, int hidden, const float* w_ih_packed,
+                           const float* w_hh_packed, const float* bias_packed, const float* x,
+                           const float* h, const float* c, float* h_out, float* c_out,
+                           float* gates) {
+  const int panels = (hidden + kUnits - 1) / kUnits;
+  alignas(64) float pre[kRows][kPanel];
+  for (int p = 0; p < panels; ++p) {
+    const float* wi = w_ih_packed + std::size_t(p) * in * kPanel;
+    const float* wh = w_hh_packed + std::size_t(p) * hidden * kPanel;
+    const float* bias = bias_packed + std::size_t(p) * kPanel;
+    const int u0 = p * kUnits;
+    const int units = (hidden - u0) < kUnits ? (hidden - u0) : kUnits;
+    int b = 0;
+    for (; b + kRows <= n; b += kRows) {
+      panel_sums<kRows>(in, hidden, wi, wh, bias, x + std::size_t(b) * in,
+                        h + std::size_t(b) * hidden, pre);
+      for (int r = 0; r < kRows; ++r) {
+        const std::size_t row = std::size_t(b + r);
+        panel_update(pre[r], u0, units, hidden, c + row * hidden, h_out + row * hidden,
+                     c_out + row * hidden, gates ? gates + row * 4 * hidden : nullptr);
+      }
+    }
+    for (; b < n; ++b) {
+      panel_sums<1>(in, hidden, wi, wh, bias, x + std::size_t(b) * in, h + std::size_t(b) * hidden,
+                    pre);
+      const std::size_t row = std::size_t(b);
+      panel_update(pre[0], u0, units, hidden, c + row * hidden, h_out + row * hidden,
+                   c_out + row * hidden, gates ? gates + row * 4 * hidden : nullptr);
+    }
+  }
+}
+
+}  // namespace dvs::engine::kernels

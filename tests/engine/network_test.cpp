@@ -1,0 +1,202 @@
+// The tape over a whole (small) network unrolled over several steps: finite differences of every
+// parameter kind, SIMD backend against reference backend, determinism, and a long sequence.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "dvs/engine/autodiff/tape.hpp"
+#include "dvs/engine/nn/network.hpp"
+#include "grad_check.hpp"
+#include "test_util.hpp"
+
+namespace dvs::engine::nn {
+namespace {
+
+using testing::TestRng;
+
+NetworkConfig small_config() {
+  NetworkConfig c;
+  c.in_channels = 2;
+  c.in_h = 9;  // floor mode on the way down: 9x10 -> 4x5 -> 2x2
+  c.in_w = 10;
+  c.conv_channels = {3, 4, 5};
+  c.pool = 2;
+  c.code = 6;
+  c.pose_features = 5;
+  c.lstm_hidden = {7, 6};
+  c.fc_hidden = 8;
+  return c;
+}
+
+struct Clip {
+  int n, steps;
+  std::vector<std::vector<float>> flow, poses, weights;  // per step
+};
+
+Clip make_clip(const NetworkConfig& c, int n, int steps, std::uint64_t seed) {
+  TestRng rng(seed);
+  Clip clip{n, steps, {}, {}, {}};
+  for (int t = 0; t < steps; ++t) {
+    clip.flow.push_back(rng.vec(std::size_t(n) * c.in_channels * c.in_h * c.in_w));
+    clip.poses.push_back(rng.vec(std::size_t(n) * c.pose_features));
+    clip.weights.push_back(rng.vec(std::size_t(n) * 4));
+  }
+  return clip;
+}
+
+// Runs the clip; loss = sum_t <weights_t, q_t>. With `backward`, leaves gradients in the
+// network's parameters (zeroed first).
+double run_clip(Network& net, Tape& tape, const Clip& clip, bool backward) {
+  const NetworkConfig& c = net.config();
+  tape.clear();
+  net.zero_grad();
+  auto state = net.zero_state(tape, clip.n);
+  std::vector<Var> outs;
+  for (int t = 0; t < clip.steps; ++t) {
+    const Var flow =
+        tape.constant(clip.flow[t].data(), Shape::nchw(clip.n, c.in_channels, c.in_h, c.in_w));
+    const Var poses = tape.constant(clip.poses[t].data(), Shape::nc(clip.n, c.pose_features));
+    outs.push_back(net.step(tape, flow, poses, state));
+  }
+  double loss = 0.0;
+  for (int t = 0; t < clip.steps; ++t) {
+    const float* q = tape.data(outs[t]);
+    for (int i = 0; i < clip.n * 4; ++i) {
+      loss += double(q[i]) * clip.weights[t][i];
+    }
+  }
+  if (backward) {
+    for (int t = 0; t < clip.steps; ++t) {
+      std::memcpy(tape.grad(outs[t]), clip.weights[t].data(), clip.weights[t].size() * 4);
+    }
+    tape.backward();
+  }
+  return loss;
+}
+
+TEST(Network, ReferenceShapesOfDesign) {
+  const NetworkConfig c;
+  EXPECT_EQ(c.stage_h(1), 67);
+  EXPECT_EQ(c.stage_w(1), 120);
+  EXPECT_EQ(c.stage_h(4), 1);
+  EXPECT_EQ(c.stage_w(4), 1);
+  EXPECT_EQ(c.encoder_features(), 128);
+  EXPECT_EQ(NetworkConfig::from_map(c.to_map()).to_map(), c.to_map());
+  auto bad = c.to_map();
+  bad["pool"] = "four";
+  EXPECT_THROW(NetworkConfig::from_map(bad), std::invalid_argument);
+  bad.erase("pool");
+  EXPECT_THROW(NetworkConfig::from_map(bad), std::invalid_argument);
+}
+
+TEST(Network, WholeNetworkGradientMatchesFiniteDifferencesOverUnrolledSteps) {
+  Network net(small_config());
+  net.init(5);
+  const Clip clip = make_clip(net.config(), 2, 3, 99);
+  Tape tape(true, Backend{simd::best_level(), true});
+  run_clip(net, tape, clip, true);
+  std::vector<std::vector<float>> analytic;
+  for (Parameter* p : net.parameters()) {
+    analytic.emplace_back(p->grad.data(), p->grad.data() + p->grad.numel());
+  }
+  Tape probe(false, Backend{simd::best_level(), true});
+  auto loss = [&] { return run_clip(net, probe, clip, false); };
+  std::size_t i = 0;
+  for (Parameter* p : net.parameters()) {
+    // Bump the version so the packed LSTM weights follow each perturbation.
+    float* data = p->value.data();
+    const std::size_t n = static_cast<std::size_t>(p->value.numel());
+    const std::size_t stride = n > 60 ? n / 30 : 1;
+    auto versioned_loss = [&] {
+      ++p->version;
+      return loss();
+    };
+    testing::expect_gradient(p->name, data, n, analytic[i++], versioned_loss, 2e-3f, 2e-2, stride);
+  }
+}
+
+TEST(Network, SimdBackendMatchesReferenceBackend) {
+  Network net(small_config());
+  net.init(6);
+  const Clip clip = make_clip(net.config(), 3, 4, 7);
+  Tape ref_tape(true, Backend{simd::best_level(), true});
+  const double ref_loss = run_clip(net, ref_tape, clip, true);
+  std::vector<std::vector<float>> ref_grads;
+  for (Parameter* p : net.parameters()) {
+    ref_grads.emplace_back(p->grad.data(), p->grad.data() + p->grad.numel());
+  }
+  for (simd::Level level : testing::runnable_levels()) {
+    Tape tape(true, Backend{level, false});
+    EXPECT_NEAR(run_clip(net, tape, clip, true), ref_loss, 1e-4) << simd::level_name(level);
+    std::size_t i = 0;
+    for (Parameter* p : net.parameters()) {
+      for (std::int64_t k = 0; k < p->grad.numel(); ++k) {
+        ASSERT_NEAR(p->grad[k], ref_grads[i][k], 1e-4 * (1 + std::abs(ref_grads[i][k])))
+            << simd::level_name(level) << " " << p->name << " " << k;
+      }
+      ++i;
+    }
+  }
+}
+
+TEST(Network, SameSeedSingleThreadIsBitIdentical) {
+  std::vector<float> first;
+  for (int run = 0; run < 2; ++run) {
+    Network net(small_config());
+    net.init(1234);
+    const Clip clip = make_clip(net.config(), 2, 3, 55);
+    Tape tape;
+    const double loss = run_clip(net, tape, clip, true);
+    std::vector<float> all{static_cast<float>(loss)};
+    for (Parameter* p : net.parameters()) {
+      all.insert(all.end(), p->value.data(), p->value.data() + p->value.numel());
+      all.insert(all.end(), p->grad.data(), p->grad.data() + p->grad.numel());
+    }
+    if (run == 0) {
+      first = all;
+    } else {
+      ASSERT_EQ(all.size(), first.size());
+      EXPECT_EQ(std::memcmp(all.data(), first.data(), all.size() * sizeof(float)), 0);
+    }
+  }
+}
+
+TEST(Network, LongSequenceBackwardHasNoDepthLimit) {
+  NetworkConfig c = small_config();
+  Network net(c);
+  net.init(3);
+  const int steps = testing::light_mode() ? 60 : 400;
+  const Clip clip = make_clip(c, 1, steps, 8);
+  Tape tape;
+  run_clip(net, tape, clip, true);
+  EXPECT_GE(tape.node_count(), std::size_t(steps) * 10);
+  double norm = 0.0;
+  for (Parameter* p : net.parameters()) {
+    for (std::int64_t k = 0; k < p->grad.numel(); ++k) {
+      norm += double(p->grad[k]) * p->grad[k];
+    }
+  }
+  EXPECT_TRUE(std::isfinite(norm));
+  EXPECT_GT(norm, 0.0);
+}
+
+TEST(Network, OutputIsAUnitQuaternion) {
+  Network net(small_config());
+  net.init(9);
+  const Clip clip = make_clip(net.config(), 2, 1, 3);
+  Tape tape(false);
+  auto state = net.zero_state(tape, 2);
+  const NetworkConfig& c = net.config();
+  const Var q = net.step(tape, tape.constant(clip.flow[0].data(), Shape::nchw(2, 2, 9, 10)),
+                         tape.constant(clip.poses[0].data(), Shape::nc(2, c.pose_features)), state);
+  for (int r = 0; r < 2; ++r) {
+    const float* v = tape.data(q) + 4 * r;
+    EXPECT_NEAR(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3], 1.0, 1e-5);
+  }
+  EXPECT_EQ(tape.node_count(), 0u);  // not recording: nothing kept for backward
+}
+
+}  // namespace
+}  // namespace dvs::engine::nn

@@ -1,0 +1,300 @@
+// Every optimized kernel against its plain reference, at every SIMD level this CPU runs, over
+// shapes that hit every lane remainder, narrow images and odd channel counts.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "dvs/engine/ops/conv.hpp"
+#include "dvs/engine/ops/elementwise.hpp"
+#include "dvs/engine/ops/linear.hpp"
+#include "dvs/engine/ops/lstm.hpp"
+#include "dvs/engine/ops/pool.hpp"
+#include "dvs/engine/tensor.hpp"
+#include "test_util.hpp"
+
+namespace dvs::engine::ops {
+namespace {
+
+using testing::accumulation_bound;
+using testing::runnable_levels;
+using testing::TestRng;
+
+std::vector<Conv3x3Shape> conv_shapes() {
+  std::vector<Conv3x3Shape> s = {
+      {1, 1, 1, 1, 1},  {1, 3, 5, 4, 7},   {2, 4, 8, 9, 17},  {1, 5, 3, 6, 33},
+      {1, 2, 9, 5, 16}, {1, 8, 16, 8, 15}, {2, 3, 13, 7, 49}, {1, 16, 12, 4, 31},
+  };
+  if (!testing::light_mode()) {
+    s.push_back({1, 4, 8, 24, 130});
+    s.push_back({1, 32, 64, 4, 7});
+    s.push_back({1, 64, 128, 1, 1});
+  }
+  return s;
+}
+
+// |w| * |x| summed over a 3x3 window of every input channel bounds each output's error.
+double conv_abs_bound(const Conv3x3Shape& s) {
+  return accumulation_bound(9.0 * s.cin + 1, 9.0 * s.cin + 1.0);
+}
+
+TEST(ConvKernel, ForwardMatchesReferenceAtEveryLevel) {
+  TestRng rng(1);
+  for (const Conv3x3Shape& s : conv_shapes()) {
+    const auto x = rng.vec(s.in_numel());
+    const auto w = rng.vec(s.weight_numel());
+    const auto b = rng.vec(s.cout);
+    std::vector<float> ref(s.out_numel());
+    conv3x3_forward_reference(s, x.data(), w.data(), b.data(), ref.data());
+    for (simd::Level level : runnable_levels()) {
+      for (bool relu : {false, true}) {
+        std::vector<float> y(s.out_numel(), -7.0f);
+        std::vector<float> scratch(conv3x3_scratch_floats(s) + 16);
+        conv3x3_forward(s, x.data(), w.data(), b.data(), y.data(), relu, scratch.data(), level);
+        for (std::size_t i = 0; i < y.size(); ++i) {
+          const float expect = relu ? std::max(ref[i], 0.0f) : ref[i];
+          ASSERT_NEAR(y[i], expect, conv_abs_bound(s))
+              << simd::level_name(level) << " cin=" << s.cin << " cout=" << s.cout << " h=" << s.h
+              << " w=" << s.w << " i=" << i;
+        }
+      }
+    }
+  }
+}
+
+TEST(ConvKernel, FusedReluMaxPoolMatchesUnfusedReference) {
+  TestRng rng(2);
+  std::vector<std::pair<Conv3x3Shape, int>> cases = {
+      {{1, 3, 5, 8, 8}, 4},   {{2, 4, 8, 9, 17}, 4}, {{1, 2, 3, 7, 33}, 2},
+      {{1, 5, 9, 12, 20}, 3}, {{1, 1, 1, 4, 4}, 4},  {{1, 8, 16, 16, 30}, 4},
+  };
+  if (!testing::light_mode()) {
+    cases.push_back({{1, 4, 8, 27, 48}, 4});
+  }
+  for (const auto& [s, k] : cases) {
+    const auto x = rng.vec(s.in_numel());
+    const auto w = rng.vec(s.weight_numel());
+    const auto b = rng.vec(s.cout, -0.2f, 0.2f);
+    std::vector<float> conv(s.out_numel());
+    conv3x3_forward_reference(s, x.data(), w.data(), b.data(), conv.data());
+    relu_forward_reference(conv.data(), conv.data(), conv.size());
+    const MaxPoolShape ps{s.n * s.cout, s.h, s.w, k};
+    const std::size_t pooled = std::size_t(ps.planes) * ps.out_h() * ps.out_w();
+    std::vector<float> ref(pooled);
+    std::vector<std::uint8_t> ref_arg(pooled);
+    maxpool_forward_reference(ps, conv.data(), ref.data(), ref_arg.data());
+    for (simd::Level level : runnable_levels()) {
+      std::vector<float> y(pooled);
+      std::vector<std::uint8_t> arg(pooled);
+      std::vector<float> scratch(conv3x3_scratch_floats(s));
+      conv3x3_relu_maxpool_forward(s, k, x.data(), w.data(), b.data(), y.data(), arg.data(),
+                                   scratch.data(), level);
+      for (std::size_t i = 0; i < pooled; ++i) {
+        ASSERT_NEAR(y[i], ref[i], conv_abs_bound(s)) << simd::level_name(level) << " i=" << i;
+        ASSERT_LT(arg[i], k * k);
+        // Near-ties may pick another winner; the value at the chosen position must be the max.
+        if (y[i] > 0.0f) {
+          const int plane = static_cast<int>(i / (ps.out_h() * ps.out_w()));
+          const int rem = static_cast<int>(i % (ps.out_h() * ps.out_w()));
+          const int oy = rem / ps.out_w(), ox = rem % ps.out_w();
+          const float at =
+              conv[(std::size_t(plane) * s.h + oy * k + arg[i] / k) * s.w + ox * k + arg[i] % k];
+          ASSERT_NEAR(at, ref[i], 2 * conv_abs_bound(s));
+        }
+      }
+    }
+  }
+}
+
+TEST(ConvKernel, BackwardMatchesReferenceAtEveryLevel) {
+  TestRng rng(3);
+  for (const Conv3x3Shape& s : conv_shapes()) {
+    const auto x = rng.vec(s.in_numel());
+    const auto w = rng.vec(s.weight_numel());
+    const auto dy = rng.vec(s.out_numel());
+    const auto dx0 = rng.vec(s.in_numel());  // backward accumulates: start from non-zero
+    std::vector<float> dx_ref = dx0, dw_ref(s.weight_numel(), 0.5f), db_ref(s.cout, 0.25f);
+    conv3x3_backward_reference(s, x.data(), w.data(), dy.data(), dx_ref.data(), dw_ref.data(),
+                               db_ref.data());
+    const double pixels = double(s.n) * s.h * s.w;
+    for (simd::Level level : runnable_levels()) {
+      std::vector<float> dx = dx0, dw(s.weight_numel(), 0.5f), db(s.cout, 0.25f);
+      std::vector<float> scratch(conv3x3_backward_scratch_floats(s));
+      conv3x3_backward(s, x.data(), w.data(), dy.data(), dx.data(), dw.data(), db.data(),
+                       scratch.data(), level);
+      const double bx = accumulation_bound(9.0 * s.cout + 1, 9.0 * s.cout + 1.0);
+      const double bw = accumulation_bound(pixels + 1, pixels + 1.0);
+      for (std::size_t i = 0; i < dx.size(); ++i) {
+        ASSERT_NEAR(dx[i], dx_ref[i], bx) << simd::level_name(level) << " dx " << i;
+      }
+      for (std::size_t i = 0; i < dw.size(); ++i) {
+        ASSERT_NEAR(dw[i], dw_ref[i], bw) << simd::level_name(level) << " dw " << i;
+      }
+      for (int i = 0; i < s.cout; ++i) {
+        ASSERT_NEAR(db[i], db_ref[i], bw) << simd::level_name(level) << " db " << i;
+      }
+      // Partial requests: only dx, only the parameters.
+      std::vector<float> dx2 = dx0;
+      conv3x3_backward(s, x.data(), w.data(), dy.data(), dx2.data(), nullptr, nullptr,
+                       scratch.data(), level);
+      for (std::size_t i = 0; i < dx.size(); ++i) {
+        ASSERT_EQ(dx2[i], dx[i]);
+      }
+    }
+  }
+}
+
+TEST(MaxPoolKernel, MatchesReferenceIncludingFloorModeAndArgmax) {
+  TestRng rng(4);
+  const std::vector<MaxPoolShape> shapes = {{1, 4, 4, 4},   {3, 9, 17, 4},  {2, 270 / 9, 61, 4},
+                                            {1, 7, 300, 2}, {2, 10, 10, 3}, {1, 16, 16, 16}};
+  for (const MaxPoolShape& s : shapes) {
+    const auto x = rng.vec(std::size_t(s.planes) * s.h * s.w);
+    const std::size_t n = std::size_t(s.planes) * s.out_h() * s.out_w();
+    std::vector<float> ref(n);
+    std::vector<std::uint8_t> ref_arg(n);
+    maxpool_forward_reference(s, x.data(), ref.data(), ref_arg.data());
+    for (simd::Level level : runnable_levels()) {
+      std::vector<float> y(n);
+      std::vector<std::uint8_t> arg(n);
+      maxpool_forward(s, x.data(), y.data(), arg.data(), level);
+      for (std::size_t i = 0; i < n; ++i) {
+        ASSERT_EQ(y[i], ref[i]) << simd::level_name(level) << " i=" << i;  // max is exact
+        ASSERT_EQ(arg[i], ref_arg[i]) << simd::level_name(level) << " i=" << i;
+      }
+    }
+  }
+}
+
+TEST(MaxPoolKernel, TiesGoToTheFirstMaximumInRowMajorOrder) {
+  const MaxPoolShape s{1, 4, 4, 4};
+  std::vector<float> x(16, 1.0f);
+  for (simd::Level level : runnable_levels()) {
+    float y = 0;
+    std::uint8_t arg = 99;
+    maxpool_forward(s, x.data(), &y, &arg, level);
+    EXPECT_EQ(arg, 0);
+  }
+}
+
+TEST(ElementwiseKernel, ReluAndConcatMatchReference) {
+  TestRng rng(5);
+  for (std::size_t n : {0u, 1u, 3u, 4u, 5u, 8u, 15u, 16u, 17u, 33u, 100u, 1027u}) {
+    const auto x = rng.vec(n);
+    const auto dy = rng.vec(n);
+    std::vector<float> ref(n), ref_dx(n, 0.5f);
+    relu_forward_reference(x.data(), ref.data(), n);
+    relu_backward_reference(ref.data(), dy.data(), ref_dx.data(), n);
+    for (simd::Level level : runnable_levels()) {
+      std::vector<float> y(n), dx(n, 0.5f);
+      relu_forward(x.data(), y.data(), n, level);
+      relu_backward(y.data(), dy.data(), dx.data(), n, level);
+      EXPECT_EQ(y, ref);
+      EXPECT_EQ(dx, ref_dx);
+    }
+  }
+  for (std::size_t na : {1u, 7u, 92u}) {
+    for (std::size_t nb : {1u, 16u, 64u}) {
+      const std::size_t rows = 3;
+      const auto a = rng.vec(rows * na);
+      const auto b = rng.vec(rows * nb);
+      const auto g = rng.vec(rows * (na + nb));
+      std::vector<float> ref(rows * (na + nb)), ref_da(rows * na, 1.0f), ref_db(rows * nb, 2.0f);
+      concat_forward_reference(a.data(), na, b.data(), nb, ref.data(), rows);
+      concat_backward_reference(g.data(), na, nb, ref_da.data(), ref_db.data(), rows);
+      for (simd::Level level : runnable_levels()) {
+        std::vector<float> y(rows * (na + nb)), da(rows * na, 1.0f), db(rows * nb, 2.0f);
+        concat_forward(a.data(), na, b.data(), nb, y.data(), rows, level);
+        concat_backward(g.data(), na, nb, da.data(), db.data(), rows, level);
+        EXPECT_EQ(y, ref);
+        EXPECT_EQ(da, ref_da);
+        EXPECT_EQ(db, ref_db);
+      }
+    }
+  }
+}
+
+TEST(LinearKernel, ForwardAndBackwardMatchReference) {
+  TestRng rng(6);
+  const std::vector<LinearShape> shapes = {{1, 1, 1},     {1, 128, 64}, {3, 5, 7},   {16, 33, 17},
+                                           {1, 512, 256}, {2, 256, 4},  {4, 156, 9}, {1, 17, 3}};
+  for (const LinearShape& s : shapes) {
+    const auto x = rng.vec(std::size_t(s.n) * s.in);
+    const auto w = rng.vec(std::size_t(s.out) * s.in);
+    const auto b = rng.vec(s.out);
+    const auto dy = rng.vec(std::size_t(s.n) * s.out);
+    std::vector<float> ref(std::size_t(s.n) * s.out);
+    linear_forward_reference(s, x.data(), w.data(), b.data(), ref.data());
+    std::vector<float> rdx(x.size(), 0.1f), rdw(w.size(), 0.2f), rdb(b.size(), 0.3f);
+    linear_backward_reference(s, x.data(), w.data(), dy.data(), rdx.data(), rdw.data(), rdb.data());
+    for (simd::Level level : runnable_levels()) {
+      for (bool relu : {false, true}) {
+        std::vector<float> y(ref.size());
+        linear_forward(s, x.data(), w.data(), b.data(), y.data(), relu, level);
+        for (std::size_t i = 0; i < y.size(); ++i) {
+          const float e = relu ? std::max(ref[i], 0.0f) : ref[i];
+          ASSERT_NEAR(y[i], e, accumulation_bound(s.in + 1, s.in + 1.0));
+        }
+      }
+      std::vector<float> dx(x.size(), 0.1f), dw(w.size(), 0.2f), db(b.size(), 0.3f);
+      linear_backward(s, x.data(), w.data(), dy.data(), dx.data(), dw.data(), db.data(), level);
+      for (std::size_t i = 0; i < dx.size(); ++i) {
+        ASSERT_NEAR(dx[i], rdx[i], accumulation_bound(s.out + 1, s.out + 1.0));
+      }
+      for (std::size_t i = 0; i < dw.size(); ++i) {
+        ASSERT_NEAR(dw[i], rdw[i], accumulation_bound(s.n + 1, s.n + 1.0));
+      }
+      for (std::size_t i = 0; i < db.size(); ++i) {
+        ASSERT_NEAR(db[i], rdb[i], accumulation_bound(s.n + 1, s.n + 1.0));
+      }
+    }
+  }
+}
+
+TEST(LstmKernel, FusedPackedForwardMatchesReference) {
+  TestRng rng(7);
+  const std::vector<LstmShape> shapes = {{1, 1, 1},   {1, 156, 32}, {3, 7, 5},  {5, 20, 17},
+                                         {16, 9, 48}, {2, 33, 31},  {4, 64, 64}};
+  for (const LstmShape& s : shapes) {
+    const std::size_t H = std::size_t(s.hidden);
+    const auto x = rng.vec(std::size_t(s.n) * s.in);
+    const auto h = rng.vec(std::size_t(s.n) * H);
+    const auto c = rng.vec(std::size_t(s.n) * H);
+    const float bound = 1.0f / std::sqrt(static_cast<float>(s.hidden));
+    const auto wi = rng.vec(4 * H * s.in, -bound, bound);
+    const auto wh = rng.vec(4 * H * H, -bound, bound);
+    const auto bi = rng.vec(4 * H, -bound, bound);
+    const auto bh = rng.vec(4 * H, -bound, bound);
+    std::vector<float> rh(s.n * H), rc(s.n * H), rg(s.n * 4 * H);
+    lstm_forward_reference(s, x.data(), h.data(), c.data(), wi.data(), wh.data(), bi.data(),
+                           bh.data(), rh.data(), rc.data(), rg.data());
+    const LstmPacked p = lstm_pack(s, wi.data(), wh.data(), bi.data(), bh.data());
+    // Pre-activations accumulate in+hidden+2 terms of |w x| <= bound; the activations are
+    // 1-Lipschitz, plus a few ulps for the vector exp/tanh.
+    const double tol = accumulation_bound(s.in + H + 2, bound * (s.in + H + 2.0)) * 2 + 2e-6;
+    for (simd::Level level : runnable_levels()) {
+      std::vector<float> oh(s.n * H), oc(s.n * H), og(s.n * 4 * H);
+      lstm_forward(s, p, x.data(), h.data(), c.data(), oh.data(), oc.data(), og.data(), level);
+      for (std::size_t i = 0; i < oh.size(); ++i) {
+        ASSERT_NEAR(oh[i], rh[i], tol) << simd::level_name(level) << " h " << i;
+        ASSERT_NEAR(oc[i], rc[i], tol) << simd::level_name(level) << " c " << i;
+      }
+      for (std::size_t i = 0; i < og.size(); ++i) {
+        ASSERT_NEAR(og[i], rg[i], tol) << simd::level_name(level) << " gate " << i;
+      }
+    }
+  }
+}
+
+TEST(Quaternion, NormalizeIsIdentityBelowThreshold) {
+  const float q[8] = {0.0f, 3.0f, 0.0f, 4.0f, 1e-8f, 0.0f, 0.0f, 0.0f};
+  float y[8];
+  quat_normalize_forward(q, y, 2);
+  EXPECT_FLOAT_EQ(y[1], 0.6f);
+  EXPECT_FLOAT_EQ(y[3], 0.8f);
+  EXPECT_EQ(y[4], 1e-8f);
+}
+
+}  // namespace
+}  // namespace dvs::engine::ops
