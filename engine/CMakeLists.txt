@@ -19,6 +19,8 @@ add_library(dvs_engine STATIC
   src/nn/init.cpp
   src/nn/layers.cpp
   src/nn/network.cpp
+  src/io/weights_file.cpp
+  src/optim/optimizers.cpp
 )
 # Kernel sources: compiled once per instruction set. They hold only raw-pointer loops over xsimd
 # and explicit specializations, so no inline function compiled with AVX flags can be shared with
