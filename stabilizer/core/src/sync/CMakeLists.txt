@@ -1,0 +1,3 @@
+target_sources(dvs_core PRIVATE
+  time_sync.cpp
+)

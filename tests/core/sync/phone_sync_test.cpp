@@ -1,0 +1,1 @@
+// Placeholder filled in once the real-capture fixture exists.
