@@ -1,1 +1,7 @@
 dvs_add_bench(bench_engine_kernels SOURCES dot_bench.cpp LIBS dvs_engine)
+
+# Every layer of the design network at its real shapes, the whole step, and the FMA peak they
+# are measured against (in the same binary). bench/compare_pytorch.sh drives it.
+dvs_add_bench(bench_engine_layers SOURCES layers_bench.cpp LIBS dvs_engine)
+target_include_directories(bench_engine_layers PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+dvs_add_simd_kernels(bench_engine_layers fma_peak.kernel.cpp)

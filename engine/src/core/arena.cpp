@@ -16,7 +16,7 @@ std::size_t round_up(std::size_t n) {
 Arena::Arena(std::size_t initial_floats) {
   if (initial_floats > 0) {
     const std::size_t size = round_up(initial_floats);
-    blocks_.push_back(Block{aligned_alloc_floats(size), size, 0});
+    blocks_.push_back(Block{aligned_alloc_floats_uninitialized(size), size, 0});
   }
 }
 
@@ -27,7 +27,7 @@ float* Arena::alloc(std::size_t count) {
   }
   if (current_ == blocks_.size()) {
     const std::size_t size = std::max(n, std::max(kMinBlockFloats, capacity_floats()));
-    blocks_.push_back(Block{aligned_alloc_floats(size), size, 0});
+    blocks_.push_back(Block{aligned_alloc_floats_uninitialized(size), size, 0});
   }
   Block& b = blocks_[current_];
   float* p = b.data.get() + b.top;
@@ -49,7 +49,7 @@ void Arena::reset() {
     // step never reaches the end of it.
     const std::size_t size = round_up(std::max(peak_, capacity_floats()));
     blocks_.clear();
-    blocks_.push_back(Block{aligned_alloc_floats(size), size, 0});
+    blocks_.push_back(Block{aligned_alloc_floats_uninitialized(size), size, 0});
   }
   for (Block& b : blocks_) {
     b.top = 0;

@@ -60,7 +60,7 @@ void AlignedFree::operator()(float* p) const noexcept {
   std::free(p);
 }
 
-AlignedFloats aligned_alloc_floats(std::size_t count) {
+AlignedFloats aligned_alloc_floats_uninitialized(std::size_t count) {
   if (count == 0) {
     return AlignedFloats();
   }
@@ -70,8 +70,15 @@ AlignedFloats aligned_alloc_floats(std::size_t count) {
   if (p == nullptr) {
     throw std::bad_alloc();
   }
-  std::memset(p, 0, bytes);
   return AlignedFloats(static_cast<float*>(p));
+}
+
+AlignedFloats aligned_alloc_floats(std::size_t count) {
+  AlignedFloats p = aligned_alloc_floats_uninitialized(count);
+  if (count > 0) {
+    std::memset(p.get(), 0, count * sizeof(float));
+  }
+  return p;
 }
 
 Tensor::Tensor(const Shape& shape)

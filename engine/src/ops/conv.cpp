@@ -21,15 +21,20 @@ std::size_t rowbuf_floats(const Conv3x3Shape& s) {
   return std::size_t(kernels::kConvRowBufRows) * padded_stride(s.w);
 }
 
-// Copies `channels` planes of h x w into the zero-bordered layout.
+// Copies `channels` planes of h x w into the zero-bordered layout; only the border and the row
+// tails are cleared, the interior is overwritten.
 void pad_planes(const float* src, int channels, int h, int w, float* dst) {
   const int ps = padded_stride(w);
   const std::size_t plane = std::size_t(h + 2) * ps;
-  std::memset(dst, 0, channels * plane * sizeof(float));
   for (int c = 0; c < channels; ++c) {
+    float* p = dst + c * plane;
+    std::memset(p, 0, std::size_t(ps) * sizeof(float));
+    std::memset(p + std::size_t(h + 1) * ps, 0, std::size_t(ps) * sizeof(float));
     for (int y = 0; y < h; ++y) {
-      std::memcpy(dst + c * plane + std::size_t(y + 1) * ps + 1, src + (std::size_t(c) * h + y) * w,
-                  std::size_t(w) * sizeof(float));
+      float* row = p + std::size_t(y + 1) * ps;
+      row[0] = 0.0f;
+      std::memcpy(row + 1, src + (std::size_t(c) * h + y) * w, std::size_t(w) * sizeof(float));
+      std::memset(row + 1 + w, 0, std::size_t(ps - 1 - w) * sizeof(float));
     }
   }
 }

@@ -31,12 +31,18 @@ inline void conv_strip(const ConvImage& a, int co0, int y, int x0, float* out,
   }
   const std::size_t wstride = std::size_t(a.cin) * 9;
   const float* wbase = a.weight + std::size_t(co0) * wstride;
+  // Taps that only ever read the zero border (the rows above the first and below the last
+  // image row; the side columns of a one-pixel-wide image) add nothing: skip them.
+  const int ky0 = y == 0 ? 1 : 0;
+  const int ky1 = y == a.h - 1 ? 2 : 3;
+  const int kx0 = a.w == 1 ? 1 : 0;
+  const int kx1 = a.w == 1 ? 2 : 3;
   for (int ci = 0; ci < a.cin; ++ci) {
     const float* xr = a.xpad + ci * plane + std::size_t(y) * a.ps + x0;
     const float* wc = wbase + ci * 9;
-    for (int ky = 0; ky < 3; ++ky) {
+    for (int ky = ky0; ky < ky1; ++ky) {
       const float* r = xr + std::size_t(ky) * a.ps;
-      for (int kx = 0; kx < 3; ++kx) {
+      for (int kx = kx0; kx < kx1; ++kx) {
         FloatBatch v[S];
         for (int s = 0; s < S; ++s) {
           v[s] = FloatBatch::load_unaligned(r + kx + s * V);
@@ -175,20 +181,33 @@ void Conv<kLevel>::forward_pool(const ConvImage& a, int k, float* y, std::uint8_
           best.store_unaligned(vmax + x);
           best_r.store_unaligned(vidx + x);
         }
+        // Window maxima over columns: m[x] = max_j vmax[x + j] (first j wins ties), computed in
+        // place in increasing x (a vector at x only reads entries at or after x).
+        const int vec_end = (width + V - 1) / V * V;
+        for (int x = vec_end; x < vec_end + k + V; ++x) {
+          vmax[x] = 0.0f;
+          vidx[x] = 0.0f;
+        }
+        for (int x = 0; x < width; x += V) {
+          FloatBatch best = FloatBatch::load_unaligned(vmax + x);
+          FloatBatch best_r = FloatBatch::load_unaligned(vidx + x);
+          FloatBatch best_j(0.0f);
+          for (int j = 1; j < k; ++j) {
+            const FloatBatch v = FloatBatch::load_unaligned(vmax + x + j);
+            const auto greater = v > best;
+            best = xsimd::select(greater, v, best);
+            best_r = xsimd::select(greater, FloatBatch::load_unaligned(vidx + x + j), best_r);
+            best_j = xsimd::select(greater, FloatBatch(static_cast<float>(j)), best_j);
+          }
+          best.store_unaligned(vmax + x);
+          xsimd::fma(best_r, FloatBatch(static_cast<float>(k)), best_j).store_unaligned(vidx + x);
+        }
         const std::size_t out_off = (std::size_t(co0 + c) * oh + py) * ow;
         for (int ox = 0; ox < ow; ++ox) {
-          const int x0 = ox * k;
-          float best = vmax[x0];
-          int best_i = static_cast<int>(vidx[x0]) * k;
-          for (int kx = 1; kx < k; ++kx) {
-            if (vmax[x0 + kx] > best) {
-              best = vmax[x0 + kx];
-              best_i = static_cast<int>(vidx[x0 + kx]) * k + kx;
-            }
-          }
+          const float best = vmax[ox * k];
           y[out_off + ox] = best > 0.0f ? best : 0.0f;
           if (argmax) {
-            argmax[out_off + ox] = static_cast<std::uint8_t>(best_i);
+            argmax[out_off + ox] = static_cast<std::uint8_t>(vidx[ox * k]);
           }
         }
       }

@@ -47,6 +47,8 @@ struct AlignedFree {
 using AlignedFloats = std::unique_ptr<float[], AlignedFree>;
 // `count` floats, 64-byte aligned, zero-filled. Throws std::bad_alloc.
 AlignedFloats aligned_alloc_floats(std::size_t count);
+// Same, not initialised (for arenas, whose users initialise what they take).
+AlignedFloats aligned_alloc_floats_uninitialized(std::size_t count);
 
 // An owning, contiguous float32 tensor. Copying is explicit (clone()); moving is cheap.
 class Tensor {
