@@ -217,6 +217,41 @@ void register_steps(Bench& b) {
       });
     }
   }
+  // A training clip as the design trains it: 50 steps at batch 16 on one tape, then backward.
+  // Reports the tape's memory (values + saved data after the forward pass), the peak with the
+  // gradients, and the largest per-op working memory. The flow inputs are the caller's memory
+  // and referenced, not copied (their size is reported separately).
+  benchmark::RegisterBenchmark(
+      "tape/clip50_b16_forward_backward",
+      [&b](benchmark::State& st) {
+        const nn::NetworkConfig& c = b.config;
+        const int n = 16, steps = 50;
+        const Inputs in = make_inputs(c, n);
+        for (auto _ : st) {
+          Tape tape(true);
+          auto state = b.net.zero_state(tape, n);
+          std::vector<Var> outs;
+          for (int t = 0; t < steps; ++t) {
+            outs.push_back(b.net.step(
+                tape, tape.constant(in.flow.data(), Shape::nchw(n, c.in_channels, c.in_h, c.in_w)),
+                tape.constant(in.poses.data(), Shape::nc(n, c.pose_features)), state));
+          }
+          st.counters["tape_MB"] = double(tape.arena_bytes_in_use()) / 1e6;
+          st.counters["nodes"] = double(tape.node_count());
+          for (Var q : outs) {
+            float* g = tape.grad(q);
+            for (int i = 0; i < n * 4; ++i) {
+              g[i] = 1.0f;
+            }
+          }
+          tape.backward();
+          st.counters["with_grads_MB"] = double(tape.arena_bytes_peak()) / 1e6;
+          st.counters["op_temp_MB"] = double(tape.temp_bytes_peak()) / 1e6;
+          st.counters["inputs_MB"] = double(in.flow.size() * sizeof(float)) * steps / 1e6;
+        }
+      })
+      ->Iterations(1)
+      ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("fma_peak/12_accumulators", [peak](benchmark::State& st) {
     for (auto _ : st) {
     }

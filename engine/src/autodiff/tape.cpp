@@ -99,6 +99,7 @@ void Tape::backward() {
       }
     }
     if (any) {
+      begin_op();
       node.backward(*this, node);
     }
   }
@@ -108,6 +109,7 @@ void Tape::clear() {
   values_.clear();
   nodes_.clear();
   arena_.reset();
+  temp_.reset();
 }
 
 }  // namespace dvs::engine

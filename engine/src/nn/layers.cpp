@@ -44,7 +44,7 @@ void conv_backward(Tape& tape, const TapeNode& node) {
   const Var x{node.in[0]}, y{node.out[0]};
   const ops::Conv3x3Shape s = conv_shape(tape, x, layer);
   const float* gy = tape.grad_or_null(y);
-  float* dy = tape.scratch(s.out_numel());
+  float* dy = tape.temp(s.out_numel());
   if (node.iarg) {  // ReLU: only positive outputs pass the gradient
     std::memset(dy, 0, s.out_numel() * sizeof(float));
     ops::relu_backward_reference(tape.data(y), gy, dy, s.out_numel());
@@ -56,7 +56,7 @@ void conv_backward(Tape& tape, const TapeNode& node) {
     ops::conv3x3_backward_reference(s, tape.data(x), layer.weight.value.data(), dy, dx,
                                     layer.weight.grad.data(), layer.bias.grad.data());
   } else {
-    float* scratch = tape.scratch(ops::conv3x3_backward_scratch_floats(s));
+    float* scratch = tape.temp(ops::conv3x3_backward_scratch_floats(s));
     ops::conv3x3_backward(s, tape.data(x), layer.weight.value.data(), dy, dx,
                           layer.weight.grad.data(), layer.bias.grad.data(), scratch,
                           tape.backend().level);
@@ -73,13 +73,13 @@ void conv_pool_backward(Tape& tape, const TapeNode& node) {
   const std::size_t pooled = std::size_t(ps.planes) * ps.out_h() * ps.out_w();
   // The pooled output is max(ReLU(conv)); its gradient reaches the window's argmax only where
   // the output is positive.
-  float* gp = tape.scratch(pooled);
+  float* gp = tape.temp(pooled);
   const float* gy = tape.grad_or_null(y);
   const float* yv = tape.data(y);
   for (std::size_t i = 0; i < pooled; ++i) {
     gp[i] = yv[i] > 0.0f ? gy[i] : 0.0f;
   }
-  float* dconv = tape.scratch(s.out_numel());
+  float* dconv = tape.temp(s.out_numel());
   std::memset(dconv, 0, s.out_numel() * sizeof(float));
   ops::maxpool_backward_reference(ps, gp, static_cast<const std::uint8_t*>(node.saved), dconv);
   float* dx = grad_if(tape, x);
@@ -87,7 +87,7 @@ void conv_pool_backward(Tape& tape, const TapeNode& node) {
     ops::conv3x3_backward_reference(s, tape.data(x), layer.weight.value.data(), dconv, dx,
                                     layer.weight.grad.data(), layer.bias.grad.data());
   } else {
-    float* scratch = tape.scratch(ops::conv3x3_backward_scratch_floats(s));
+    float* scratch = tape.temp(ops::conv3x3_backward_scratch_floats(s));
     ops::conv3x3_backward(s, tape.data(x), layer.weight.value.data(), dconv, dx,
                           layer.weight.grad.data(), layer.bias.grad.data(), scratch,
                           tape.backend().level);
@@ -101,7 +101,7 @@ void linear_backward(Tape& tape, const TapeNode& node) {
   const ops::LinearShape s{static_cast<int>(tape.shape(x)[0]), layer.in, layer.out};
   const std::size_t n = std::size_t(s.n) * s.out;
   const float* gy = tape.grad_or_null(y);
-  float* dy = tape.scratch(n);
+  float* dy = tape.temp(n);
   if (node.iarg) {
     std::memset(dy, 0, n * sizeof(float));
     ops::relu_backward_reference(tape.data(y), gy, dy, n);
@@ -124,7 +124,7 @@ void lstm_backward(Tape& tape, const TapeNode& node) {
   const Var x{node.in[0]}, h{node.in[1]}, c{node.in[2]};
   const Var h_out{node.out[0]}, c_out{node.out[1]};
   const ops::LstmShape s{static_cast<int>(tape.shape(x)[0]), layer.in, layer.hidden};
-  float* scratch = tape.scratch(std::size_t(s.n) * 4 * s.hidden);
+  float* scratch = tape.temp(std::size_t(s.n) * 4 * s.hidden);
   const float* gates = static_cast<const float*>(node.saved);
   float* dx = grad_if(tape, x);
   float* dh = grad_if(tape, h);
@@ -210,6 +210,7 @@ void Conv3x3::init(Rng& rng) {
 }
 
 Var Conv3x3::forward(Tape& tape, Var x, bool relu) const {
+  tape.begin_op();
   const ops::Conv3x3Shape s = conv_shape(tape, x, *this);
   const Var y = tape.make(Shape::nchw(s.n, s.cout, s.h, s.w), true);
   float* yd = tape.mutable_data(y);
@@ -219,7 +220,7 @@ Var Conv3x3::forward(Tape& tape, Var x, bool relu) const {
       ops::relu_forward_reference(yd, yd, s.out_numel());
     }
   } else {
-    float* scratch = tape.scratch(ops::conv3x3_scratch_floats(s));
+    float* scratch = tape.temp(ops::conv3x3_scratch_floats(s));
     ops::conv3x3_forward(s, tape.data(x), weight.value.data(), bias.value.data(), yd, relu, scratch,
                          tape.backend().level);
   }
@@ -236,6 +237,7 @@ Var Conv3x3::forward(Tape& tape, Var x, bool relu) const {
 }
 
 Var Conv3x3::forward_relu_pool(Tape& tape, Var x, int k) const {
+  tape.begin_op();
   const ops::Conv3x3Shape s = conv_shape(tape, x, *this);
   expect(k >= 1 && k <= 16 && k <= s.h && k <= s.w, [&] {
     return weight.name + ": pool " + std::to_string(k) + " does not fit " +
@@ -244,15 +246,15 @@ Var Conv3x3::forward_relu_pool(Tape& tape, Var x, int k) const {
   const ops::MaxPoolShape ps{s.n * s.cout, s.h, s.w, k};
   const Var y = tape.make(Shape::nchw(s.n, s.cout, ps.out_h(), ps.out_w()), true);
   const std::size_t pooled = static_cast<std::size_t>(tape.shape(y).numel());
-  std::uint8_t* argmax = tape.recording() ? tape.scratch_as<std::uint8_t>(pooled) : nullptr;
+  std::uint8_t* argmax = tape.recording() ? tape.saved_as<std::uint8_t>(pooled) : nullptr;
   float* yd = tape.mutable_data(y);
   if (tape.backend().reference) {
-    float* conv = tape.scratch(s.out_numel());
+    float* conv = tape.temp(s.out_numel());
     ops::conv3x3_forward_reference(s, tape.data(x), weight.value.data(), bias.value.data(), conv);
     ops::relu_forward_reference(conv, conv, s.out_numel());
     ops::maxpool_forward_reference(ps, conv, yd, argmax);
   } else {
-    float* scratch = tape.scratch(ops::conv3x3_scratch_floats(s));
+    float* scratch = tape.temp(ops::conv3x3_scratch_floats(s));
     ops::conv3x3_relu_maxpool_forward(s, k, tape.data(x), weight.value.data(), bias.value.data(),
                                       yd, argmax, scratch, tape.backend().level);
   }
@@ -284,6 +286,7 @@ void Linear::init(Rng& rng) {
 }
 
 Var Linear::forward(Tape& tape, Var x, bool relu) const {
+  tape.begin_op();
   const Shape& xs = tape.shape(x);
   expect(xs.rank >= 1 && xs.numel() == xs[0] * in, [&] {
     return weight.name + ": expected input [n][" + std::to_string(in) + "], got " + xs.to_string();
@@ -343,6 +346,7 @@ const ops::LstmPacked& LstmCell::packed() const {
 }
 
 LstmCell::State LstmCell::forward(Tape& tape, Var x, State state) const {
+  tape.begin_op();
   const Shape& xs = tape.shape(x);
   const int n = static_cast<int>(xs[0]);
   expect(xs.numel() == std::int64_t(n) * in, [&] {
@@ -356,7 +360,7 @@ LstmCell::State LstmCell::forward(Tape& tape, Var x, State state) const {
          });
   const ops::LstmShape s{n, in, hidden};
   const State out{tape.make(Shape::nc(n, hidden), true), tape.make(Shape::nc(n, hidden), true)};
-  float* gates = tape.recording() ? tape.scratch(std::size_t(n) * 4 * hidden) : nullptr;
+  float* gates = tape.recording() ? tape.saved(std::size_t(n) * 4 * hidden) : nullptr;
   if (tape.backend().reference) {
     ops::lstm_forward_reference(s, tape.data(x), tape.data(state.h), tape.data(state.c),
                                 w_ih.value.data(), w_hh.value.data(), b_ih.value.data(),
@@ -404,6 +408,7 @@ Var relu(Tape& tape, Var x) {
 }
 
 Var maxpool(Tape& tape, Var x, int k) {
+  tape.begin_op();
   const Shape& s = tape.shape(x);
   expect(s.rank == 4, [&] { return "maxpool: expected NCHW input, got " + s.to_string(); });
   const ops::MaxPoolShape ps{static_cast<int>(s[0] * s[1]), static_cast<int>(s[2]),
@@ -413,7 +418,7 @@ Var maxpool(Tape& tape, Var x, int k) {
   const bool grad = any_requires_grad(tape, {x});
   const Var y = tape.make(Shape::nchw(s[0], s[1], ps.out_h(), ps.out_w()), grad);
   const std::size_t n = static_cast<std::size_t>(tape.shape(y).numel());
-  std::uint8_t* argmax = tape.scratch_as<std::uint8_t>(n);
+  std::uint8_t* argmax = tape.saved_as<std::uint8_t>(n);
   if (tape.backend().reference) {
     ops::maxpool_forward_reference(ps, tape.data(x), tape.mutable_data(y), argmax);
   } else {

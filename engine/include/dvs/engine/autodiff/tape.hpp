@@ -83,11 +83,17 @@ class Tape {
   // The gradient if any contribution reached v, else null.
   const float* grad_or_null(Var v) const;
 
-  float* scratch(std::size_t floats) { return arena_.alloc(floats); }
+  // Memory an op keeps for its backward pass (argmax indices, gate activations): lives as long
+  // as the tape's values.
+  float* saved(std::size_t floats) { return arena_.alloc(floats); }
   template <class T>
-  T* scratch_as(std::size_t count) {
+  T* saved_as(std::size_t count) {
     return arena_.alloc_as<T>(count);
   }
+  // Working memory of one op (padded copies, full-resolution gradients): valid until the next
+  // op starts. Ops call begin_op() first; backward() does it before every node.
+  float* temp(std::size_t floats) { return temp_.alloc(floats); }
+  void begin_op() { temp_.reset(); }
 
   void record(const TapeNode& node);
   // Runs every recorded node in reverse order. Seed the outputs' gradients first via grad().
@@ -97,8 +103,11 @@ class Tape {
 
   std::size_t node_count() const { return nodes_.size(); }
   std::size_t value_count() const { return values_.size(); }
+  // Values, gradients and saved data (the tape proper).
   std::size_t arena_bytes_in_use() const { return arena_.used_floats() * sizeof(float); }
   std::size_t arena_bytes_peak() const { return arena_.peak_floats() * sizeof(float); }
+  // The largest working memory any single op needed.
+  std::size_t temp_bytes_peak() const { return temp_.peak_floats() * sizeof(float); }
 
  private:
   struct Value {
@@ -115,6 +124,7 @@ class Tape {
   std::vector<Value> values_;
   std::vector<TapeNode> nodes_;
   Arena arena_;
+  Arena temp_;
   Backend backend_;
   bool recording_;
 };
