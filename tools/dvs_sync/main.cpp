@@ -1,5 +1,6 @@
 // dvs_sync: gyro-to-video time sync of a phone capture from tracked features.
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -39,6 +40,7 @@ usage: dvs_sync --capture DIR --first N --last M [options]
   --trim F             fraction of smallest residuals in the cost (default 0.9)
   --huber PX           Huber threshold in px (default 2)
   --max-corners N      corners per frame (default 300)
+  --focal-scale K      multiply fx, fy of the capture's intrinsics by K (default 1)
   --help               this text
 
 Output: medians of |gyro-predicted - tracked| in px before and after sync, the estimates, and
@@ -52,6 +54,7 @@ struct Args {
   double range_ms = 250, step_ms = 1, readout_ms = 33.312, trim = 0.9, huber = 2;
   bool fixed_readout = false;
   int max_corners = 300;
+  double focal_scale = 1.0;
 };
 
 [[noreturn]] void usage_error(const std::string& msg) {
@@ -115,6 +118,8 @@ Args parse(int argc, char** argv) {
       a.trim = number(f, v);
     } else if (f == "--huber") {
       a.huber = number(f, v);
+    } else if (f == "--focal-scale") {
+      a.focal_scale = number(f, v);
     } else if (f == "--max-corners") {
       a.max_corners = static_cast<int>(number(f, v));
     } else {
@@ -126,6 +131,9 @@ Args parse(int argc, char** argv) {
   }
   if (a.matches_in.empty() && (a.first < 0 || a.last <= a.first)) {
     usage_error("--first N --last M with M > N are required unless --matches-in is given");
+  }
+  if (!(a.focal_scale > 0)) {
+    usage_error("--focal-scale must be > 0");
   }
   if (a.step_ms <= 0 || a.range_ms < 0 || a.shift_hi < a.shift_lo) {
     usage_error("--step-ms must be > 0, --offset-range-ms >= 0 and --shifts A:B with A <= B");
@@ -145,6 +153,8 @@ int run(const Args& a) {
   PhoneCaptureOptions cap;
   cap.limits.gap_policy = GapPolicy::kWarn;  // the capture has one 235 ms gyro gap at +70 s
   cap.readout_ns = ms_to_ns(a.readout_ms);
+  cap.intrinsics.fx *= a.focal_scale;
+  cap.intrinsics.fy *= a.focal_scale;
   SensorWarnings warnings;
   const SensorLog log = read_phone_capture(a.capture, cap, &warnings);
   for (const auto& w : warnings) {
@@ -228,6 +238,23 @@ int run(const Args& a) {
     return 1;
   }
   const SyncResult& r = best.r;
+  if (r.axis_map_costs.size() > 1) {
+    // The runners-up show how clearly the map is determined.
+    const auto maps = all_axis_maps();
+    std::vector<std::size_t> order(r.axis_map_costs.size());
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      order[i] = i;
+    }
+    std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+      return r.axis_map_costs[x] < r.axis_map_costs[y];
+    });
+    std::printf("\nbest axis maps at s=%d (coarse cost):", best.shift);
+    for (std::size_t k = 0; k < std::min<std::size_t>(5, order.size()); ++k) {
+      std::printf(" %s %.3f", orientation_from_axis_map(maps[order[k]]).c_str(),
+                  r.axis_map_costs[order[k]]);
+    }
+    std::printf("\n");
+  }
   std::printf(
       "\nresult: frame file N starts at framestamp.txt 0-based row N%+d (1-based row N%+d)\n",
       best.shift, best.shift + 1);

@@ -38,15 +38,16 @@ TEST(PhoneSync, FindsTheAxisMapOffsetAndReadoutOfTheFullCapture) {
   ASSERT_EQ(f.rows.size(), 1128u);
   // Frame file N is framestamp.txt's 1-based row N (0-based row N - 1).
   const SyncResult r = estimate_time_sync(make_sync_problem(f.log, f.rows, -1), phone_options());
-  EXPECT_EQ(orientation_from_axis_map(r.axis_map), "YXz");
-  EXPECT_NEAR(r.axis_map.determinant(), 1.0, 1e-12);
-  // The centre row's offset (offset + readout/2) is what the data pins down best: 11.66 ms on
+  EXPECT_EQ(orientation_from_axis_map(r.axis_map), "YXZ");
+  // image = (wy, wx, wz): a reflection, so the rates follow the opposite sign convention.
+  EXPECT_NEAR(r.axis_map.determinant(), -1.0, 1e-12);
+  // The centre row's offset (offset + readout/2) is what the data pins down best: 11.78 ms on
   // all frames; offset and readout alone trade off against each other on a short cut.
   const double centre_ms = (r.offset_ns + r.readout_ns / 2) / 1e6;
-  EXPECT_NEAR(centre_ms, 11.66, 1.0);
-  EXPECT_NEAR(r.offset_ns / 1e6, -3.05, 5.0);
-  EXPECT_NEAR(r.readout_ns / 1e6, 29.4, 8.0);
-  EXPECT_LT(r.median_px, 1.8);
+  EXPECT_NEAR(centre_ms, 11.78, 1.0);
+  EXPECT_NEAR(r.offset_ns / 1e6, -3.14, 5.0);
+  EXPECT_NEAR(r.readout_ns / 1e6, 29.8, 8.0);
+  EXPECT_LT(r.median_px, 1.7);
   EXPECT_GT(r.median_px_initial, 2.0 * r.median_px);
   EXPECT_GT(r.median_px_no_rotation, 2.0 * r.median_px);
 }
@@ -55,7 +56,7 @@ TEST(PhoneSync, TheZeroBasedReadingNeedsOneFrameMoreOffset) {
   const PhoneFixture f;
   SyncOptions o = phone_options();
   o.axis_search = AxisSearch::kFixed;
-  o.axis_map = axis_map_from_orientation("YXz");
+  o.axis_map = axis_map_from_orientation("YXZ");
   const SyncResult one_based = estimate_time_sync(make_sync_problem(f.log, f.rows, -1), o);
   const SyncResult zero_based = estimate_time_sync(make_sync_problem(f.log, f.rows, 0), o);
   // The frame period is 33.3125 ms here; both readings explain the motion equally well, and the

@@ -96,6 +96,24 @@ TEST(TimeSync, RecoversOffsetReadoutAndAxisMapTogether) {
   EXPECT_LT(r.median_px, 0.6);
 }
 
+TEST(TimeSync, TellsAReflectionFromItsNegation) {
+  Truth truth;
+  truth.axis_map = axis_map_from_orientation("YXZ");  // the paper dataset's swap, det -1
+  const SyncProblem p = make_problem(truth, 6);
+  SyncOptions o;
+  o.axis_search = AxisSearch::kAll48;
+  o.readout_ns = truth.readout_ns;
+  const SyncResult r = estimate_time_sync(p, o);
+  EXPECT_EQ(orientation_from_axis_map(r.axis_map), "YXZ");
+  EXPECT_LT(std::llabs(r.offset_ns - truth.offset_ns), 1'000'000) << r.offset_ns;
+  // -M conjugates the same way; only the rate sign tells them apart, and it must.
+  const double at_truth =
+      median_of(sync_residuals(p, truth.offset_ns, truth.readout_ns, truth.axis_map));
+  const double negated =
+      median_of(sync_residuals(p, truth.offset_ns, truth.readout_ns, -truth.axis_map));
+  EXPECT_GT(negated, 10.0 * at_truth);
+}
+
 TEST(TimeSync, NegativeOffsetAndNoRollingShutter) {
   Truth truth;
   truth.offset_ns = -81'234'000;

@@ -29,7 +29,9 @@ struct SyncPoint {
 class SyncEvaluator {
  public:
   SyncEvaluator(const SyncProblem& p, const SyncOptions& o)
-      : track_(OrientationTrack::from_gyro(p.gyro)), options_(o) {
+      : track_(OrientationTrack::from_gyro(p.gyro)),
+        negated_track_(OrientationTrack::from_gyro(negated(p.gyro))),
+        options_(o) {
     const Intrinsics& k = p.intrinsics;
     if (!(k.fx > 0 && k.fy > 0) || k.height <= 0) {
       throw std::invalid_argument("time sync: intrinsics need fx, fy > 0 and a height");
@@ -83,9 +85,18 @@ class SyncEvaluator {
     return {std::llround(ta), std::llround(tb)};
   }
 
-  Eigen::Matrix3d device_rotation(const SyncPoint& s, double c, double r) const {
+  // The rotation in device axes from t_a to t_b, integrated from +omega, or from -omega for a
+  // reflection map: for det M = -1, M [v]x M^T = -[M v]x, so integrating M omega equals
+  // conjugating the integral of -omega by M (and +omega for det M = +1).
+  Eigen::Matrix3d device_rotation(const SyncPoint& s, double c, double r, bool reflected) const {
     const auto [ta, tb] = times(s, c, r);
-    return to_rotation_matrix(track_.relative(ta, tb).q);
+    return to_rotation_matrix((reflected ? negated_track_ : track_).relative(ta, tb).q);
+  }
+
+  // R_image = M R_dev M^T, equal to integrating the mapped rates M omega directly.
+  Eigen::Matrix3d image_rotation(const SyncPoint& s, double c, double r,
+                                 const Eigen::Matrix3d& M) const {
+    return M * device_rotation(s, c, r, M.determinant() < 0) * M.transpose();
   }
 
   double residual(const SyncPoint& s, const Eigen::Matrix3d& R_image) const {
@@ -100,7 +111,7 @@ class SyncEvaluator {
     std::vector<double> out;
     out.reserve(points_.size());
     for (const SyncPoint& s : points_) {
-      out.push_back(residual(s, M * device_rotation(s, c, r) * M.transpose()));
+      out.push_back(residual(s, image_rotation(s, c, r, M)));
     }
     return out;
   }
@@ -134,16 +145,24 @@ class SyncEvaluator {
   // Coarse costs for every map at one offset: the device rotations are shared by all maps.
   std::vector<double> coarse_costs(double c, double r,
                                    const std::vector<Eigen::Matrix3d>& maps) const {
+    bool any_reflection = false;
+    for (const Eigen::Matrix3d& M : maps) {
+      any_reflection = any_reflection || M.determinant() < 0;
+    }
     std::vector<Eigen::Matrix3d> rot;
-    rot.reserve(coarse_.size());
+    std::vector<Eigen::Matrix3d> rot_reflected;
     for (const std::size_t i : coarse_) {
-      rot.push_back(device_rotation(points_[i], c, r));
+      rot.push_back(device_rotation(points_[i], c, r, false));
+      if (any_reflection) {
+        rot_reflected.push_back(device_rotation(points_[i], c, r, true));
+      }
     }
     std::vector<double> out;
     std::vector<double> res(coarse_.size());
     for (const Eigen::Matrix3d& M : maps) {
+      const auto& R = M.determinant() < 0 ? rot_reflected : rot;
       for (std::size_t k = 0; k < coarse_.size(); ++k) {
-        res[k] = residual(points_[coarse_[k]], M * rot[k] * M.transpose());
+        res[k] = residual(points_[coarse_[k]], M * R[k] * M.transpose());
       }
       out.push_back(cost_of(res));
     }
@@ -157,7 +176,15 @@ class SyncEvaluator {
   }
 
  private:
+  static std::vector<GyroSample> negated(std::vector<GyroSample> g) {
+    for (GyroSample& s : g) {
+      s.omega = -s.omega;
+    }
+    return g;
+  }
+
   OrientationTrack track_;
+  OrientationTrack negated_track_;
   SyncOptions options_;
   Eigen::Matrix3d K_;
   std::vector<SyncPoint> points_;
@@ -253,7 +280,7 @@ std::vector<double> sync_residuals(const SyncProblem& problem, TimeNs offset_ns,
   for (const SyncPoint& s : ev.points()) {
     const double r = static_cast<double>(readout_ns);
     const double c = static_cast<double>(offset_ns) + ev.half_readout(r);
-    out.push_back(ev.residual(s, axis_map * ev.device_rotation(s, c, r) * axis_map.transpose()));
+    out.push_back(ev.residual(s, ev.image_rotation(s, c, r, axis_map)));
   }
   return out;
 }
