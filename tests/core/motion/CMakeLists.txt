@@ -4,5 +4,6 @@ dvs_add_test(core_motion_tests
     gyro_integration_test.cpp
     pose_queue_test.cpp
     pose_history_test.cpp
+    fixed_integration_test.cpp
   LIBS dvs_core
   LABELS core)

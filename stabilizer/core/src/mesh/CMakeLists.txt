@@ -1,3 +1,4 @@
 target_sources(dvs_core PRIVATE
   warp_mesh.cpp
+  fixed_mesh.cpp
 )
