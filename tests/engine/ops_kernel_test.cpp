@@ -25,6 +25,7 @@ std::vector<Conv3x3Shape> conv_shapes() {
   std::vector<Conv3x3Shape> s = {
       {1, 1, 1, 1, 1},  {1, 3, 5, 4, 7},   {2, 4, 8, 9, 17},  {1, 5, 3, 6, 33},
       {1, 2, 9, 5, 16}, {1, 8, 16, 8, 15}, {2, 3, 13, 7, 49}, {1, 16, 12, 4, 31},
+      {2, 5, 35, 3, 1}, {1, 6, 64, 1, 1},  {1, 9, 31, 2, 13},
   };
   if (!testing::light_mode()) {
     s.push_back({1, 4, 8, 24, 130});
@@ -66,8 +67,9 @@ TEST(ConvKernel, ForwardMatchesReferenceAtEveryLevel) {
 TEST(ConvKernel, FusedReluMaxPoolMatchesUnfusedReference) {
   TestRng rng(2);
   std::vector<std::pair<Conv3x3Shape, int>> cases = {
-      {{1, 3, 5, 8, 8}, 4},   {{2, 4, 8, 9, 17}, 4}, {{1, 2, 3, 7, 33}, 2},
-      {{1, 5, 9, 12, 20}, 3}, {{1, 1, 1, 4, 4}, 4},  {{1, 8, 16, 16, 30}, 4},
+      {{1, 3, 5, 8, 8}, 4},   {{2, 4, 8, 9, 17}, 4},  {{1, 2, 3, 7, 33}, 2},
+      {{1, 5, 9, 12, 20}, 3}, {{1, 1, 1, 4, 4}, 4},   {{1, 8, 16, 16, 30}, 4},
+      {{2, 7, 33, 4, 7}, 4},  {{1, 3, 40, 9, 11}, 2}, {{1, 32, 64, 4, 7}, 4},
   };
   if (!testing::light_mode()) {
     cases.push_back({{1, 4, 8, 27, 48}, 4});
@@ -85,22 +87,27 @@ TEST(ConvKernel, FusedReluMaxPoolMatchesUnfusedReference) {
     std::vector<std::uint8_t> ref_arg(pooled);
     maxpool_forward_reference(ps, conv.data(), ref.data(), ref_arg.data());
     for (simd::Level level : runnable_levels()) {
-      std::vector<float> y(pooled);
-      std::vector<std::uint8_t> arg(pooled);
-      std::vector<float> scratch(conv3x3_scratch_floats(s));
-      conv3x3_relu_maxpool_forward(s, k, x.data(), w.data(), b.data(), y.data(), arg.data(),
-                                   scratch.data(), level);
-      for (std::size_t i = 0; i < pooled; ++i) {
-        ASSERT_NEAR(y[i], ref[i], conv_abs_bound(s)) << simd::level_name(level) << " i=" << i;
-        ASSERT_LT(arg[i], k * k);
-        // Near-ties may pick another winner; the value at the chosen position must be the max.
-        if (y[i] > 0.0f) {
-          const int plane = static_cast<int>(i / (ps.out_h() * ps.out_w()));
-          const int rem = static_cast<int>(i % (ps.out_h() * ps.out_w()));
-          const int oy = rem / ps.out_w(), ox = rem % ps.out_w();
-          const float at =
-              conv[(std::size_t(plane) * s.h + oy * k + arg[i] / k) * s.w + ox * k + arg[i] % k];
-          ASSERT_NEAR(at, ref[i], 2 * conv_abs_bound(s));
+      std::vector<float> packed(conv3x3_channels_last_floats(s));
+      conv3x3_pack_channels_last(s, w.data(), b.data(), packed.data());
+      for (const float* cl :
+           {static_cast<const float*>(nullptr), static_cast<const float*>(packed.data())}) {
+        std::vector<float> y(pooled);
+        std::vector<std::uint8_t> arg(pooled);
+        std::vector<float> scratch(conv3x3_scratch_floats(s));
+        conv3x3_relu_maxpool_forward(s, k, x.data(), w.data(), b.data(), y.data(), arg.data(),
+                                     scratch.data(), level, cl);
+        for (std::size_t i = 0; i < pooled; ++i) {
+          ASSERT_NEAR(y[i], ref[i], conv_abs_bound(s)) << simd::level_name(level) << " i=" << i;
+          ASSERT_LT(arg[i], k * k);
+          // Near-ties may pick another winner; the value at the chosen position must be the max.
+          if (y[i] > 0.0f) {
+            const int plane = static_cast<int>(i / (ps.out_h() * ps.out_w()));
+            const int rem = static_cast<int>(i % (ps.out_h() * ps.out_w()));
+            const int oy = rem / ps.out_w(), ox = rem % ps.out_w();
+            const float at =
+                conv[(std::size_t(plane) * s.h + oy * k + arg[i] / k) * s.w + ox * k + arg[i] % k];
+            ASSERT_NEAR(at, ref[i], 2 * conv_abs_bound(s));
+          }
         }
       }
     }

@@ -209,6 +209,24 @@ void Conv3x3::init(Rng& rng) {
   ++bias.version;
 }
 
+const float* Conv3x3::channels_last(const ops::Conv3x3Shape& s) const {
+  if (!ops::conv3x3_prefers_channels_last(s)) {
+    return nullptr;
+  }
+  const std::size_t need = ops::conv3x3_channels_last_floats(s);
+  const std::uint64_t versions = weight.version + bias.version;
+  if (need != packed_floats_) {  // first use (the size depends on cin and cout only)
+    packed_ = aligned_alloc_floats(need);
+    packed_floats_ = need;
+    packed_versions_ = ~versions;
+  }
+  if (versions != packed_versions_) {
+    ops::conv3x3_pack_channels_last(s, weight.value.data(), bias.value.data(), packed_.get());
+    packed_versions_ = versions;
+  }
+  return packed_.get();
+}
+
 Var Conv3x3::forward(Tape& tape, Var x, bool relu) const {
   tape.begin_op();
   const ops::Conv3x3Shape s = conv_shape(tape, x, *this);
@@ -222,7 +240,7 @@ Var Conv3x3::forward(Tape& tape, Var x, bool relu) const {
   } else {
     float* scratch = tape.temp(ops::conv3x3_scratch_floats(s));
     ops::conv3x3_forward(s, tape.data(x), weight.value.data(), bias.value.data(), yd, relu, scratch,
-                         tape.backend().level);
+                         tape.backend().level, channels_last(s));
   }
   TapeNode node;
   node.backward = conv_backward;
@@ -256,7 +274,7 @@ Var Conv3x3::forward_relu_pool(Tape& tape, Var x, int k) const {
   } else {
     float* scratch = tape.temp(ops::conv3x3_scratch_floats(s));
     ops::conv3x3_relu_maxpool_forward(s, k, tape.data(x), weight.value.data(), bias.value.data(),
-                                      yd, argmax, scratch, tape.backend().level);
+                                      yd, argmax, scratch, tape.backend().level, channels_last(s));
   }
   TapeNode node;
   node.backward = conv_pool_backward;

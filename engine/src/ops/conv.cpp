@@ -47,35 +47,87 @@ void check(const Conv3x3Shape& s) {
   }
 }
 
-}  // namespace
-
-std::size_t conv3x3_scratch_floats(const Conv3x3Shape& s) {
-  return std::size_t(s.cin) * padded_plane(s) + rowbuf_floats(s);
+int channels_last_stride(int cout) {
+  return (cout + kernels::kConvChannelBlock - 1) / kernels::kConvChannelBlock *
+         kernels::kConvChannelBlock;
 }
 
+}  // namespace
+
+bool conv3x3_prefers_channels_last(const Conv3x3Shape& s) {
+  return s.w < 16;
+}
+
+std::size_t conv3x3_channels_last_floats(const Conv3x3Shape& s) {
+  return (std::size_t(s.cin) * 9 + 1) * channels_last_stride(s.cout);
+}
+
+void conv3x3_pack_channels_last(const Conv3x3Shape& s, const float* weight, const float* bias,
+                                float* out) {
+  const int cp = channels_last_stride(s.cout);
+  std::memset(out, 0, conv3x3_channels_last_floats(s) * sizeof(float));
+  for (int co = 0; co < s.cout; ++co) {
+    for (int ci = 0; ci < s.cin; ++ci) {
+      for (int t = 0; t < 9; ++t) {
+        out[(std::size_t(ci) * 9 + t) * cp + co] = weight[(std::size_t(co) * s.cin + ci) * 9 + t];
+      }
+    }
+    out[std::size_t(s.cin) * 9 * cp + co] = bias ? bias[co] : 0.0f;
+  }
+}
+
+std::size_t conv3x3_scratch_floats(const Conv3x3Shape& s) {
+  return std::size_t(s.cin) * padded_plane(s) + rowbuf_floats(s) +
+         std::size_t(s.h) * s.w * channels_last_stride(s.cout);
+}
+
+namespace {
+float* channels_last_out(const Conv3x3Shape& s, float* scratch) {
+  return scratch + std::size_t(s.cin) * padded_plane(s) + rowbuf_floats(s);
+}
+}  // namespace
+
 void conv3x3_forward(const Conv3x3Shape& s, const float* x, const float* weight, const float* bias,
-                     float* y, bool relu, float* scratch, simd::Level level) {
+                     float* y, bool relu, float* scratch, simd::Level level,
+                     const float* channels_last) {
   check(s);
   float* xpad = scratch;
-  kernels::ConvImage img{xpad,
-                         padded_stride(s.w),
-                         s.cin,
-                         s.cout,
-                         s.h,
-                         s.w,
-                         weight,
-                         bias,
-                         xpad + std::size_t(s.cin) * padded_plane(s)};
+  const kernels::ConvImage img{xpad,
+                               padded_stride(s.w),
+                               s.cin,
+                               s.cout,
+                               s.h,
+                               s.w,
+                               weight,
+                               bias,
+                               xpad + std::size_t(s.cin) * padded_plane(s)};
+  const bool cl = channels_last != nullptr && conv3x3_prefers_channels_last(s);
+  const int cp = channels_last_stride(s.cout);
+  float* out = channels_last_out(s, scratch);
+  const std::size_t pixels = std::size_t(s.h) * s.w;
   for (int n = 0; n < s.n; ++n) {
-    pad_planes(x + std::size_t(n) * s.cin * s.h * s.w, s.cin, s.h, s.w, xpad);
-    float* yn = y + std::size_t(n) * s.cout * s.h * s.w;
-    simd::with_level(level, [&](auto l) { kernels::Conv<l.value>::forward(img, yn, relu, false); });
+    pad_planes(x + std::size_t(n) * s.cin * pixels, s.cin, s.h, s.w, xpad);
+    float* yn = y + std::size_t(n) * s.cout * pixels;
+    if (!cl) {
+      simd::with_level(level,
+                       [&](auto l) { kernels::Conv<l.value>::forward(img, yn, relu, false); });
+      continue;
+    }
+    simd::with_level(level, [&](auto l) {
+      kernels::Conv<l.value>::forward_channels_last(img, channels_last, cp, s.h, s.w, out);
+    });
+    for (int co = 0; co < s.cout; ++co) {
+      for (std::size_t p = 0; p < pixels; ++p) {
+        const float v = out[p * cp + co];
+        yn[co * pixels + p] = (relu && !(v > 0.0f)) ? 0.0f : v;
+      }
+    }
   }
 }
 
 void conv3x3_relu_maxpool_forward(const Conv3x3Shape& s, int k, const float* x, const float* weight,
                                   const float* bias, float* y, std::uint8_t* argmax, float* scratch,
-                                  simd::Level level) {
+                                  simd::Level level, const float* channels_last) {
   check(s);
   if (k < 1 || k > kernels::kConvMaxPool || k > s.h || k > s.w) {
     throw std::invalid_argument("conv3x3_relu_maxpool: pool size " + std::to_string(k) +
@@ -97,7 +149,40 @@ void conv3x3_relu_maxpool_forward(const Conv3x3Shape& s, int k, const float* x, 
     pad_planes(x + std::size_t(n) * s.cin * s.h * s.w, s.cin, s.h, s.w, xpad);
     float* yn = y + n * out_image;
     std::uint8_t* an = argmax ? argmax + n * out_image : nullptr;
-    simd::with_level(level, [&](auto l) { kernels::Conv<l.value>::forward_pool(img, k, yn, an); });
+    if (channels_last == nullptr || !conv3x3_prefers_channels_last(s)) {
+      simd::with_level(level,
+                       [&](auto l) { kernels::Conv<l.value>::forward_pool(img, k, yn, an); });
+      continue;
+    }
+    // Only the pixels that some window covers (floor mode drops the rest).
+    const int oh = s.h / k, ow = s.w / k, cw = ow * k;
+    const int cp = channels_last_stride(s.cout);
+    float* out = channels_last_out(s, scratch);
+    simd::with_level(level, [&](auto l) {
+      kernels::Conv<l.value>::forward_channels_last(img, channels_last, cp, oh * k, cw, out);
+    });
+    for (int co = 0; co < s.cout; ++co) {
+      for (int oy = 0; oy < oh; ++oy) {
+        for (int ox = 0; ox < ow; ++ox) {
+          float best = out[(std::size_t(oy * k) * cw + ox * k) * cp + co];
+          int best_i = 0;
+          for (int ky = 0; ky < k; ++ky) {
+            for (int kx = 0; kx < k; ++kx) {
+              const float v = out[(std::size_t(oy * k + ky) * cw + ox * k + kx) * cp + co];
+              if (v > best) {
+                best = v;
+                best_i = ky * k + kx;
+              }
+            }
+          }
+          const std::size_t o = (std::size_t(co) * oh + oy) * ow + ox;
+          yn[o] = best > 0.0f ? best : 0.0f;
+          if (an) {
+            an[o] = static_cast<std::uint8_t>(best_i);
+          }
+        }
+      }
+    }
   }
 }
 

@@ -115,6 +115,58 @@ int min_int(int a, int b) {
   return a < b ? a : b;
 }
 
+// Channels-last path: P pixels of one row x kConvChannelBlock output channels per block.
+#if defined(DVS_SIMD_ARCH_avx512)
+constexpr int kPixels = 4;
+#elif defined(DVS_SIMD_ARCH_sse2)
+constexpr int kPixels = 1;
+#else
+constexpr int kPixels = 3;
+#endif
+constexpr int kChannelVectors = kConvChannelBlock / V;
+
+template <int P>
+void cl_block(const ConvImage& a, const float* wcl, int coutp, int y, int x0, int co0, float* out,
+              int out_w) {
+  const std::size_t plane = std::size_t(a.h + 2) * a.ps;
+  const float* bias = wcl + std::size_t(a.cin) * 9 * coutp;
+  FloatBatch acc[P][kChannelVectors];
+  for (int j = 0; j < kChannelVectors; ++j) {
+    const FloatBatch b = FloatBatch::load_unaligned(bias + co0 + j * V);
+    for (int p = 0; p < P; ++p) {
+      acc[p][j] = b;
+    }
+  }
+  const int ky0 = y == 0 ? 1 : 0;
+  const int ky1 = y == a.h - 1 ? 2 : 3;
+  const int kx0 = a.w == 1 ? 1 : 0;
+  const int kx1 = a.w == 1 ? 2 : 3;
+  for (int ci = 0; ci < a.cin; ++ci) {
+    const float* xr = a.xpad + ci * plane + std::size_t(y) * a.ps + x0;
+    for (int ky = ky0; ky < ky1; ++ky) {
+      for (int kx = kx0; kx < kx1; ++kx) {
+        FloatBatch xv[P];
+        for (int p = 0; p < P; ++p) {
+          xv[p] = FloatBatch(xr[std::size_t(ky) * a.ps + p + kx]);
+        }
+        const float* w = wcl + (std::size_t(ci) * 9 + ky * 3 + kx) * coutp + co0;
+        for (int j = 0; j < kChannelVectors; ++j) {
+          const FloatBatch wv = FloatBatch::load_unaligned(w + j * V);
+          for (int p = 0; p < P; ++p) {
+            acc[p][j] = xsimd::fma(xv[p], wv, acc[p][j]);
+          }
+        }
+      }
+    }
+  }
+  for (int p = 0; p < P; ++p) {
+    float* o = out + (std::size_t(y) * out_w + x0 + p) * coutp + co0;
+    for (int j = 0; j < kChannelVectors; ++j) {
+      acc[p][j].store_unaligned(o + j * V);
+    }
+  }
+}
+
 }  // namespace
 
 template <>
@@ -210,6 +262,24 @@ void Conv<kLevel>::forward_pool(const ConvImage& a, int k, float* y, std::uint8_
             argmax[out_off + ox] = static_cast<std::uint8_t>(vidx[ox * k]);
           }
         }
+      }
+    }
+  }
+}
+
+template <>
+void Conv<kLevel>::forward_channels_last(const ConvImage& a, const float* wcl, int coutp, int out_h,
+                                         int out_w, float* out) {
+  for (int y = 0; y < out_h; ++y) {
+    int x0 = 0;
+    for (; x0 + kPixels <= out_w; x0 += kPixels) {
+      for (int co0 = 0; co0 < coutp; co0 += kConvChannelBlock) {
+        cl_block<kPixels>(a, wcl, coutp, y, x0, co0, out, out_w);
+      }
+    }
+    for (; x0 < out_w; ++x0) {
+      for (int co0 = 0; co0 < coutp; co0 += kConvChannelBlock) {
+        cl_block<1>(a, wcl, coutp, y, x0, co0, out, out_w);
       }
     }
   }

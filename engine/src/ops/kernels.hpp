@@ -26,6 +26,7 @@ struct ConvImage {
 inline constexpr int kConvMaxBlock = 8;
 inline constexpr int kConvMaxPool = 16;
 inline constexpr int kConvRowBufRows = kConvMaxBlock * kConvMaxPool + 2;
+inline constexpr int kConvChannelBlock = 32;
 
 template <simd::Level L>
 struct Conv {
@@ -33,6 +34,11 @@ struct Conv {
   static void forward(const ConvImage& a, float* y, bool relu, bool accumulate);
   // y [cout][h/k][w/k] = max-pool_k(ReLU(conv)), argmax nullable.
   static void forward_pool(const ConvImage& a, int k, float* y, std::uint8_t* argmax);
+  // Small images: output channels in the vector lanes. wcl is [cin][9][coutp] followed by the
+  // bias [coutp] (coutp = cout rounded up to kConvChannelBlock, zero-padded). Computes the
+  // pixels [0, out_h) x [0, out_w) into out [out_h * out_w][coutp] (bias added, no activation).
+  static void forward_channels_last(const ConvImage& a, const float* wcl, int coutp, int out_h,
+                                    int out_w, float* out);
   // dweight [cout][cin][9] += correlation of dypad and xpad; dbias += sums of dy. dypad has the
   // layout of xpad with cout channels.
   static void weight_grad(const float* xpad, const float* dypad, int ps, int cin, int cout, int h,

@@ -6,6 +6,7 @@
 
 #include "dvs/engine/autodiff/tape.hpp"
 #include "dvs/engine/nn/init.hpp"
+#include "dvs/engine/ops/conv.hpp"
 #include "dvs/engine/ops/lstm.hpp"
 
 namespace dvs::engine::nn {
@@ -27,6 +28,14 @@ class Conv3x3 {
   int cin, cout;
   mutable Parameter weight;  // [cout][cin][3][3]
   mutable Parameter bias;    // [cout]
+
+ private:
+  // The channels-last repacking for narrow images (see ops/conv.hpp), rebuilt when the
+  // parameters' versions change; null when `s` takes the other path.
+  const float* channels_last(const ops::Conv3x3Shape& s) const;
+  mutable AlignedFloats packed_;
+  mutable std::size_t packed_floats_ = 0;
+  mutable std::uint64_t packed_versions_ = ~std::uint64_t{0};
 };
 
 class Linear {

@@ -28,15 +28,27 @@ void conv3x3_backward_reference(const Conv3x3Shape& s, const float* x, const flo
 // Every optimized conv needs `scratch` of conv3x3_scratch_floats(s) floats (64-byte aligned):
 // a zero-bordered copy of the input (and row buffers). The caller owns it, e.g. an Arena.
 std::size_t conv3x3_scratch_floats(const Conv3x3Shape& s);
+
+// Narrow images (the 4x7 and 1x1 stages) would leave most lanes idle with pixels in the vector
+// lanes; they run with output channels in the lanes instead, from weights the caller repacked
+// once into [cin][9][cout'] + bias [cout'] (cout' = cout rounded up to 32, zero-padded). Pass
+// that array as `channels_last`; without it every shape takes the pixels-in-lanes path.
+bool conv3x3_prefers_channels_last(const Conv3x3Shape& s);
+std::size_t conv3x3_channels_last_floats(const Conv3x3Shape& s);
+void conv3x3_pack_channels_last(const Conv3x3Shape& s, const float* weight, const float* bias,
+                                float* out);
+
 void conv3x3_forward(const Conv3x3Shape& s, const float* x, const float* weight, const float* bias,
-                     float* y, bool relu, float* scratch, simd::Level level = simd::best_level());
+                     float* y, bool relu, float* scratch, simd::Level level = simd::best_level(),
+                     const float* channels_last = nullptr);
 
 // Fused conv + ReLU + k x k max-pool (stride k, floor mode): y [n][cout][h/k][w/k]. `argmax`
 // (nullable) receives, per output, the index ky*k+kx of the winner inside its window (first
 // maximum in row-major order), which is all the backward pass needs.
 void conv3x3_relu_maxpool_forward(const Conv3x3Shape& s, int k, const float* x, const float* weight,
                                   const float* bias, float* y, std::uint8_t* argmax, float* scratch,
-                                  simd::Level level = simd::best_level());
+                                  simd::Level level = simd::best_level(),
+                                  const float* channels_last = nullptr);
 
 // Accumulates (+=) into dx, dweight, dbias (each nullable). scratch: conv3x3_backward_scratch.
 std::size_t conv3x3_backward_scratch_floats(const Conv3x3Shape& s);
