@@ -285,49 +285,79 @@ void Conv<kLevel>::forward_channels_last(const ConvImage& a, const float* wcl, i
   }
 }
 
+namespace {
+// Output channels per weight-gradient block: the x loads of a row are shared by CO channels.
+#if defined(DVS_SIMD_ARCH_avx512) || defined(DVS_SIMD_ARCH_neon64)
+constexpr int kGradBlock = 3;
+#else
+constexpr int kGradBlock = 1;
+#endif
+
+template <int CO>
+void weight_grad_block(const float* xpad, const float* dypad, int ps, int cin, int h, int w,
+                       int co0, float* dweight) {
+  const std::size_t plane = std::size_t(h + 2) * ps;
+  for (int ci = 0; ci < cin; ++ci) {
+    const float* xc = xpad + ci * plane;
+    FloatBatch acc[CO][9];
+    for (int c = 0; c < CO; ++c) {
+      for (int t = 0; t < 9; ++t) {
+        acc[c][t] = FloatBatch(0.0f);
+      }
+    }
+    for (int yy = 0; yy < h; ++yy) {
+      const float* x0r = xc + std::size_t(yy) * ps;
+      const float* dr = dypad + co0 * plane + std::size_t(yy + 1) * ps + 1;
+      for (int x = 0; x < w; x += V) {
+        FloatBatch d[CO];
+        for (int c = 0; c < CO; ++c) {
+          d[c] = FloatBatch::load_unaligned(dr + c * plane + x);  // zeros past w
+        }
+        for (int ky = 0; ky < 3; ++ky) {
+          for (int kx = 0; kx < 3; ++kx) {
+            const FloatBatch xv = FloatBatch::load_unaligned(x0r + std::size_t(ky) * ps + x + kx);
+            for (int c = 0; c < CO; ++c) {
+              acc[c][ky * 3 + kx] = xsimd::fma(d[c], xv, acc[c][ky * 3 + kx]);
+            }
+          }
+        }
+      }
+    }
+    for (int c = 0; c < CO; ++c) {
+      float* dw = dweight + (std::size_t(co0 + c) * cin + ci) * 9;
+      for (int t = 0; t < 9; ++t) {
+        dw[t] += xsimd::hadd(acc[c][t]);
+      }
+    }
+  }
+}
+}  // namespace
+
 template <>
 void Conv<kLevel>::weight_grad(const float* xpad, const float* dypad, int ps, int cin, int cout,
                                int h, int w, float* dweight, float* dbias) {
   const std::size_t plane = std::size_t(h + 2) * ps;
-  for (int co = 0; co < cout; ++co) {
-    const float* dyc = dypad + co * plane;
-    if (dbias) {
+  if (dbias) {
+    for (int co = 0; co < cout; ++co) {
       FloatBatch sum(0.0f);
       for (int yy = 0; yy < h; ++yy) {
-        const float* r = dyc + std::size_t(yy + 1) * ps + 1;
+        const float* r = dypad + co * plane + std::size_t(yy + 1) * ps + 1;
         for (int x = 0; x < w; x += V) {
           sum += FloatBatch::load_unaligned(r + x);  // zeros past w
         }
       }
       dbias[co] += xsimd::hadd(sum);
     }
-    if (!dweight) {
-      continue;
-    }
-    for (int ci = 0; ci < cin; ++ci) {
-      const float* xc = xpad + ci * plane;
-      FloatBatch acc[9];
-      for (int t = 0; t < 9; ++t) {
-        acc[t] = FloatBatch(0.0f);
-      }
-      for (int yy = 0; yy < h; ++yy) {
-        const float* dr = dyc + std::size_t(yy + 1) * ps + 1;
-        const float* x0r = xc + std::size_t(yy) * ps;
-        for (int x = 0; x < w; x += V) {
-          const FloatBatch d = FloatBatch::load_unaligned(dr + x);
-          for (int ky = 0; ky < 3; ++ky) {
-            const float* xr = x0r + std::size_t(ky) * ps + x;
-            acc[ky * 3 + 0] = xsimd::fma(d, FloatBatch::load_unaligned(xr), acc[ky * 3 + 0]);
-            acc[ky * 3 + 1] = xsimd::fma(d, FloatBatch::load_unaligned(xr + 1), acc[ky * 3 + 1]);
-            acc[ky * 3 + 2] = xsimd::fma(d, FloatBatch::load_unaligned(xr + 2), acc[ky * 3 + 2]);
-          }
-        }
-      }
-      float* dw = dweight + (std::size_t(co) * cin + ci) * 9;
-      for (int t = 0; t < 9; ++t) {
-        dw[t] += xsimd::hadd(acc[t]);
-      }
-    }
+  }
+  if (!dweight) {
+    return;
+  }
+  int co0 = 0;
+  for (; co0 + kGradBlock <= cout; co0 += kGradBlock) {
+    weight_grad_block<kGradBlock>(xpad, dypad, ps, cin, h, w, co0, dweight);
+  }
+  for (; co0 < cout; ++co0) {
+    weight_grad_block<1>(xpad, dypad, ps, cin, h, w, co0, dweight);
   }
 }
 
