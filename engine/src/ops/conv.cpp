@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -38,6 +39,26 @@ void pad_planes(const float* src, int channels, int h, int w, float* dst) {
     }
   }
 }
+
+// Padded rows [row0, row0 + rows) of every channel into dst [channels][rows][ps].
+void pad_rows(const float* src, int channels, int h, int w, int row0, int rows, float* dst) {
+  const int ps = padded_stride(w);
+  for (int c = 0; c < channels; ++c) {
+    for (int r = 0; r < rows; ++r) {
+      float* row = dst + (std::size_t(c) * rows + r) * ps;
+      const int iy = row0 + r - 1;  // image row
+      if (iy < 0 || iy >= h) {
+        std::memset(row, 0, std::size_t(ps) * sizeof(float));
+        continue;
+      }
+      row[0] = 0.0f;
+      std::memcpy(row + 1, src + (std::size_t(c) * h + iy) * w, std::size_t(w) * sizeof(float));
+      std::memset(row + 1 + w, 0, std::size_t(ps - 1 - w) * sizeof(float));
+    }
+  }
+}
+
+constexpr int kBandFloats = 1 << 16;  // 256 KiB of padded input rows per band
 
 void check(const Conv3x3Shape& s) {
   if (s.n < 0 || s.cin <= 0 || s.cout <= 0 || s.h <= 0 || s.w <= 0) {
@@ -100,7 +121,9 @@ void conv3x3_forward(const Conv3x3Shape& s, const float* x, const float* weight,
                                s.w,
                                weight,
                                bias,
-                               xpad + std::size_t(s.cin) * padded_plane(s)};
+                               xpad + std::size_t(s.cin) * padded_plane(s),
+                               0,
+                               s.h + 2};
   const bool cl = channels_last != nullptr && conv3x3_prefers_channels_last(s);
   const int cp = channels_last_stride(s.cout);
   float* out = channels_last_out(s, scratch);
@@ -143,17 +166,33 @@ void conv3x3_relu_maxpool_forward(const Conv3x3Shape& s, int k, const float* x, 
                          s.w,
                          weight,
                          bias,
-                         xpad + std::size_t(s.cin) * padded_plane(s)};
+                         xpad + std::size_t(s.cin) * padded_plane(s),
+                         0,
+                         s.h + 2};
   const std::size_t out_image = std::size_t(s.cout) * (s.h / k) * (s.w / k);
+  const int oh = s.h / k;
+  // Bands of pooled rows whose padded input rows stay in L2 (a whole padded copy of a large
+  // image would go through memory twice).
+  const int ps = padded_stride(s.w);
+  const int band = std::max(1, (kBandFloats / (s.cin * ps) - 2) / k);
   for (int n = 0; n < s.n; ++n) {
-    pad_planes(x + std::size_t(n) * s.cin * s.h * s.w, s.cin, s.h, s.w, xpad);
+    const float* xn = x + std::size_t(n) * s.cin * s.h * s.w;
     float* yn = y + n * out_image;
     std::uint8_t* an = argmax ? argmax + n * out_image : nullptr;
     if (channels_last == nullptr || !conv3x3_prefers_channels_last(s)) {
-      simd::with_level(level,
-                       [&](auto l) { kernels::Conv<l.value>::forward_pool(img, k, yn, an); });
+      for (int py0 = 0; py0 < oh; py0 += band) {
+        const int py1 = std::min(oh, py0 + band);
+        img.row0 = py0 * k;
+        img.rows = (py1 - py0) * k + 2;
+        pad_rows(xn, s.cin, s.h, s.w, img.row0, img.rows, xpad);
+        simd::with_level(
+            level, [&](auto l) { kernels::Conv<l.value>::forward_pool(img, k, py0, py1, yn, an); });
+      }
       continue;
     }
+    img.row0 = 0;
+    img.rows = s.h + 2;
+    pad_planes(xn, s.cin, s.h, s.w, xpad);
     // Only the pixels that some window covers (floor mode drops the rest).
     const int oh = s.h / k, ow = s.w / k, cw = ow * k;
     const int cp = channels_last_stride(s.cout);
@@ -208,7 +247,8 @@ void conv3x3_backward(const Conv3x3Shape& s, const float* x, const float* weight
       }
     }
   }
-  const kernels::ConvImage transposed{dypad, ps, s.cout, s.cin, s.h, s.w, wt, nullptr, rowbuf};
+  const kernels::ConvImage transposed{dypad, ps,      s.cout, s.cin, s.h,    s.w,
+                                      wt,    nullptr, rowbuf, 0,     s.h + 2};
   const std::size_t in_image = std::size_t(s.cin) * s.h * s.w;
   const std::size_t out_image = std::size_t(s.cout) * s.h * s.w;
   for (int n = 0; n < s.n; ++n) {

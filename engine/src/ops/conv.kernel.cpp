@@ -21,7 +21,7 @@ constexpr int kMaxStrip = 3;  // vectors of pixels per register block
 template <int CB, int S>
 inline void conv_strip(const ConvImage& a, int co0, int y, int x0, float* out,
                        std::size_t out_stride) {
-  const std::size_t plane = std::size_t(a.h + 2) * a.ps;
+  const std::size_t plane = std::size_t(a.rows) * a.ps;
   FloatBatch acc[CB][S];
   for (int c = 0; c < CB; ++c) {
     const FloatBatch b(a.bias ? a.bias[co0 + c] : 0.0f);
@@ -38,7 +38,7 @@ inline void conv_strip(const ConvImage& a, int co0, int y, int x0, float* out,
   const int kx0 = a.w == 1 ? 1 : 0;
   const int kx1 = a.w == 1 ? 2 : 3;
   for (int ci = 0; ci < a.cin; ++ci) {
-    const float* xr = a.xpad + ci * plane + std::size_t(y) * a.ps + x0;
+    const float* xr = a.xpad + ci * plane + std::size_t(y - a.row0) * a.ps + x0;
     const float* wc = wbase + ci * 9;
     for (int ky = ky0; ky < ky1; ++ky) {
       const float* r = xr + std::size_t(ky) * a.ps;
@@ -128,7 +128,7 @@ constexpr int kChannelVectors = kConvChannelBlock / V;
 template <int P>
 void cl_block(const ConvImage& a, const float* wcl, int coutp, int y, int x0, int co0, float* out,
               int out_w) {
-  const std::size_t plane = std::size_t(a.h + 2) * a.ps;
+  const std::size_t plane = std::size_t(a.rows) * a.ps;
   const float* bias = wcl + std::size_t(a.cin) * 9 * coutp;
   FloatBatch acc[P][kChannelVectors];
   for (int j = 0; j < kChannelVectors; ++j) {
@@ -142,7 +142,7 @@ void cl_block(const ConvImage& a, const float* wcl, int coutp, int y, int x0, in
   const int kx0 = a.w == 1 ? 1 : 0;
   const int kx1 = a.w == 1 ? 2 : 3;
   for (int ci = 0; ci < a.cin; ++ci) {
-    const float* xr = a.xpad + ci * plane + std::size_t(y) * a.ps + x0;
+    const float* xr = a.xpad + ci * plane + std::size_t(y - a.row0) * a.ps + x0;
     for (int ky = ky0; ky < ky1; ++ky) {
       for (int kx = kx0; kx < kx1; ++kx) {
         FloatBatch xv[P];
@@ -204,15 +204,16 @@ void Conv<kLevel>::forward(const ConvImage& a, float* y, bool relu, bool accumul
 }
 
 template <>
-void Conv<kLevel>::forward_pool(const ConvImage& a, int k, float* y, std::uint8_t* argmax) {
+void Conv<kLevel>::forward_pool(const ConvImage& a, int k, int py0, int py1, float* y,
+                                std::uint8_t* argmax) {
   const int oh = a.h / k, ow = a.w / k;
   const int width = ow * k;  // floor mode: columns past the last full window are never read
   const std::size_t rows_stride = std::size_t(k) * a.ps;
   float* vmax = a.rowbuf + std::size_t(kConvMaxBlock) * kConvMaxPool * a.ps;
   float* vidx = vmax + a.ps;
-  for (int co0 = 0; co0 < a.cout; co0 += kBlock) {
-    const int cb = min_int(kBlock, a.cout - co0);
-    for (int py = 0; py < oh; ++py) {
+  for (int py = py0; py < py1; ++py) {
+    for (int co0 = 0; co0 < a.cout; co0 += kBlock) {
+      const int cb = min_int(kBlock, a.cout - co0);
       for (int r = 0; r < k; ++r) {
         conv_row_dispatch(a, cb, co0, py * k + r, width, a.rowbuf + std::size_t(r) * a.ps,
                           rows_stride);

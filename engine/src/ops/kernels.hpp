@@ -12,8 +12,9 @@
 
 namespace dvs::engine::kernels {
 
-// One image of a 3x3 convolution over a zero-bordered input: xpad is [cin][h+2][ps] with the
-// image at row 1, column 1 and zeros elsewhere (ps >= w + 66, so any strip may over-read).
+// One image of a 3x3 convolution over a zero-bordered input. The padded image is [cin][h+2][ps]
+// with the image at row 1, column 1 and zeros elsewhere (ps >= w + 66, so any strip may
+// over-read); xpad holds its padded rows [row0, row0 + rows) of every channel, [cin][rows][ps].
 struct ConvImage {
   const float* xpad;
   int ps;
@@ -21,6 +22,8 @@ struct ConvImage {
   const float* weight;  // [cout][cin][3][3]
   const float* bias;    // [cout] or null
   float* rowbuf;        // kConvRowBufRows * ps floats
+  int row0 = 0;
+  int rows = 0;
 };
 // Rows of row buffer the kernels may use (channel block x pool window, plus two for pooling).
 inline constexpr int kConvMaxBlock = 8;
@@ -32,8 +35,9 @@ template <simd::Level L>
 struct Conv {
   // y [cout][h][w]: y = conv (+ bias), then ReLU if relu; y += that instead if accumulate.
   static void forward(const ConvImage& a, float* y, bool relu, bool accumulate);
-  // y [cout][h/k][w/k] = max-pool_k(ReLU(conv)), argmax nullable.
-  static void forward_pool(const ConvImage& a, int k, float* y, std::uint8_t* argmax);
+  // Pooled rows [py0, py1) of y [cout][h/k][w/k] = max-pool_k(ReLU(conv)), argmax nullable.
+  static void forward_pool(const ConvImage& a, int k, int py0, int py1, float* y,
+                           std::uint8_t* argmax);
   // Small images: output channels in the vector lanes. wcl is [cin][9][coutp] followed by the
   // bias [coutp] (coutp = cout rounded up to kConvChannelBlock, zero-padded). Computes the
   // pixels [0, out_h) x [0, out_w) into out [out_h * out_w][coutp] (bias added, no activation).
