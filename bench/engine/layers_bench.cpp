@@ -81,12 +81,13 @@ void run_timed(benchmark::State& state, Tape& tape, double flops, double bytes, 
                const std::function<void()>& body) {
   body();  // warm: the arena grows, weights are packed
   body();  // the arena is now one block of the step's size
-  double seconds = 0;
+  // One clock read per run, not per iteration: reading the thread CPU clock is a system call here
+  // (about a microsecond), which would swamp the small layers.
+  const double t0 = thread_seconds();
   for (auto _ : state) {
-    const double t0 = thread_seconds();
     body();
-    seconds += thread_seconds() - t0;
   }
+  const double seconds = thread_seconds() - t0;
   const double per_iter = seconds / double(state.iterations());
   state.counters["ms"] = per_iter * 1e3;
   if (flops > 0) {

@@ -58,6 +58,18 @@ void pad_rows(const float* src, int channels, int h, int w, int row0, int rows, 
   }
 }
 
+// The channels-last path reads scalars, so its border needs no over-read margin: [c][h+2][w+2].
+void pad_compact(const float* src, int channels, int h, int w, float* dst) {
+  const int cps = w + 2;
+  std::memset(dst, 0, std::size_t(channels) * (h + 2) * cps * sizeof(float));
+  for (int c = 0; c < channels; ++c) {
+    for (int y = 0; y < h; ++y) {
+      std::memcpy(dst + (std::size_t(c) * (h + 2) + y + 1) * cps + 1,
+                  src + (std::size_t(c) * h + y) * w, std::size_t(w) * sizeof(float));
+    }
+  }
+}
+
 constexpr int kBandFloats = 1 << 16;  // 256 KiB of padded input rows per band
 
 void check(const Conv3x3Shape& s) {
@@ -129,15 +141,17 @@ void conv3x3_forward(const Conv3x3Shape& s, const float* x, const float* weight,
   float* out = channels_last_out(s, scratch);
   const std::size_t pixels = std::size_t(s.h) * s.w;
   for (int n = 0; n < s.n; ++n) {
-    pad_planes(x + std::size_t(n) * s.cin * pixels, s.cin, s.h, s.w, xpad);
+    const float* xn = x + std::size_t(n) * s.cin * pixels;
     float* yn = y + std::size_t(n) * s.cout * pixels;
     if (!cl) {
+      pad_planes(xn, s.cin, s.h, s.w, xpad);
       simd::with_level(level,
                        [&](auto l) { kernels::Conv<l.value>::forward(img, yn, relu, false); });
       continue;
     }
+    pad_compact(xn, s.cin, s.h, s.w, xpad);
     simd::with_level(level, [&](auto l) {
-      kernels::Conv<l.value>::forward_channels_last(img, channels_last, cp, s.h, s.w, out);
+      kernels::Conv<l.value>::forward_channels_last(img, xpad, channels_last, cp, s.h, s.w, out);
     });
     for (int co = 0; co < s.cout; ++co) {
       for (std::size_t p = 0; p < pixels; ++p) {
@@ -190,15 +204,14 @@ void conv3x3_relu_maxpool_forward(const Conv3x3Shape& s, int k, const float* x, 
       }
       continue;
     }
-    img.row0 = 0;
-    img.rows = s.h + 2;
-    pad_planes(xn, s.cin, s.h, s.w, xpad);
+
     // Only the pixels that some window covers (floor mode drops the rest).
     const int oh = s.h / k, ow = s.w / k, cw = ow * k;
     const int cp = channels_last_stride(s.cout);
     float* out = channels_last_out(s, scratch);
+    pad_compact(xn, s.cin, s.h, s.w, xpad);
     simd::with_level(level, [&](auto l) {
-      kernels::Conv<l.value>::forward_channels_last(img, channels_last, cp, oh * k, cw, out);
+      kernels::Conv<l.value>::forward_channels_last(img, xpad, channels_last, cp, oh * k, cw, out);
     });
     for (int co = 0; co < s.cout; ++co) {
       for (int oy = 0; oy < oh; ++oy) {

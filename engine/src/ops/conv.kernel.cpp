@@ -126,9 +126,10 @@ constexpr int kPixels = 3;
 constexpr int kChannelVectors = kConvChannelBlock / V;
 
 template <int P>
-void cl_block(const ConvImage& a, const float* wcl, int coutp, int y, int x0, int co0, float* out,
-              int out_w) {
-  const std::size_t plane = std::size_t(a.rows) * a.ps;
+void cl_block(const ConvImage& a, const float* xpad, const float* wcl, int coutp, int y, int x0,
+              int co0, float* out, int out_w) {
+  const int cps = a.w + 2;  // compact padding: scalar reads never over-read
+  const std::size_t plane = std::size_t(a.h + 2) * cps;
   const float* bias = wcl + std::size_t(a.cin) * 9 * coutp;
   FloatBatch acc[P][kChannelVectors];
   for (int j = 0; j < kChannelVectors; ++j) {
@@ -142,12 +143,12 @@ void cl_block(const ConvImage& a, const float* wcl, int coutp, int y, int x0, in
   const int kx0 = a.w == 1 ? 1 : 0;
   const int kx1 = a.w == 1 ? 2 : 3;
   for (int ci = 0; ci < a.cin; ++ci) {
-    const float* xr = a.xpad + ci * plane + std::size_t(y - a.row0) * a.ps + x0;
+    const float* xr = xpad + ci * plane + std::size_t(y) * cps + x0;
     for (int ky = ky0; ky < ky1; ++ky) {
       for (int kx = kx0; kx < kx1; ++kx) {
         FloatBatch xv[P];
         for (int p = 0; p < P; ++p) {
-          xv[p] = FloatBatch(xr[std::size_t(ky) * a.ps + p + kx]);
+          xv[p] = FloatBatch(xr[std::size_t(ky) * cps + p + kx]);
         }
         const float* w = wcl + (std::size_t(ci) * 9 + ky * 3 + kx) * coutp + co0;
         for (int j = 0; j < kChannelVectors; ++j) {
@@ -166,7 +167,6 @@ void cl_block(const ConvImage& a, const float* wcl, int coutp, int y, int x0, in
     }
   }
 }
-
 }  // namespace
 
 template <>
@@ -269,18 +269,18 @@ void Conv<kLevel>::forward_pool(const ConvImage& a, int k, int py0, int py1, flo
 }
 
 template <>
-void Conv<kLevel>::forward_channels_last(const ConvImage& a, const float* wcl, int coutp, int out_h,
-                                         int out_w, float* out) {
+void Conv<kLevel>::forward_channels_last(const ConvImage& a, const float* x, const float* wcl,
+                                         int coutp, int out_h, int out_w, float* out) {
   for (int y = 0; y < out_h; ++y) {
     int x0 = 0;
     for (; x0 + kPixels <= out_w; x0 += kPixels) {
       for (int co0 = 0; co0 < coutp; co0 += kConvChannelBlock) {
-        cl_block<kPixels>(a, wcl, coutp, y, x0, co0, out, out_w);
+        cl_block<kPixels>(a, x, wcl, coutp, y, x0, co0, out, out_w);
       }
     }
     for (; x0 < out_w; ++x0) {
       for (int co0 = 0; co0 < coutp; co0 += kConvChannelBlock) {
-        cl_block<1>(a, wcl, coutp, y, x0, co0, out, out_w);
+        cl_block<1>(a, x, wcl, coutp, y, x0, co0, out, out_w);
       }
     }
   }

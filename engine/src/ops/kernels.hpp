@@ -41,8 +41,10 @@ struct Conv {
   // Small images: output channels in the vector lanes. wcl is [cin][9][coutp] followed by the
   // bias [coutp] (coutp = cout rounded up to kConvChannelBlock, zero-padded). Computes the
   // pixels [0, out_h) x [0, out_w) into out [out_h * out_w][coutp] (bias added, no activation).
-  static void forward_channels_last(const ConvImage& a, const float* wcl, int coutp, int out_h,
-                                    int out_w, float* out);
+  // Reads x, the image zero-bordered with the compact stride w + 2: [cin][h+2][w+2]; a.xpad
+  // is not used.
+  static void forward_channels_last(const ConvImage& a, const float* x, const float* wcl, int coutp,
+                                    int out_h, int out_w, float* out);
   // dweight [cout][cin][9] += correlation of dypad and xpad; dbias += sums of dy. dypad has the
   // layout of xpad with cout channels.
   static void weight_grad(const float* xpad, const float* dypad, int ps, int cin, int cout, int h,
