@@ -1,6 +1,17 @@
 # libdvs_video: the OpenCV layer (decode/encode, optical flow, rendering, metrics, plots).
 add_library(dvs_video STATIC
   src/video_probe.cpp
+  src/video_io.cpp
+  src/optical_flow.cpp
+  src/mesh_render.cpp
+  src/homography_metrics.cpp
+  src/frame_matcher.cpp
+  src/video_metrics.cpp
+  src/path_metrics.cpp
+  src/path_plot.cpp
+  src/gyro_stabilize.cpp
+  src/synth/motion_profile.cpp
+  src/synth/synth_clip.cpp
 )
 target_include_directories(dvs_video PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dvs_video PUBLIC dvs_core ${OpenCV_LIBS} PRIVATE dvs_warnings)

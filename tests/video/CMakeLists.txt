@@ -2,3 +2,16 @@ dvs_add_test(video_probe_tests
   SOURCES video_probe_test.cpp
   LIBS dvs_video
   LABELS video)
+
+dvs_add_test(video_layer_tests
+  SOURCES video_io_test.cpp mesh_render_test.cpp optical_flow_test.cpp
+          homography_metrics_test.cpp path_metrics_test.cpp
+  LIBS dvs_video
+  LABELS video)
+
+# Generates small synthetic clips at run time (no video is committed), stabilizes them with the
+# gyro baselines and checks that the metrics rank them as they must.
+dvs_add_test(video_metrics_clip_tests
+  SOURCES metrics_on_clips_test.cpp
+  LIBS dvs_video
+  LABELS video)

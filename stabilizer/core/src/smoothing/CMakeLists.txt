@@ -1,0 +1,4 @@
+target_sources(dvs_core PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/pose_path.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/baselines.cpp
+)

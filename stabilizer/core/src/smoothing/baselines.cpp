@@ -1,0 +1,101 @@
+#include "dvs/core/smoothing/baselines.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace dvs::core::smoothing {
+
+namespace {
+// Relative rotation from a to b on the left (b = d ⊗ a), shortest arc.
+Eigen::Vector3d left_delta(const Quat& a, const Quat& b) {
+  return rotation_log(b * conjugate(a));
+}
+}  // namespace
+
+Quat limit_deviation(const Quat& virt, const Quat& real, double max_rad) {
+  if (max_rad <= 0.0) {
+    return virt;
+  }
+  const Eigen::Vector3d d = left_delta(real, virt);
+  const double angle = d.norm();
+  if (angle <= max_rad) {
+    return virt;
+  }
+  return normalized(rotation_exp(d * (max_rad / angle)) * real);
+}
+
+CausalExponentialSmoother::CausalExponentialSmoother(ExponentialOptions options)
+    : options_(options) {
+  if (options.time_constant_ns <= 0 || options.step_ns <= 0 || options.lookahead_ns < 0) {
+    throw std::invalid_argument(
+        "exponential smoothing needs a positive time constant and step and a non-negative "
+        "look-ahead");
+  }
+  alpha_ = 1.0 - std::exp(-static_cast<double>(options.step_ns) /
+                          static_cast<double>(options.time_constant_ns));
+}
+
+Quat CausalExponentialSmoother::next(const OrientationFn& real, TimeNs frame_time_ns) {
+  if (started_ && frame_time_ns <= last_frame_) {
+    throw std::invalid_argument("exponential smoothing: frame time " +
+                                std::to_string(frame_time_ns) + " does not follow " +
+                                std::to_string(last_frame_));
+  }
+  const TimeNs horizon = frame_time_ns + options_.lookahead_ns;
+  if (!started_) {
+    // Start at rest on the real pose of the first frame, as if the camera had been still before.
+    filter_time_ = frame_time_ns;
+    state_ = real(filter_time_);
+    started_ = true;
+  }
+  while (filter_time_ + options_.step_ns <= horizon) {
+    filter_time_ += options_.step_ns;
+    const Quat r = real(filter_time_);
+    state_ = normalized(rotation_exp(alpha_ * left_delta(state_, r)) * state_);
+  }
+  last_frame_ = frame_time_ns;
+  return limit_deviation(state_, real(frame_time_ns), options_.max_deviation_rad);
+}
+
+Quat gaussian_smoothed(const OrientationFn& real, TimeNs frame_time_ns,
+                       const GaussianOptions& options) {
+  if (options.sigma_ns <= 0 || options.step_ns <= 0 || !(options.window_sigmas > 0.0)) {
+    throw std::invalid_argument("Gaussian smoothing needs a positive sigma, step and window");
+  }
+  const Quat centre = real(frame_time_ns);
+  const double sigma = static_cast<double>(options.sigma_ns);
+  const auto half =
+      static_cast<long>(options.window_sigmas * sigma / static_cast<double>(options.step_ns));
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double weight = 0.0;
+  for (long j = -half; j <= half; ++j) {
+    const double dt = static_cast<double>(j * options.step_ns);
+    const double w = std::exp(-0.5 * dt * dt / (sigma * sigma));
+    sum += w * left_delta(centre, real(frame_time_ns + j * options.step_ns));
+    weight += w;
+  }
+  const Quat v = normalized(rotation_exp(sum / weight) * centre);
+  return limit_deviation(v, centre, options.max_deviation_rad);
+}
+
+PosePath causal_exponential_path(const OrientationFn& real, const std::vector<TimeNs>& frame_times,
+                                 const ExponentialOptions& options) {
+  CausalExponentialSmoother smoother(options);
+  PosePath out;
+  for (const TimeNs t : frame_times) {
+    out.push_back(t, smoother.next(real, t));
+  }
+  return out;
+}
+
+PosePath offline_gaussian_path(const OrientationFn& real, const std::vector<TimeNs>& frame_times,
+                               const GaussianOptions& options) {
+  PosePath out;
+  for (const TimeNs t : frame_times) {
+    out.push_back(t, gaussian_smoothed(real, t, options));
+  }
+  return out;
+}
+
+}  // namespace dvs::core::smoothing

@@ -1,0 +1,91 @@
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+namespace dvs::video {
+
+// Where the outer vertices of a grid sit. Coordinates are cv::remap's: pixel centres at integers.
+enum class GridSpan {
+  kPixelCentres,  // vertex (i, j) at x = j (W-1)/(cols-1), y = i (H-1)/(rows-1)
+  kFrameEdges,    // vertex (i, j) at x = j W/(cols-1), y = i H/(rows-1) (dvs::core's warp mesh)
+};
+
+// An inverse warp mesh as plain vertex arrays: for each vertex of a cols x rows grid laid evenly
+// over the output (virtual) frame, the input-frame pixel it samples. x and y are row-major, size
+// cols * rows.
+struct WarpGrid {
+  int cols = 0;
+  int rows = 0;
+  cv::Size frame;  // the output frame the vertices span
+  GridSpan span = GridSpan::kPixelCentres;
+  std::vector<float> x;
+  std::vector<float> y;
+
+  // Throws std::invalid_argument unless the grid is at least 2x2 and the arrays match.
+  void validate() const;
+};
+
+// The grid of a single homography mapping output pixels to input pixels.
+WarpGrid homography_grid(const cv::Matx33d& output_to_input, int cols, int rows, cv::Size frame,
+                         GridSpan span = GridSpan::kPixelCentres);
+// The identity grid (each output pixel samples the same input pixel).
+WarpGrid identity_grid(int cols, int rows, cv::Size frame, GridSpan span = GridSpan::kPixelCentres);
+// Output-pixel position of vertex column j / row i of a grid.
+double grid_vertex_x(const WarpGrid& grid, int j);
+double grid_vertex_y(const WarpGrid& grid, int i);
+
+struct RenderOptions {
+  // Crop: the output shows the central 1/zoom of the virtual frame, scaled to the full output size
+  // (zoom >= 1 hides the borders a warp uncovers; 1 = no crop).
+  double zoom = 1.0;
+  int border_mode = cv::BORDER_CONSTANT;
+  cv::Scalar border_value = cv::Scalar(0, 0, 0);
+  int interpolation = cv::INTER_LINEAR;
+  // Convert the float map to OpenCV's fixed-point (CV_16SC2 + CV_16UC1) form before remapping.
+  // remap runs faster on it and the conversion is cheaper than the gain at 1080p.
+  bool fixed_point_map = true;
+};
+
+// Renders frames through an inverse warp mesh: bilinear interpolation of the coarse grid into a
+// dense output->input map, then cv::remap. Buffers and the per-column interpolation weights are
+// kept between frames, so a stream of frames of one size allocates nothing after the first.
+class MeshRenderer {
+ public:
+  MeshRenderer(cv::Size output_size, RenderOptions options = {});
+
+  // Builds the dense map for a grid spanning a frame of the output size.
+  void build_map(const WarpGrid& grid);
+  // Remaps `input` through the map last built into `output` (allocated to the output size).
+  void remap(const cv::Mat& input, cv::Mat& output);
+  void render(const WarpGrid& grid, const cv::Mat& input, cv::Mat& output) {
+    build_map(grid);
+    remap(input, output);
+  }
+  // The dense map last built, CV_32FC2, output size: (x, y) of the input pixel for each output
+  // pixel.
+  const cv::Mat& dense_map() const { return map_; }
+  const RenderOptions& options() const { return options_; }
+
+ private:
+  void prepare_weights(const WarpGrid& grid);
+
+  cv::Size size_;
+  RenderOptions options_;
+  cv::Mat map_;
+  cv::Mat map_fixed_xy_;
+  cv::Mat map_fixed_frac_;
+  // For each output column / row: the grid cell it falls in and the weight of the next vertex.
+  std::vector<int> col_cell_;
+  std::vector<float> col_weight_;
+  std::vector<int> row_cell_;
+  std::vector<float> row_weight_;
+  int weights_cols_ = 0;
+  int weights_rows_ = 0;
+  GridSpan weights_span_ = GridSpan::kPixelCentres;
+  std::vector<float> row_x_;
+  std::vector<float> row_y_;
+};
+
+}  // namespace dvs::video

@@ -1,0 +1,68 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "dvs/core/sensors/sensor_log.hpp"
+
+namespace cv {
+class DISOpticalFlow;
+}
+
+namespace dvs::video {
+
+enum class FlowPreset { kUltrafast, kFast, kMedium };
+
+// Parses "ultrafast", "fast" or "medium" (case-insensitive); throws std::invalid_argument.
+FlowPreset parse_flow_preset(const std::string& name);
+
+// Dense flow between two frames at the flow resolution, CV_32FC2, in pixels of that resolution:
+// pixel (x, y) of the first frame moves to (x + u, y + v) in the second.
+struct FlowPair {
+  cv::Mat forward;   // prev -> next
+  cv::Mat backward;  // next -> prev
+};
+
+// DIS optical flow (OpenCV) at a fixed working resolution (480x270 by default), forward and
+// backward. Frames of any size are converted to gray and resized once; the gray image of the
+// latest frame is kept so that a stream of frames costs one conversion per frame.
+class FlowEstimator {
+ public:
+  explicit FlowEstimator(cv::Size flow_size = {480, 270},
+                         FlowPreset preset = FlowPreset::kUltrafast);
+  ~FlowEstimator();
+  FlowEstimator(const FlowEstimator&) = delete;
+  FlowEstimator& operator=(const FlowEstimator&) = delete;
+
+  cv::Size flow_size() const { return flow_size_; }
+  // Flow between two arbitrary frames (BGR or gray, 8-bit). Restarts the push() stream.
+  FlowPair compute(const cv::Mat& prev, const cv::Mat& next);
+  // Streaming form: returns false for the first frame, then the flow between the previous frame
+  // pushed and this one.
+  bool push(const cv::Mat& frame, FlowPair& out);
+
+ private:
+  void to_flow_gray(const cv::Mat& frame, cv::Mat& gray) const;
+  void run(FlowPair& out);
+
+  cv::Size flow_size_;
+  cv::Ptr<cv::DISOpticalFlow> dis_;
+  cv::Mat gray_prev_;
+  cv::Mat gray_next_;
+  bool have_prev_ = false;
+};
+
+// Lens (OIS) offset in pixels of the full frame at a time on the gyro clock (x right, y down).
+using OisSampler = std::function<Eigen::Vector2d(core::TimeNs)>;
+
+// Removes the OIS lens motion from a flow field computed between frame `from` and frame `to`
+// (both full-frame size `frame_size`; the flow is at its own, smaller, resolution). A pixel at row
+// y0 of `from` was read at t(y0) and lands at row y1 = y0 + v of `to`, read at t(y1); the lens
+// moved the image by O(t(y1)) - O(t(y0)) in between, which is subtracted (scaled to flow pixels).
+// For the backward flow, pass the frames swapped.
+void remove_ois_motion(cv::Mat& flow, const core::FrameTiming& from, const core::FrameTiming& to,
+                       cv::Size frame_size, const OisSampler& ois);
+
+}  // namespace dvs::video

@@ -1,0 +1,153 @@
+#include "dvs/video/mesh_render.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+#include <string>
+
+namespace dvs::video {
+
+void WarpGrid::validate() const {
+  if (cols < 2 || rows < 2) {
+    throw std::invalid_argument("warp grid needs at least 2x2 vertices, got " +
+                                std::to_string(cols) + "x" + std::to_string(rows));
+  }
+  const auto n = static_cast<std::size_t>(cols) * static_cast<std::size_t>(rows);
+  if (x.size() != n || y.size() != n) {
+    throw std::invalid_argument("warp grid arrays hold " + std::to_string(x.size()) + " and " +
+                                std::to_string(y.size()) + " values, expected " +
+                                std::to_string(n));
+  }
+  if (frame.width < 2 || frame.height < 2) {
+    throw std::invalid_argument("warp grid frame must be at least 2x2 pixels");
+  }
+}
+
+namespace {
+double extent(int pixels, GridSpan span) {
+  return span == GridSpan::kPixelCentres ? pixels - 1.0 : static_cast<double>(pixels);
+}
+}  // namespace
+
+double grid_vertex_x(const WarpGrid& g, int j) {
+  return static_cast<double>(j) * extent(g.frame.width, g.span) / (g.cols - 1);
+}
+double grid_vertex_y(const WarpGrid& g, int i) {
+  return static_cast<double>(i) * extent(g.frame.height, g.span) / (g.rows - 1);
+}
+
+WarpGrid homography_grid(const cv::Matx33d& h, int cols, int rows, cv::Size frame, GridSpan span) {
+  if (cols < 2 || rows < 2) {
+    throw std::invalid_argument("warp grid needs at least 2x2 vertices");
+  }
+  WarpGrid g;
+  g.cols = cols;
+  g.rows = rows;
+  g.frame = frame;
+  g.span = span;
+  g.x.resize(static_cast<std::size_t>(cols) * rows);
+  g.y.resize(g.x.size());
+  for (int i = 0; i < rows; ++i) {
+    for (int j = 0; j < cols; ++j) {
+      const double u = grid_vertex_x(g, j);
+      const double v = grid_vertex_y(g, i);
+      const double w = h(2, 0) * u + h(2, 1) * v + h(2, 2);
+      const std::size_t k = static_cast<std::size_t>(i) * cols + j;
+      g.x[k] = static_cast<float>((h(0, 0) * u + h(0, 1) * v + h(0, 2)) / w);
+      g.y[k] = static_cast<float>((h(1, 0) * u + h(1, 1) * v + h(1, 2)) / w);
+    }
+  }
+  g.validate();
+  return g;
+}
+
+WarpGrid identity_grid(int cols, int rows, cv::Size frame, GridSpan span) {
+  return homography_grid(cv::Matx33d::eye(), cols, rows, frame, span);
+}
+
+MeshRenderer::MeshRenderer(cv::Size output_size, RenderOptions options)
+    : size_(output_size), options_(options) {
+  if (output_size.width < 2 || output_size.height < 2) {
+    throw std::invalid_argument("render output must be at least 2x2 pixels");
+  }
+  if (!(options.zoom > 0.0) || !std::isfinite(options.zoom)) {
+    throw std::invalid_argument("render zoom must be positive, got " +
+                                std::to_string(options.zoom));
+  }
+  map_.create(size_, CV_32FC2);
+}
+
+void MeshRenderer::prepare_weights(const WarpGrid& grid) {
+  if (grid.cols == weights_cols_ && grid.rows == weights_rows_ && grid.span == weights_span_) {
+    return;
+  }
+  // Output pixel p shows virtual pixel c + (p - c) / zoom; find its cell in the vertex grid.
+  auto fill = [&](int n_pixels, int n_vertices, std::vector<int>& cell, std::vector<float>& w) {
+    cell.resize(n_pixels);
+    w.resize(n_pixels);
+    const double c = 0.5 * (n_pixels - 1);
+    const double spacing = extent(n_pixels, grid.span) / (n_vertices - 1);
+    for (int p = 0; p < n_pixels; ++p) {
+      const double virt = c + (p - c) / options_.zoom;
+      const double g = virt / spacing;
+      const int k = std::clamp(static_cast<int>(std::floor(g)), 0, n_vertices - 2);
+      cell[p] = k;
+      // Weights outside [0, 1] extrapolate the border cells linearly (zoom < 1).
+      w[p] = static_cast<float>(g - k);
+    }
+  };
+  fill(size_.width, grid.cols, col_cell_, col_weight_);
+  fill(size_.height, grid.rows, row_cell_, row_weight_);
+  weights_cols_ = grid.cols;
+  weights_rows_ = grid.rows;
+  weights_span_ = grid.span;
+  row_x_.resize(grid.cols);
+  row_y_.resize(grid.cols);
+}
+
+void MeshRenderer::build_map(const WarpGrid& grid) {
+  grid.validate();
+  if (grid.frame != size_) {
+    throw std::invalid_argument("warp grid spans " + std::to_string(grid.frame.width) + "x" +
+                                std::to_string(grid.frame.height) + " but the renderer outputs " +
+                                std::to_string(size_.width) + "x" + std::to_string(size_.height));
+  }
+  prepare_weights(grid);
+  const int cols = grid.cols;
+  for (int yo = 0; yo < size_.height; ++yo) {
+    const int i = row_cell_[yo];
+    const float b = row_weight_[yo];
+    const float* x0 = grid.x.data() + static_cast<std::size_t>(i) * cols;
+    const float* y0 = grid.y.data() + static_cast<std::size_t>(i) * cols;
+    for (int j = 0; j < cols; ++j) {
+      row_x_[j] = x0[j] + b * (x0[j + cols] - x0[j]);
+      row_y_[j] = y0[j] + b * (y0[j + cols] - y0[j]);
+    }
+    auto* out = map_.ptr<cv::Vec2f>(yo);
+    for (int xo = 0; xo < size_.width; ++xo) {
+      const int j = col_cell_[xo];
+      const float a = col_weight_[xo];
+      out[xo][0] = row_x_[j] + a * (row_x_[j + 1] - row_x_[j]);
+      out[xo][1] = row_y_[j] + a * (row_y_[j + 1] - row_y_[j]);
+    }
+  }
+  if (options_.fixed_point_map) {
+    cv::convertMaps(map_, cv::noArray(), map_fixed_xy_, map_fixed_frac_, CV_16SC2);
+  }
+}
+
+void MeshRenderer::remap(const cv::Mat& input, cv::Mat& output) {
+  if (input.empty()) {
+    throw std::invalid_argument("render: empty input frame");
+  }
+  if (options_.fixed_point_map && options_.interpolation != cv::INTER_NEAREST) {
+    cv::remap(input, output, map_fixed_xy_, map_fixed_frac_, options_.interpolation,
+              options_.border_mode, options_.border_value);
+  } else {
+    cv::remap(input, output, map_, cv::noArray(), options_.interpolation, options_.border_mode,
+              options_.border_value);
+  }
+}
+
+}  // namespace dvs::video

@@ -1,0 +1,184 @@
+#include "dvs/video/synth/synth_clip.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+#include <stdexcept>
+
+namespace dvs::video::synth {
+
+using core::Quat;
+using core::TimeNs;
+using core::smoothing::rotation_log;
+
+namespace {
+double seconds(TimeNs t) {
+  return static_cast<double>(t) * 1e-9;
+}
+TimeNs to_ns(double s) {
+  return static_cast<TimeNs>(std::llround(s * 1e9));
+}
+
+void check(const SynthOptions& o) {
+  auto fail = [](const std::string& what) { throw std::invalid_argument("dvs_synth: " + what); };
+  if (o.width < 16 || o.height < 16)
+    fail("frame size must be at least 16x16");
+  if (!(o.fps > 0.0))
+    fail("fps must be positive");
+  if (!(o.duration_s > 0.0))
+    fail("duration must be positive");
+  if (!(o.width_over_focal > 0.05 && o.width_over_focal < 5.0))
+    fail("W/f must be in (0.05, 5)");
+  if (o.readout_ms < 0.0 || o.readout_ms * 1e-3 > 1.0 / o.fps) {
+    fail("readout must be between 0 and one frame interval");
+  }
+  if (!(o.gyro_hz >= 50.0))
+    fail("gyro rate must be at least 50 Hz");
+  if (o.gyro_noise_rad_s < 0.0)
+    fail("gyro noise must be non-negative");
+  if (o.ois && !(o.ois_hz >= 10.0))
+    fail("OIS rate must be at least 10 Hz");
+  if (!(o.scene_fov_scale > 0.2))
+    fail("scene FOV scale must be above 0.2");
+}
+}  // namespace
+
+SynthClip::SynthClip(const SynthOptions& options, const cv::Mat& scene)
+    : options_(options),
+      profile_(motion_profile(options.profile)),
+      motion_(profile_, options.seed) {
+  check(options);
+  if (scene.empty() || scene.type() != CV_8UC3) {
+    throw std::invalid_argument("dvs_synth: the scene must be an 8-bit colour image");
+  }
+  scene_ = scene;
+  core::Intrinsics k;
+  k.width = options.width;
+  k.height = options.height;
+  k.fx = k.fy = options.width / options.width_over_focal;
+  k.cx = 0.5 * options.width;
+  k.cy = 0.5 * options.height;
+  log_.intrinsics = k;
+  log_.source = "dvs_synth " + options.profile + " seed " + std::to_string(options.seed);
+  ois_max_px_ = options.ois_max_px > 0.0 ? options.ois_max_px : 0.02 * options.width;
+
+  // The photograph's camera: its width spans scene_fov_scale times the output's horizontal FOV.
+  const double half_fov = std::atan(0.5 * options.width_over_focal) * options.scene_fov_scale;
+  const double fs = 0.5 * scene.cols / std::tan(std::min(half_fov, 1.45));
+  scene_k_ = cv::Matx33d(fs, 0, 0.5 * scene.cols, 0, fs, 0.5 * scene.rows, 0, 0, 1);
+
+  const TimeNs frame_step = to_ns(1.0 / options.fps);
+  const int n_frames = std::max(1, static_cast<int>(std::floor(options.duration_s * options.fps)));
+  const TimeNs readout = to_ns(options.readout_ms * 1e-3);
+  for (int f = 0; f < n_frames; ++f) {
+    log_.frames.push_back({options.first_frame_ns + to_ns(f / options.fps),
+                           to_ns(options.exposure_ms * 1e-3), readout});
+  }
+  (void)frame_step;
+  const TimeNs begin = options.first_frame_ns - to_ns(options.sensor_margin_s);
+  const TimeNs end = log_.frames.back().t_start_ns + readout + to_ns(options.sensor_margin_s);
+  reference_inv_ = core::conjugate(motion_.real(seconds(begin)));
+
+  std::mt19937_64 rng(options.seed ^ 0x9e3779b97f4a7c15ULL);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const double dt = 1.0 / options.gyro_hz;
+  Quat previous = real_orientation(begin - to_ns(dt));
+  for (long i = 0;; ++i) {
+    const TimeNs t = begin + to_ns(i * dt);
+    if (t > end)
+      break;
+    const Quat q = real_orientation(t);
+    const Quat prev_q = i == 0 ? previous : camera_.q.back();
+    const TimeNs prev_t = i == 0 ? t - to_ns(dt) : camera_.t_ns.back();
+    // The design's integration step is q_i = exp(omega_i dt) ⊗ q_{i-1}: invert it exactly.
+    Eigen::Vector3d omega = rotation_log(q * core::conjugate(prev_q)) / seconds(t - prev_t);
+    omega += options.gyro_bias_rad_s;
+    for (int a = 0; a < 3; ++a) {
+      omega[a] += options.gyro_noise_rad_s * noise(rng);
+    }
+    log_.gyro.push_back({t, omega});
+    camera_.push_back(t, q);
+    intended_.push_back(t, intended_orientation(t));
+  }
+  if (options.ois) {
+    const double odt = 1.0 / options.ois_hz;
+    for (long i = 0;; ++i) {
+      const TimeNs t = begin + to_ns(i * odt);
+      if (t > end)
+        break;
+      const Eigen::Vector2d o = ois_offset(t);
+      log_.ois.push_back({t, o.x(), o.y()});
+    }
+  }
+  map_.create(options.height, options.width, CV_32FC2);
+}
+
+Quat SynthClip::real_orientation(TimeNs t) const {
+  return core::normalized(motion_.real(seconds(t)) * reference_inv_);
+}
+
+Quat SynthClip::intended_orientation(TimeNs t) const {
+  return core::normalized(motion_.intended(seconds(t)) * reference_inv_);
+}
+
+Eigen::Vector2d SynthClip::ois_offset(TimeNs t) const {
+  if (!options_.ois) {
+    return Eigen::Vector2d::Zero();
+  }
+  // A shake s (camera-frame rotation vector) moves the image centre by f (s_y, -s_x); the lens
+  // cancels `gain` of it within its travel. (A real OIS high-passes its own gyro; knowing the
+  // true shake is the simplification here.)
+  const Eigen::Vector3d s = motion_.shake(seconds(t));
+  const double f = log_.intrinsics->fx;
+  const double ox = std::clamp(-options_.ois_gain * f * s.y(), -ois_max_px_, ois_max_px_);
+  const double oy = std::clamp(options_.ois_gain * f * s.x(), -ois_max_px_, ois_max_px_);
+  return {ox, oy};
+}
+
+core::smoothing::PosePath SynthClip::intended_at_frames() const {
+  core::smoothing::PosePath p;
+  for (const auto& f : log_.frames) {
+    p.push_back(f.centre_ns(), intended_orientation(f.centre_ns()));
+  }
+  return p;
+}
+
+void SynthClip::render(int k, cv::Mat& out) {
+  if (k < 0 || k >= frame_count()) {
+    throw std::out_of_range("dvs_synth: frame " + std::to_string(k) + " of " +
+                            std::to_string(frame_count()));
+  }
+  const core::FrameTiming& frame = log_.frames[k];
+  const core::Intrinsics& in = *log_.intrinsics;
+  const int h = options_.height;
+  const int w = options_.width;
+  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& range) {
+    for (int y = range.start; y < range.end; ++y) {
+      const TimeNs t =
+          frame.t_start_ns + static_cast<TimeNs>(static_cast<double>(frame.readout_ns) * y / h);
+      const Eigen::Matrix3d r = core::to_rotation_matrix(real_orientation(t));
+      const Eigen::Vector2d o = ois_offset(t);
+      // Output pixel -> direction d = R^T K(o)^-1 p -> scene pixel K_s d.
+      const cv::Matx33d kinv(1.0 / in.fx, 0, -(in.cx + o.x()) / in.fx, 0, 1.0 / in.fy,
+                             -(in.cy + o.y()) / in.fy, 0, 0, 1);
+      const cv::Matx33d rt(r(0, 0), r(1, 0), r(2, 0), r(0, 1), r(1, 1), r(2, 1), r(0, 2), r(1, 2),
+                           r(2, 2));
+      const cv::Matx33d m = scene_k_ * rt * kinv;
+      const double yy = y;
+      const double bx = m(0, 1) * yy + m(0, 2), by = m(1, 1) * yy + m(1, 2),
+                   bz = m(2, 1) * yy + m(2, 2);
+      auto* dst = map_.ptr<cv::Vec2f>(y);
+      for (int x = 0; x < w; ++x) {
+        const double z = m(2, 0) * x + bz;
+        const double inv = z > 1e-9 ? 1.0 / z : 1e9;
+        dst[x][0] = static_cast<float>((m(0, 0) * x + bx) * inv);
+        dst[x][1] = static_cast<float>((m(1, 0) * x + by) * inv);
+      }
+    }
+  });
+  cv::remap(scene_, out, map_, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REFLECT_101);
+}
+
+}  // namespace dvs::video::synth

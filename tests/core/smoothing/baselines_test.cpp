@@ -1,0 +1,137 @@
+#include "dvs/core/smoothing/baselines.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace dvs::core::smoothing {
+namespace {
+
+constexpr TimeNs kMs = 1'000'000;
+
+double seconds(TimeNs t) {
+  return static_cast<double>(t) * 1e-9;
+}
+
+// Pan about y at `rate` rad/s plus a sinusoid of `amp` rad at `hz` about x.
+OrientationFn pan_with_shake(double rate, double amp, double hz) {
+  return [=](TimeNs t) {
+    const double s = seconds(t);
+    return rotation_exp({amp * std::sin(2 * M_PI * hz * s), rate * s, 0.0});
+  };
+}
+
+double shake_angle(const Quat& v, const Quat& r) {
+  return angle_between(v, r);
+}
+
+TEST(GaussianSmoothing, ConstantPathIsUnchanged) {
+  const Quat fixed = rotation_exp({0.1, -0.2, 0.3});
+  const auto real = [&](TimeNs) { return fixed; };
+  const Quat v = gaussian_smoothed(real, 1000 * kMs, {});
+  EXPECT_LT(angle_between(v, fixed), 1e-12);
+}
+
+TEST(GaussianSmoothing, KeepsAPanAndAttenuatesShakeAsItsTransferFunction) {
+  const double amp = 0.02, hz = 2.0;
+  GaussianOptions opt;
+  opt.sigma_ns = 200 * kMs;
+  const auto real = pan_with_shake(0.3, amp, hz);
+  // At a peak of the sinusoid, the smoothed x angle is amp * exp(-(2 pi f sigma)^2 / 2).
+  const TimeNs t = 2125 * kMs;  // sin(2 pi 2 * 2.125) = 1
+  const Quat v = gaussian_smoothed(real, t, opt);
+  const Eigen::Vector3d rv = rotation_log(v);
+  const double expected = amp * std::exp(-0.5 * std::pow(2 * M_PI * hz * 0.2, 2));
+  EXPECT_NEAR(rv.x(), expected, 2e-4);
+  EXPECT_NEAR(rv.y(), 0.3 * seconds(t), 2e-4);
+}
+
+TEST(ExponentialSmoothing, LookAheadEqualToTimeConstantTracksAPan) {
+  ExponentialOptions opt;
+  opt.time_constant_ns = 300 * kMs;
+  opt.lookahead_ns = 300 * kMs;
+  opt.step_ns = 1 * kMs;
+  const auto real = pan_with_shake(0.5, 0.0, 1.0);
+  CausalExponentialSmoother s(opt);
+  Quat v;
+  TimeNs t = 0;
+  for (int k = 0; k < 150; ++k) {
+    t = k * 33 * kMs;
+    v = s.next(real, t);
+  }
+  // After settling, the lag of a first-order filter equals its time constant (to O(step)).
+  EXPECT_LT(shake_angle(v, real(t)), 0.5 * 0.002);
+}
+
+TEST(ExponentialSmoothing, AttenuatesHighFrequencyShake) {
+  ExponentialOptions opt;
+  const double amp = 0.02, hz = 6.0;
+  const auto real = pan_with_shake(0.0, amp, hz);
+  CausalExponentialSmoother s(opt);
+  double worst = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    const Quat v = s.next(real, k * 33 * kMs);
+    if (k > 60) {
+      worst = std::max(worst, rotation_log(v).norm());
+    }
+  }
+  // First-order gain at 6 Hz with tau = 0.4 s: 1 / sqrt(1 + (2 pi f tau)^2) ~ 0.066.
+  EXPECT_LT(worst, 0.1 * amp);
+  EXPECT_GT(worst, 0.03 * amp);
+}
+
+TEST(ExponentialSmoothing, IsCausalWithinItsLookAhead) {
+  ExponentialOptions opt;
+  const auto a = pan_with_shake(0.2, 0.01, 3.0);
+  const TimeNs cut = 3000 * kMs;
+  const auto b = [&](TimeNs t) { return t > cut ? rotation_exp({1.0, 1.0, 1.0}) : a(t); };
+  CausalExponentialSmoother sa(opt), sb(opt);
+  for (int k = 0; k < 120; ++k) {
+    const TimeNs t = k * 20 * kMs;
+    const Quat va = sa.next(a, t);
+    const Quat vb = sb.next(b, t);
+    if (t + opt.lookahead_ns <= cut) {
+      EXPECT_LT(angle_between(va, vb), 1e-12) << "frame " << k;
+    } else {
+      EXPECT_GT(angle_between(va, vb), 1e-3) << "frame " << k;
+    }
+  }
+}
+
+TEST(ExponentialSmoothing, RejectsTimeGoingBackwards) {
+  CausalExponentialSmoother s;
+  const auto real = pan_with_shake(0.0, 0.0, 1.0);
+  s.next(real, 100 * kMs);
+  EXPECT_THROW(s.next(real, 100 * kMs), std::invalid_argument);
+}
+
+TEST(LimitDeviation, ClampsTheAngleAndKeepsTheDirection) {
+  const Quat real = rotation_exp({0.0, 0.1, 0.0});
+  const Quat virt = rotation_exp({0.2, 0.0, 0.0}) * real;
+  const Quat limited = limit_deviation(virt, real, 0.05);
+  EXPECT_NEAR(angle_between(limited, real), 0.05, 1e-9);
+  EXPECT_LT(angle_between(limit_deviation(virt, real, 0.5), virt), 1e-12);
+  const Eigen::Vector3d d = rotation_log(limited * conjugate(real));
+  EXPECT_NEAR(d.normalized().x(), 1.0, 1e-9);
+}
+
+TEST(BaselinePaths, OneVirtualPosePerFrame) {
+  const auto real = pan_with_shake(0.1, 0.01, 4.0);
+  std::vector<TimeNs> times;
+  for (int k = 0; k < 30; ++k) {
+    times.push_back(k * 33 * kMs);
+  }
+  GaussianOptions g;
+  g.max_deviation_rad = 0.004;
+  const PosePath gp = offline_gaussian_path(real, times, g);
+  const PosePath ep = causal_exponential_path(real, times);
+  ASSERT_EQ(gp.size(), times.size());
+  ASSERT_EQ(ep.size(), times.size());
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    EXPECT_EQ(gp.t_ns[k], times[k]);
+    EXPECT_LE(angle_between(gp.q[k], real(times[k])), 0.004 + 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace dvs::core::smoothing

@@ -1,0 +1,59 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dvs/video/path_metrics.hpp"
+#include "dvs/video/path_plot.hpp"
+
+namespace dvs::video {
+namespace {
+
+using core::smoothing::PosePath;
+using core::smoothing::rotation_exp;
+
+TEST(PathResidual, ZeroForTheTruthAndMeasuresAddedShake) {
+  PosePath truth, shaky;
+  const double amp = 0.5 * M_PI / 180.0;  // 0.5 degrees at 7 Hz
+  for (int k = 0; k < 300; ++k) {
+    const core::TimeNs t = k * 33'333'333LL;
+    const double s = t * 1e-9;
+    const core::Quat q = rotation_exp({0.0, 0.2 * s, 0.0});
+    truth.push_back(t, q);
+    shaky.push_back(t, rotation_exp({amp * std::sin(2 * M_PI * 7.0 * s), 0, 0}) * q);
+  }
+  const PathResidual zero = path_residual(truth, truth);
+  EXPECT_LT(zero.hf_rms_deg, 1e-9);
+  EXPECT_LT(zero.rms_deg, 1e-9);
+  PathResidualOptions o;
+  o.focal_px = 1000.0;
+  const PathResidual r = path_residual(shaky, truth, o);
+  EXPECT_NEAR(r.hf_rms_deg, 0.5 / std::sqrt(2.0), 0.03);
+  EXPECT_NEAR(r.hf_max_deg, 0.5, 0.05);
+  EXPECT_NEAR(r.hf_rms_px, r.hf_rms_deg * M_PI / 180.0 * 1000.0, 1e-9);
+  // A constant offset is not shake.
+  PosePath offset;
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    offset.push_back(truth.t_ns[k], rotation_exp({0.05, 0, 0}) * truth.q[k]);
+  }
+  EXPECT_LT(path_residual(offset, truth).hf_rms_deg, 1e-6);
+}
+
+TEST(PathPlot, DrawsThreePanelsWithALegend) {
+  PosePath p;
+  for (int k = 0; k < 50; ++k) {
+    p.push_back(k * 20'000'000LL, rotation_exp({0.01 * k, -0.02 * k, 0.0}));
+  }
+  const auto s = path_series(p, core::Quat::identity(), 0, "real", {0, 0, 255});
+  ASSERT_EQ(s.values.size(), 50u);
+  EXPECT_NEAR(s.values[49].x(), 0.49 * 180.0 / M_PI, 1e-6 + 0.02 * 0.49 * 180.0 / M_PI);
+  const cv::Mat img = plot_series({s}, "test", "deg", {800, 600});
+  EXPECT_EQ(img.size(), cv::Size(800, 600));
+  // Something red was drawn.
+  cv::Mat red;
+  cv::inRange(img, cv::Scalar(0, 0, 200), cv::Scalar(60, 60, 255), red);
+  EXPECT_GT(cv::countNonZero(red), 200);
+  EXPECT_THROW(plot_series({}, "x", "deg"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace dvs::video
