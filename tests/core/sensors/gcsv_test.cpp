@@ -53,6 +53,10 @@ TEST(Gcsv, NonPowerOfTenTscaleUsesDoubles) {
   const GcsvLog g =
       parse_gcsv_text("GYROFLOW IMU LOG\ntscale,0.00025\nt,gx,gy,gz\n4,0,0,0\n", "c.gcsv");
   EXPECT_EQ(g.log.gyro[0].t_ns, 1'000'000);
+  // A power-of-ten tscale scales the digits exactly, however many there are.
+  const GcsvLog us = parse_gcsv_text(
+      "GYROFLOW IMU LOG\ntscale,0.000001\nt,gx,gy,gz\n98765432109.876,0,0,0\n", "d.gcsv");
+  EXPECT_EQ(us.log.gyro[0].t_ns, 98'765'432'109'876);
 }
 
 TEST(Gcsv, MalformedFiles) {

@@ -68,6 +68,8 @@ TEST(PaperDataset, MissingAndMalformedFiles) {
   dir.write("video_gyro.txt", "1000000,0.1,0.2,0.3,123,0\n");
   dir.write("video_frame.txt", "1,2,3,4,5,6\n");
   expect_format_error([&] { read_paper_dataset(dir.str()); }, 1, "7 columns");
+  dir.write("video_frame.txt", "-9223372036854775807,4,0,0,0,1,0\n");
+  expect_format_error([&] { read_paper_dataset(dir.str()); }, 1, "within int64");
   dir.write("other_frame.txt", "1,2,3,4,5,6,7\n");
   expect_format_error([&] { read_paper_dataset(dir.str()); }, 0, "one *frame* file");
 }

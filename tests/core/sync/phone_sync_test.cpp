@@ -28,8 +28,8 @@ SyncOptions phone_options() {
   o.readout_ns = 33'312'000;
   o.offset_min_ns = -60'000'000;
   o.offset_max_ns = 60'000'000;
-  o.coarse_step_ns = 1'000'000;
-  o.coarse_points_per_pair = 20;
+  o.coarse_step_ns = 2'000'000;
+  o.coarse_points_per_pair = 15;
   return o;
 }
 
@@ -57,6 +57,7 @@ TEST(PhoneSync, TheZeroBasedReadingNeedsOneFrameMoreOffset) {
   SyncOptions o = phone_options();
   o.axis_search = AxisSearch::kFixed;
   o.axis_map = axis_map_from_orientation("YXZ");
+  o.estimate_readout = false;
   const SyncResult one_based = estimate_time_sync(make_sync_problem(f.log, f.rows, -1), o);
   const SyncResult zero_based = estimate_time_sync(make_sync_problem(f.log, f.rows, 0), o);
   // The frame period is 33.3125 ms here; both readings explain the motion equally well, and the

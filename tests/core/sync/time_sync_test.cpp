@@ -67,10 +67,21 @@ SyncProblem make_problem(const Truth& truth, unsigned seed) {
   return p;
 }
 
+// A coarser grid than the default keeps the tests quick under emulation; the cost is unimodal
+// within +-4 ms of the truth for this motion.
+SyncOptions fast_options() {
+  SyncOptions o;
+  o.offset_min_ns = -120'000'000;
+  o.offset_max_ns = 120'000'000;
+  o.coarse_step_ns = 4'000'000;
+  o.coarse_points_per_pair = 12;
+  return o;
+}
+
 TEST(TimeSync, RecoversOffsetWithKnownMapAndReadout) {
   const Truth truth;
   const SyncProblem p = make_problem(truth, 1);
-  SyncOptions o;
+  SyncOptions o = fast_options();
   o.axis_map = truth.axis_map;
   o.readout_ns = truth.readout_ns;
   const SyncResult r = estimate_time_sync(p, o);
@@ -83,7 +94,7 @@ TEST(TimeSync, RecoversOffsetWithKnownMapAndReadout) {
 TEST(TimeSync, RecoversOffsetReadoutAndAxisMapTogether) {
   const Truth truth;
   const SyncProblem p = make_problem(truth, 2);
-  SyncOptions o;
+  SyncOptions o = fast_options();
   o.axis_search = AxisSearch::kProper24;
   o.estimate_readout = true;
   o.readout_min_ns = 0;
@@ -100,7 +111,7 @@ TEST(TimeSync, TellsAReflectionFromItsNegation) {
   Truth truth;
   truth.axis_map = axis_map_from_orientation("YXZ");  // the paper dataset's swap, det -1
   const SyncProblem p = make_problem(truth, 6);
-  SyncOptions o;
+  SyncOptions o = fast_options();
   o.axis_search = AxisSearch::kAll48;
   o.readout_ns = truth.readout_ns;
   const SyncResult r = estimate_time_sync(p, o);
@@ -119,7 +130,7 @@ TEST(TimeSync, NegativeOffsetAndNoRollingShutter) {
   truth.offset_ns = -81'234'000;
   truth.readout_ns = 0;
   const SyncProblem p = make_problem(truth, 3);
-  SyncOptions o;
+  SyncOptions o = fast_options();
   o.axis_map = truth.axis_map;
   o.readout_ns = 0;
   const SyncResult r = estimate_time_sync(p, o);
@@ -141,7 +152,7 @@ TEST(TimeSync, NoiseFreeDataIsSolvedToTheSearchTolerance) {
   Truth truth;
   truth.noise_px = 0.0;
   const SyncProblem p = make_problem(truth, 1);
-  SyncOptions o;
+  SyncOptions o = fast_options();
   o.axis_map = truth.axis_map;
   o.readout_ns = truth.readout_ns;
   const SyncResult r = estimate_time_sync(p, o);
@@ -157,7 +168,7 @@ TEST(TimeSync, RefusesEmptyOrInconsistentProblems) {
   SyncProblem bad_index = p;
   bad_index.pairs[0].frame_b = 99;
   EXPECT_THROW(estimate_time_sync(bad_index), std::invalid_argument);
-  SyncOptions bad;
+  SyncOptions bad = fast_options();
   bad.trim_fraction = 0.0;
   EXPECT_THROW(estimate_time_sync(p, bad), std::invalid_argument);
 }

@@ -22,9 +22,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     } catch (const dvs::core::SensorFormatError&) {
     }
     try {
-      builder.add_ois(
-          dvs::core::paper_ois_to_log(dvs::core::parse_paper_ois_line(line, at), frames, options),
-          at);
+      builder.add_ois(dvs::core::paper_ois_to_log(dvs::core::parse_paper_ois_line(line, at), frames,
+                                                  options, at),
+                      at);
     } catch (const dvs::core::SensorFormatError&) {
     }
   });

@@ -10,9 +10,12 @@ namespace {
 
 // tscale as an exact power of ten (1, 0.001, 1e-6, ...) lets times scale without rounding.
 std::optional<int> power_of_ten_exponent(double scale) {
-  for (int e = -12; e <= 3; ++e) {
-    if (scale == std::pow(10.0, e)) {
-      return e;
+  // Literals, not pow(): the parsed "0.001" is the double nearest 10^-3, as is this literal.
+  constexpr double kPowers[] = {1e-12, 1e-11, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-5,
+                                1e-4,  1e-3,  1e-2,  1e-1, 1e0,  1e1,  1e2,  1e3};
+  for (int i = 0; i < 16; ++i) {
+    if (scale == kPowers[i]) {
+      return i - 12;
     }
   }
   return std::nullopt;

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <map>
 
@@ -109,7 +110,7 @@ PaperOisRow parse_paper_ois_line(std::string_view line, const LineRef& at) {
 }
 
 OisSample paper_ois_to_log(const PaperOisRow& row, const std::vector<PaperFrameRow>& frames,
-                           const PaperDatasetOptions& options) {
+                           const PaperDatasetOptions& options, const LineRef& at) {
   // Clock offset of the row's frame; the nearest frame in OIS time when the id is not logged.
   const PaperFrameRow* ref = nullptr;
   for (const auto& f : frames) {
@@ -120,14 +121,22 @@ OisSample paper_ois_to_log(const PaperOisRow& row, const std::vector<PaperFrameR
   }
   if (ref == nullptr) {
     for (const auto& f : frames) {
-      if (ref == nullptr || std::llabs(f.t_ois_clock_ns - row.t_ois_clock_ns) <
-                                std::llabs(ref->t_ois_clock_ns - row.t_ois_clock_ns)) {
+      // In double: the int64 difference of two arbitrary times can overflow.
+      const auto distance = [&](const PaperFrameRow& x) {
+        return std::fabs(static_cast<double>(x.t_ois_clock_ns) -
+                         static_cast<double>(row.t_ois_clock_ns));
+      };
+      if (ref == nullptr || distance(f) < distance(*ref)) {
         ref = &f;
       }
     }
   }
   OisSample s;
-  s.t_ns = row.t_ois_clock_ns + (ref != nullptr ? ref->t_ns - ref->t_ois_clock_ns : 0);
+  TimeNs clock_offset = 0;
+  if ((ref != nullptr && __builtin_sub_overflow(ref->t_ns, ref->t_ois_clock_ns, &clock_offset)) ||
+      __builtin_add_overflow(row.t_ois_clock_ns, clock_offset, &s.t_ns)) {
+    throw_format_error(at, "an OIS time that stays within int64 ns on the gyro clock", "overflow");
+  }
   const double scale = options.intrinsics.width / options.active_array_width;
   s.ox = row.ox * scale;
   s.oy = row.oy * scale;
@@ -152,7 +161,9 @@ PaperDataset read_paper_dataset(const std::string& folder, const PaperDatasetOpt
     }
     PaperFrameRow r = parse_paper_frame_line(line, at);
     FrameTiming f;
-    f.t_start_ns = r.t_ns - r.exposure_ns / 2;
+    if (__builtin_sub_overflow(r.t_ns, r.exposure_ns / 2, &f.t_start_ns)) {
+      throw_format_error(at, "a frame start (time - exposure/2) within int64 ns", "overflow");
+    }
     f.exposure_ns = r.exposure_ns;
     f.readout_ns = r.readout_ns;
     if (builder.add_frame(f, at)) {
@@ -175,8 +186,8 @@ PaperDataset read_paper_dataset(const std::string& folder, const PaperDatasetOpt
     for_each_line(ois_path, options.limits, [&](std::string_view line, std::size_t n) {
       const LineRef at{&ois_path, n};
       if (!trim(line).empty()) {
-        builder.add_ois(paper_ois_to_log(parse_paper_ois_line(line, at), out.frame_rows, options),
-                        at);
+        builder.add_ois(
+            paper_ois_to_log(parse_paper_ois_line(line, at), out.frame_rows, options, at), at);
       }
     });
   }

@@ -99,12 +99,15 @@ class SyncEvaluator {
     return M * device_rotation(s, c, r, M.determinant() < 0) * M.transpose();
   }
 
-  double residual(const SyncPoint& s, const Eigen::Matrix3d& R_image) const {
-    const Eigen::Vector3d p = K_ * (R_image * s.ray_a);
+  static double projected_error(const Eigen::Vector3d& p, const Eigen::Vector2d& b) {
     if (!(p.z() > 1e-9)) {
       return 1e6;  // behind the camera: as wrong as it gets
     }
-    return (p.head<2>() / p.z() - s.b).norm();
+    return (p.head<2>() / p.z() - b).norm();
+  }
+
+  double residual(const SyncPoint& s, const Eigen::Matrix3d& R_image) const {
+    return projected_error(K_ * (R_image * s.ray_a), s.b);
   }
 
   std::vector<double> residuals(double c, double r, const Eigen::Matrix3d& M) const {
@@ -161,8 +164,11 @@ class SyncEvaluator {
     std::vector<double> res(coarse_.size());
     for (const Eigen::Matrix3d& M : maps) {
       const auto& R = M.determinant() < 0 ? rot_reflected : rot;
+      const Eigen::Matrix3d KM = K_ * M;
       for (std::size_t k = 0; k < coarse_.size(); ++k) {
-        res[k] = residual(points_[coarse_[k]], M * R[k] * M.transpose());
+        // K M R M^T ray as matrix-vector products: the hot loop of the whole search.
+        const SyncPoint& s = points_[coarse_[k]];
+        res[k] = projected_error(KM * (R[k] * (M.transpose() * s.ray_a)), s.b);
       }
       out.push_back(cost_of(res));
     }
@@ -328,11 +334,15 @@ SyncResult estimate_time_sync(const SyncProblem& problem, const SyncOptions& opt
   if (options.estimate_readout) {
     // Coordinate descent; the centre-row parametrization keeps the two nearly independent.
     for (int round = 0; round < 4; ++round) {
+      const double previous = readout;
       readout = golden_section_minimize([&](double r) { return ev.cost(c, r, M); },
                                         static_cast<double>(options.readout_min_ns),
                                         static_cast<double>(options.readout_max_ns),
                                         static_cast<double>(options.readout_tolerance_ns));
       c = refine_offset(c, readout);
+      if (std::fabs(readout - previous) < static_cast<double>(options.readout_tolerance_ns)) {
+        break;
+      }
     }
   }
   result.axis_map = M;

@@ -58,8 +58,9 @@ struct PaperOisRow {
 };
 PaperOisRow parse_paper_ois_line(std::string_view line, const LineRef& at);
 // Moves an OIS row to the gyro clock and the frame's pixel size.
+// Throws SensorFormatError at `at` when the clock shift overflows int64.
 OisSample paper_ois_to_log(const PaperOisRow& row, const std::vector<PaperFrameRow>& frames,
-                           const PaperDatasetOptions& options);
+                           const PaperDatasetOptions& options, const LineRef& at);
 
 // Reads a folder. Throws SensorFormatError when a required file is missing or ambiguous.
 PaperDataset read_paper_dataset(const std::string& folder, const PaperDatasetOptions& options = {},
