@@ -1,0 +1,87 @@
+#pragma once
+
+#include <map>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "dvs/core/motion/pose_history.hpp"
+#include "dvs/core/motion/pose_queue.hpp"
+#include "dvs/engine/autodiff/tape.hpp"
+#include "dvs/engine/nn/network.hpp"
+
+// The stabilization model in one place, for dvs_run and dvs_train alike: the network input of
+// design.md §4.5 (pose features from the core's pose history, the flow input), the network step
+// of §4.6 on the engine, and the output handling of §4.7 with the virtual-pose feedback.
+namespace dvs::core::model {
+
+struct ModelOptions {
+  HistoryParams history;
+  // false: the sensor-only model (the stage-2 model of §5): the flow code is all zeros, so the
+  // encoder is never run and needs no flow; the rest of the network is unchanged.
+  bool use_flow = true;
+  OutputOptions output;  // the soft threshold is for inference only
+};
+
+// The model's keys in a weight file's header ("model.*"), and back (missing keys: defaults).
+std::map<std::string, std::string> model_header(const ModelOptions& options);
+ModelOptions model_options_from_header(const std::map<std::string, std::string>& header);
+
+// A network configuration for a flow input of h×w (the reference is 270×480 with 5 conv stages
+// of pool 4). Smaller inputs drop conv stages so that the last one is about 1×1.
+engine::nn::NetworkConfig network_config_for_flow(int h, int w);
+
+// The 92 pose floats (84 real, then 8 virtual) for step T; out.size() must be 4·(21 + 2) for
+// the default history. The virtual poses come from `virtual_poses` (the real pose while it is too
+// short), exactly as pose_history.hpp documents.
+HistoryStatus pose_features(const PoseSource& real, const PoseSource& virtual_poses, TimeNs t,
+                            const HistoryParams& params, std::span<float> out);
+std::size_t pose_feature_count(const HistoryParams& params);
+
+// The network's flow input [4][h][w] from forward and backward flows given as interleaved (u, v)
+// pixels of a src_w×src_h flow image: each flow is normalized by its image size (u/src_w,
+// v/src_h, the fix of the reference's swapped x/y) and box-averaged down to w×h (normalized flow
+// does not depend on resolution). src sizes must be multiples-or-larger of w, h. Values that are
+// not finite or larger than 1e9 (Middlebury "unknown") count as zero motion.
+void flow_input(std::span<const float> forward_uv, std::span<const float> backward_uv, int src_w,
+                int src_h, int w, int h, std::span<float> out);
+
+// One network step: flow [n][4][h][w] (ignored, and may be invalid, for sensor-only models),
+// poses [n][pose_features] -> unit Δq [n][4]; `state` advances.
+engine::Var model_step(const engine::nn::Network& net, engine::Tape& tape, bool use_flow,
+                       engine::Var flow, engine::Var poses, engine::nn::Network::State& state);
+
+// The online model: step after step, it builds the features, runs the network (no recording),
+// applies the output step and feeds the virtual pose back. Holds the LSTM state between steps.
+class OnlineModel {
+ public:
+  OnlineModel(std::unique_ptr<engine::nn::Network> net, const ModelOptions& options);
+  // Loads a weight file (dvs_train's output); throws engine::io::WeightFileError.
+  static OnlineModel load(const std::string& path, const OutputOptions& output = {});
+
+  struct Step {
+    Quat delta;         // the network's unit Δq
+    Quat virtual_pose;  // V_k, absolute (world → virtual camera)
+    HistoryStatus status;
+  };
+  // Step at frame centre time t (increasing). `flow` is the [4][h][w] input from flow_input, or
+  // empty for sensor-only models (required otherwise).
+  Step step(const PoseSource& real, TimeNs t, std::span<const float> flow = {});
+  void reset();
+
+  const ModelOptions& options() const { return options_; }
+  const engine::nn::Network& network() const { return *net_; }
+  const PoseQueue& virtual_poses() const { return virtual_; }
+
+ private:
+  std::unique_ptr<engine::nn::Network> net_;
+  ModelOptions options_;
+  engine::Tape tape_;
+  std::vector<std::vector<float>> h_, c_;
+  PoseQueue virtual_;
+  std::vector<float> features_;
+  std::vector<float> zero_flow_;
+};
+
+}  // namespace dvs::core::model

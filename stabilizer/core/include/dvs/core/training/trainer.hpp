@@ -1,0 +1,73 @@
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "dvs/core/losses/losses.hpp"
+#include "dvs/core/model/stab_model.hpp"
+#include "dvs/core/training/sequence.hpp"
+#include "dvs/engine/nn/network.hpp"
+#include "dvs/engine/optim/optimizers.hpp"
+
+// One update of unsupervised training (design.md §5): a batch of clips rolled out step by step
+// through the model (features, network, output step, virtual-pose feedback — the same code as
+// inference), each step's loss gradient seeded on that step's output, one backward pass through
+// time over the whole clip (the LSTM state carries gradients, the virtual-pose feedback does
+// not), gradients summed over the workers in a fixed order, then one Adam step.
+namespace dvs::core::training {
+
+struct TrainerOptions {
+  model::ModelOptions model;
+  int clip_length = 50;
+  int threads = 2;  // the batch is split in this many contiguous parts, one tape each
+  engine::optim::AdamOptions adam{1e-4f, 0.9f, 0.999f, 1e-8f, 1e-4f, false};
+  double clip_grad_norm = 0.0;  // 0: no clipping
+  // Augmentation: the initial virtual poses are the real ones rotated by a random rotation of
+  // up to this angle (uniform axis, uniform angle).
+  double perturb_deg = 6.0;
+  losses::ProtrusionOptions protrusion;
+  std::uint64_t seed = 1;
+};
+
+struct UpdateStats {
+  std::array<double, losses::kLossTerms> terms{};  // unweighted, mean per step
+  double total = 0.0;                              // weighted, mean per step (the objective)
+  double grad_norm = 0.0;                          // before clipping
+  int steps = 0;                                   // clip steps evaluated (batch × length)
+};
+
+class Trainer {
+ public:
+  // `data` must outlive the trainer. The network starts from init(seed) unless loaded.
+  Trainer(const engine::nn::NetworkConfig& config, const TrainerOptions& options,
+          const std::vector<TrainSequence>* data);
+  ~Trainer();
+
+  engine::nn::Network& network() { return *net_; }
+  const TrainerOptions& options() const { return options_; }
+  void set_lr(float lr) { adam_->set_lr(lr); }
+
+  // Trains on `batch` with the losses of `stage` (1..3). `update_index` seeds the augmentation,
+  // so a run is reproducible from the seed and resumable from any update.
+  UpdateStats update(std::span<const ClipRef> batch, int stage, std::uint64_t update_index);
+  // The same rollout and losses without a gradient or an update (no augmentation when
+  // `augment` is false).
+  UpdateStats evaluate(std::span<const ClipRef> batch, int stage, std::uint64_t update_index,
+                       bool augment = false);
+
+ private:
+  struct Worker;
+  UpdateStats run(std::span<const ClipRef> batch, int stage, std::uint64_t update_index, bool train,
+                  bool augment);
+
+  TrainerOptions options_;
+  const std::vector<TrainSequence>* data_;
+  std::unique_ptr<engine::nn::Network> net_;
+  std::vector<std::unique_ptr<Worker>> workers_;
+  std::unique_ptr<engine::optim::Adam> adam_;
+};
+
+}  // namespace dvs::core::training

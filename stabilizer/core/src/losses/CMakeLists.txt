@@ -1,0 +1,4 @@
+target_sources(dvs_core PRIVATE
+  quat4.cpp
+  losses.cpp
+)

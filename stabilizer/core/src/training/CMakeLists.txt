@@ -1,0 +1,5 @@
+target_sources(dvs_core PRIVATE
+  sequence.cpp
+  trainer.cpp
+  synthetic.cpp
+)

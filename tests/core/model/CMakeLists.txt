@@ -1,0 +1,4 @@
+dvs_add_test(core_model_tests
+  SOURCES model_test.cpp
+  LIBS dvs_core
+  LABELS core)

@@ -1,0 +1,135 @@
+#include "dvs/core/model/stab_model.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "dvs/core/training/synthetic.hpp"
+#include "dvs/engine/io/weights_file.hpp"
+
+namespace dvs::core::model {
+namespace {
+
+engine::nn::NetworkConfig tiny_config(int flow_h, int flow_w) {
+  engine::nn::NetworkConfig c = network_config_for_flow(flow_h, flow_w);
+  c.lstm_hidden = {16, 16};
+  c.fc_hidden = 16;
+  c.code = 8;
+  return c;
+}
+
+TEST(ModelConfig, ReferenceFlowSizeGivesTheReferenceEncoder) {
+  const engine::nn::NetworkConfig c = network_config_for_flow(270, 480);
+  EXPECT_EQ(c.conv_channels, (std::vector<int>{8, 16, 32, 64, 128}));
+  EXPECT_EQ(c.encoder_features(), 128);
+  const engine::nn::NetworkConfig s = network_config_for_flow(68, 120);
+  EXPECT_EQ(s.conv_channels.size(), 4u);
+  EXPECT_EQ(s.encoder_features(), 64);
+}
+
+TEST(ModelHeader, RoundTripsAndDefaults) {
+  ModelOptions o;
+  o.use_flow = false;
+  o.history.step_ns = 33'000'000;
+  const ModelOptions back = model_options_from_header(model_header(o));
+  EXPECT_FALSE(back.use_flow);
+  EXPECT_EQ(back.history.step_ns, 33'000'000);
+  EXPECT_TRUE(model_options_from_header({}).use_flow);
+  EXPECT_THROW(model_options_from_header({{"model.step_ns", "fast"}}), std::invalid_argument);
+}
+
+TEST(FlowInput, NormalizesXByWidthAndYByHeight) {
+  // A constant flow of (48, 27) px on a 480x270 image is 0.1 of each side.
+  const int sw = 480, sh = 270, w = 12, h = 9;
+  std::vector<float> fwd(2 * sw * sh), bwd(2 * sw * sh);
+  for (int i = 0; i < sw * sh; ++i) {
+    fwd[2 * i] = 48.0f;
+    fwd[2 * i + 1] = 27.0f;
+    bwd[2 * i] = -24.0f;
+    bwd[2 * i + 1] = (i % 2 == 0) ? 2e10f : 0.0f;  // Middlebury unknown counts as 0
+  }
+  std::vector<float> out(4 * w * h);
+  flow_input(fwd, bwd, sw, sh, w, h, out);
+  const int plane = w * h;
+  for (int i = 0; i < plane; ++i) {
+    EXPECT_NEAR(out[i], 0.1f, 1e-6);
+    EXPECT_NEAR(out[plane + i], 0.1f, 1e-6);
+    EXPECT_NEAR(out[2 * plane + i], -0.05f, 1e-6);
+    EXPECT_NEAR(out[3 * plane + i], 0.0f, 1e-6);
+  }
+  std::vector<float> wrong(7);
+  EXPECT_THROW(flow_input(fwd, bwd, sw, sh, w, h, wrong), std::invalid_argument);
+}
+
+TEST(PoseFeatures, RealThenVirtualAndFallbackToReal) {
+  training::SyntheticOptions so;
+  so.seconds = 2.0;
+  const training::TrainSequence seq = training::synthetic_sequence(so);
+  PoseQueue empty(4);
+  HistoryParams hp;
+  std::vector<float> f(pose_feature_count(hp));
+  ASSERT_EQ(f.size(), 92u);
+  const TimeNs t = 1'000'000'000;
+  const HistoryStatus st = pose_features(seq.real, empty, t, hp, f);
+  EXPECT_TRUE(st.complete());
+  EXPECT_EQ(st.virtual_from_real, 2);
+  // Virtual poses fall back to the real ones: v₋₁ equals r₋₁ (index 9), which relative to the
+  // anchor A = q_r(T − Δ) is the identity.
+  for (int c = 0; c < 4; ++c) {
+    EXPECT_NEAR(f[88 + c], f[4 * 9 + c], 1e-6);
+    EXPECT_NEAR(f[36 + c], c == 3 ? 1.0f : 0.0f, 1e-6);
+  }
+}
+
+TEST(OnlineModel, StepsFeedTheVirtualQueueAndKeepUnitOutputs) {
+  training::SyntheticOptions so;
+  so.seconds = 3.0;
+  so.flow_w = 16;
+  so.flow_h = 16;
+  const training::TrainSequence seq = training::synthetic_sequence(so);
+  for (bool use_flow : {true, false}) {
+    auto net = std::make_unique<engine::nn::Network>(tiny_config(16, 16));
+    net->init(3);
+    ModelOptions mo;
+    mo.use_flow = use_flow;
+    OnlineModel m(std::move(net), mo);
+    for (std::size_t k = 15; k < 40; ++k) {
+      const TimeNs t = seq.frame_times[k];
+      const Quat prev = virtual_pose_at(m.virtual_poses(), seq.real, t - mo.history.step_ns).q;
+      const OnlineModel::Step s = m.step(
+          seq.real, t, use_flow ? std::span<const float>(seq.flows[k]) : std::span<const float>());
+      EXPECT_NEAR(norm(s.delta), 1.0, 1e-9);
+      EXPECT_NEAR(norm(s.virtual_pose), 1.0, 1e-9);
+      EXPECT_EQ(m.virtual_poses().back().t_ns, t);
+      // The output step: V_k = Δq ⊗ q_v(T − Δ), fed back into the queue.
+      EXPECT_NEAR(angle_between(s.virtual_pose, s.delta * prev), 0.0, 1e-9);
+    }
+    if (use_flow) {
+      EXPECT_THROW(m.step(seq.real, seq.frame_times[41]), std::invalid_argument);
+    }
+  }
+}
+
+TEST(OnlineModel, SensorOnlyIgnoresTheEncoderAndLoadsFromAWeightFile) {
+  auto net = std::make_unique<engine::nn::Network>(tiny_config(16, 16));
+  net->init(5);
+  ModelOptions mo;
+  mo.use_flow = false;
+  const auto path = std::filesystem::temp_directory_path() / "dvs_model_test.dvsw";
+  engine::io::save_weights(path.string(), engine::io::network_weights(*net, model_header(mo)));
+  OnlineModel a(std::move(net), mo);
+  OnlineModel b = OnlineModel::load(path.string());
+  std::filesystem::remove(path);
+  EXPECT_FALSE(b.options().use_flow);
+  training::SyntheticOptions so;
+  const training::TrainSequence seq = training::synthetic_sequence(so);
+  for (std::size_t k = 15; k < 25; ++k) {
+    const Quat qa = a.step(seq.real, seq.frame_times[k]).virtual_pose;
+    const Quat qb = b.step(seq.real, seq.frame_times[k]).virtual_pose;
+    EXPECT_NEAR(angle_between(qa, qb), 0.0, 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace dvs::core::model

@@ -1,0 +1,117 @@
+#include "dvs/core/training/trainer.hpp"
+
+#include <gtest/gtest.h>
+
+#include "dvs/core/training/synthetic.hpp"
+
+namespace dvs::core::training {
+namespace {
+
+engine::nn::NetworkConfig tiny_config() {
+  engine::nn::NetworkConfig c = model::network_config_for_flow(16, 16);
+  c.lstm_hidden = {24, 24};
+  c.fc_hidden = 24;
+  c.code = 8;
+  return c;
+}
+
+std::vector<TrainSequence> tiny_data(bool flow) {
+  std::vector<TrainSequence> data;
+  for (std::uint64_t s = 1; s <= 2; ++s) {
+    SyntheticOptions o;
+    o.seconds = 3.0;
+    o.seed = s;
+    o.shake_deg = 2.0;
+    if (flow) {
+      o.flow_w = 16;
+      o.flow_h = 16;
+    }
+    data.push_back(synthetic_sequence(o));
+  }
+  return data;
+}
+
+TrainerOptions tiny_options(bool use_flow, int threads) {
+  TrainerOptions o;
+  o.model.use_flow = use_flow;
+  o.clip_length = 10;
+  o.threads = threads;
+  o.adam.lr = 2e-3f;
+  o.seed = 7;
+  return o;
+}
+
+std::vector<ClipRef> batch_of(const std::vector<ClipRef>& starts, std::size_t n, std::size_t at) {
+  std::vector<ClipRef> b;
+  for (std::size_t i = 0; i < n; ++i) {
+    b.push_back(starts[(at * 7 + i * 13) % starts.size()]);
+  }
+  return b;
+}
+
+TEST(ClipStarts, RespectTheHistoryWindowAndFlows) {
+  const std::vector<TrainSequence> data = tiny_data(true);
+  const HistoryParams hp;
+  const auto starts = clip_starts(data, 10, hp, true);
+  ASSERT_FALSE(starts.empty());
+  for (const ClipRef& c : starts) {
+    const TrainSequence& s = data[static_cast<std::size_t>(c.sequence)];
+    EXPECT_GE(s.frame_times[static_cast<std::size_t>(c.start) - 1] - 11 * hp.step_ns,
+              s.real.front_time());
+    EXPECT_LE(s.frame_times[static_cast<std::size_t>(c.start) + 9] + 10 * hp.step_ns,
+              s.real.back_time());
+  }
+  EXPECT_TRUE(clip_starts(data, 1000, hp, false).empty());
+}
+
+// The CI smoke test: a tiny network trained for a few updates; the loss must go down.
+void expect_loss_goes_down(bool use_flow, int stage) {
+  const std::vector<TrainSequence> data = tiny_data(use_flow || stage == 3);
+  Trainer trainer(tiny_config(), tiny_options(use_flow, 2), &data);
+  const auto starts = clip_starts(data, 10, HistoryParams{}, stage == 3);
+  const std::vector<ClipRef> probe = batch_of(starts, 4, 999);
+  const double before = trainer.evaluate(probe, stage, 0).total;
+  for (std::uint64_t u = 0; u < 25; ++u) {
+    const UpdateStats s = trainer.update(batch_of(starts, 4, u), stage, u);
+    ASSERT_TRUE(std::isfinite(s.total));
+    ASSERT_GT(s.grad_norm, 0.0);
+  }
+  const double after = trainer.evaluate(probe, stage, 0).total;
+  EXPECT_LT(after, 0.8 * before) << "stage " << stage << " flow " << use_flow;
+}
+
+TEST(TrainerSmoke, Stage1SensorOnlyLossGoesDown) {
+  expect_loss_goes_down(false, 1);
+}
+TEST(TrainerSmoke, Stage3WithFlowLossGoesDown) {
+  expect_loss_goes_down(true, 3);
+}
+
+TEST(Trainer, DeterministicFromTheSeedAndTheThreadSplitOnlyRoundsDifferently) {
+  const std::vector<TrainSequence> data = tiny_data(false);
+  const auto starts = clip_starts(data, 10, HistoryParams{}, false);
+  auto run = [&](int threads) {
+    Trainer t(tiny_config(), tiny_options(false, threads), &data);
+    double last = 0.0;
+    for (std::uint64_t u = 0; u < 3; ++u) {
+      last = t.update(batch_of(starts, 4, u), 2, u).total;
+    }
+    return std::make_pair(last, t.evaluate(batch_of(starts, 4, 5), 2, 0).total);
+  };
+  const auto a = run(2), b = run(2), c = run(1);
+  EXPECT_EQ(a.first, b.first);
+  EXPECT_EQ(a.second, b.second);
+  EXPECT_NEAR(a.second, c.second, 1e-4 * std::abs(a.second) + 1e-9);
+}
+
+TEST(Trainer, RefusesBadClipsAndStages) {
+  const std::vector<TrainSequence> data = tiny_data(false);
+  Trainer t(tiny_config(), tiny_options(false, 1), &data);
+  const std::vector<ClipRef> bad{{5, 1}};
+  EXPECT_THROW(t.update(bad, 1, 0), std::invalid_argument);
+  const std::vector<ClipRef> good{{0, 20}};
+  EXPECT_THROW(t.update(good, 4, 0), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace dvs::core::training
