@@ -14,7 +14,7 @@ struct Features {
 
 struct MatcherOptions {
   double ratio = 0.7;       // Lowe's ratio test
-  int max_features = 2000;  // SIFT keeps the strongest; 0 = all
+  int max_features = 1000;  // SIFT keeps the strongest; 0 = all
   double ransac_px = 3.0;   // RANSAC reprojection threshold, pixels of the matching image
   int min_inliers = 12;     // fewer inliers = matching failed
 };

@@ -1,0 +1,241 @@
+// dvs_synth: renders a shaky clip with exact ground truth (see PROFILES.md beside this file).
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+#include <string>
+
+#include "dvs/core/sensors/gcsv.hpp"
+#include "dvs/core/sensors/paper_dataset.hpp"
+#include "dvs/core/smoothing/pose_path.hpp"
+#include "dvs/video/synth/synth_clip.hpp"
+#include "dvs/video/video_io.hpp"
+
+namespace {
+
+const char* kUsage = R"(usage: dvs_synth --out DIR [options]
+
+Renders a shaky clip of a photograph (a plane at infinity) with exact ground truth and writes,
+into DIR/NAME/:
+  NAME.mp4                  the video
+  NAME.gcsv                 gyro log, Gyroflow .gcsv v1.3 (time 0 = first frame)
+  NAME_frame.txt, NAME_gyro.txt, NAME_ois.txt   the paper's dataset layout (ois only with --ois)
+  intended.csv              true intended path, t_ns,qx,qy,qz,qw at every gyro sample time
+  intended_per_frame.csv    the same at each frame's centre time (a perfect stabilizer's output)
+  camera.csv                true real camera orientation at every gyro sample time
+  synth.json                every parameter, the intrinsics and the frame count
+
+options:
+  --profile NAME        still | walking | running | panning | driving   (walking)
+  --name NAME           clip name (the profile name)
+  --seed N              random seed: every random choice derives from it (1)
+  --width W --height H  frame size (1920x1080)
+  --fps F               frame rate (30)
+  --duration S          seconds (10)
+  --width-over-focal R  W / f (1.27)
+  --readout-ms MS       rolling-shutter readout, top to bottom; 0 = global (25)
+  --exposure-ms MS      logged exposure (10)
+  --gyro-hz HZ          gyro rate (400)
+  --gyro-noise R        gyro white noise, rad/s standard deviation per sample (0.003)
+  --gyro-bias X,Y,Z     gyro bias, rad/s (0,0,0)
+  --ois                 simulate OIS (lens shift cancelling part of the shake) and log it
+  --ois-gain G          fraction of the shake's image motion cancelled (0.7)
+  --ois-max-px P        lens travel limit in pixels (2% of the width)
+  --ois-hz HZ           OIS log rate (200)
+  --scene PATH          photograph to use (the project's fixture)
+  --scene-fov-scale S   the photo spans S times the output's horizontal FOV (1.0)
+  --codec C             mp4v | h264 (mp4v)
+  --help
+)";
+
+[[noreturn]] void usage_error(const std::string& msg) {
+  std::cerr << "dvs_synth: " << msg << "\n(run dvs_synth --help for the options)\n";
+  std::exit(2);
+}
+
+double to_double(const std::string& key, const std::string& v) {
+  char* end = nullptr;
+  const double d = std::strtod(v.c_str(), &end);
+  if (v.empty() || *end != '\0')
+    usage_error(key + " expects a number, got '" + v + "'");
+  return d;
+}
+
+Eigen::Vector3d to_vec3(const std::string& key, const std::string& v) {
+  std::stringstream ss(v);
+  std::string a, b, c;
+  if (!std::getline(ss, a, ',') || !std::getline(ss, b, ',') || !std::getline(ss, c)) {
+    usage_error(key + " expects X,Y,Z, got '" + v + "'");
+  }
+  return {to_double(key, a), to_double(key, b), to_double(key, c)};
+}
+
+std::string json_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '"' || c == '\\')
+      o += '\\';
+    o += c;
+  }
+  return o;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using dvs::video::synth::SynthOptions;
+  SynthOptions o;
+  std::string out_dir, name, scene_path = DVS_DEFAULT_SCENE, codec = "mp4v";
+  const std::map<std::string, int> takes_value = {{"--profile", 1},
+                                                  {"--name", 1},
+                                                  {"--seed", 1},
+                                                  {"--width", 1},
+                                                  {"--height", 1},
+                                                  {"--fps", 1},
+                                                  {"--duration", 1},
+                                                  {"--width-over-focal", 1},
+                                                  {"--readout-ms", 1},
+                                                  {"--exposure-ms", 1},
+                                                  {"--gyro-hz", 1},
+                                                  {"--gyro-noise", 1},
+                                                  {"--gyro-bias", 1},
+                                                  {"--ois", 0},
+                                                  {"--ois-gain", 1},
+                                                  {"--ois-max-px", 1},
+                                                  {"--ois-hz", 1},
+                                                  {"--scene", 1},
+                                                  {"--scene-fov-scale", 1},
+                                                  {"--codec", 1},
+                                                  {"--out", 1},
+                                                  {"--help", 0}};
+  for (int i = 1; i < argc; ++i) {
+    const std::string key = argv[i];
+    const auto it = takes_value.find(key);
+    if (it == takes_value.end())
+      usage_error("unknown option '" + key + "'");
+    std::string v;
+    if (it->second) {
+      if (i + 1 >= argc)
+        usage_error(key + " needs a value");
+      v = argv[++i];
+    }
+    if (key == "--help") {
+      std::cout << kUsage;
+      return 0;
+    } else if (key == "--profile") {
+      o.profile = v;
+    } else if (key == "--name") {
+      name = v;
+    } else if (key == "--seed") {
+      o.seed = static_cast<std::uint64_t>(to_double(key, v));
+    } else if (key == "--width") {
+      o.width = static_cast<int>(to_double(key, v));
+    } else if (key == "--height") {
+      o.height = static_cast<int>(to_double(key, v));
+    } else if (key == "--fps") {
+      o.fps = to_double(key, v);
+    } else if (key == "--duration") {
+      o.duration_s = to_double(key, v);
+    } else if (key == "--width-over-focal") {
+      o.width_over_focal = to_double(key, v);
+    } else if (key == "--readout-ms") {
+      o.readout_ms = to_double(key, v);
+    } else if (key == "--exposure-ms") {
+      o.exposure_ms = to_double(key, v);
+    } else if (key == "--gyro-hz") {
+      o.gyro_hz = to_double(key, v);
+    } else if (key == "--gyro-noise") {
+      o.gyro_noise_rad_s = to_double(key, v);
+    } else if (key == "--gyro-bias") {
+      o.gyro_bias_rad_s = to_vec3(key, v);
+    } else if (key == "--ois") {
+      o.ois = true;
+    } else if (key == "--ois-gain") {
+      o.ois_gain = to_double(key, v);
+    } else if (key == "--ois-max-px") {
+      o.ois_max_px = to_double(key, v);
+    } else if (key == "--ois-hz") {
+      o.ois_hz = to_double(key, v);
+    } else if (key == "--scene") {
+      scene_path = v;
+    } else if (key == "--scene-fov-scale") {
+      o.scene_fov_scale = to_double(key, v);
+    } else if (key == "--codec") {
+      codec = v;
+    } else if (key == "--out") {
+      out_dir = v;
+    }
+  }
+  if (out_dir.empty())
+    usage_error("--out DIR is required");
+  if (name.empty())
+    name = o.profile;
+  try {
+    const auto start = std::chrono::steady_clock::now();
+    const cv::Mat scene = cv::imread(scene_path, cv::IMREAD_COLOR);
+    if (scene.empty()) {
+      throw std::runtime_error(scene_path + ": cannot be read as an image");
+    }
+    dvs::video::synth::SynthClip clip(o, scene);
+    const std::filesystem::path dir = std::filesystem::path(out_dir) / name;
+    std::filesystem::create_directories(dir);
+
+    dvs::video::VideoWriter writer(dir / (name + ".mp4"), {o.width, o.height}, o.fps,
+                                   dvs::video::parse_codec(codec));
+    cv::Mat frame;
+    double render_s = 0.0;
+    for (int k = 0; k < clip.frame_count(); ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      clip.render(k, frame);
+      render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      writer.write(frame);
+    }
+    writer.close();
+
+    const auto& log = clip.log();
+    dvs::core::GcsvWriteOptions g;
+    g.id = "dvs_synth_" + name;
+    g.frame_readout_time_ms = o.readout_ms;
+    dvs::core::write_gcsv((dir / (name + ".gcsv")).string(), log, g, log.frames.front().t_start_ns);
+    dvs::core::PaperWriteOptions p;
+    p.frame_width = o.width;
+    p.prefix = name + "_";
+    dvs::core::write_paper_dataset(dir.string(), log, p);
+    dvs::core::smoothing::write_pose_csv((dir / "intended.csv").string(), clip.intended_path());
+    dvs::core::smoothing::write_pose_csv((dir / "intended_per_frame.csv").string(),
+                                         clip.intended_at_frames());
+    dvs::core::smoothing::write_pose_csv((dir / "camera.csv").string(), clip.camera_path());
+
+    const auto& k = clip.intrinsics();
+    std::ofstream js(dir / "synth.json");
+    js << "{\n  \"profile\": \"" << json_escape(o.profile) << "\",\n  \"seed\": " << o.seed
+       << ",\n  \"width\": " << o.width << ",\n  \"height\": " << o.height
+       << ",\n  \"fps\": " << o.fps << ",\n  \"frames\": " << clip.frame_count()
+       << ",\n  \"duration_s\": " << o.duration_s << ",\n  \"fx\": " << k.fx
+       << ",\n  \"fy\": " << k.fy << ",\n  \"cx\": " << k.cx << ",\n  \"cy\": " << k.cy
+       << ",\n  \"readout_ms\": " << o.readout_ms << ",\n  \"exposure_ms\": " << o.exposure_ms
+       << ",\n  \"gyro_hz\": " << o.gyro_hz << ",\n  \"gyro_noise_rad_s\": " << o.gyro_noise_rad_s
+       << ",\n  \"gyro_bias_rad_s\": [" << o.gyro_bias_rad_s.x() << ", " << o.gyro_bias_rad_s.y()
+       << ", " << o.gyro_bias_rad_s.z() << "],\n  \"ois\": " << (o.ois ? "true" : "false")
+       << ",\n  \"ois_gain\": " << o.ois_gain
+       << ",\n  \"first_frame_ns\": " << log.frames.front().t_start_ns << ",\n  \"scene\": \""
+       << json_escape(scene_path) << "\",\n  \"codec\": \"" << writer.fourcc() << "\"\n}\n";
+    const double total =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf(
+        "dvs_synth: %s: %d frames %dx%d, rendered in %.2f s (%.1f fps), %.2f s in all "
+        "(%.1f fps with encoding and logs)\n",
+        dir.string().c_str(), clip.frame_count(), o.width, o.height, render_s,
+        clip.frame_count() / std::max(render_s, 1e-9), total,
+        clip.frame_count() / std::max(total, 1e-9));
+  } catch (const std::exception& e) {
+    std::cerr << "dvs_synth: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
