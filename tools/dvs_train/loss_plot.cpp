@@ -1,0 +1,70 @@
+#include "loss_plot.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+namespace dvs::train_tool {
+
+void write_loss_plot(const std::string& path, const std::vector<Series>& series,
+                     const std::string& title) {
+  const int W = 1000, H = 600, L = 80, R = 170, T = 40, B = 50;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  double x0 = std::numeric_limits<double>::max(), x1 = -x0, y0 = x0, y1 = -x0;
+  for (const auto& s : series) {
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      if (s.y[i] > 0 && std::isfinite(s.y[i])) {
+        x0 = std::min(x0, s.x[i]);
+        x1 = std::max(x1, s.x[i]);
+        y0 = std::min(y0, std::log10(s.y[i]));
+        y1 = std::max(y1, std::log10(s.y[i]));
+      }
+    }
+  }
+  if (x0 > x1) {
+    x0 = 0;
+    x1 = 1;
+    y0 = -1;
+    y1 = 0;
+  }
+  y0 = std::floor(y0);
+  y1 = std::max(std::ceil(y1), y0 + 1);
+  if (x1 <= x0) {
+    x1 = x0 + 1;
+  }
+  auto px = [&](double x) { return L + static_cast<int>((x - x0) / (x1 - x0) * (W - L - R)); };
+  auto py = [&](double ly) { return T + static_cast<int>((y1 - ly) / (y1 - y0) * (H - T - B)); };
+  cv::rectangle(img, {L, T}, {W - R, H - B}, cv::Scalar(0, 0, 0));
+  for (int d = static_cast<int>(y0); d <= static_cast<int>(y1); ++d) {
+    cv::line(img, {L, py(d)}, {W - R, py(d)}, cv::Scalar(220, 220, 220));
+    cv::putText(img, "1e" + std::to_string(d), {5, py(d) + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                cv::Scalar(0, 0, 0));
+  }
+  cv::putText(img, title, {L, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0));
+  cv::putText(img, "update " + std::to_string(static_cast<long>(x1)), {W - R - 110, H - 15},
+              cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0));
+  const cv::Scalar colours[] = {{200, 0, 0},   {0, 150, 0},   {0, 0, 220}, {200, 0, 200},
+                                {0, 150, 200}, {100, 100, 0}, {0, 0, 0}};
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    const cv::Scalar c = colours[k % 7];
+    std::vector<cv::Point> pts;
+    for (std::size_t i = 0; i < series[k].x.size(); ++i) {
+      if (series[k].y[i] > 0 && std::isfinite(series[k].y[i])) {
+        pts.emplace_back(px(series[k].x[i]), py(std::log10(series[k].y[i])));
+      }
+    }
+    if (pts.size() > 1) {
+      cv::polylines(img, pts, false, c, 1, cv::LINE_AA);
+    }
+    cv::putText(img, series[k].name, {W - R + 10, T + 20 + 22 * static_cast<int>(k)},
+                cv::FONT_HERSHEY_SIMPLEX, 0.5, c);
+  }
+  if (!cv::imwrite(path, img)) {
+    throw std::runtime_error("cannot write the loss plot " + path);
+  }
+}
+
+}  // namespace dvs::train_tool

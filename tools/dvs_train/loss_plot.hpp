@@ -1,0 +1,17 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+// A PNG of the training curves (OpenCV drawing): one panel, log-scale y, one colour per series.
+namespace dvs::train_tool {
+
+struct Series {
+  std::string name;
+  std::vector<double> x, y;  // points with y <= 0 are skipped (log scale)
+};
+
+void write_loss_plot(const std::string& path, const std::vector<Series>& series,
+                     const std::string& title);
+
+}  // namespace dvs::train_tool
