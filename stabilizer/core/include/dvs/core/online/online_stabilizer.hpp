@@ -1,0 +1,127 @@
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "dvs/core/mesh/fixed_mesh.hpp"
+#include "dvs/core/mesh/warp_mesh.hpp"
+#include "dvs/core/motion/fixed_gyro_integration.hpp"
+#include "dvs/core/motion/pose_queue.hpp"
+#include "dvs/core/motion/timed_ring.hpp"
+#include "dvs/core/online/virtual_pose_predictor.hpp"
+
+namespace dvs::core::online {
+
+// Which rotation pipeline integrates the gyro, looks poses up and builds the warp mesh.
+enum class RotationPipeline : std::uint8_t {
+  kFloat,  // double precision (gyro_integration, warp_mesh)
+  kFixed,  // integer only: Q2.30 integration and lookups, Q20.12 mesh (fixed_mesh)
+};
+
+struct OnlineOptions {
+  Intrinsics intrinsics;  // of the frames the mesh is for (the rendered size)
+  WarpMeshParams mesh;    // vertices and the crop (zoom) of the virtual camera
+  RotationPipeline pipeline = RotationPipeline::kFloat;
+  // Keep the virtual camera within this angle of the real one at the frame centre, so that the
+  // crop stays inside the frame. < 0: the angle the zoom's margin allows; 0: no limit.
+  double max_deviation_rad = -1.0;
+  // Bounded queues (sizes are fixed here; nothing grows with the video's length).
+  std::size_t gyro_capacity = 8192;  // samples: ~8 s at 1 kHz, far above the ~1 s window needed
+  std::size_t ois_capacity = 8192;
+  std::size_t max_pending_frames = 64;  // frames waiting for their look-ahead (push throws)
+};
+
+// What the stabilizer hands back for one frame.
+struct FrameOutput {
+  std::int64_t index = 0;  // 0-based, in push_frame order
+  FrameTiming timing;
+  Quat real_pose;     // q_r at the frame centre
+  Quat virtual_pose;  // V_k (after the crop limit)
+  // Inverse warp mesh, row-major mesh.rows x mesh.cols: the input pixel each output vertex samples
+  // (vertex (i, j) at x = W j/(cols-1), y = H i/(rows-1), frame-edge convention).
+  std::vector<MeshPoint> inverse_mesh;
+  int mesh_unconverged = 0;
+  int missing_lookups = 0;          // row-pose / OIS lookups outside the data (clamped)
+  bool look_ahead_complete = true;  // false for frames released by finish() before coverage
+};
+
+// Live stabilization: feed gyro samples, OIS samples and frame timings as they arrive (each
+// stream in increasing time; the streams may interleave in any order), plus each frame's flow
+// input (the pair previous -> this frame) when the predictor uses flow. A frame comes out of
+// pop() once the gyro reaches its centre time + the predictor's look-ahead (and, when OIS samples
+// are fed, the OIS reaches the end of its readout). Frames come out in order. Memory is bounded:
+// fixed-capacity pose queues, evicted as the frames move on, and at most max_pending_frames.
+class OnlineStabilizer {
+ public:
+  OnlineStabilizer(const OnlineOptions& options, std::unique_ptr<VirtualPosePredictor> predictor);
+  ~OnlineStabilizer();
+  OnlineStabilizer(const OnlineStabilizer&) = delete;
+  OnlineStabilizer& operator=(const OnlineStabilizer&) = delete;
+
+  // Throw std::invalid_argument on time going backwards or non-finite values.
+  void push_gyro(const GyroSample& sample);
+  void push_ois(const OisSample& sample);
+  // `flow`: the predictor's flow input ([4][flow_height][flow_width]) between the previous frame
+  // and this one; empty for the first frame or when the predictor uses no flow (zeros are used).
+  // Throws std::length_error when max_pending_frames frames already wait (feed more gyro).
+  void push_frame(const FrameTiming& timing, std::span<const float> flow = {});
+  // The end of the sensor streams: every pending frame becomes ready (lookups past the data
+  // clamp; see FrameOutput::look_ahead_complete).
+  void finish();
+
+  // The next ready frame, if any.
+  std::optional<FrameOutput> pop();
+  std::size_t pending_frames() const { return pending_.size(); }
+  // The newest gyro time fed (nullopt before the first sample).
+  std::optional<TimeNs> gyro_until() const;
+  const VirtualPosePredictor& predictor() const { return *predictor_; }
+  const OnlineOptions& options() const { return options_; }
+  // The real orientation source the predictor reads (double view of either pipeline).
+  const PoseSource& real_poses() const;
+
+ private:
+  struct PendingFrame {
+    std::int64_t index = 0;
+    FrameTiming timing;
+    std::vector<float> flow;
+  };
+  class FixedRealPoses;
+
+  bool ready(const PendingFrame& f) const;
+  FrameOutput process(PendingFrame& f);
+  void mesh_float(const FrameTiming& t, const Quat& v, FrameOutput& out);
+  void mesh_fixed(const FrameTiming& t, const Quat& v, FrameOutput& out);
+  void evict(TimeNs keep_from);
+
+  OnlineOptions options_;
+  std::unique_ptr<VirtualPosePredictor> predictor_;
+  // Float pipeline.
+  GyroPoseQueue gyro_;
+  OisQueue ois_;
+  RollingShutterWarp warp_;
+  std::vector<RowPose> row_poses_;
+  // Fixed pipeline.
+  std::unique_ptr<FixedRealPoses> fixed_;
+  TimedRing<fx::OisSampleQ> ois_fixed_;
+  std::vector<fx::FixedRowPose> fixed_rows_;
+  std::vector<fx::PointQ12> fixed_points_;
+
+  std::optional<TimeNs> gyro_until_;
+  std::optional<TimeNs> ois_until_;
+  std::deque<PendingFrame> pending_;
+  std::int64_t next_index_ = 0;
+  bool finished_ = false;
+  double max_deviation_rad_ = 0.0;
+  std::vector<float> zero_flow_;
+};
+
+// The angle the crop (K_v = zoom·f) leaves between the virtual and the real camera before the
+// crop window leaves the frame: atan(half the smaller margin / f).
+double crop_margin_angle(const Intrinsics& k, double zoom);
+
+}  // namespace dvs::core::online

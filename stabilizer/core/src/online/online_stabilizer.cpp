@@ -1,0 +1,354 @@
+#include "dvs/core/online/online_stabilizer.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "dvs/core/geometry/fixed_convert.hpp"
+#include "dvs/core/smoothing/baselines.hpp"
+
+namespace dvs::core::online {
+
+double crop_margin_angle(const Intrinsics& k, double zoom) {
+  if (zoom <= 1.0) {
+    return 0.0;
+  }
+  const double margin = (1.0 - 1.0 / zoom) * 0.5 * std::min(k.width, k.height);
+  return std::atan(margin / std::max(k.fx, k.fy));
+}
+
+namespace {
+
+LookupStatus to_status(fx::FixedLookupStatus s) {
+  switch (s) {
+    case fx::FixedLookupStatus::kInside:
+      return LookupStatus::kInside;
+    case fx::FixedLookupStatus::kClampedBefore:
+      return LookupStatus::kClampedBefore;
+    case fx::FixedLookupStatus::kClampedAfter:
+      return LookupStatus::kClampedAfter;
+    case fx::FixedLookupStatus::kEmpty:
+      break;
+  }
+  return LookupStatus::kEmpty;
+}
+
+// Looks t up in a ring through orientation_at_fixed / ois_at_fixed on the (at most) two samples
+// around it, so the ring never needs to be contiguous.
+template <typename T>
+std::array<T, 2> neighbours(const TimedRing<T>& ring, TimeNs t, std::size_t& n) {
+  std::array<T, 2> out{};
+  n = 0;
+  if (ring.empty()) {
+    return out;
+  }
+  const std::ptrdiff_t i = ring.floor_index(t);
+  if (i < 0) {
+    out[0] = ring.front();
+    n = 1;
+  } else if (static_cast<std::size_t>(i) + 1 >= ring.size()) {
+    out[0] = ring.back();
+    n = 1;
+  } else {
+    out[0] = ring[static_cast<std::size_t>(i)];
+    out[1] = ring[static_cast<std::size_t>(i) + 1];
+    n = 2;
+  }
+  return out;
+}
+
+fx::FixedLookupStatus ring_status(std::size_t size, TimeNs first, TimeNs last, TimeNs t,
+                                  fx::FixedLookupStatus inner) {
+  if (size == 0) {
+    return fx::FixedLookupStatus::kEmpty;
+  }
+  if (t < first) {
+    return fx::FixedLookupStatus::kClampedBefore;
+  }
+  if (t > last) {
+    return fx::FixedLookupStatus::kClampedAfter;
+  }
+  return inner == fx::FixedLookupStatus::kEmpty ? fx::FixedLookupStatus::kEmpty
+                                                : fx::FixedLookupStatus::kInside;
+}
+
+}  // namespace
+
+// Real poses of the fixed pipeline: Q2.30 integration into a bounded ring; lookups in Q2.30 with
+// a double view for the predictor.
+class OnlineStabilizer::FixedRealPoses final : public PoseSource {
+ public:
+  explicit FixedRealPoses(std::size_t capacity) : ring_(capacity) {}
+
+  void append(const GyroSample& s) {
+    bool saturated = false;
+    const fx::GyroSampleQ q = fx::to_fixed(s, &saturated);
+    const fx::FixedStepStatus st = integrator_.push(q);
+    if (st == fx::FixedStepStatus::kNonIncreasingTime) {
+      throw std::invalid_argument("OnlineStabilizer: gyro time " + std::to_string(s.t_ns) +
+                                  " ns does not increase");
+    }
+    if (st == fx::FixedStepStatus::kStepTooLong) {
+      throw std::invalid_argument("OnlineStabilizer: gyro gap before " + std::to_string(s.t_ns) +
+                                  " ns is longer than the fixed pipeline's 4.3 s step");
+    }
+    ring_.push(integrator_.last());
+  }
+
+  fx::FixedPoseLookup at_fixed(TimeNs t) const {
+    std::size_t n = 0;
+    const auto nb = neighbours(ring_, t, n);
+    fx::FixedPoseLookup r = fx::orientation_at_fixed(std::span(nb.data(), n), t);
+    if (n > 0) {
+      r.status = ring_status(ring_.size(), ring_.front().t_ns, ring_.back().t_ns, t, r.status);
+    }
+    return r;
+  }
+
+  PoseLookup at(TimeNs t) const override {
+    const fx::FixedPoseLookup r = at_fixed(t);
+    if (r.status == fx::FixedLookupStatus::kEmpty) {
+      return {};
+    }
+    return {fx::to_double(r.q), to_status(r.status)};
+  }
+
+  void evict_before(TimeNs t) { ring_.evict_before(t); }
+
+ private:
+  fx::FixedGyroIntegrator integrator_;
+  TimedRing<fx::TimedQuatQ30> ring_;
+};
+
+OnlineStabilizer::OnlineStabilizer(const OnlineOptions& options,
+                                   std::unique_ptr<VirtualPosePredictor> predictor)
+    : options_(options),
+      predictor_(std::move(predictor)),
+      gyro_(options.gyro_capacity),
+      ois_(options.ois_capacity),
+      warp_(options.intrinsics, options.mesh),
+      ois_fixed_(options.ois_capacity) {
+  if (!predictor_) {
+    throw std::invalid_argument("OnlineStabilizer: no virtual-pose predictor");
+  }
+  if (options_.max_pending_frames < 1) {
+    throw std::invalid_argument("OnlineStabilizer: max_pending_frames must be at least 1");
+  }
+  row_poses_.resize(static_cast<std::size_t>(options_.mesh.rows));
+  if (options_.pipeline == RotationPipeline::kFixed) {
+    fixed_ = std::make_unique<FixedRealPoses>(options_.gyro_capacity);
+    fixed_rows_.resize(static_cast<std::size_t>(options_.mesh.rows));
+    fixed_points_.resize(warp_.vertex_count());
+  }
+  max_deviation_rad_ = options_.max_deviation_rad < 0.0
+                           ? crop_margin_angle(options_.intrinsics, options_.mesh.zoom)
+                           : options_.max_deviation_rad;
+  if (predictor_->uses_flow()) {
+    zero_flow_.assign(
+        static_cast<std::size_t>(4) * predictor_->flow_width() * predictor_->flow_height(), 0.0f);
+  }
+}
+
+OnlineStabilizer::~OnlineStabilizer() = default;
+
+const PoseSource& OnlineStabilizer::real_poses() const {
+  if (fixed_) {
+    return *fixed_;
+  }
+  return gyro_;
+}
+
+std::optional<TimeNs> OnlineStabilizer::gyro_until() const {
+  return gyro_until_;
+}
+
+void OnlineStabilizer::push_gyro(const GyroSample& sample) {
+  if (finished_) {
+    throw std::logic_error("OnlineStabilizer: push_gyro after finish()");
+  }
+  if (fixed_) {
+    if (!sample.omega.allFinite()) {
+      throw std::invalid_argument("OnlineStabilizer: non-finite gyro sample at " +
+                                  std::to_string(sample.t_ns) + " ns");
+    }
+    fixed_->append(sample);
+  } else {
+    gyro_.append(sample);
+  }
+  gyro_until_ = sample.t_ns;
+}
+
+void OnlineStabilizer::push_ois(const OisSample& sample) {
+  if (finished_) {
+    throw std::logic_error("OnlineStabilizer: push_ois after finish()");
+  }
+  if (!std::isfinite(sample.ox) || !std::isfinite(sample.oy)) {
+    throw std::invalid_argument("OnlineStabilizer: non-finite OIS sample at " +
+                                std::to_string(sample.t_ns) + " ns");
+  }
+  if (fixed_) {
+    ois_fixed_.push(fx::to_fixed(sample));
+  } else {
+    ois_.push(sample);
+  }
+  ois_until_ = sample.t_ns;
+}
+
+void OnlineStabilizer::push_frame(const FrameTiming& timing, std::span<const float> flow) {
+  if (finished_) {
+    throw std::logic_error("OnlineStabilizer: push_frame after finish()");
+  }
+  if (pending_.size() >= options_.max_pending_frames) {
+    throw std::length_error("OnlineStabilizer: " + std::to_string(pending_.size()) +
+                            " frames already wait for their look-ahead; feed the gyro first");
+  }
+  if (!pending_.empty() && timing.t_start_ns <= pending_.back().timing.t_start_ns) {
+    throw std::invalid_argument("OnlineStabilizer: frame start " +
+                                std::to_string(timing.t_start_ns) + " ns does not increase");
+  }
+  if (timing.readout_ns < 0) {
+    throw std::invalid_argument("OnlineStabilizer: negative readout time");
+  }
+  if (predictor_->uses_flow() && !flow.empty() && flow.size() != zero_flow_.size()) {
+    throw std::invalid_argument("OnlineStabilizer: flow input of " + std::to_string(flow.size()) +
+                                " floats, the model needs " + std::to_string(zero_flow_.size()));
+  }
+  PendingFrame f;
+  f.index = next_index_++;
+  f.timing = timing;
+  if (predictor_->uses_flow()) {
+    f.flow.assign(flow.begin(), flow.end());
+  }
+  pending_.push_back(std::move(f));
+}
+
+void OnlineStabilizer::finish() {
+  finished_ = true;
+}
+
+bool OnlineStabilizer::ready(const PendingFrame& f) const {
+  if (finished_) {
+    return true;
+  }
+  if (!gyro_until_) {
+    return false;
+  }
+  const TimeNs frame_end = f.timing.t_start_ns + f.timing.readout_ns;
+  const TimeNs need = std::max(f.timing.centre_ns() + predictor_->lookahead_ns(), frame_end);
+  if (*gyro_until_ < need) {
+    return false;
+  }
+  return !ois_until_ || *ois_until_ >= frame_end;
+}
+
+std::optional<FrameOutput> OnlineStabilizer::pop() {
+  if (pending_.empty() || !ready(pending_.front())) {
+    return std::nullopt;
+  }
+  PendingFrame f = std::move(pending_.front());
+  pending_.pop_front();
+  return process(f);
+}
+
+FrameOutput OnlineStabilizer::process(PendingFrame& f) {
+  FrameOutput out;
+  out.index = f.index;
+  out.timing = f.timing;
+  const TimeNs centre = f.timing.centre_ns();
+  const PoseSource& real = real_poses();
+  const PoseLookup r = real.at(centre);
+  out.real_pose = r.q;
+  out.look_ahead_complete =
+      gyro_until_ && *gyro_until_ >= centre + predictor_->lookahead_ns() && r.inside();
+  std::span<const float> flow = f.flow;
+  if (predictor_->uses_flow() && flow.empty()) {
+    flow = zero_flow_;
+  }
+  Quat v = canonical(predictor_->predict(real, centre, flow));
+  if (max_deviation_rad_ > 0.0) {
+    v = smoothing::limit_deviation(v, r.q, max_deviation_rad_);
+  }
+  out.virtual_pose = v;
+  out.inverse_mesh.resize(warp_.vertex_count());
+  if (fixed_) {
+    mesh_fixed(f.timing, v, out);
+  } else {
+    mesh_float(f.timing, v, out);
+  }
+  evict(std::min(centre - predictor_->history_ns(), f.timing.t_start_ns));
+  return out;
+}
+
+void OnlineStabilizer::mesh_float(const FrameTiming& t, const Quat& v, FrameOutput& out) {
+  out.missing_lookups = sample_row_poses(gyro_, ois_, t, row_poses_);
+  if (!ois_until_) {
+    // No OIS stream: the empty OIS queue answers kEmpty for every row, which is not missing data.
+    int missing = 0;
+    const std::size_t n = row_poses_.size();
+    for (std::size_t s = 0; s < n; ++s) {
+      const TimeNs ts =
+          n == 1 ? t.t_start_ns
+                 : t.t_start_ns + static_cast<TimeNs>(std::llround(
+                                      static_cast<double>(t.readout_ns) * static_cast<double>(s) /
+                                      static_cast<double>(n - 1)));
+      missing += gyro_.at(ts).inside() ? 0 : 1;
+    }
+    out.missing_lookups = missing;
+  }
+  warp_.set_frame(row_poses_, v);
+  out.mesh_unconverged = warp_.inverse_mesh(out.inverse_mesh);
+}
+
+void OnlineStabilizer::mesh_fixed(const FrameTiming& t, const Quat& v, FrameOutput& out) {
+  const std::size_t n = fixed_rows_.size();
+  int missing = 0;
+  for (std::size_t s = 0; s < n; ++s) {
+    // Row times in integers: t0 + rs·s/(N−1), rounded.
+    const TimeNs ts = n == 1 ? t.t_start_ns
+                             : t.t_start_ns + (t.readout_ns * static_cast<TimeNs>(s) +
+                                               static_cast<TimeNs>(n - 1) / 2) /
+                                                  static_cast<TimeNs>(n - 1);
+    const fx::FixedPoseLookup p = fixed_->at_fixed(ts);
+    missing += p.status == fx::FixedLookupStatus::kInside ? 0 : 1;
+    fx::FixedRowPose row;
+    row.q = p.q;
+    if (ois_until_) {
+      std::size_t k = 0;
+      const auto nb = neighbours(ois_fixed_, ts, k);
+      const fx::FixedOisLookup o = fx::ois_at_fixed(std::span(nb.data(), k), ts);
+      row.ox = o.ox;
+      row.oy = o.oy;
+      const bool inside = k > 0 && ts >= ois_fixed_.front().t_ns && ts <= ois_fixed_.back().t_ns;
+      missing += inside ? 0 : 1;
+    }
+    fixed_rows_[s] = row;
+  }
+  out.missing_lookups = missing;
+  const fx::FixedIntrinsics k = fx::to_fixed(options_.intrinsics);
+  const fx::FixedMeshParams mp = fx::to_fixed(options_.mesh);
+  const fx::FixedMeshReport rep =
+      fx::fixed_inverse_mesh(k, mp, fixed_rows_, fx::to_fixed(v), fixed_points_);
+  if (rep.error != fx::FixedMeshError::kOk) {
+    throw std::invalid_argument("OnlineStabilizer: the fixed-point mesh refused its parameters");
+  }
+  out.mesh_unconverged = rep.unconverged;
+  for (std::size_t i = 0; i < fixed_points_.size(); ++i) {
+    out.inverse_mesh[i] = fx::to_double(fixed_points_[i]);
+  }
+}
+
+void OnlineStabilizer::evict(TimeNs keep_from) {
+  // Later frames start and are centred later than this one: nothing before keep_from is read.
+  if (fixed_) {
+    fixed_->evict_before(keep_from);
+    ois_fixed_.evict_before(keep_from);
+  } else {
+    gyro_.evict_before(keep_from);
+    ois_.evict_before(keep_from);
+  }
+}
+
+}  // namespace dvs::core::online

@@ -1,0 +1,200 @@
+#include "dvs/core/online/online_stabilizer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "dvs/core/motion/orientation_track.hpp"
+#include "dvs/core/smoothing/baselines.hpp"
+
+namespace dvs::core::online {
+namespace {
+
+constexpr TimeNs kMs = 1'000'000;
+
+// A shaky rotation: a few sinusoids per axis, sampled at `hz`.
+std::vector<GyroSample> shaky_gyro(double seconds, double hz) {
+  std::vector<GyroSample> g;
+  const auto n = static_cast<int>(seconds * hz);
+  for (int i = 0; i < n; ++i) {
+    const double t = i / hz;
+    GyroSample s;
+    s.t_ns = static_cast<TimeNs>(std::llround(t * 1e9));
+    s.omega = {0.3 * std::sin(2 * M_PI * 1.3 * t) + 0.05 * std::sin(2 * M_PI * 9.0 * t),
+               0.2 * std::cos(2 * M_PI * 0.7 * t) + 0.04 * std::sin(2 * M_PI * 11.0 * t),
+               0.1 * std::sin(2 * M_PI * 2.1 * t)};
+    g.push_back(s);
+  }
+  return g;
+}
+
+std::vector<FrameTiming> frames_between(TimeNs from, TimeNs to, TimeNs period, TimeNs readout) {
+  std::vector<FrameTiming> f;
+  for (TimeNs t = from; t + readout < to; t += period) {
+    f.push_back({t, 10 * kMs, readout});
+  }
+  return f;
+}
+
+OnlineOptions small_options(RotationPipeline p) {
+  OnlineOptions o;
+  o.intrinsics = {252.0, 252.0, 160.0, 90.0, 320, 180};
+  o.mesh.rows = 6;
+  o.mesh.cols = 8;
+  o.mesh.zoom = 1.1;
+  o.pipeline = p;
+  o.gyro_capacity = 1024;  // 5 s at 200 Hz: the stream below is 4x longer
+  o.ois_capacity = 1024;
+  return o;
+}
+
+// Feeds the streams in arrival order: a frame is known once its readout has ended.
+std::vector<FrameOutput> run(OnlineStabilizer& s, const std::vector<GyroSample>& gyro,
+                             const std::vector<FrameTiming>& frames, std::size_t* max_pending) {
+  std::vector<FrameOutput> out;
+  std::size_t next_frame = 0;
+  for (const auto& g : gyro) {
+    while (next_frame < frames.size() &&
+           frames[next_frame].t_start_ns + frames[next_frame].readout_ns <= g.t_ns) {
+      s.push_frame(frames[next_frame++]);
+    }
+    s.push_gyro(g);
+    while (auto r = s.pop()) {
+      // Released only once the gyro covers centre + look-ahead.
+      EXPECT_GE(g.t_ns, r->timing.centre_ns() + s.predictor().lookahead_ns());
+      out.push_back(std::move(*r));
+    }
+    if (max_pending) {
+      *max_pending = std::max(*max_pending, s.pending_frames());
+    }
+  }
+  s.finish();
+  while (auto r = s.pop()) {
+    out.push_back(std::move(*r));
+  }
+  return out;
+}
+
+TEST(OnlineStabilizer, MatchesTheOfflinePipelineWithBoundedQueues) {
+  const auto gyro = shaky_gyro(20.0, 200.0);
+  const auto frames = frames_between(500 * kMs, 19'000 * kMs, 33'333'333, 20 * kMs);
+  OnlineStabilizer s(small_options(RotationPipeline::kFloat),
+                     std::make_unique<ExponentialPredictor>());
+  std::size_t max_pending = 0;
+  const auto out = run(s, gyro, frames, &max_pending);
+  ASSERT_EQ(out.size(), frames.size());
+  // About 400 ms of frames wait at 30 fps, never the whole video.
+  EXPECT_LE(max_pending, 16u);
+  EXPECT_GE(max_pending, 12u);
+
+  const auto track = OrientationTrack::from_gyro(gyro);
+  const smoothing::OrientationFn real = [&](TimeNs t) { return track.at(t).q; };
+  std::vector<TimeNs> centres;
+  for (const auto& f : frames)
+    centres.push_back(f.centre_ns());
+  const auto offline = smoothing::causal_exponential_path(real, centres);
+  const OnlineOptions o = small_options(RotationPipeline::kFloat);
+  const double limit = crop_margin_angle(o.intrinsics, o.mesh.zoom);
+  RollingShutterWarp warp(o.intrinsics, o.mesh);
+  std::vector<RowPose> rows(static_cast<std::size_t>(o.mesh.rows));
+  std::vector<MeshPoint> mesh(warp.vertex_count());
+  double max_dev = 0.0;
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    ASSERT_EQ(out[k].index, static_cast<std::int64_t>(k));
+    EXPECT_LT(angle_between(out[k].real_pose, track.at(centres[k]).q), 1e-9);
+    const Quat v = smoothing::limit_deviation(offline.q[k], track.at(centres[k]).q, limit);
+    EXPECT_LT(angle_between(out[k].virtual_pose, v), 1e-9) << k;
+    max_dev = std::max(max_dev, angle_between(out[k].virtual_pose, out[k].real_pose));
+    sample_row_poses(track, std::span<const OisSample>{}, frames[k], rows);
+    warp.set_frame(rows, v);
+    warp.inverse_mesh(mesh);
+    for (std::size_t i = 0; i < mesh.size(); ++i) {
+      EXPECT_NEAR(out[k].inverse_mesh[i].x, mesh[i].x, 1e-6);
+      EXPECT_NEAR(out[k].inverse_mesh[i].y, mesh[i].y, 1e-6);
+    }
+    EXPECT_EQ(out[k].missing_lookups, 0);
+    EXPECT_TRUE(out[k].look_ahead_complete);
+  }
+  EXPECT_LE(max_dev, limit + 1e-9);
+  EXPECT_GT(max_dev, 0.01);  // the smoothing did move the camera
+}
+
+TEST(OnlineStabilizer, FixedPipelineMatchesFloatWithinAHundredthOfAPixel) {
+  const auto gyro = shaky_gyro(6.0, 200.0);
+  const auto frames = frames_between(500 * kMs, 5'500 * kMs, 33'333'333, 20 * kMs);
+  OnlineStabilizer sf(small_options(RotationPipeline::kFloat),
+                      std::make_unique<ExponentialPredictor>());
+  OnlineStabilizer sq(small_options(RotationPipeline::kFixed),
+                      std::make_unique<ExponentialPredictor>());
+  const auto a = run(sf, gyro, frames, nullptr);
+  const auto b = run(sq, gyro, frames, nullptr);
+  ASSERT_EQ(a.size(), b.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_LT(angle_between(a[k].virtual_pose, b[k].virtual_pose), 1e-5);
+    for (std::size_t i = 0; i < a[k].inverse_mesh.size(); ++i) {
+      worst = std::max({worst, std::abs(a[k].inverse_mesh[i].x - b[k].inverse_mesh[i].x),
+                        std::abs(a[k].inverse_mesh[i].y - b[k].inverse_mesh[i].y)});
+    }
+  }
+  EXPECT_LT(worst, 0.01);
+}
+
+TEST(OnlineStabilizer, OisSamplesHoldFramesUntilTheReadoutIsCovered) {
+  OnlineStabilizer s(small_options(RotationPipeline::kFloat),
+                     std::make_unique<RealPosePredictor>());
+  s.push_ois({0, 0.0, 0.0});
+  for (TimeNs t = 0; t <= 200 * kMs; t += 5 * kMs)
+    s.push_gyro({t, {0.0, 0.0, 0.0}});
+  s.push_frame({50 * kMs, 0, 20 * kMs});
+  EXPECT_FALSE(s.pop().has_value());  // OIS stops at 0, the frame ends at 70 ms
+  s.push_ois({100 * kMs, 2.0, -1.0});
+  const auto r = s.pop();
+  ASSERT_TRUE(r.has_value());
+  // Identity rotation: the mesh is the zoomed grid shifted by the lens offset at each row.
+  const OnlineOptions o = small_options(RotationPipeline::kFloat);
+  const auto& m = r->inverse_mesh;
+  const int cols = o.mesh.cols;
+  const double y_top = m[0].y;
+  const double ox_top = m[0].x - (0.0 - 160.0) / 1.1 - 160.0;
+  EXPECT_NEAR(ox_top, 2.0 * 0.5, 0.05);  // lens offset at 50 ms: (1, -0.5)
+  EXPECT_NEAR(y_top, (0.0 - 90.0) / 1.1 + 90.0 - 0.5, 0.05);
+  EXPECT_GT(m[static_cast<std::size_t>(cols) * 5].x, m[0].x);  // later rows: larger shift
+}
+
+TEST(OnlineStabilizer, RefusesBadInput) {
+  OnlineStabilizer s(small_options(RotationPipeline::kFloat),
+                     std::make_unique<RealPosePredictor>());
+  s.push_gyro({10, {0, 0, 0}});
+  EXPECT_THROW(s.push_gyro({10, {0, 0, 0}}), std::invalid_argument);
+  EXPECT_THROW(s.push_gyro({20, {NAN, 0, 0}}), std::invalid_argument);
+  s.push_frame({100, 0, 10});
+  EXPECT_THROW(s.push_frame({100, 0, 10}), std::invalid_argument);
+  EXPECT_THROW(OnlineStabilizer(small_options(RotationPipeline::kFloat), nullptr),
+               std::invalid_argument);
+  OnlineOptions o = small_options(RotationPipeline::kFixed);
+  o.max_pending_frames = 2;
+  OnlineStabilizer q(o, std::make_unique<RealPosePredictor>());
+  q.push_frame({100, 0, 10});
+  q.push_frame({200, 0, 10});
+  EXPECT_THROW(q.push_frame({300, 0, 10}), std::length_error);
+}
+
+TEST(OnlineStabilizer, FinishReleasesFramesWithoutLookAheadAndSaysSo) {
+  OnlineStabilizer s(small_options(RotationPipeline::kFixed),
+                     std::make_unique<ExponentialPredictor>());
+  for (TimeNs t = 0; t <= 300 * kMs; t += 5 * kMs)
+    s.push_gyro({t, {0.1, 0.0, 0.0}});
+  s.push_frame({100 * kMs, 0, 20 * kMs});
+  EXPECT_FALSE(s.pop().has_value());
+  s.finish();
+  const auto r = s.pop();
+  ASSERT_TRUE(r.has_value());
+  EXPECT_FALSE(r->look_ahead_complete);
+  EXPECT_EQ(r->missing_lookups, 0);  // the frame itself is covered
+}
+
+}  // namespace
+}  // namespace dvs::core::online
