@@ -59,7 +59,9 @@ TEST(MeshRenderer, HomographyMeshMatchesWarpPerspective) {
   }
   EXPECT_LT(worst, 0.02);
   // The fixed-point map renders the same to within its 1/32 px quantization.
-  MeshRenderer rf(size);
+  RenderOptions of;
+  of.fixed_point_map = true;
+  MeshRenderer rf(size, of);
   cv::Mat out_fixed;
   rf.render(homography_grid(h, 33, 33, size), in, out_fixed);
   EXPECT_LT(mean_abs_diff(out_fixed, out, inner), 0.5);

@@ -44,8 +44,10 @@ struct RenderOptions {
   cv::Scalar border_value = cv::Scalar(0, 0, 0);
   int interpolation = cv::INTER_LINEAR;
   // Convert the float map to OpenCV's fixed-point (CV_16SC2 + CV_16UC1) form before remapping.
-  // remap runs faster on it and the conversion is cheaper than the gain at 1080p.
-  bool fixed_point_map = true;
+  // It only pays when one map serves many frames: with a new mesh per frame the conversion pass
+  // costs more than remap saves (bench_video_render at 1080p: 6.7 ms float vs 13.7 ms converted,
+  // main-thread CPU time on a loaded 2-core machine).
+  bool fixed_point_map = false;
 };
 
 // Renders frames through an inverse warp mesh: bilinear interpolation of the coarse grid into a

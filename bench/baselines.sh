@@ -1,0 +1,120 @@
+#!/usr/bin/env bash
+# Side-by-side comparison of stabilizers on dvs_synth clips covering every motion profile:
+# unstabilized input, the gyro-only baselines (causal exponential = classic EIS, offline Gaussian),
+# ffmpeg's vidstab (two passes) and, once it exists, the learned model. Prints one table: the
+# design.md §7 metrics, the residual against the true intended path (where the method reports its
+# camera path) and frames per second of the stabilization step (decode + stabilize + encode).
+#
+# usage: bench/baselines.sh [BUILD_DIR] [OUT_DIR]
+# environment: DURATION (s, 4), WIDTH (960), HEIGHT (540), FPS (30), SEED (1),
+#              PROFILES ("still walking running panning driving"), EVAL_WIDTH (640),
+#              LEARNED_CMD: command template for the learned model, see the hook below.
+set -euo pipefail
+
+here=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$here/build}
+out=${2:-/tmp/dvs-baselines}
+duration=${DURATION:-4}
+width=${WIDTH:-960}
+height=${HEIGHT:-540}
+fps=${FPS:-30}
+seed=${SEED:-1}
+profiles=${PROFILES:-"still walking running panning driving"}
+eval_width=${EVAL_WIDTH:-640}
+synth=$build/tools/dvs_synth
+evaluate=$build/tools/dvs_eval
+for t in "$synth" "$evaluate"; do
+  [[ -x $t ]] || { echo "baselines.sh: $t not built (cmake --build $build --target dvs_synth dvs_eval)" >&2; exit 2; }
+done
+have_vidstab=0
+if command -v ffmpeg >/dev/null && ffmpeg -hide_banner -filters 2>/dev/null | grep -q vidstabdetect; then
+  have_vidstab=1
+fi
+mkdir -p "$out"
+rows=$out/rows.tsv
+: >"$rows"
+
+now() { date +%s.%N; }
+frames_of() { grep -o '"frames": [0-9]*' "$1" | head -1 | grep -o '[0-9]*'; }
+
+# evaluate LABEL CLIPDIR OUTPUT_VIDEO SECONDS [PATH_CSV]
+evaluate_one() {
+  local label=$1 dir=$2 video=$3 seconds=$4 path=${5:-}
+  local json=$out/$(basename "$dir")_$label.json
+  local extra=()
+  if [[ -n $path ]]; then
+    extra=(--truth "$dir/intended.csv" --path "$path" --focal "$(grep -o '"fx": [0-9.e+-]*' "$dir/synth.json" | grep -o '[0-9.e+-]*$')")
+  fi
+  "$evaluate" --input "$dir/$(basename "$dir").mp4" --output "$video" --label "$label" \
+    --width "$eval_width" --json "$json" "${extra[@]}" >/dev/null
+  local n
+  n=$(frames_of "$dir/synth.json")
+  python3 - "$json" "$(basename "$dir")" "$label" "$seconds" "$n" >>"$rows" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+clip, label, seconds, n = sys.argv[2], sys.argv[3], float(sys.argv[4]), int(sys.argv[5])
+f = lambda v, fmt="%.3f": "-" if v is None else fmt % v
+fps = "-" if seconds <= 0 else "%.1f" % (n / seconds)
+print("\t".join([clip, label, f(j["stability"]), f(j["distortion"]), f(j["fov_ratio"]),
+                 f(j["correlation"]), f(j.get("residual_hf_rms_deg"), "%.4f"),
+                 f(j.get("residual_hf_rms_px"), "%.2f"), str(j["frames_failed"]) + "/" + str(j["pairs_failed"]), fps]))
+PY
+}
+
+for p in $profiles; do
+  dir=$out/$p
+  echo "== $p: rendering ${duration}s ${width}x${height}@${fps}" >&2
+  "$synth" --out "$out" --profile "$p" --seed "$seed" --width "$width" --height "$height" \
+    --fps "$fps" --duration "$duration" >&2
+  input=$dir/$p.mp4
+  # Results live beside the clip folder: the dataset reader wants exactly one video in it.
+  res=$out/results/$p
+  mkdir -p "$res"
+
+  # Unstabilized: the input scored as its own output; its camera path is the real one.
+  evaluate_one unstabilized "$dir" "$input" 0 "$dir/camera.csv"
+
+  for m in exponential gaussian; do
+    t0=$(now)
+    "$evaluate" --stabilize "$m" --input "$input" --dataset "$dir" --output "$res/$m.mp4" \
+      --path-out "$res/$m.path.csv" >&2
+    t1=$(now)
+    evaluate_one "$m" "$dir" "$res/$m.mp4" "$(echo "$t1 - $t0" | bc -l)" "$res/$m.path.csv"
+  done
+
+  if [[ $have_vidstab == 1 ]]; then
+    t0=$(now)
+    ffmpeg -hide_banner -loglevel error -y -i "$input" \
+      -vf vidstabdetect=result="$res/vidstab.trf" -f null - 
+    ffmpeg -hide_banner -loglevel error -y -i "$input" \
+      -vf vidstabtransform=input="$res/vidstab.trf":smoothing=15:zoom=5 -c:v libx264 -preset veryfast \
+      "$res/vidstab.mp4"
+    t1=$(now)
+    evaluate_one vidstab "$dir" "$res/vidstab.mp4" "$(echo "$t1 - $t0" | bc -l)"
+  fi
+
+  # ---- HOOK: the learned model -------------------------------------------------------------
+  # Set LEARNED_CMD to a command template; {input} {dataset} {output} {path} are substituted, e.g.
+  #   LEARNED_CMD='build/tools/dvs_run --video {input} --dataset {dataset} --out {output} --path-out {path}'
+  # (the option names are dvs_run's to define). Its path CSV (t_ns,qx,qy,qz,qw per frame) makes
+  # the residual against the truth appear in the table.
+  if [[ -n ${LEARNED_CMD:-} ]]; then
+    cmd=${LEARNED_CMD//\{input\}/$input}
+    cmd=${cmd//\{dataset\}/$dir}
+    cmd=${cmd//\{output\}/$res/learned.mp4}
+    cmd=${cmd//\{path\}/$res/learned.path.csv}
+    t0=$(now)
+    eval "$cmd" >&2
+    t1=$(now)
+    path_arg=""
+    [[ -f $res/learned.path.csv ]] && path_arg=$res/learned.path.csv
+    evaluate_one learned "$dir" "$res/learned.mp4" "$(echo "$t1 - $t0" | bc -l)" $path_arg
+  fi
+  # ------------------------------------------------------------------------------------------
+done
+
+{
+  printf "clip\tmethod\tstability\tdistortion\tfov\tcorrelation\tres_hf_deg\tres_hf_px\tfailed(f/p)\tfps\n"
+  cat "$rows"
+} | column -t -s $'\t'
+echo "(per-clip JSON reports in $out; fps = frames / wall time of decode + stabilize + encode on this machine)"
