@@ -1,0 +1,368 @@
+// dvs_run: stabilizes a video with its sensor logs (design.md §4). A thin front over
+// dvs::core::online::OnlineStabilizer and dvs::video::run_stabilizer.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <opencv2/core/utility.hpp>
+#include <string>
+#include <vector>
+
+#include "dvs/core/online/online_stabilizer.hpp"
+#include "dvs/engine/io/weights_file.hpp"
+#include "dvs/video/run_pipeline.hpp"
+#include "dvs/video/video_probe.hpp"
+#include "sensor_input.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using dvs::core::TimeNs;
+
+const char* kUsage = R"(usage: dvs_run VIDEO -o OUTPUT.mp4 [options]
+
+Stabilizes VIDEO with its gyro (and OIS) log: decode -> flow (DIS, fwd+bwd, OIS removed) ->
+model -> virtual pose -> rolling-shutter mesh -> remap + crop -> encode. The output is written
+under a temporary name and renamed only when complete.
+
+Sensor data (first match wins when no flag is given, looked for beside VIDEO):
+  --sensors-csv FILE    dvs plain sensor CSV (dvs-sensors,1); auto: STEM.sensors.csv, STEM.csv
+  --gcsv FILE           Gyroflow .gcsv (frames from the video's rate); auto: STEM.gcsv
+  --paper DIR           the paper's dataset layout (*frame*.txt, *gyro*, *ois*.txt)
+  --phone DIR           phone-capture layout (gyro.txt + framestamp.txt, sync of SYNC.md applied)
+  --time-offset-ms MS   added to every sensor time (sensor clock -> frame clock) (0)
+  --readout-ms MS       rolling-shutter readout, overriding the log
+  --focal PX            focal length in video pixels for logs without intrinsics (W / 1.27)
+  --orientation STR     axis map for gcsv / phone logs, e.g. YXZ
+  --allow-partial       when the sensor data does not cover the whole video, stabilize and write
+                        only the frames it covers (default: refuse, saying how much is missing)
+
+Stabilizer:
+  --predictor NAME      learned | exponential | none (learned when weights exist, else
+                        exponential with a note)
+  --weights FILE        weight file (default: the bundled weights/dvs_default.dvsw)
+  --sensor-only         run the model without flow (zero flow code; no DIS)
+  --zoom Z              crop factor of the virtual camera, >= 1 (1.15)
+  --fov-deg D           alternatively: the output's horizontal field of view in degrees
+  --no-crop-limit       let the virtual camera leave the crop margin
+  --mesh RxC            warp mesh vertices (12x12)
+  --fixed-point         integer Q2.30 / Q20.12 rotation pipeline (default: double)
+  --flow-preset NAME    ultrafast | fast | medium (ultrafast)
+  --flow-width W        DIS working width (480)
+
+Output:
+  -o, --output FILE     stabilized video (required)
+  --codec NAME          mp4v (default) | h264 (when the FFmpeg build has an encoder)
+  --path-csv FILE       camera path: t_ns, real and virtual quaternions per frame
+  --side-by-side FILE   input | output video at half size
+  --plot FILE.png       real vs virtual rotation per axis
+  --threads N           OpenCV worker threads (0 = OpenCV's default); 1 also runs decode and
+                        encode on the main thread
+  --max-frames N        stop after N frames
+  --profile             per-stage time breakdown at the end
+  --quiet               no progress line
+  -h, --help            this text
+)";
+
+struct Args {
+  std::string input, output, predictor, weights, codec = "mp4v", flow_preset = "ultrafast";
+  std::string path_csv, side_by_side, plot;
+  dvs_run::SensorInputOptions sensors;
+  bool allow_partial = false, sensor_only = false, fixed = false, profile = false, quiet = false;
+  bool crop_limit = true;
+  double zoom = 1.15;
+  std::optional<double> fov_deg;
+  int mesh_rows = 12, mesh_cols = 12, threads = -1, flow_width = 480;
+  long max_frames = -1;
+};
+
+double to_double(const std::string& key, const std::string& v) {
+  try {
+    std::size_t pos = 0;
+    const double d = std::stod(v, &pos);
+    if (pos == v.size() && std::isfinite(d))
+      return d;
+  } catch (const std::exception&) {
+  }
+  throw std::invalid_argument(key + ": expected a number, got '" + v + "'");
+}
+
+long to_long(const std::string& key, const std::string& v) {
+  const double d = to_double(key, v);
+  if (d != std::floor(d))
+    throw std::invalid_argument(key + ": expected an integer, got " + v);
+  return static_cast<long>(d);
+}
+
+Args parse(int argc, char** argv) {
+  Args a;
+  const std::map<std::string, int> takes_value{
+      {"-o", 1},           {"--output", 1},      {"--sensors-csv", 1},    {"--gcsv", 1},
+      {"--paper", 1},      {"--phone", 1},       {"--time-offset-ms", 1}, {"--readout-ms", 1},
+      {"--focal", 1},      {"--orientation", 1}, {"--predictor", 1},      {"--weights", 1},
+      {"--zoom", 1},       {"--fov-deg", 1},     {"--mesh", 1},           {"--flow-preset", 1},
+      {"--flow-width", 1}, {"--codec", 1},       {"--path-csv", 1},       {"--side-by-side", 1},
+      {"--plot", 1},       {"--threads", 1},     {"--max-frames", 1}};
+  for (int i = 1; i < argc; ++i) {
+    const std::string key = argv[i];
+    if (key == "-h" || key == "--help") {
+      std::fputs(kUsage, stdout);
+      std::exit(0);
+    }
+    if (key.rfind("-", 0) != 0) {
+      if (!a.input.empty())
+        throw std::invalid_argument("more than one input video: " + key);
+      a.input = key;
+      continue;
+    }
+    std::string v;
+    if (takes_value.count(key)) {
+      if (i + 1 >= argc)
+        throw std::invalid_argument(key + " needs a value");
+      v = argv[++i];
+    }
+    if (key == "-o" || key == "--output")
+      a.output = v;
+    else if (key == "--sensors-csv")
+      a.sensors.csv = v;
+    else if (key == "--gcsv")
+      a.sensors.gcsv = v;
+    else if (key == "--paper")
+      a.sensors.paper = v;
+    else if (key == "--phone")
+      a.sensors.phone = v;
+    else if (key == "--time-offset-ms")
+      a.sensors.time_offset_ns = static_cast<TimeNs>(std::llround(to_double(key, v) * 1e6));
+    else if (key == "--readout-ms")
+      a.sensors.readout_ms = to_double(key, v);
+    else if (key == "--focal")
+      a.sensors.focal_px = to_double(key, v);
+    else if (key == "--orientation")
+      a.sensors.orient = v;
+    else if (key == "--allow-partial")
+      a.allow_partial = true;
+    else if (key == "--predictor")
+      a.predictor = v;
+    else if (key == "--weights")
+      a.weights = v;
+    else if (key == "--sensor-only")
+      a.sensor_only = true;
+    else if (key == "--zoom")
+      a.zoom = to_double(key, v);
+    else if (key == "--fov-deg")
+      a.fov_deg = to_double(key, v);
+    else if (key == "--no-crop-limit")
+      a.crop_limit = false;
+    else if (key == "--mesh") {
+      const auto x = v.find('x');
+      if (x == std::string::npos)
+        throw std::invalid_argument("--mesh: expected RxC, got " + v);
+      a.mesh_rows = static_cast<int>(to_long(key, v.substr(0, x)));
+      a.mesh_cols = static_cast<int>(to_long(key, v.substr(x + 1)));
+      if (a.mesh_rows < 2 || a.mesh_cols < 2 || a.mesh_rows > 256 || a.mesh_cols > 256)
+        throw std::invalid_argument("--mesh: rows and columns must be 2..256, got " + v);
+    } else if (key == "--fixed-point")
+      a.fixed = true;
+    else if (key == "--flow-preset")
+      a.flow_preset = v;
+    else if (key == "--flow-width")
+      a.flow_width = static_cast<int>(to_long(key, v));
+    else if (key == "--codec")
+      a.codec = v;
+    else if (key == "--path-csv")
+      a.path_csv = v;
+    else if (key == "--side-by-side")
+      a.side_by_side = v;
+    else if (key == "--plot")
+      a.plot = v;
+    else if (key == "--threads")
+      a.threads = static_cast<int>(to_long(key, v));
+    else if (key == "--max-frames")
+      a.max_frames = to_long(key, v);
+    else if (key == "--profile")
+      a.profile = true;
+    else if (key == "--quiet")
+      a.quiet = true;
+    else
+      throw std::invalid_argument("unknown option " + key + " (see --help)");
+  }
+  if (a.input.empty())
+    throw std::invalid_argument("no input video (see --help)");
+  if (a.output.empty())
+    throw std::invalid_argument("no output: give -o FILE (see --help)");
+  if (!(a.zoom >= 1.0 && a.zoom <= 4.0))
+    throw std::invalid_argument("--zoom must be in [1, 4]");
+  return a;
+}
+
+// weights/dvs_default.dvsw (or default.dvsw), or the only .dvsw in weights/; empty when there is
+// none.
+std::string bundled_weights() {
+  const fs::path dir = DVS_WEIGHTS_DIR;
+  for (const char* name : {"dvs_default.dvsw", "default.dvsw"}) {
+    if (fs::is_regular_file(dir / name))
+      return (dir / name).string();
+  }
+  std::vector<fs::path> found;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    if (e.is_regular_file() && e.path().extension() == ".dvsw")
+      found.push_back(e.path());
+  }
+  return found.size() == 1 ? found.front().string() : std::string();
+}
+
+std::unique_ptr<dvs::core::online::VirtualPosePredictor> make_predictor(const Args& a) {
+  std::string name = a.predictor;
+  std::string weights = a.weights;
+  if (name.empty() || name == "learned") {
+    if (weights.empty())
+      weights = bundled_weights();
+    if (weights.empty()) {
+      if (name == "learned") {
+        throw std::runtime_error("--predictor learned: no weight file given and none bundled in " +
+                                 std::string(DVS_WEIGHTS_DIR));
+      }
+      std::cerr << "dvs_run: no bundled weights in " << DVS_WEIGHTS_DIR
+                << "; using the exponential (EIS) baseline\n";
+      name = "exponential";
+    } else {
+      name = "learned";
+    }
+  }
+  if (name == "learned") {
+    try {
+      return dvs::core::online::LearnedPredictor::load(weights, a.sensor_only);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(std::string("bad weights file: ") + e.what());
+    }
+  }
+  if (name == "exponential" || name == "eis") {
+    return std::make_unique<dvs::core::online::ExponentialPredictor>();
+  }
+  if (name == "none")
+    return std::make_unique<dvs::core::online::RealPosePredictor>();
+  throw std::invalid_argument("--predictor: expected learned, exponential or none, got " + name);
+}
+
+std::string ms(TimeNs ns) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.1f ms", static_cast<double>(ns) / 1e6);
+  return b;
+}
+
+// Which frames the gyro covers from their first row to centre + look-ahead.
+void check_coverage(const dvs::core::SensorLog& log, TimeNs lookahead, long video_frames,
+                    bool allow_partial, dvs::video::RunOptions& ro) {
+  const auto& g = log.gyro;
+  const auto& f = log.frames;
+  if (video_frames > 0 && static_cast<long>(f.size()) != video_frames) {
+    std::cerr << "dvs_run: note: the container reports " << video_frames
+              << " frames, the sensor log times " << f.size() << "\n";
+  }
+  const TimeNs missing_start = std::max<TimeNs>(0, g.front().t_ns - f.front().t_start_ns);
+  const TimeNs missing_end = std::max<TimeNs>(0, f.back().centre_ns() + lookahead - g.back().t_ns);
+  if (missing_start == 0 && missing_end == 0)
+    return;
+  long first = 0;
+  while (first < static_cast<long>(f.size()) &&
+         f[static_cast<std::size_t>(first)].t_start_ns < g.front().t_ns)
+    ++first;
+  long last = static_cast<long>(f.size());
+  while (last > first &&
+         f[static_cast<std::size_t>(last - 1)].centre_ns() + lookahead > g.back().t_ns)
+    --last;
+  const std::string what = "the gyro (" + ms(g.front().t_ns) + " .. " + ms(g.back().t_ns) +
+                           ") does not cover the video: " + ms(missing_start) +
+                           " missing before the first frame, " + ms(missing_end) +
+                           " after the last frame's centre + look-ahead; frames " +
+                           std::to_string(first) + ".." + std::to_string(last - 1) + " of " +
+                           std::to_string(f.size()) + " are covered";
+  if (!allow_partial || last <= first) {
+    throw std::runtime_error(log.source + ": " + what +
+                             (last <= first ? "" : " (--allow-partial stabilizes those)"));
+  }
+  std::cerr << "dvs_run: " << log.source << ": " << what << "; writing only those\n";
+  ro.first_frame = first;
+  ro.frame_count = last - first;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const Args a = parse(argc, argv);
+    if (a.threads >= 0)
+      cv::setNumThreads(a.threads);
+    const dvs::video::VideoInfo info = dvs::video::probe_video(a.input);
+    const dvs_run::SensorInput sensors = dvs_run::load_sensor_input(a.input, info, a.sensors);
+    auto predictor = make_predictor(a);
+
+    dvs::video::RunOptions ro;
+    ro.zoom = a.zoom;
+    if (a.fov_deg) {
+      const auto k = dvs::video::scale_intrinsics(*sensors.log.intrinsics, info.width, info.height);
+      const double full = 2.0 * std::atan(0.5 * info.width / k.fx) * 180.0 / M_PI;
+      if (!(*a.fov_deg > 1.0 && *a.fov_deg <= full))
+        throw std::invalid_argument("--fov-deg must be in (1, " + std::to_string(full) + "]");
+      ro.zoom = std::tan(0.5 * full * M_PI / 180.0) / std::tan(0.5 * *a.fov_deg * M_PI / 180.0);
+    }
+    ro.mesh_rows = a.mesh_rows;
+    ro.mesh_cols = a.mesh_cols;
+    ro.pipeline = a.fixed ? dvs::core::online::RotationPipeline::kFixed
+                          : dvs::core::online::RotationPipeline::kFloat;
+    ro.limit_to_crop = a.crop_limit;
+    ro.codec = dvs::video::parse_codec(a.codec);
+    ro.flow_preset = dvs::video::parse_flow_preset(a.flow_preset);
+    ro.flow_width = a.flow_width;
+    ro.threaded = a.threads != 1;
+    ro.path_csv = a.path_csv;
+    ro.side_by_side = a.side_by_side;
+    ro.plot_png = a.plot;
+    check_coverage(sensors.log, predictor->lookahead_ns(), info.frame_count, a.allow_partial, ro);
+    if (a.max_frames >= 0) {
+      ro.frame_count = ro.frame_count < 0 ? a.max_frames : std::min(ro.frame_count, a.max_frames);
+    }
+    if (!a.quiet) {
+      ro.progress = [](long done, long total, double s) {
+        const double fps = done / std::max(s, 1e-9);
+        std::fprintf(stderr, "\rdvs_run: %ld/%ld frames, %.1f fps, ETA %.0f s   ", done, total, fps,
+                     fps > 0 ? (total - done) / fps : 0.0);
+      };
+    }
+    std::cerr << "dvs_run: " << a.input << " (" << info.width << "x" << info.height << ", "
+              << sensors.kind << " sensors from " << sensors.log.source << "), predictor "
+              << predictor->name() << (predictor->uses_flow() ? " with flow" : " sensor-only")
+              << (a.fixed ? ", fixed point" : "") << "\n";
+    const auto r =
+        dvs::video::run_stabilizer(a.input, sensors.log, a.output, std::move(predictor), ro);
+    if (!a.quiet)
+      std::fputs("\n", stderr);
+    std::fprintf(stderr, "dvs_run: %ld frames in %.2f s (%.1f fps) -> %s [%s]\n", r.frames,
+                 r.seconds, r.frames / std::max(r.seconds, 1e-9), a.output.c_str(),
+                 r.fourcc.c_str());
+    if (r.frames_without_full_lookahead > 0 || r.missing_lookups > 0 || r.mesh_unconverged > 0) {
+      std::fprintf(stderr,
+                   "dvs_run: note: %ld frames without full look-ahead, %ld clamped lookups, %ld "
+                   "unconverged mesh vertices\n",
+                   r.frames_without_full_lookahead, r.missing_lookups, r.mesh_unconverged);
+    }
+    if (a.profile) {
+      const double n = std::max<double>(1.0, static_cast<double>(r.frames));
+      const auto& s = r.stages;
+      std::fprintf(stderr,
+                   "dvs_run: profile (ms per frame; decode and encode on their own threads)\n"
+                   "  decode %.2f  flow %.2f  model %.2f  mesh %.2f  render %.2f  encode %.2f  "
+                   "| wall %.2f\n",
+                   1e3 * s.decode / n, 1e3 * s.flow / n, 1e3 * s.model / n, 1e3 * s.mesh / n,
+                   1e3 * s.render / n, 1e3 * s.encode / n, 1e3 * r.seconds / n);
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "\ndvs_run: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
