@@ -63,6 +63,7 @@ PY
 
 for p in $profiles; do
   dir=$out/$p
+  rm -rf "$dir" "$out/results/$p"  # a stale second video would confuse the dataset reader
   echo "== $p: rendering ${duration}s ${width}x${height}@${fps}" >&2
   "$synth" --out "$out" --profile "$p" --seed "$seed" --width "$width" --height "$height" \
     --fps "$fps" --duration "$duration" >&2

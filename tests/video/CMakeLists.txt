@@ -15,3 +15,9 @@ dvs_add_test(video_metrics_clip_tests
   SOURCES metrics_on_clips_test.cpp
   LIBS dvs_video
   LABELS video)
+
+# dvs_run's pipeline end to end on 320x180 synthetic clips made at test time.
+dvs_add_test(video_run_tests
+  SOURCES run_pipeline_test.cpp
+  LIBS dvs_video
+  LABELS video)

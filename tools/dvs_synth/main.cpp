@@ -7,6 +7,7 @@
 #include <iostream>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -32,6 +33,10 @@ into DIR/NAME/:
 
 options:
   --profile NAME        still | walking | running | panning | driving   (walking)
+  --gyro-log PATH       take the motion from a real recording instead: a .gcsv file or a folder
+                        in the paper's dataset layout; its integrated gyro is the real camera and
+                        its offline Gaussian smoothing (sigma --intended-sigma s, 0.5) the truth
+  --intended-sigma S    see --gyro-log (0.5)
   --name NAME           clip name (the profile name)
   --seed N              random seed: every random choice derives from it (1)
   --width W --height H  frame size (1920x1080)
@@ -90,7 +95,8 @@ std::string json_escape(const std::string& s) {
 int main(int argc, char** argv) {
   using dvs::video::synth::SynthOptions;
   SynthOptions o;
-  std::string out_dir, name, scene_path = DVS_DEFAULT_SCENE, codec = "mp4v";
+  std::string out_dir, name, scene_path = DVS_DEFAULT_SCENE, codec = "mp4v", gyro_log;
+  double intended_sigma = 0.5;
   const std::map<std::string, int> takes_value = {{"--profile", 1},
                                                   {"--name", 1},
                                                   {"--seed", 1},
@@ -112,7 +118,9 @@ int main(int argc, char** argv) {
                                                   {"--scene-fov-scale", 1},
                                                   {"--codec", 1},
                                                   {"--out", 1},
-                                                  {"--help", 0}};
+                                                  {"--help", 0},
+                                                  {"--gyro-log", 1},
+                                                  {"--intended-sigma", 1}};
   for (int i = 1; i < argc; ++i) {
     const std::string key = argv[i];
     const auto it = takes_value.find(key);
@@ -167,21 +175,43 @@ int main(int argc, char** argv) {
       o.scene_fov_scale = to_double(key, v);
     } else if (key == "--codec") {
       codec = v;
+    } else if (key == "--gyro-log") {
+      gyro_log = v;
+    } else if (key == "--intended-sigma") {
+      intended_sigma = to_double(key, v);
     } else if (key == "--out") {
       out_dir = v;
     }
   }
   if (out_dir.empty())
     usage_error("--out DIR is required");
-  if (name.empty())
-    name = o.profile;
+  if (name.empty()) {
+    name = gyro_log.empty() ? o.profile : "recorded";
+  }
+  for (const char* word : {"frame", "gyro", "ois"}) {
+    // The paper layout's reader finds its files by these words.
+    if (name.find(word) != std::string::npos) {
+      usage_error("--name must not contain '" + std::string(word) +
+                  "': the dataset reader finds its files by that word");
+    }
+  }
   try {
     const auto start = std::chrono::steady_clock::now();
     const cv::Mat scene = cv::imread(scene_path, cv::IMREAD_COLOR);
     if (scene.empty()) {
       throw std::runtime_error(scene_path + ": cannot be read as an image");
     }
-    dvs::video::synth::SynthClip clip(o, scene);
+    std::optional<dvs::video::synth::SynthClip> made;
+    if (gyro_log.empty()) {
+      made.emplace(o, scene);
+    } else {
+      const bool folder = std::filesystem::is_directory(gyro_log);
+      const auto gyro = folder ? dvs::core::read_paper_dataset(gyro_log).log.gyro
+                               : dvs::core::read_gcsv(gyro_log).log.gyro;
+      made.emplace(o, scene, gyro, intended_sigma);
+      o.profile = "gyro-log:" + gyro_log;
+    }
+    dvs::video::synth::SynthClip& clip = *made;
     const std::filesystem::path dir = std::filesystem::path(out_dir) / name;
     std::filesystem::create_directories(dir);
 

@@ -2,10 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
+
 #include <stdexcept>
+#include "dvs/core/motion/orientation_track.hpp"
+#include "dvs/core/smoothing/baselines.hpp"
 
 namespace dvs::video::synth {
 
@@ -22,7 +26,9 @@ TimeNs to_ns(double s) {
 }
 
 void check(const SynthOptions& o) {
-  auto fail = [](const std::string& what) { throw std::invalid_argument("dvs_synth: " + what); };
+  auto fail = [](const std::string& what) {
+    throw std::invalid_argument("synthetic clip: " + what);
+  };
   if (o.width < 16 || o.height < 16)
     fail("frame size must be at least 16x16");
   if (!(o.fps > 0.0))
@@ -45,13 +51,48 @@ void check(const SynthOptions& o) {
 }
 }  // namespace
 
-SynthClip::SynthClip(const SynthOptions& options, const cv::Mat& scene)
-    : options_(options),
-      profile_(motion_profile(options.profile)),
-      motion_(profile_, options.seed) {
+SynthClip::SynthClip(const SynthOptions& options, const cv::Mat& scene) : options_(options) {
   check(options);
+  const auto motion = std::make_shared<CameraMotion>(motion_profile(options.profile), options.seed);
+  raw_real_ = [motion](double t) { return motion->real(t); };
+  raw_intended_ = [motion](double t) { return motion->intended(t); };
+  build(scene);
+}
+
+SynthClip::SynthClip(const SynthOptions& options, const cv::Mat& scene,
+                     const std::vector<core::GyroSample>& real_gyro, double intended_sigma_s)
+    : options_(options) {
+  check(options);
+  if (real_gyro.size() < 2) {
+    throw std::invalid_argument("synthetic clip: the gyro log holds fewer than 2 samples");
+  }
+  const auto track =
+      std::make_shared<core::OrientationTrack>(core::OrientationTrack::from_gyro(real_gyro));
+  const TimeNs t0 = track->front_time();
+  const double needed = options.duration_s + 2.0 * options.sensor_margin_s +
+                        options.first_frame_ns * 1e-9 - options.sensor_margin_s;
+  const double have = seconds(track->back_time() - t0);
+  if (have < needed) {
+    throw std::invalid_argument("synthetic clip: the gyro log spans " + std::to_string(have) +
+                                " s, the clip needs " + std::to_string(needed) + " s");
+  }
+  // The intended path: offline Gaussian smoothing of the log, tabulated every 5 ms.
+  auto intended = std::make_shared<core::smoothing::PosePath>();
+  core::smoothing::GaussianOptions g;
+  g.sigma_ns = to_ns(intended_sigma_s);
+  const auto real_at = [track](TimeNs t) { return track->at(t).q; };
+  for (TimeNs t = t0; t <= track->back_time(); t += 5'000'000) {
+    intended->push_back(t, core::smoothing::gaussian_smoothed(real_at, t, g));
+  }
+  raw_real_ = [track, t0](double t) { return track->at(t0 + to_ns(t)).q; };
+  raw_intended_ = [intended, t0](double t) { return intended->at(t0 + to_ns(t)); };
+  build(scene);
+}
+
+void SynthClip::build(const cv::Mat& scene) {
+  const SynthOptions& options = options_;
   if (scene.empty() || scene.type() != CV_8UC3) {
-    throw std::invalid_argument("dvs_synth: the scene must be an 8-bit colour image");
+    throw std::invalid_argument("synthetic clip: the scene must be an 8-bit colour image");
   }
   scene_ = scene;
   core::Intrinsics k;
@@ -79,7 +120,7 @@ SynthClip::SynthClip(const SynthOptions& options, const cv::Mat& scene)
   (void)frame_step;
   const TimeNs begin = options.first_frame_ns - to_ns(options.sensor_margin_s);
   const TimeNs end = log_.frames.back().t_start_ns + readout + to_ns(options.sensor_margin_s);
-  reference_inv_ = core::conjugate(motion_.real(seconds(begin)));
+  reference_inv_ = core::conjugate(raw_real_(seconds(begin)));
 
   std::mt19937_64 rng(options.seed ^ 0x9e3779b97f4a7c15ULL);
   std::normal_distribution<double> noise(0.0, 1.0);
@@ -116,11 +157,11 @@ SynthClip::SynthClip(const SynthOptions& options, const cv::Mat& scene)
 }
 
 Quat SynthClip::real_orientation(TimeNs t) const {
-  return core::normalized(motion_.real(seconds(t)) * reference_inv_);
+  return core::normalized(raw_real_(seconds(t)) * reference_inv_);
 }
 
 Quat SynthClip::intended_orientation(TimeNs t) const {
-  return core::normalized(motion_.intended(seconds(t)) * reference_inv_);
+  return core::normalized(raw_intended_(seconds(t)) * reference_inv_);
 }
 
 Eigen::Vector2d SynthClip::ois_offset(TimeNs t) const {
@@ -130,7 +171,8 @@ Eigen::Vector2d SynthClip::ois_offset(TimeNs t) const {
   // A shake s (camera-frame rotation vector) moves the image centre by f (s_y, -s_x); the lens
   // cancels `gain` of it within its travel. (A real OIS high-passes its own gyro; knowing the
   // true shake is the simplification here.)
-  const Eigen::Vector3d s = motion_.shake(seconds(t));
+  const Eigen::Vector3d s =
+      rotation_log(raw_real_(seconds(t)) * core::conjugate(raw_intended_(seconds(t))));
   const double f = log_.intrinsics->fx;
   const double ox = std::clamp(-options_.ois_gain * f * s.y(), -ois_max_px_, ois_max_px_);
   const double oy = std::clamp(options_.ois_gain * f * s.x(), -ois_max_px_, ois_max_px_);
@@ -147,7 +189,7 @@ core::smoothing::PosePath SynthClip::intended_at_frames() const {
 
 void SynthClip::render(int k, cv::Mat& out) {
   if (k < 0 || k >= frame_count()) {
-    throw std::out_of_range("dvs_synth: frame " + std::to_string(k) + " of " +
+    throw std::out_of_range("synthetic clip: frame " + std::to_string(k) + " of " +
                             std::to_string(frame_count()));
   }
   const core::FrameTiming& frame = log_.frames[k];

@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -45,8 +46,13 @@ struct SynthOptions {
 // the identity lives in the same frame as the truth.
 class SynthClip {
  public:
-  // `scene` is an 8-bit BGR photograph.
+  // `scene` is an 8-bit BGR photograph; the motion comes from options.profile.
   SynthClip(const SynthOptions& options, const cv::Mat& scene);
+  // The motion of a real recording instead: its gyro, integrated, is the real camera, and its
+  // offline Gaussian smoothing (sigma `intended_sigma_s`) is taken as the intended path. The
+  // clip starts at the log's first gyro sample + options.sensor_margin_s; its duration must fit.
+  SynthClip(const SynthOptions& options, const cv::Mat& scene,
+            const std::vector<core::GyroSample>& real_gyro, double intended_sigma_s = 0.5);
 
   int frame_count() const { return static_cast<int>(log_.frames.size()); }
   // Gyro (with noise and bias), OIS (when enabled), frame timing and intrinsics.
@@ -68,9 +74,12 @@ class SynthClip {
   Eigen::Vector2d ois_offset(core::TimeNs t) const;
 
  private:
+  void build(const cv::Mat& scene);
+
   SynthOptions options_;
-  MotionProfile profile_;
-  CameraMotion motion_;
+  // The motion, in seconds of the synthetic clock (0 = first gyro sample).
+  std::function<core::Quat(double)> raw_real_;
+  std::function<core::Quat(double)> raw_intended_;
   core::Quat reference_inv_;
   cv::Mat scene_;
   cv::Matx33d scene_k_;
