@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
@@ -18,9 +19,9 @@ namespace {
 namespace fs = std::filesystem;
 
 cv::Mat scene() {
-  const cv::Mat s =
-      cv::imread(std::string(DVS_SOURCE_DIR) + "/tests/data/video/scene_800x600.jpg");
-  if (s.empty()) throw std::runtime_error("missing fixture tests/data/video/scene_800x600.jpg");
+  const cv::Mat s = cv::imread(std::string(DVS_SOURCE_DIR) + "/tests/data/video/scene_800x600.jpg");
+  if (s.empty())
+    throw std::runtime_error("missing fixture tests/data/video/scene_800x600.jpg");
   return s;
 }
 
@@ -75,7 +76,8 @@ std::vector<cv::Mat> read_all(const fs::path& p) {
   VideoReader r(p);
   std::vector<cv::Mat> frames;
   cv::Mat f;
-  while (r.read(f)) frames.push_back(f.clone());
+  while (r.read(f))
+    frames.push_back(f.clone());
   return frames;
 }
 
@@ -95,9 +97,8 @@ std::unique_ptr<core::online::VirtualPosePredictor> small_flow_model() {
 TEST(RunPipeline, ExponentialBaselineCutsTheJitterAgainstTheTruth) {
   const Clip& c = walking_clip();
   const fs::path out = fs::path(testing::TempDir()) / "dvs_run_walking_out.mp4";
-  const RunResult r = run_stabilizer(c.video, c.log, out,
-                                     std::make_unique<core::online::ExponentialPredictor>(),
-                                     quiet_options());
+  const RunResult r = run_stabilizer(
+      c.video, c.log, out, std::make_unique<core::online::ExponentialPredictor>(), quiet_options());
   ASSERT_EQ(r.frames, static_cast<long>(c.log.frames.size()));
   EXPECT_TRUE(fs::exists(out));
   PathResidualOptions po;
@@ -107,6 +108,8 @@ TEST(RunPipeline, ExponentialBaselineCutsTheJitterAgainstTheTruth) {
   // Stated factor: the output's high-frequency residual is at most half the input's.
   EXPECT_LT(st.hf_rms_deg, 0.5 * in.hf_rms_deg) << in.hf_rms_deg << " -> " << st.hf_rms_deg;
   EXPECT_GT(in.hf_rms_deg, 0.05);  // the clip does shake
+  std::printf("high-frequency residual rotation: input %.4f deg, output %.4f deg (x%.2f)\n",
+              in.hf_rms_deg, st.hf_rms_deg, st.hf_rms_deg / in.hf_rms_deg);
   const auto frames = read_all(out);
   EXPECT_EQ(static_cast<long>(frames.size()), r.frames);
 }
