@@ -13,6 +13,7 @@ add_library(dvs_video STATIC
   src/synth/motion_profile.cpp
   src/synth/synth_clip.cpp
   src/run_pipeline.cpp
+  src/run_time_sync.cpp
 )
 target_include_directories(dvs_video PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dvs_video PUBLIC dvs_core ${OpenCV_LIBS} PRIVATE dvs_warnings)

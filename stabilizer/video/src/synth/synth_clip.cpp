@@ -196,6 +196,8 @@ void SynthClip::render(int k, cv::Mat& out) {
   const core::Intrinsics& in = *log_.intrinsics;
   const int h = options_.height;
   const int w = options_.width;
+  const double lo_x = -4.0 * scene_.cols, hi_x = 5.0 * scene_.cols;
+  const double lo_y = -4.0 * scene_.rows, hi_y = 5.0 * scene_.rows;
   cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& range) {
     for (int y = range.start; y < range.end; ++y) {
       const TimeNs t =
@@ -213,10 +215,12 @@ void SynthClip::render(int k, cv::Mat& out) {
                    bz = m(2, 1) * yy + m(2, 2);
       auto* dst = map_.ptr<cv::Vec2f>(y);
       for (int x = 0; x < w; ++x) {
+        // A direction behind the scene camera (or absurdly far out) is pinned a few photo widths
+        // away: remap's reflecting border then stays cheap and the pixel shows mirrored scene.
         const double z = m(2, 0) * x + bz;
         const double inv = z > 1e-9 ? 1.0 / z : 1e9;
-        dst[x][0] = static_cast<float>((m(0, 0) * x + bx) * inv);
-        dst[x][1] = static_cast<float>((m(1, 0) * x + by) * inv);
+        dst[x][0] = static_cast<float>(std::clamp((m(0, 0) * x + bx) * inv, lo_x, hi_x));
+        dst[x][1] = static_cast<float>(std::clamp((m(1, 0) * x + by) * inv, lo_y, hi_y));
       }
     }
   });
