@@ -20,6 +20,7 @@
 #include "dvs/core/training/trainer.hpp"
 #include "dvs/engine/io/weights_file.hpp"
 #include "dvs/engine/nn/init.hpp"
+#include "evaluate.hpp"
 #include "loss_plot.hpp"
 
 namespace {
@@ -56,8 +57,12 @@ Output:
   --plot FILE          PNG of the loss curves (default <out>.png)
   --checkpoint FILE    checkpoint path (default <out>.ckpt); written every --checkpoint-every
                        N updates (default 50) and at the end
-  --resume FILE        continue from a checkpoint (weights and schedule; Adam moments restart)
+  --resume FILE        continue from a checkpoint (weights, Adam moments from FILE.adam,
+                       schedule)
   --flow-cache DIR     cache of shrunk flows (default .dvs_flow_cache)
+  --evaluate FILE       no training: path quality of weights FILE on the data (truth from a
+                       paper folder's intended_per_frame.csv, as dvs_synth writes)
+  --soft-threshold X   inference soft threshold for --evaluate (default 0.0006)
   --help
 )";
 
@@ -76,6 +81,8 @@ struct Args {
   std::string out = "dvs_weights.dvsw", log, plot, checkpoint, resume,
               flow_cache = ".dvs_flow_cache";
   int checkpoint_every = 50;
+  std::string evaluate;
+  double soft_threshold = 0.0006;
 };
 
 [[noreturn]] void usage_error(const std::string& msg) {
@@ -189,6 +196,10 @@ Args parse(int argc, char** argv) {
       a.checkpoint_every = positive(opt, v);
     } else if (opt == "--resume") {
       a.resume = v;
+    } else if (opt == "--evaluate") {
+      a.evaluate = v;
+    } else if (opt == "--soft-threshold") {
+      a.soft_threshold = number(opt, v);
     } else if (opt == "--flow-cache") {
       a.flow_cache = v;
     } else {
@@ -265,6 +276,21 @@ int run(int argc, char** argv) {
     }
     data.push_back(core::training::synthetic_sequence(so));
   }
+  if (!a.evaluate.empty()) {
+    std::vector<train_tool::EvalInput> inputs;
+    for (std::size_t i = 0; i < data.size(); ++i) {
+      train_tool::EvalInput in;
+      in.sequence = &data[i];
+      if (i < a.paper.size()) {
+        const auto truth = std::filesystem::path(a.paper[i]) / "intended_per_frame.csv";
+        if (std::filesystem::exists(truth)) {
+          in.truth_csv = truth.string();
+        }
+      }
+      inputs.push_back(in);
+    }
+    return train_tool::evaluate_model(a.evaluate, inputs, a.soft_threshold);
+  }
   std::size_t with_flow = 0;
   for (const auto& s : data) {
     std::size_t pairs = 0;
@@ -302,6 +328,13 @@ int run(int argc, char** argv) {
   core::training::Trainer trainer(config, to, &data);
   if (resumed) {
     engine::io::load_into(*resumed, trainer.network(), a.resume);
+    const std::string moments = a.resume + ".adam";
+    if (std::filesystem::exists(moments)) {
+      trainer.optimizer().load_state(engine::io::load_weights(moments), moments);
+    } else {
+      std::cerr << "dvs_train: warning: " << moments
+                << " is missing; Adam restarts from zero moments\n";
+    }
   }
   const std::uint64_t total = static_cast<std::uint64_t>(a.stages[0]) + a.stages[1] + a.stages[2];
   auto stage_of = [&](std::uint64_t u) {
@@ -341,6 +374,10 @@ int run(int argc, char** argv) {
     extra["train.wd"] = fmt(a.wd);
     engine::io::save_weights(path + ".tmp", engine::io::network_weights(trainer.network(), extra));
     std::filesystem::rename(path + ".tmp", path);
+    if (path == a.checkpoint) {  // the moments, so that --resume continues exactly
+      engine::io::save_weights(path + ".adam.tmp", trainer.optimizer().state());
+      std::filesystem::rename(path + ".adam.tmp", path + ".adam");
+    }
   };
 
   for (std::uint64_t u = start_update; u < total; ++u) {

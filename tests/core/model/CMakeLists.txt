@@ -2,3 +2,8 @@ dvs_add_test(core_model_tests
   SOURCES model_test.cpp
   LIBS dvs_core
   LABELS core)
+
+dvs_add_test(core_model_weights_tests
+  SOURCES bundled_weights_test.cpp
+  LIBS dvs_core
+  LABELS core)

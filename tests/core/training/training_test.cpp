@@ -115,3 +115,58 @@ TEST(Trainer, RefusesBadClipsAndStages) {
 
 }  // namespace
 }  // namespace dvs::core::training
+
+namespace dvs::core::training {
+namespace {
+
+TEST(ResumableAdam, SameBitsAsTheEngineAdamAndResumesExactly) {
+  engine::nn::Network a(tiny_config()), b(tiny_config()), c(tiny_config());
+  a.init(1);
+  b.init(1);
+  c.init(1);
+  engine::optim::AdamOptions o{1e-3f, 0.9f, 0.999f, 1e-8f, 1e-4f, false};
+  engine::optim::Adam ea(a.parameters(), o);
+  ResumableAdam rb(b.parameters(), o);
+  auto fill_grads = [](engine::nn::Network& n, int step) {
+    int i = 0;
+    for (engine::Parameter* p : n.parameters()) {
+      for (std::int64_t j = 0; j < p->grad.numel(); ++j) {
+        p->grad[j] = std::sin(0.37f * static_cast<float>(j + 11 * i + 101 * step));
+      }
+      ++i;
+    }
+  };
+  for (int s = 0; s < 3; ++s) {
+    fill_grads(a, s);
+    fill_grads(b, s);
+    ea.step();
+    rb.step();
+  }
+  // c resumes from b's weights and moments, then all take two more steps.
+  const auto pa = a.parameters(), pb = b.parameters(), pc = c.parameters();
+  for (std::size_t i = 0; i < pb.size(); ++i) {
+    std::copy(pb[i]->value.data(), pb[i]->value.data() + pb[i]->value.numel(), pc[i]->value.data());
+  }
+  ResumableAdam rc(c.parameters(), o);
+  rc.load_state(rb.state(), "test");
+  for (int s = 3; s < 5; ++s) {
+    fill_grads(a, s);
+    fill_grads(b, s);
+    fill_grads(c, s);
+    ea.step();
+    rb.step();
+    rc.step();
+  }
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    for (std::int64_t j = 0; j < pa[i]->value.numel(); ++j) {
+      ASSERT_EQ(pa[i]->value[j], pb[i]->value[j]) << pa[i]->name;
+      ASSERT_EQ(pb[i]->value[j], pc[i]->value[j]) << pb[i]->name;
+    }
+  }
+  engine::io::WeightFile bad = rb.state();
+  bad.tensors.pop_back();
+  EXPECT_THROW(rc.load_state(bad, "bad"), engine::io::WeightFileError);
+}
+
+}  // namespace
+}  // namespace dvs::core::training

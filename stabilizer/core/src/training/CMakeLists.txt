@@ -2,4 +2,5 @@ target_sources(dvs_core PRIVATE
   sequence.cpp
   trainer.cpp
   synthetic.cpp
+  resumable_adam.cpp
 )

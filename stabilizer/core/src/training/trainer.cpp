@@ -69,7 +69,7 @@ Trainer::Trainer(const engine::nn::NetworkConfig& config, const TrainerOptions& 
   for (int t = 0; t < options_.threads; ++t) {
     workers_.push_back(std::make_unique<Worker>(config));
   }
-  adam_ = std::make_unique<engine::optim::Adam>(net_->parameters(), options_.adam);
+  adam_ = std::make_unique<ResumableAdam>(net_->parameters(), options_.adam);
 }
 
 Trainer::~Trainer() = default;

@@ -8,6 +8,7 @@
 
 #include "dvs/core/losses/losses.hpp"
 #include "dvs/core/model/stab_model.hpp"
+#include "dvs/core/training/resumable_adam.hpp"
 #include "dvs/core/training/sequence.hpp"
 #include "dvs/engine/nn/network.hpp"
 #include "dvs/engine/optim/optimizers.hpp"
@@ -49,6 +50,8 @@ class Trainer {
   engine::nn::Network& network() { return *net_; }
   const TrainerOptions& options() const { return options_; }
   void set_lr(float lr) { adam_->set_lr(lr); }
+  // The optimizer's moments, for checkpoints (see resumable_adam.hpp).
+  ResumableAdam& optimizer() { return *adam_; }
 
   // Trains on `batch` with the losses of `stage` (1..3). `update_index` seeds the augmentation,
   // so a run is reproducible from the seed and resumable from any update.
@@ -67,7 +70,7 @@ class Trainer {
   const std::vector<TrainSequence>* data_;
   std::unique_ptr<engine::nn::Network> net_;
   std::vector<std::unique_ptr<Worker>> workers_;
-  std::unique_ptr<engine::optim::Adam> adam_;
+  std::unique_ptr<ResumableAdam> adam_;
 };
 
 }  // namespace dvs::core::training

@@ -1,0 +1,122 @@
+#include "evaluate.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <stdexcept>
+
+#include "dvs/core/model/stab_model.hpp"
+#include "dvs/core/smoothing/baselines.hpp"
+#include "dvs/core/smoothing/pose_path.hpp"
+
+namespace dvs::train_tool {
+namespace {
+
+constexpr double kDeg = 180.0 / 3.14159265358979323846;
+
+std::vector<core::Quat> read_truth(const std::string& path, const std::vector<core::TimeNs>& t) {
+  const core::smoothing::PosePath truth = core::smoothing::read_pose_csv(path);
+  std::vector<core::Quat> out;
+  for (const core::TimeNs ti : t) {
+    out.push_back(truth.at(ti));
+  }
+  return out;
+}
+
+struct Metrics {
+  double jerk = 0.0, dev_mean = 0.0, dev_max = 0.0, resid = -1.0;
+};
+
+Metrics metrics(const std::vector<core::Quat>& v, const std::vector<core::Quat>& real,
+                const std::vector<core::Quat>* truth) {
+  Metrics m;
+  double j2 = 0.0, r2 = 0.0;
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    const double d = core::angle_between(v[k], real[k]) * kDeg;
+    m.dev_mean += d / static_cast<double>(v.size());
+    m.dev_max = std::max(m.dev_max, d);
+    if (k >= 2) {
+      const double a = core::angle_between(v[k] * core::conjugate(v[k - 1]),
+                                           v[k - 1] * core::conjugate(v[k - 2])) *
+                       kDeg;
+      j2 += a * a;
+    }
+    if (truth != nullptr && k >= 1) {
+      const double a = core::angle_between(v[k] * core::conjugate(v[k - 1]),
+                                           (*truth)[k] * core::conjugate((*truth)[k - 1])) *
+                       kDeg;
+      r2 += a * a;
+    }
+  }
+  m.jerk = std::sqrt(j2 / static_cast<double>(std::max<std::size_t>(1, v.size() - 2)));
+  if (truth != nullptr) {
+    m.resid = std::sqrt(r2 / static_cast<double>(std::max<std::size_t>(1, v.size() - 1)));
+  }
+  return m;
+}
+
+}  // namespace
+
+int evaluate_model(const std::string& weights, const std::vector<EvalInput>& inputs,
+                   double soft_threshold) {
+  std::printf(
+      "| sequence | method | frames | jerk RMS (deg/frame^2) | deviation from real mean / max "
+      "(deg) | residual vs truth RMS (deg/frame) |\n");
+  std::printf("|---|---|---|---|---|---|\n");
+  for (const EvalInput& in : inputs) {
+    const core::training::TrainSequence& seq = *in.sequence;
+    core::model::OnlineModel model = core::model::OnlineModel::load(weights, {soft_threshold});
+    const core::HistoryParams& h = model.options().history;
+    std::vector<core::TimeNs> times;
+    for (const core::TimeNs t : seq.frame_times) {
+      if (t - (h.past_real + 1) * h.step_ns >= seq.real.front_time() &&
+          t + h.future_real * h.step_ns <= seq.real.back_time()) {
+        times.push_back(t);
+      }
+    }
+    if (times.size() < 3) {
+      throw std::runtime_error(seq.name + ": fewer than 3 frames with a whole pose window");
+    }
+    std::vector<core::Quat> real, learned;
+    std::vector<float> zero_flow;
+    if (model.options().use_flow) {
+      const auto& c = model.network().config();
+      zero_flow.assign(static_cast<std::size_t>(c.in_channels) * c.in_h * c.in_w, 0.0f);
+    }
+    for (std::size_t k = 0; k < times.size(); ++k) {
+      real.push_back(seq.real.at(times[k]).q);
+      std::span<const float> flow = zero_flow;
+      // Flows are indexed by frame; use them when the sequence has them for this frame.
+      for (std::size_t f = 0; model.options().use_flow && f < seq.frame_times.size(); ++f) {
+        if (seq.frame_times[f] == times[k] && seq.has_flow(f)) {
+          flow = seq.flows[f];
+          break;
+        }
+      }
+      learned.push_back(model.step(seq.real, times[k], flow).virtual_pose);
+    }
+    const core::smoothing::OrientationFn fn = [&](core::TimeNs t) { return seq.real.at(t).q; };
+    const core::smoothing::PosePath exp_path = core::smoothing::causal_exponential_path(fn, times);
+    const std::vector<core::Quat>& expo = exp_path.q;
+    std::vector<core::Quat> truth;
+    if (!in.truth_csv.empty()) {
+      truth = read_truth(in.truth_csv, times);
+    }
+    const std::vector<core::Quat>* tp = truth.empty() ? nullptr : &truth;
+    const std::pair<const char*, const std::vector<core::Quat>*> methods[] = {
+        {"unstabilized", &real}, {"causal exponential (EIS)", &expo}, {"learned", &learned}};
+    for (const auto& [name, path] : methods) {
+      const Metrics m = metrics(*path, real, tp);
+      std::printf("| %s | %s | %zu | %.4f | %.3f / %.3f | ", seq.name.c_str(), name, times.size(),
+                  m.jerk, m.dev_mean, m.dev_max);
+      if (m.resid >= 0) {
+        std::printf("%.4f |\n", m.resid);
+      } else {
+        std::printf("- |\n");
+      }
+    }
+  }
+  return 0;
+}
+
+}  // namespace dvs::train_tool

@@ -1,0 +1,23 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "dvs/core/training/sequence.hpp"
+
+// Path-level quality of a trained model on (held-out) sequences, next to the unstabilized camera
+// and the causal exponential EIS baseline: how smooth the virtual path is, how far it strays
+// from the real camera (what the crop must absorb) and, where a true intended path is known
+// (dvs_synth's intended_per_frame.csv), the residual frame-to-frame rotation against it.
+namespace dvs::train_tool {
+
+struct EvalInput {
+  const core::training::TrainSequence* sequence = nullptr;
+  std::string truth_csv;  // empty: no truth
+};
+
+// Prints a markdown table; returns 0.
+int evaluate_model(const std::string& weights, const std::vector<EvalInput>& inputs,
+                   double soft_threshold);
+
+}  // namespace dvs::train_tool
