@@ -14,6 +14,7 @@
 #include "dvs/core/online/online_stabilizer.hpp"
 #include "dvs/engine/io/weights_file.hpp"
 #include "dvs/video/run_pipeline.hpp"
+#include "dvs/video/run_time_sync.hpp"
 #include "dvs/video/video_probe.hpp"
 #include "sensor_input.hpp"
 
@@ -33,7 +34,9 @@ Sensor data (first match wins when no flag is given, looked for beside VIDEO):
   --gcsv FILE           Gyroflow .gcsv (frames from the video's rate); auto: STEM.gcsv
   --paper DIR           the paper's dataset layout (*frame*.txt, *gyro*, *ois*.txt)
   --phone DIR           phone-capture layout (gyro.txt + framestamp.txt, sync of SYNC.md applied)
-  --time-offset-ms MS   added to every sensor time (sensor clock -> frame clock) (0)
+  --time-offset-ms MS   added to every sensor time (sensor clock -> frame clock) (0);
+                        "auto" estimates it with the core's time sync on KLT tracks of the
+                        first 90 frames (offsets within +-200 ms)
   --readout-ms MS       rolling-shutter readout, overriding the log
   --focal PX            focal length in video pixels for logs without intrinsics (W / 1.27)
   --orientation STR     axis map for gcsv / phone logs, e.g. YXZ
@@ -73,6 +76,7 @@ struct Args {
   dvs_run::SensorInputOptions sensors;
   bool allow_partial = false, sensor_only = false, fixed = false, profile = false, quiet = false;
   bool crop_limit = true;
+  bool auto_sync = false;
   double zoom = 1.15;
   std::optional<double> fov_deg;
   int mesh_rows = 12, mesh_cols = 12, threads = -1, flow_width = 480;
@@ -134,6 +138,8 @@ Args parse(int argc, char** argv) {
       a.sensors.paper = v;
     else if (key == "--phone")
       a.sensors.phone = v;
+    else if (key == "--time-offset-ms" && v == "auto")
+      a.auto_sync = true;
     else if (key == "--time-offset-ms")
       a.sensors.time_offset_ns = static_cast<TimeNs>(std::llround(to_double(key, v) * 1e6));
     else if (key == "--readout-ms")
@@ -298,7 +304,19 @@ int main(int argc, char** argv) {
     if (a.threads >= 0)
       cv::setNumThreads(a.threads);
     const dvs::video::VideoInfo info = dvs::video::probe_video(a.input);
-    const dvs_run::SensorInput sensors = dvs_run::load_sensor_input(a.input, info, a.sensors);
+    dvs_run::SensorInput sensors = dvs_run::load_sensor_input(a.input, info, a.sensors);
+    if (a.auto_sync) {
+      const dvs::core::SyncResult sr = dvs::video::estimate_video_time_offset(a.input, sensors.log);
+      for (auto& g : sensors.log.gyro)
+        g.t_ns -= sr.offset_ns;
+      for (auto& o : sensors.log.ois)
+        o.t_ns -= sr.offset_ns;
+      std::fprintf(stderr,
+                   "dvs_run: time sync: sensor time offset %+.2f ms (median error %.2f px, "
+                   "%.2f px before, %zu points)\n",
+                   -static_cast<double>(sr.offset_ns) / 1e6, sr.median_px, sr.median_px_initial,
+                   sr.points_used);
+    }
     auto predictor = make_predictor(a);
 
     dvs::video::RunOptions ro;
