@@ -17,5 +17,10 @@ if [ ! -x "$build_dir/tools/dvs_run" ]; then
   exit 0
 fi
 mkdir -p out
-"$build_dir/tools/dvs_run" tests/data/phone-sample/sample.mp4 -o out/sample_stabilized.mp4
+# The bundled real sample (tests/data/phone-sample/README.md) with the bundled weights (weights/);
+# the sensor log beside the video (sample.sensors.csv) is found automatically.
+"$build_dir/tools/dvs_run" tests/data/phone-sample/sample.mp4 -o out/sample_stabilized.mp4 \
+  --path-csv out/sample_path.csv --plot out/sample_path.png --side-by-side out/sample_side_by_side.mp4
 echo "demo: stabilized video written to $(pwd)/out/sample_stabilized.mp4"
+echo "demo: camera path $(pwd)/out/sample_path.csv, plot $(pwd)/out/sample_path.png," \
+  "side by side $(pwd)/out/sample_side_by_side.mp4"
