@@ -1,8 +1,9 @@
-// Finite-difference checks of every op's backward (reference implementations; the optimized
-// backward passes are held to these by ops_kernel_test).
+// Finite-difference checks of every op's backward (reference implementations, plus the optimized
+// max-pool and quaternion backward at every level; the rest are held to these by ops_kernel_test).
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "dvs/engine/ops/conv.hpp"
@@ -59,6 +60,13 @@ TEST(OpGradient, MaxPoolRoutesToArgmax) {
   std::vector<float> dx(x.size());
   maxpool_backward_reference(s, r.data(), arg.data(), dx.data());
   expect_gradient("maxpool dx", x.data(), x.size(), dx, loss, 1e-3f, 1e-3);
+  // The optimized backward, at every level, against the same finite differences.
+  for (simd::Level level : testing::runnable_levels()) {
+    std::vector<float> dxl(x.size());
+    maxpool_backward(s, r.data(), arg.data(), dxl.data(), level);
+    expect_gradient("maxpool dx " + std::string(simd::level_name(level)), x.data(), x.size(), dxl,
+                    loss, 1e-3f, 1e-3);
+  }
 }
 
 TEST(OpGradient, FusedConvReluPoolBackwardThroughUnfusedPieces) {
@@ -149,16 +157,27 @@ TEST(OpGradient, QuaternionNormalize) {
   const auto r = rng.vec(12);
   std::vector<float> y(12);
   auto loss = [&] {
-    quat_normalize_forward(q.data(), y.data(), 3);
+    quat_normalize_forward_reference(q.data(), y.data(), 3);
     return weighted_sum(y, r);
   };
   std::vector<float> dq(12);
-  quat_normalize_backward(q.data(), r.data(), dq.data(), 3);
+  quat_normalize_backward_reference(q.data(), r.data(), dq.data(), 3);
   // Rows 0 and 1 by finite differences; row 2 is the identity by definition.
   std::vector<float> first(dq.begin(), dq.begin() + 8);
   expect_gradient("normalize dq", q.data(), 8, first, loss, 1e-3f, 2e-3);
   for (int i = 8; i < 12; ++i) {
     EXPECT_EQ(dq[i], r[i]);
+  }
+  // The optimized backward, at every level, against the same finite differences.
+  for (simd::Level level : testing::runnable_levels()) {
+    std::vector<float> dql(12);
+    quat_normalize_backward(q.data(), r.data(), dql.data(), 3, level);
+    std::vector<float> head(dql.begin(), dql.begin() + 8);
+    expect_gradient("normalize dq " + std::string(simd::level_name(level)), q.data(), 8, head, loss,
+                    1e-3f, 2e-3);
+    for (int i = 8; i < 12; ++i) {
+      EXPECT_EQ(dql[i], r[i]);
+    }
   }
 }
 

@@ -185,6 +185,81 @@ TEST(MaxPoolKernel, TiesGoToTheFirstMaximumInRowMajorOrder) {
   }
 }
 
+// Values on a coarse grid so most windows hold ties in every relative position.
+std::vector<float> tie_heavy(TestRng& rng, std::size_t n) {
+  auto x = rng.vec(n, 0.0f, 4.0f);
+  for (float& v : x) {
+    v = std::floor(v);
+  }
+  return x;
+}
+
+const std::vector<MaxPoolShape>& pool_shapes() {
+  static const std::vector<MaxPoolShape> shapes = {
+      {1, 4, 4, 4},    {3, 9, 17, 4}, {2, 270 / 9, 61, 4}, {1, 7, 300, 2}, {2, 10, 10, 3},
+      {1, 16, 16, 16}, {1, 5, 5, 1},  {2, 8, 263, 4},      {1, 3, 2, 2},   {1, 11, 70, 5}};
+  return shapes;
+}
+
+TEST(MaxPoolKernel, TiedWindowsPickTheRowMajorFirstAtEveryLevel) {
+  TestRng rng(41);
+  for (const MaxPoolShape& s : pool_shapes()) {
+    const auto x = tie_heavy(rng, std::size_t(s.planes) * s.h * s.w);
+    const std::size_t n = std::size_t(s.planes) * s.out_h() * s.out_w();
+    std::vector<float> ref(n);
+    std::vector<std::uint8_t> ref_arg(n);
+    maxpool_forward_reference(s, x.data(), ref.data(), ref_arg.data());
+    for (simd::Level level : runnable_levels()) {
+      std::vector<float> y(n);
+      std::vector<std::uint8_t> arg(n);
+      maxpool_forward(s, x.data(), y.data(), arg.data(), level);
+      for (std::size_t i = 0; i < n; ++i) {
+        ASSERT_EQ(y[i], ref[i]) << simd::level_name(level) << " i=" << i;
+        ASSERT_EQ(arg[i], ref_arg[i]) << simd::level_name(level) << " k=" << s.k << " i=" << i;
+      }
+    }
+  }
+  // A tie between an earlier row in a later column and a later row in column 0.
+  const MaxPoolShape s{1, 4, 4, 4};
+  std::vector<float> x(16, 0.0f);
+  x[2 * 4 + 0] = 1.0f;  // row 2, column 0
+  x[0 * 4 + 3] = 1.0f;  // row 0, column 3: first in row-major order
+  for (simd::Level level : runnable_levels()) {
+    float y = 0;
+    std::uint8_t arg = 99;
+    maxpool_forward(s, x.data(), &y, &arg, level);
+    EXPECT_EQ(arg, 3) << simd::level_name(level);
+  }
+}
+
+TEST(MaxPoolKernel, BackwardIsBitIdenticalToReferenceScatter) {
+  TestRng rng(42);
+  for (const MaxPoolShape& s : pool_shapes()) {
+    const std::size_t in = std::size_t(s.planes) * s.h * s.w;
+    const auto x = tie_heavy(rng, in);
+    const std::size_t n = std::size_t(s.planes) * s.out_h() * s.out_w();
+    std::vector<float> y(n);
+    std::vector<std::uint8_t> arg(n);
+    maxpool_forward_reference(s, x.data(), y.data(), arg.data());
+    const auto dy = rng.vec(n);
+    // dx accumulates: start from nonzero values, some of them -0 (a +0 added would flip them).
+    auto dx0 = rng.vec(in);
+    for (std::size_t i = 0; i < in; i += 3) {
+      dx0[i] = -0.0f;
+    }
+    auto ref = dx0;
+    maxpool_backward_reference(s, dy.data(), arg.data(), ref.data());
+    for (simd::Level level : runnable_levels()) {
+      auto dx = dx0;
+      maxpool_backward(s, dy.data(), arg.data(), dx.data(), level);
+      for (std::size_t i = 0; i < in; ++i) {
+        ASSERT_EQ(dx[i], ref[i]) << simd::level_name(level) << " k=" << s.k << " i=" << i;
+        ASSERT_EQ(std::signbit(dx[i]), std::signbit(ref[i])) << simd::level_name(level);
+      }
+    }
+  }
+}
+
 TEST(ElementwiseKernel, ReluAndConcatMatchReference) {
   TestRng rng(5);
   for (std::size_t n : {0u, 1u, 3u, 4u, 5u, 8u, 15u, 16u, 17u, 33u, 100u, 1027u}) {
@@ -296,11 +371,75 @@ TEST(LstmKernel, FusedPackedForwardMatchesReference) {
 
 TEST(Quaternion, NormalizeIsIdentityBelowThreshold) {
   const float q[8] = {0.0f, 3.0f, 0.0f, 4.0f, 1e-8f, 0.0f, 0.0f, 0.0f};
-  float y[8];
-  quat_normalize_forward(q, y, 2);
-  EXPECT_FLOAT_EQ(y[1], 0.6f);
-  EXPECT_FLOAT_EQ(y[3], 0.8f);
-  EXPECT_EQ(y[4], 1e-8f);
+  for (simd::Level level : runnable_levels()) {
+    float y[8], yr[8];
+    quat_normalize_forward_reference(q, yr, 2);
+    quat_normalize_forward(q, y, 2, level);
+    for (const float* out : {static_cast<const float*>(yr), static_cast<const float*>(y)}) {
+      EXPECT_FLOAT_EQ(out[1], 0.6f);
+      EXPECT_FLOAT_EQ(out[3], 0.8f);
+      EXPECT_EQ(out[4], 1e-8f);
+    }
+  }
+}
+
+// Rows of every kind: O(1), tiny but above the threshold, large, exactly zero, and below the
+// threshold (returned unchanged, gradient passed through unchanged).
+std::vector<float> quaternion_rows(TestRng& rng, std::size_t rows) {
+  std::vector<float> q = rng.vec(4 * rows);
+  const float scales[] = {1.0f, 1e-5f, 3e3f, 0.0f, 1e-7f, 0.5f, 2e-6f};
+  for (std::size_t r = 0; r < rows; ++r) {
+    for (int i = 0; i < 4; ++i) {
+      q[4 * r + i] *= scales[r % 7];
+    }
+  }
+  return q;
+}
+
+double quat_norm(const float* q) {
+  return std::sqrt(double(q[0]) * q[0] + double(q[1]) * q[1] + double(q[2]) * q[2] +
+                   double(q[3]) * q[3]);
+}
+
+TEST(Quaternion, NormalizeKernelMatchesReferenceAtEveryLevel) {
+  TestRng rng(43);
+  for (std::size_t rows : {0u, 1u, 2u, 3u, 4u, 5u, 7u, 8u, 9u, 15u, 16u, 17u, 33u, 50u}) {
+    const auto q = quaternion_rows(rng, rows);
+    const auto g = rng.vec(4 * rows);
+    const auto dq0 = rng.vec(4 * rows);
+    std::vector<float> yr(4 * rows), dqr = dq0;
+    quat_normalize_forward_reference(q.data(), yr.data(), rows);
+    quat_normalize_backward_reference(q.data(), g.data(), dqr.data(), rows);
+    for (simd::Level level : runnable_levels()) {
+      std::vector<float> y(4 * rows), dq = dq0;
+      quat_normalize_forward(q.data(), y.data(), rows, level);
+      quat_normalize_backward(q.data(), g.data(), dq.data(), rows, level);
+      for (std::size_t r = 0; r < rows; ++r) {
+        const double norm = quat_norm(&q[4 * r]);
+        if (std::fabs(norm - kQuatNormEpsilon) < 1e-4 * kQuatNormEpsilon) {
+          continue;  // float and double may round to opposite sides of the threshold
+        }
+        const bool below = norm < kQuatNormEpsilon;
+        double gsum = 0.0;
+        for (int i = 0; i < 4; ++i) {
+          gsum += std::fabs(g[4 * r + i]);
+        }
+        for (int i = 0; i < 4; ++i) {
+          const std::size_t k = 4 * r + i;
+          if (below) {  // the identity, exactly
+            ASSERT_EQ(y[k], q[k]) << simd::level_name(level) << " row " << r;
+            ASSERT_EQ(dq[k], dq0[k] + g[k]) << simd::level_name(level) << " row " << r;
+            continue;
+          }
+          // |y| <= 1: a few float roundings of the norm and the division.
+          ASSERT_NEAR(y[k], yr[k], 8 * 0x1p-24) << simd::level_name(level) << " row " << r;
+          // (g - y (y.g)) / |q|: roundings relative to the terms' magnitudes, then the sum.
+          const double tol = 16 * 0x1p-24 * (2 * gsum / norm + std::fabs(dq0[k]));
+          ASSERT_NEAR(dq[k], dqr[k], tol) << simd::level_name(level) << " row " << r;
+        }
+      }
+    }
+  }
 }
 
 }  // namespace

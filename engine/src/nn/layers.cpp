@@ -81,7 +81,12 @@ void conv_pool_backward(Tape& tape, const TapeNode& node) {
   }
   float* dconv = tape.temp(s.out_numel());
   std::memset(dconv, 0, s.out_numel() * sizeof(float));
-  ops::maxpool_backward_reference(ps, gp, static_cast<const std::uint8_t*>(node.saved), dconv);
+  const auto* argmax = static_cast<const std::uint8_t*>(node.saved);
+  if (tape.backend().reference) {
+    ops::maxpool_backward_reference(ps, gp, argmax, dconv);
+  } else {
+    ops::maxpool_backward(ps, gp, argmax, dconv, tape.backend().level);
+  }
   float* dx = grad_if(tape, x);
   if (tape.backend().reference) {
     ops::conv3x3_backward_reference(s, tape.data(x), layer.weight.value.data(), dconv, dx,
@@ -180,8 +185,13 @@ void normalize_backward_node(Tape& tape, const TapeNode& node) {
   if (!needs_grad(tape, q)) {
     return;
   }
-  ops::quat_normalize_backward(tape.data(q), tape.grad_or_null(y), tape.grad(q),
-                               static_cast<std::size_t>(tape.shape(q)[0]));
+  const std::size_t rows = static_cast<std::size_t>(tape.shape(q)[0]);
+  if (tape.backend().reference) {
+    ops::quat_normalize_backward_reference(tape.data(q), tape.grad_or_null(y), tape.grad(q), rows);
+  } else {
+    ops::quat_normalize_backward(tape.data(q), tape.grad_or_null(y), tape.grad(q), rows,
+                                 tape.backend().level);
+  }
 }
 
 bool any_requires_grad(const Tape& tape, std::initializer_list<Var> vars) {
@@ -487,7 +497,12 @@ Var quat_normalize(Tape& tape, Var q) {
   expect(s.numel() == s[0] * 4,
          [&] { return "quat_normalize: expected [n][4], got " + s.to_string(); });
   const Var y = tape.make(s, any_requires_grad(tape, {q}));
-  ops::quat_normalize_forward(tape.data(q), tape.mutable_data(y), static_cast<std::size_t>(s[0]));
+  const std::size_t rows = static_cast<std::size_t>(s[0]);
+  if (tape.backend().reference) {
+    ops::quat_normalize_forward_reference(tape.data(q), tape.mutable_data(y), rows);
+  } else {
+    ops::quat_normalize_forward(tape.data(q), tape.mutable_data(y), rows, tape.backend().level);
+  }
   TapeNode node;
   node.backward = normalize_backward_node;
   node.in[0] = q.id;

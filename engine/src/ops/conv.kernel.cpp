@@ -220,8 +220,8 @@ void Conv<kLevel>::forward_pool(const ConvImage& a, int k, int py0, int py1, flo
       }
       for (int c = 0; c < cb; ++c) {
         const float* rows = a.rowbuf + c * rows_stride;
-        // Column maxima over the window's rows (first row wins ties), then the row maximum over
-        // each window's columns (first column wins ties).
+        // Column maxima over the window's rows (first row wins ties), then the maximum over each
+        // window's columns (ties go to the earlier row, then the earlier column: row-major).
         for (int x = 0; x < width; x += V) {
           FloatBatch best = FloatBatch::load_unaligned(rows + x);
           FloatBatch best_r(0.0f);
@@ -234,7 +234,7 @@ void Conv<kLevel>::forward_pool(const ConvImage& a, int k, int py0, int py1, flo
           best.store_unaligned(vmax + x);
           best_r.store_unaligned(vidx + x);
         }
-        // Window maxima over columns: m[x] = max_j vmax[x + j] (first j wins ties), computed in
+        // Window maxima over columns: m[x] = max_j vmax[x + j] (ties as above), computed in
         // place in increasing x (a vector at x only reads entries at or after x).
         const int vec_end = (width + V - 1) / V * V;
         for (int x = vec_end; x < vec_end + k + V; ++x) {
@@ -247,10 +247,12 @@ void Conv<kLevel>::forward_pool(const ConvImage& a, int k, int py0, int py1, flo
           FloatBatch best_j(0.0f);
           for (int j = 1; j < k; ++j) {
             const FloatBatch v = FloatBatch::load_unaligned(vmax + x + j);
-            const auto greater = v > best;
-            best = xsimd::select(greater, v, best);
-            best_r = xsimd::select(greater, FloatBatch::load_unaligned(vidx + x + j), best_r);
-            best_j = xsimd::select(greater, FloatBatch(static_cast<float>(j)), best_j);
+            const FloatBatch v_r = FloatBatch::load_unaligned(vidx + x + j);
+            // Row-major first maximum: an equal column maximum wins only from an earlier row.
+            const auto take = (v > best) | ((v == best) & (v_r < best_r));
+            best = xsimd::select(take, v, best);
+            best_r = xsimd::select(take, v_r, best_r);
+            best_j = xsimd::select(take, FloatBatch(static_cast<float>(j)), best_j);
           }
           best.store_unaligned(vmax + x);
           xsimd::fma(best_r, FloatBatch(static_cast<float>(k)), best_j).store_unaligned(vidx + x);

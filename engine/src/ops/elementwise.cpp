@@ -37,4 +37,16 @@ void concat_backward(const float* dy, std::size_t na, std::size_t nb, float* da,
   });
 }
 
+void quat_normalize_forward(const float* q, float* y, std::size_t rows, simd::Level level) {
+  simd::with_level(
+      level, [&](auto l) { kernels::Elementwise<l.value>::quat_normalize_forward(q, y, rows); });
+}
+
+void quat_normalize_backward(const float* q, const float* dy, float* dq, std::size_t rows,
+                             simd::Level level) {
+  simd::with_level(level, [&](auto l) {
+    kernels::Elementwise<l.value>::quat_normalize_backward(q, dy, dq, rows);
+  });
+}
+
 }  // namespace dvs::engine::ops

@@ -43,7 +43,7 @@ void concat_backward_reference(const float* dy, std::size_t na, std::size_t nb, 
   }
 }
 
-void quat_normalize_forward(const float* q, float* y, std::size_t rows) {
+void quat_normalize_forward_reference(const float* q, float* y, std::size_t rows) {
   for (std::size_t r = 0; r < rows; ++r) {
     const float* a = q + 4 * r;
     const double norm = std::sqrt(double(a[0]) * a[0] + double(a[1]) * a[1] + double(a[2]) * a[2] +
@@ -55,7 +55,8 @@ void quat_normalize_forward(const float* q, float* y, std::size_t rows) {
   }
 }
 
-void quat_normalize_backward(const float* q, const float* dy, float* dq, std::size_t rows) {
+void quat_normalize_backward_reference(const float* q, const float* dy, float* dq,
+                                       std::size_t rows) {
   for (std::size_t r = 0; r < rows; ++r) {
     const float* a = q + 4 * r;
     const float* g = dy + 4 * r;

@@ -55,6 +55,9 @@ template <simd::Level L>
 struct Pool {
   static void forward(int planes, int h, int w, int k, const float* x, float* y,
                       std::uint8_t* argmax);
+  // dx += dy scattered to each window's argmax (bit-identical to the reference scatter).
+  static void backward(int planes, int h, int w, int k, const float* dy, const std::uint8_t* argmax,
+                       float* dx);
 };
 
 template <simd::Level L>
@@ -63,6 +66,10 @@ struct Elementwise {
   static void relu_backward(const float* y, const float* dy, float* dx, std::size_t n);
   static void copy(const float* src, float* dst, std::size_t n);
   static void add(const float* src, float* dst, std::size_t n);  // dst += src
+  // Quaternion rows [rows][4]; see dvs/engine/ops/elementwise.hpp. Float arithmetic (the
+  // reference uses double), vectorized across rows.
+  static void quat_normalize_forward(const float* q, float* y, std::size_t rows);
+  static void quat_normalize_backward(const float* q, const float* dy, float* dq, std::size_t rows);
 };
 
 template <simd::Level L>

@@ -17,11 +17,14 @@ void maxpool_forward(const MaxPoolShape& s, const float* x, float* y, std::uint8
   });
 }
 
-// A scatter to one address per output: there is nothing to vectorize, so the optimized path is
-// the reference itself.
 void maxpool_backward(const MaxPoolShape& s, const float* dy, const std::uint8_t* argmax, float* dx,
-                      simd::Level) {
-  maxpool_backward_reference(s, dy, argmax, dx);
+                      simd::Level level) {
+  if (s.k < 1 || s.k > 16) {
+    throw std::invalid_argument("maxpool: window " + std::to_string(s.k) + " not in [1, 16]");
+  }
+  simd::with_level(level, [&](auto l) {
+    kernels::Pool<l.value>::backward(s.planes, s.h, s.w, s.k, dy, argmax, dx);
+  });
 }
 
 }  // namespace dvs::engine::ops

@@ -54,15 +54,64 @@ void Pool<kLevel>::forward(int planes, int h, int w, int k, const float* x, floa
           const int b = ox * k;
           float best = vmax[b];
           int best_i = static_cast<int>(vidx[b]) * k;
+          // Row-major first maximum: an equal column maximum wins only from an earlier row.
           for (int kx = 1; kx < k; ++kx) {
-            if (vmax[b + kx] > best) {
-              best = vmax[b + kx];
-              best_i = static_cast<int>(vidx[b + kx]) * k + kx;
+            const float v = vmax[b + kx];
+            const int r = static_cast<int>(vidx[b + kx]);
+            if (v > best || (v == best && r < best_i / k)) {
+              best = v;
+              best_i = r * k + kx;
             }
           }
           y[out_off + ox] = best;
           if (argmax) {
             argmax[out_off + ox] = static_cast<std::uint8_t>(best_i);
+          }
+        }
+      }
+    }
+  }
+}
+
+// The windows are disjoint, so the scatter is a masked add over the input rows: per row chunk,
+// each column learns which window row (if any) receives its window's gradient, then every input
+// row adds the gradient where it is that row. One addition per argmax element and none elsewhere
+// (a select, not a +0, so a -0 in dx stays -0), hence bit-identical to the reference scatter.
+template <>
+void Pool<kLevel>::backward(int planes, int h, int w, int k, const float* dy,
+                            const std::uint8_t* argmax, float* dx) {
+  const int oh = h / k, ow = w / k;
+  alignas(64) float grad[kChunk];      // each column: its window's dy
+  alignas(64) float grad_row[kChunk];  // each column: the window row of its argmax, or -1
+  const int chunk = (kChunk / k) * k;
+  for (int p = 0; p < planes; ++p) {
+    for (int py = 0; py < oh; ++py) {
+      const std::size_t out_row = (std::size_t(p) * oh + py) * ow;
+      float* rows = dx + (std::size_t(p) * h + std::size_t(py) * k) * w;
+      for (int c0 = 0; c0 < ow * k; c0 += chunk) {
+        const int cols = (ow * k - c0) < chunk ? (ow * k - c0) : chunk;
+        for (int ox = 0; ox < cols / k; ++ox) {
+          const std::size_t o = out_row + c0 / k + ox;
+          const int ky = argmax[o] / k, kx = argmax[o] % k;
+          for (int j = 0; j < k; ++j) {
+            grad[ox * k + j] = dy[o];
+            grad_row[ox * k + j] = j == kx ? static_cast<float>(ky) : -1.0f;
+          }
+        }
+        for (int r = 0; r < k; ++r) {
+          float* d = rows + std::size_t(r) * w + c0;
+          const FloatBatch row(static_cast<float>(r));
+          int x0 = 0;
+          for (; x0 + V <= cols; x0 += V) {
+            const auto hit = FloatBatch::load_aligned(grad_row + x0) == row;
+            const FloatBatch cur = FloatBatch::load_unaligned(d + x0);
+            xsimd::select(hit, cur + FloatBatch::load_aligned(grad + x0), cur)
+                .store_unaligned(d + x0);
+          }
+          for (; x0 < cols; ++x0) {
+            if (grad_row[x0] == static_cast<float>(r)) {
+              d[x0] += grad[x0];
+            }
           }
         }
       }

@@ -26,11 +26,17 @@ void concat_backward(const float* dy, std::size_t na, std::size_t nb, float* da,
                      std::size_t rows, simd::Level level = simd::best_level());
 
 // Quaternion normalisation of `rows` quaternions (4 floats each): y = q/|q|, or y = q when
-// |q| < kQuatNormEpsilon (the identity map, so its gradient is the identity too). Four floats per
-// row leave nothing for SIMD to win; this one op has only the reference.
+// |q| < kQuatNormEpsilon (the identity map, so its gradient is the identity too). The reference
+// computes in double; the optimized version in float, vectorized across rows (each lane one
+// row), within a few ulp of it (|q| up to ~1e19, where the float sum of squares overflows).
 inline constexpr float kQuatNormEpsilon = 1e-6f;
-void quat_normalize_forward(const float* q, float* y, std::size_t rows);
+void quat_normalize_forward_reference(const float* q, float* y, std::size_t rows);
 // dq += J^T dy with J = (I - y y^T)/|q| (or I below the threshold).
-void quat_normalize_backward(const float* q, const float* dy, float* dq, std::size_t rows);
+void quat_normalize_backward_reference(const float* q, const float* dy, float* dq,
+                                       std::size_t rows);
+void quat_normalize_forward(const float* q, float* y, std::size_t rows,
+                            simd::Level level = simd::best_level());
+void quat_normalize_backward(const float* q, const float* dy, float* dq, std::size_t rows,
+                             simd::Level level = simd::best_level());
 
 }  // namespace dvs::engine::ops
