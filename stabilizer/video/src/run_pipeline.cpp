@@ -183,13 +183,13 @@ RunResult run_stabilizer(const std::filesystem::path& input, const core::SensorL
     flow_est.emplace(dis_size(model_w, model_h, options.flow_width), options.flow_preset);
     flow_in.resize(static_cast<std::size_t>(4) * model_w * model_h);
   }
-  const OisSampler ois_sampler = [&log](core::TimeNs t) {
-    const core::OisLookup o = core::ois_at(log.ois, t);
-    return Eigen::Vector2d(o.ox, o.oy);
-  };
-  // OIS in the log is in pixels of the log's intrinsics; the mesh wants the video's.
+  // OIS in the log is in pixels of the log's intrinsics; the mesh and the flow want the video's.
   const double ois_sx = static_cast<double>(size.width) / log.intrinsics->width;
   const double ois_sy = static_cast<double>(size.height) / log.intrinsics->height;
+  const OisSampler ois_sampler = [&log, ois_sx, ois_sy](core::TimeNs t) {
+    const core::OisLookup o = core::ois_at(log.ois, t);
+    return Eigen::Vector2d(o.ox * ois_sx, o.oy * ois_sy);
+  };
 
   VideoWriter writer(output, size, fps, options.codec);
   result.fourcc = writer.fourcc();
