@@ -164,6 +164,54 @@ TEST(OnlineStabilizer, OisSamplesHoldFramesUntilTheReadoutIsCovered) {
   EXPECT_GT(m[static_cast<std::size_t>(cols) * 5].x, m[0].x);  // later rows: larger shift
 }
 
+TEST(OnlineStabilizer, LearnedPredictorRunsSensorOnlyAndWithFlow) {
+  for (const bool use_flow : {false, true}) {
+    engine::nn::NetworkConfig cfg = model::network_config_for_flow(8, 16);
+    cfg.lstm_hidden = {8, 8};
+    cfg.fc_hidden = 8;
+    auto net = std::make_unique<engine::nn::Network>(cfg);
+    net->init(5);
+    model::ModelOptions mo;
+    mo.use_flow = use_flow;
+    auto p = std::make_unique<LearnedPredictor>(model::OnlineModel(std::move(net), mo));
+    EXPECT_EQ(p->lookahead_ns(), 400 * kMs);
+    EXPECT_EQ(p->uses_flow(), use_flow);
+    OnlineStabilizer s(small_options(RotationPipeline::kFloat), std::move(p));
+    const auto gyro = shaky_gyro(3.0, 200.0);
+    const auto frames = frames_between(500 * kMs, 2'500 * kMs, 33'333'333, 20 * kMs);
+    std::vector<float> flow(use_flow ? 4 * 8 * 16 : 0, 0.01f);
+    std::size_t f = 0, out = 0;
+    for (const auto& g : gyro) {
+      while (f < frames.size() && frames[f].t_start_ns + frames[f].readout_ns <= g.t_ns) {
+        s.push_frame(frames[f++], flow);
+      }
+      s.push_gyro(g);
+      while (auto r = s.pop()) {
+        EXPECT_EQ(r->index, static_cast<std::int64_t>(out++));
+        EXPECT_NEAR(norm(r->virtual_pose), 1.0, 1e-9);
+        // Within the crop limit of the real pose, whatever the untrained network says.
+        EXPECT_LE(
+            angle_between(r->virtual_pose, r->real_pose),
+            crop_margin_angle(small_options(RotationPipeline::kFloat).intrinsics, 1.1) + 1e-9);
+      }
+    }
+    s.finish();
+    while (s.pop())
+      ++out;
+    EXPECT_EQ(out, frames.size());
+  }
+  // A flow of the wrong size is refused.
+  engine::nn::NetworkConfig cfg = model::network_config_for_flow(8, 16);
+  cfg.lstm_hidden = {8, 8};
+  cfg.fc_hidden = 8;
+  auto net = std::make_unique<engine::nn::Network>(cfg);
+  net->init(5);
+  OnlineStabilizer s(small_options(RotationPipeline::kFloat),
+                     std::make_unique<LearnedPredictor>(model::OnlineModel(std::move(net), {})));
+  std::vector<float> bad(10, 0.0f);
+  EXPECT_THROW(s.push_frame({100, 0, 10}, bad), std::invalid_argument);
+}
+
 TEST(OnlineStabilizer, RefusesBadInput) {
   OnlineStabilizer s(small_options(RotationPipeline::kFloat),
                      std::make_unique<RealPosePredictor>());
