@@ -61,6 +61,9 @@ Trainer::Trainer(const engine::nn::NetworkConfig& config, const TrainerOptions& 
   if (options_.clip_length < 1) {
     throw std::invalid_argument("Trainer: clip length must be >= 1");
   }
+  if (options_.model.history.past_virtual < 1) {
+    throw std::invalid_argument("Trainer: the losses need at least one past virtual pose");
+  }
   if (static_cast<std::size_t>(config.pose_features) !=
       model::pose_feature_count(options_.model.history)) {
     throw std::invalid_argument("Trainer: the network's pose_features does not match the history");
@@ -188,7 +191,8 @@ UpdateStats Trainer::run(std::span<const ClipRef> batch, int stage, std::uint64_
           poses.real[j] = q4_at(f + 4 * j);
         }
         const float* fv = f + hist.real_floats();
-        poses.v_prev2 = q4_at(fv + 4 * (hist.past_virtual - 2 >= 0 ? hist.past_virtual - 2 : 0));
+        // With a single past virtual pose, C2 compares against v₋₁ ⊗ v₋₁* = identity.
+        poses.v_prev2 = q4_at(fv + 4 * (hist.past_virtual >= 2 ? hist.past_virtual - 2 : 0));
         poses.v_prev1 = q4_at(fv + 4 * (hist.past_virtual - 1));
         const Q4 dq = q4_at(dq_out + 4 * i);
         const Quat anchor_conj = conjugate(history_anchor(seq.real, t, hist).q);
