@@ -57,6 +57,7 @@ Output:
   --plot FILE          PNG of the loss curves (default <out>.png)
   --checkpoint FILE    checkpoint path (default <out>.ckpt); written every --checkpoint-every
                        N updates (default 50) and at the end
+  --max-updates N      stop after N updates in this run (checkpointed; --resume continues)
   --resume FILE        continue from a checkpoint (weights, Adam moments from FILE.adam,
                        schedule)
   --flow-cache DIR     cache of shrunk flows (default .dvs_flow_cache)
@@ -83,6 +84,7 @@ struct Args {
   int checkpoint_every = 50;
   std::string evaluate;
   double soft_threshold = 0.0006;
+  long max_updates = -1;
 };
 
 [[noreturn]] void usage_error(const std::string& msg) {
@@ -196,6 +198,8 @@ Args parse(int argc, char** argv) {
       a.checkpoint_every = positive(opt, v);
     } else if (opt == "--resume") {
       a.resume = v;
+    } else if (opt == "--max-updates") {
+      a.max_updates = positive(opt, v);
     } else if (opt == "--evaluate") {
       a.evaluate = v;
     } else if (opt == "--soft-threshold") {
@@ -380,7 +384,10 @@ int run(int argc, char** argv) {
     }
   };
 
-  for (std::uint64_t u = start_update; u < total; ++u) {
+  const std::uint64_t end =
+      a.max_updates > 0 ? std::min(total, start_update + static_cast<std::uint64_t>(a.max_updates))
+                        : total;
+  for (std::uint64_t u = start_update; u < end; ++u) {
     const int stage = stage_of(u);
     const float lr = static_cast<float>(u >= total / 2 ? a.lr / 2 : a.lr);
     trainer.set_lr(lr);
@@ -416,8 +423,8 @@ int run(int argc, char** argv) {
       train_tool::write_loss_plot(a.plot, series, "dvs_train " + a.out);
     }
   }
-  save(a.checkpoint, total);
-  save(a.out, total);
+  save(a.checkpoint, end);
+  save(a.out, end);
   train_tool::write_loss_plot(a.plot, series, "dvs_train " + a.out);
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
