@@ -27,7 +27,8 @@ for t in "$synth" "$evaluate"; do
   [[ -x $t ]] || { echo "baselines.sh: $t not built (cmake --build $build --target dvs_synth dvs_eval)" >&2; exit 2; }
 done
 have_vidstab=0
-if command -v ffmpeg >/dev/null && ffmpeg -hide_banner -filters 2>/dev/null | grep -q vidstabdetect; then
+# (No `| grep -q` here: with pipefail, grep's early exit would fail ffmpeg with SIGPIPE.)
+if command -v ffmpeg >/dev/null && [[ $(ffmpeg -hide_banner -filters 2>/dev/null) == *vidstabdetect* ]]; then
   have_vidstab=1
 fi
 mkdir -p "$out"
