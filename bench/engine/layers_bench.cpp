@@ -253,10 +253,25 @@ void register_steps(Bench& b) {
       })
       ->Iterations(1)
       ->Unit(benchmark::kMillisecond);
+  // Measured again here (not just the start-up best) so that with --benchmark_repetitions the
+  // peak gets a median from the same run, under the same load, as the layers.
   benchmark::RegisterBenchmark("fma_peak/12_accumulators", [peak](benchmark::State& st) {
-    for (auto _ : st) {
-    }
-    st.counters["GFLOP/s"] = peak;
+    const double gflops = dvs::simd::with_level(dvs::simd::best_level(), [&](auto l) {
+      using Peak = dvs::bench::FmaPeak<l.value>;
+      const std::int64_t iters = 1 << 22;
+      volatile float sink = 0;
+      const double t0 = thread_seconds();
+      std::int64_t runs = 0;
+      for (auto _ : st) {
+        sink = Peak::run(iters);
+        ++runs;
+      }
+      (void)sink;
+      const double dt = thread_seconds() - t0;
+      return 2.0 * 12 * Peak::lanes() * double(iters) * double(runs) / dt / 1e9;
+    });
+    st.counters["GFLOP/s"] = gflops;
+    st.counters["startup_best_GFLOP/s"] = peak;
   });
 }
 

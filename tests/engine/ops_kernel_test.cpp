@@ -94,8 +94,16 @@ TEST(ConvKernel, FusedReluMaxPoolMatchesUnfusedReference) {
         std::vector<float> y(pooled);
         std::vector<std::uint8_t> arg(pooled);
         std::vector<float> scratch(conv3x3_scratch_floats(s));
+        // Without argmax (inference) the kernel takes another path: only the values to check.
+        std::vector<float> y_no_arg(pooled);
+        conv3x3_relu_maxpool_forward(s, k, x.data(), w.data(), b.data(), y_no_arg.data(), nullptr,
+                                     scratch.data(), level, cl);
         conv3x3_relu_maxpool_forward(s, k, x.data(), w.data(), b.data(), y.data(), arg.data(),
                                      scratch.data(), level, cl);
+        for (std::size_t i = 0; i < pooled; ++i) {
+          ASSERT_NEAR(y_no_arg[i], ref[i], conv_abs_bound(s))
+              << simd::level_name(level) << " no argmax, i=" << i;
+        }
         for (std::size_t i = 0; i < pooled; ++i) {
           ASSERT_NEAR(y[i], ref[i], conv_abs_bound(s)) << simd::level_name(level) << " i=" << i;
           ASSERT_LT(arg[i], k * k);

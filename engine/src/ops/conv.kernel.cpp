@@ -17,10 +17,13 @@ constexpr int kBlock = 4;
 constexpr int kMaxStrip = 3;  // vectors of pixels per register block
 
 // Computes one output row for channels co0..co0+CB of one strip of S vectors starting at x0,
-// into out[c * out_stride + x0 ...] (bias added, no activation).
+// into out[c * out_stride + x0 ...] (bias added, no activation). With pool_row > 0 the row is
+// row pool_row of a pooling window whose running column maxima out already holds (row 0 stores
+// them): out = max(out, row), so the rows of an inference pass never go through memory one by
+// one (no argmax is needed there).
 template <int CB, int S>
 inline void conv_strip(const ConvImage& a, int co0, int y, int x0, float* out,
-                       std::size_t out_stride) {
+                       std::size_t out_stride, int pool_row) {
   const std::size_t plane = std::size_t(a.rows) * a.ps;
   FloatBatch acc[CB][S];
   for (int c = 0; c < CB; ++c) {
@@ -58,40 +61,46 @@ inline void conv_strip(const ConvImage& a, int co0, int y, int x0, float* out,
   }
   for (int c = 0; c < CB; ++c) {
     for (int s = 0; s < S; ++s) {
-      acc[c][s].store_unaligned(out + c * out_stride + x0 + s * V);
+      float* o = out + c * out_stride + x0 + s * V;
+      if (pool_row > 0) {
+        xsimd::max(acc[c][s], FloatBatch::load_unaligned(o)).store_unaligned(o);
+      } else {
+        acc[c][s].store_unaligned(o);
+      }
     }
   }
 }
 
 // One output row (columns [0, width)) for a channel block into out (stride between channels).
 template <int CB, int S>
-void conv_row(const ConvImage& a, int co0, int y, int width, float* out, std::size_t stride) {
+void conv_row(const ConvImage& a, int co0, int y, int width, float* out, std::size_t stride,
+              int pool_row) {
   for (int x0 = 0; x0 < width; x0 += S * V) {
-    conv_strip<CB, S>(a, co0, y, x0, out, stride);
+    conv_strip<CB, S>(a, co0, y, x0, out, stride, pool_row);
   }
 }
 
 template <int S>
 void conv_row_any(const ConvImage& a, int cb, int co0, int y, int width, float* out,
-                  std::size_t stride) {
+                  std::size_t stride, int pool_row) {
   switch (cb) {
     case 1:
-      return conv_row<1, S>(a, co0, y, width, out, stride);
+      return conv_row<1, S>(a, co0, y, width, out, stride, pool_row);
     case 2:
-      return conv_row<2, S>(a, co0, y, width, out, stride);
+      return conv_row<2, S>(a, co0, y, width, out, stride, pool_row);
     case 3:
-      return conv_row<3, S>(a, co0, y, width, out, stride);
+      return conv_row<3, S>(a, co0, y, width, out, stride, pool_row);
     case 4:
-      return conv_row<4, S>(a, co0, y, width, out, stride);
+      return conv_row<4, S>(a, co0, y, width, out, stride, pool_row);
 #if defined(DVS_SIMD_ARCH_avx512) || defined(DVS_SIMD_ARCH_neon64)
     case 5:
-      return conv_row<5, S>(a, co0, y, width, out, stride);
+      return conv_row<5, S>(a, co0, y, width, out, stride, pool_row);
     case 6:
-      return conv_row<6, S>(a, co0, y, width, out, stride);
+      return conv_row<6, S>(a, co0, y, width, out, stride, pool_row);
     case 7:
-      return conv_row<7, S>(a, co0, y, width, out, stride);
+      return conv_row<7, S>(a, co0, y, width, out, stride, pool_row);
     case 8:
-      return conv_row<8, S>(a, co0, y, width, out, stride);
+      return conv_row<8, S>(a, co0, y, width, out, stride, pool_row);
 #endif
     default:
       return;
@@ -100,14 +109,14 @@ void conv_row_any(const ConvImage& a, int cb, int co0, int y, int width, float* 
 
 // Narrow images waste fewer lanes with shorter strips.
 void conv_row_dispatch(const ConvImage& a, int cb, int co0, int y, int width, float* out,
-                       std::size_t stride) {
+                       std::size_t stride, int pool_row = -1) {
   const int vectors = (width + V - 1) / V;
   if (vectors >= kMaxStrip) {
-    conv_row_any<kMaxStrip>(a, cb, co0, y, width, out, stride);
+    conv_row_any<kMaxStrip>(a, cb, co0, y, width, out, stride, pool_row);
   } else if (vectors == 2) {
-    conv_row_any<2>(a, cb, co0, y, width, out, stride);
+    conv_row_any<2>(a, cb, co0, y, width, out, stride, pool_row);
   } else {
-    conv_row_any<1>(a, cb, co0, y, width, out, stride);
+    conv_row_any<1>(a, cb, co0, y, width, out, stride, pool_row);
   }
 }
 
@@ -203,11 +212,52 @@ void Conv<kLevel>::forward(const ConvImage& a, float* y, bool relu, bool accumul
   }
 }
 
+namespace {
+// Inference form of forward_pool (no argmax): the column maxima accumulate in the row buffer
+// as the window's rows are computed (see conv_strip), then one pass takes each window's maximum.
+void forward_pool_max_only(const ConvImage& a, int k, int py0, int py1, float* y) {
+  const int oh = a.h / k, ow = a.w / k;
+  const int width = ow * k;
+  const std::size_t channel_stride = a.ps;
+  for (int py = py0; py < py1; ++py) {
+    for (int co0 = 0; co0 < a.cout; co0 += kBlock) {
+      const int cb = min_int(kBlock, a.cout - co0);
+      for (int r = 0; r < k; ++r) {
+        conv_row_dispatch(a, cb, co0, py * k + r, width, a.rowbuf, channel_stride, r);
+      }
+      for (int c = 0; c < cb; ++c) {
+        float* vmax = a.rowbuf + c * channel_stride;
+        const int vec_end = (width + V - 1) / V * V;
+        for (int x = vec_end; x < vec_end + k + V; ++x) {
+          vmax[x] = 0.0f;
+        }
+        for (int x = 0; x < width; x += V) {
+          FloatBatch best = FloatBatch::load_unaligned(vmax + x);
+          for (int j = 1; j < k; ++j) {
+            best = xsimd::max(best, FloatBatch::load_unaligned(vmax + x + j));
+          }
+          best.store_unaligned(vmax + x);
+        }
+        const std::size_t out_off = (std::size_t(co0 + c) * oh + py) * ow;
+        for (int ox = 0; ox < ow; ++ox) {
+          const float best = vmax[ox * k];
+          y[out_off + ox] = best > 0.0f ? best : 0.0f;
+        }
+      }
+    }
+  }
+}
+}  // namespace
+
 template <>
 void Conv<kLevel>::forward_pool(const ConvImage& a, int k, int py0, int py1, float* y,
                                 std::uint8_t* argmax) {
   const int oh = a.h / k, ow = a.w / k;
   const int width = ow * k;  // floor mode: columns past the last full window are never read
+  if (argmax == nullptr) {
+    forward_pool_max_only(a, k, py0, py1, y);
+    return;
+  }
   const std::size_t rows_stride = std::size_t(k) * a.ps;
   float* vmax = a.rowbuf + std::size_t(kConvMaxBlock) * kConvMaxPool * a.ps;
   float* vidx = vmax + a.ps;
@@ -261,9 +311,7 @@ void Conv<kLevel>::forward_pool(const ConvImage& a, int k, int py0, int py1, flo
         for (int ox = 0; ox < ow; ++ox) {
           const float best = vmax[ox * k];
           y[out_off + ox] = best > 0.0f ? best : 0.0f;
-          if (argmax) {
-            argmax[out_off + ox] = static_cast<std::uint8_t>(vidx[ox * k]);
-          }
+          argmax[out_off + ox] = static_cast<std::uint8_t>(vidx[ox * k]);
         }
       }
     }
