@@ -81,22 +81,35 @@ template <>
 void Pool<kLevel>::backward(int planes, int h, int w, int k, const float* dy,
                             const std::uint8_t* argmax, float* dx) {
   const int oh = h / k, ow = w / k;
-  alignas(64) float grad[kChunk];      // each column: its window's dy
+  // Each argmax column: its window's dy; the other columns hold stale finite values, masked off.
+  alignas(64) float grad[kChunk] = {};
   alignas(64) float grad_row[kChunk];  // each column: the window row of its argmax, or -1
+  // Window index -> row and column, so the per-output work is two table reads, no division.
+  std::uint8_t row_of[256], col_of[256];
+  for (int i = 0; i < k * k; ++i) {
+    row_of[i] = static_cast<std::uint8_t>(i / k);
+    col_of[i] = static_cast<std::uint8_t>(i % k);
+  }
+  for (int i = k * k; i < 256; ++i) {
+    row_of[i] = 255;  // not a window position: no row receives it (the reference's is UB)
+    col_of[i] = 0;
+  }
   const int chunk = (kChunk / k) * k;
+  const FloatBatch none(-1.0f);
   for (int p = 0; p < planes; ++p) {
     for (int py = 0; py < oh; ++py) {
       const std::size_t out_row = (std::size_t(p) * oh + py) * ow;
       float* rows = dx + (std::size_t(p) * h + std::size_t(py) * k) * w;
       for (int c0 = 0; c0 < ow * k; c0 += chunk) {
         const int cols = (ow * k - c0) < chunk ? (ow * k - c0) : chunk;
+        for (int x0 = 0; x0 < cols; x0 += V) {  // kChunk is a multiple of V: stays inside
+          none.store_aligned(grad_row + x0);
+        }
         for (int ox = 0; ox < cols / k; ++ox) {
           const std::size_t o = out_row + c0 / k + ox;
-          const int ky = argmax[o] / k, kx = argmax[o] % k;
-          for (int j = 0; j < k; ++j) {
-            grad[ox * k + j] = dy[o];
-            grad_row[ox * k + j] = j == kx ? static_cast<float>(ky) : -1.0f;
-          }
+          const int col = ox * k + col_of[argmax[o]];
+          grad[col] = dy[o];
+          grad_row[col] = static_cast<float>(row_of[argmax[o]]);
         }
         for (int r = 0; r < k; ++r) {
           float* d = rows + std::size_t(r) * w + c0;
