@@ -10,12 +10,6 @@ cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DDVS_BUILD_TESTS
   -DDVS_BUILD_BENCH=OFF
 cmake --build "$build_dir" -j "$(nproc)"
 
-if [ ! -x "$build_dir/tools/dvs_run" ]; then
-  echo "demo: dvs_run is not there yet (issue: dvs_run and the online stabilizer API)."
-  echo "demo: what this build can run today:"
-  "$build_dir/tools/dvs_sysinfo"
-  exit 0
-fi
 mkdir -p out
 # The bundled real sample (tests/data/phone-sample/README.md) with the bundled weights (weights/);
 # the sensor log beside the video (sample.sensors.csv) is found automatically.
