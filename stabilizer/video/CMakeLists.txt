@@ -3,6 +3,7 @@ add_library(dvs_video STATIC
   src/video_probe.cpp
   src/video_io.cpp
   src/optical_flow.cpp
+  src/flow_features.cpp
   src/mesh_render.cpp
   src/homography_metrics.cpp
   src/frame_matcher.cpp

@@ -8,7 +8,9 @@
 #include "dvs/core/sensors/gcsv.hpp"
 #include "dvs/core/sensors/paper_dataset.hpp"
 #include "dvs/core/sensors/phone_capture.hpp"
+#include "dvs/video/video_probe.hpp"
 #include "flow_cache.hpp"
+#include "video_flows.hpp"
 
 namespace dvs::train_tool {
 
@@ -33,6 +35,28 @@ std::string file_stamp(const std::string& path) {
   return s;
 }
 
+VideoFlowOptions video_options(const FlowSettings& flow) {
+  VideoFlowOptions o;
+  o.w = flow.w;
+  o.h = flow.h;
+  o.dis_width = flow.dis_width;
+  o.preset = flow.preset;
+  o.cache_dir = flow.cache_dir;
+  o.verbose = flow.verbose;
+  return o;
+}
+
+std::vector<std::vector<float>> flows_from_video(const std::string& video,
+                                                 const core::SensorLog& log,
+                                                 const FlowSettings& flow) {
+  VideoFlowResult r = video_flow_inputs(video, log, video_options(flow));
+  if (flow.stats) {
+    (r.cache_hit ? flow.stats->cache_hits : flow.stats->cache_misses) += 1;
+    flow.stats->seconds += r.seconds;
+  }
+  return std::move(r.flows);
+}
+
 }  // namespace
 
 TrainSequence load_paper_folder(const std::string& folder, const FlowSettings& flow) {
@@ -43,7 +67,18 @@ TrainSequence load_paper_folder(const std::string& folder, const FlowSettings& f
   seq.frame_times = centres(ds.log.frames);
   seq.camera = core::losses::LossCamera::from(
       ds.log.intrinsics.value_or(core::PaperDatasetOptions{}.intrinsics));
-  if (flow.w <= 0 || ds.flow_forward.empty()) {
+  if (flow.w <= 0) {
+    return seq;
+  }
+  if (ds.flow_forward.empty()) {
+    if (flow.from_video && !ds.video_path.empty()) {
+      core::SensorLog log = ds.log;
+      log.intrinsics = log.intrinsics.value_or(core::PaperDatasetOptions{}.intrinsics);
+      log.source = folder;
+      seq.flows = flows_from_video(ds.video_path, log, flow);
+      seq.flow_w = flow.w;
+      seq.flow_h = flow.h;
+    }
     return seq;
   }
   if (ds.flow_forward.size() != ds.flow_backward.size()) {
@@ -130,6 +165,72 @@ TrainSequence load_gcsv(const std::string& path, double fps, const core::Intrins
   seq.frame_times =
       core::training::uniform_frame_times(seq.real.front_time(), seq.real.back_time(), fps, 0);
   seq.camera = core::losses::LossCamera::from(camera);
+  return seq;
+}
+
+std::string video_beside_gcsv(const std::string& gcsv) {
+  const std::filesystem::path p(gcsv);
+  for (const char* ext : {".mp4", ".MP4", ".mov", ".MOV", ".mkv", ".MKV", ".avi", ".AVI"}) {
+    std::filesystem::path v = p;
+    v.replace_extension(ext);
+    if (std::filesystem::is_regular_file(v)) {
+      return v.string();
+    }
+  }
+  return {};
+}
+
+TrainSequence load_gcsv_video(const std::string& gcsv, const std::string& video,
+                              const FlowSettings& flow) {
+  const core::GcsvLog g = core::read_gcsv(gcsv);
+  const video::VideoInfo info = video::probe_video(video);
+  if (!(info.fps > 0.0) || info.frame_count <= 0) {
+    throw std::runtime_error(video + ": reports no frame rate or frame count, which a .gcsv (" +
+                             gcsv + ") needs to time its frames");
+  }
+  core::SensorLog log = g.log;
+  log.source = gcsv;
+  const auto readout =
+      static_cast<core::TimeNs>(std::llround(g.meta.frame_readout_time_ms.value_or(0.0) * 1e6));
+  for (long k = 0; k < info.frame_count; ++k) {
+    core::FrameTiming f;
+    f.t_start_ns = static_cast<core::TimeNs>(std::llround(static_cast<double>(k) * 1e9 / info.fps));
+    f.readout_ns = readout;
+    log.frames.push_back(f);
+  }
+  const double focal = info.width / 1.27;
+  log.intrinsics =
+      core::Intrinsics{focal, focal, info.width / 2.0, info.height / 2.0, info.width, info.height};
+
+  TrainSequence seq;
+  seq.name = gcsv;
+  seq.real = core::OrientationTrack::from_gyro(log.gyro);
+  if (seq.real.empty()) {
+    throw std::runtime_error(gcsv + ": no gyro samples");
+  }
+  seq.camera = core::losses::LossCamera::from(*log.intrinsics);
+  std::vector<std::vector<float>> flows;
+  if (flow.w > 0 && flow.from_video) {
+    flows = flows_from_video(video, log, flow);
+  }
+  // Keep the contiguous run of frames inside the gyro; flows[k] stays the pair (k-1, k).
+  const std::vector<core::TimeNs> all = centres(log.frames);
+  std::size_t first = 0, last = all.size();
+  while (first < last && all[first] < seq.real.front_time())
+    ++first;
+  while (last > first && all[last - 1] > seq.real.back_time())
+    --last;
+  seq.frame_times.assign(all.begin() + static_cast<long>(first),
+                         all.begin() + static_cast<long>(last));
+  if (!flows.empty()) {
+    seq.flows.assign(flows.begin() + static_cast<long>(first),
+                     flows.begin() + static_cast<long>(last));
+    if (!seq.flows.empty()) {
+      seq.flows.front().clear();  // its pair reaches a dropped frame
+    }
+    seq.flow_w = flow.w;
+    seq.flow_h = flow.h;
+  }
   return seq;
 }
 

@@ -8,13 +8,27 @@
 // Loading training recordings into TrainSequence for dvs_train.
 namespace dvs::train_tool {
 
+// Flow loads so far: how many came from a cache and how long flows took in all.
+struct FlowLoadStats {
+  int cache_hits = 0, cache_misses = 0;
+  double seconds = 0.0;
+};
+
 struct FlowSettings {
   int w = 0, h = 0;       // the network's flow input size; 0: do not load flows
   std::string cache_dir;  // binary caches of the shrunk flows; empty: no cache
+  // Decode videos (a paper folder's .mp4 without flo/, a .gcsv's video) and compute their flows
+  // as dvs_run does (DIS at about dis_width wide with `preset`, OIS removed, flow_input).
+  bool from_video = true;
+  int dis_width = 480;
+  std::string preset = "ultrafast";
+  bool verbose = true;             // cache hit/miss, timing and progress lines on stdout
+  FlowLoadStats* stats = nullptr;  // accumulated when set
 };
 
 // A folder in the paper's dataset layout (dvs_synth writes it too). Flows come from its flo/
-// and flo_back/ folders (pair k uses the k-th file of each, k >= 1 ↔ frames k−1, k).
+// and flo_back/ folders (pair k uses the k-th file of each, k >= 1 ↔ frames k−1, k), or, when it
+// has none, from its video (the folder's .mp4), whose frame count must match the frame log.
 core::training::TrainSequence load_paper_folder(const std::string& folder,
                                                 const FlowSettings& flow);
 
@@ -22,8 +36,18 @@ core::training::TrainSequence load_paper_folder(const std::string& folder,
 // tests/data/phone/SYNC.md (axis map YXZ, gyro = frame start − 3.14 ms). Sensor-only.
 core::training::TrainSequence load_phone_capture(const std::string& folder);
 
-// A Gyroflow .gcsv with frames at a fixed rate (its video is not decoded here). Sensor-only.
+// A Gyroflow .gcsv with frames at a fixed rate and no video. Sensor-only.
 core::training::TrainSequence load_gcsv(const std::string& path, double fps,
                                         const core::Intrinsics& camera);
+
+// The video beside a .gcsv: STEM.mp4, .mov, .mkv or .avi (either case); empty when none.
+std::string video_beside_gcsv(const std::string& gcsv);
+
+// A .gcsv with its video, read as dvs_run reads them: time 0 is the first frame, frames at the
+// video's rate (readout from the file's frame_readout_time), focal length width / 1.27, the
+// principal point at the centre. Frames outside the gyro are dropped; flows (when flow.w > 0 and
+// flow.from_video) are decoded from the video.
+core::training::TrainSequence load_gcsv_video(const std::string& gcsv, const std::string& video,
+                                              const FlowSettings& flow);
 
 }  // namespace dvs::train_tool

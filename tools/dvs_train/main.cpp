@@ -20,6 +20,7 @@
 #include "dvs/core/training/trainer.hpp"
 #include "dvs/engine/io/weights_file.hpp"
 #include "dvs/engine/nn/init.hpp"
+#include "dvs/video/optical_flow.hpp"
 #include "evaluate.hpp"
 #include "loss_plot.hpp"
 
@@ -34,9 +35,14 @@ constexpr const char* kHelp =
 
 Data (any mix, each may repeat):
   --paper DIR          a folder in the paper's dataset layout (dvs_synth writes it); flows from
-                       its flo/ and flo_back/ when present
+                       its flo/ and flo_back/ when present, else computed from its video
+                       (DIR/*.mp4) as dvs_run computes them; the video's frame count must match
+                       the frame log
   --phone DIR          the phone capture (gyro.txt + framestamp.txt), sensor-only
-  --gcsv FILE          a Gyroflow .gcsv; frames assumed at --gcsv-fps (default 30), sensor-only
+  --gcsv FILE          a Gyroflow .gcsv with its video beside it (STEM.mp4/.mov/.mkv/.avi):
+                       frames at the video's rate, flows computed from it; without a video,
+                       frames at --gcsv-fps (default 30) and sensor-only
+  --video FILE         the video of the --gcsv just before it (instead of the one beside it)
   --synthetic N        N built-in synthetic sequences with exact rotation flows (smoke runs)
 
 Model:
@@ -60,7 +66,11 @@ Output:
   --max-updates N      stop after N updates in this run (checkpointed; --resume continues)
   --resume FILE        continue from a checkpoint (weights, Adam moments from FILE.adam,
                        schedule)
-  --flow-cache DIR     cache of shrunk flows (default .dvs_flow_cache)
+  --flow-cache DIR     cache of shrunk flows (default .dvs_flow_cache); video flows are keyed by
+                       the video's stamp, --flow-size, --flow-preset, --flow-width and the OIS
+  --flow-preset P      DIS preset for flows from videos: ultrafast, fast, medium (default
+                       ultrafast, as dvs_run)
+  --flow-width N       DIS working width for flows from videos (default 480, as dvs_run)
   --evaluate FILE       no training: path quality of weights FILE on the data (truth from a
                        paper folder's intended_per_frame.csv, as dvs_synth writes)
   --soft-threshold X   inference soft threshold for --evaluate (default 0.0006)
@@ -69,6 +79,9 @@ Output:
 
 struct Args {
   std::vector<std::string> paper, phone, gcsv;
+  std::vector<std::string> gcsv_video;  // one per --gcsv; empty: the video beside it, if any
+  std::string flow_preset = "ultrafast";
+  int flow_width = 480;
   double gcsv_fps = 30.0;
   int synthetic = 0;
   int flow_w = 120, flow_h = 68;
@@ -146,6 +159,21 @@ Args parse(int argc, char** argv) {
       a.phone.push_back(v);
     } else if (opt == "--gcsv") {
       a.gcsv.push_back(v);
+      a.gcsv_video.emplace_back();
+    } else if (opt == "--video") {
+      if (a.gcsv.empty() || !a.gcsv_video.back().empty()) {
+        usage_error("--video " + v + ": pairs with the --gcsv just before it, and there is none " +
+                    "without a video");
+      }
+      if (!std::filesystem::is_regular_file(v)) {
+        usage_error("--video " + v + ": no such file");
+      }
+      a.gcsv_video.back() = v;
+    } else if (opt == "--flow-preset") {
+      dvs::video::parse_flow_preset(v);  // rejects an unknown name here
+      a.flow_preset = v;
+    } else if (opt == "--flow-width") {
+      a.flow_width = positive(opt, v);
     } else if (opt == "--gcsv-fps") {
       a.gcsv_fps = number(opt, v);
     } else if (opt == "--synthetic") {
@@ -260,15 +288,31 @@ int run(int argc, char** argv) {
   fs.w = config.in_w;
   fs.h = config.in_h;
   fs.cache_dir = a.flow_cache;
+  // Decoding videos for flows costs minutes: only where something reads them.
+  fs.from_video = use_flow || a.stages[2] > 0 || !a.evaluate.empty();
+  fs.dis_width = a.flow_width;
+  fs.preset = a.flow_preset;
+  train_tool::FlowLoadStats flow_stats;
+  fs.stats = &flow_stats;
   for (const auto& d : a.paper) {
     data.push_back(train_tool::load_paper_folder(d, fs));
   }
   for (const auto& d : a.phone) {
     data.push_back(train_tool::load_phone_capture(d));
   }
-  for (const auto& f : a.gcsv) {
-    data.push_back(train_tool::load_gcsv(
-        f, a.gcsv_fps, core::Intrinsics{1511.8, 1511.8, 960.0, 540.0, 1920, 1080}));
+  for (std::size_t i = 0; i < a.gcsv.size(); ++i) {
+    const std::string video =
+        a.gcsv_video[i].empty() ? train_tool::video_beside_gcsv(a.gcsv[i]) : a.gcsv_video[i];
+    if (!video.empty()) {
+      data.push_back(train_tool::load_gcsv_video(a.gcsv[i], video, fs));
+    } else {
+      data.push_back(train_tool::load_gcsv(
+          a.gcsv[i], a.gcsv_fps, core::Intrinsics{1511.8, 1511.8, 960.0, 540.0, 1920, 1080}));
+    }
+  }
+  if (flow_stats.cache_hits + flow_stats.cache_misses > 0) {
+    std::cout << "flows from videos: " << flow_stats.cache_misses << " computed, "
+              << flow_stats.cache_hits << " from the cache, " << fmt(flow_stats.seconds) << " s\n";
   }
   for (int s = 0; s < a.synthetic; ++s) {
     core::training::SyntheticOptions so;

@@ -17,6 +17,7 @@
 
 #include "dvs/core/model/stab_model.hpp"
 #include "dvs/core/motion/orientation_track.hpp"
+#include "dvs/video/flow_features.hpp"
 #include "dvs/video/mesh_render.hpp"
 #include "dvs/video/path_plot.hpp"
 #include "dvs/video/run_queue.hpp"
@@ -53,13 +54,6 @@ class TimedPredictor final : public core::online::VirtualPosePredictor {
   std::unique_ptr<VirtualPosePredictor> inner_;
   double& seconds_;
 };
-
-// DIS size: about options.flow_width wide, an integer multiple of the model input in each axis
-// (flow_input box-averages it down).
-cv::Size dis_size(int model_w, int model_h, int wanted_w) {
-  const int k = std::max(1, static_cast<int>(std::lround(static_cast<double>(wanted_w) / model_w)));
-  return {model_w * k, model_h * k};
-}
 
 void write_path_csv(const std::filesystem::path& path, const core::smoothing::PosePath& real,
                     const core::smoothing::PosePath& virt) {
@@ -177,19 +171,16 @@ RunResult run_stabilizer(const std::filesystem::path& input, const core::SensorL
   core::online::OnlineStabilizer stab(
       oo, std::make_unique<TimedPredictor>(std::move(predictor), result.stages.model));
 
-  std::optional<FlowEstimator> flow_est;
+  std::optional<FlowFeatures> flow_est;
   std::vector<float> flow_in;
   if (use_flow) {
-    flow_est.emplace(dis_size(model_w, model_h, options.flow_width), options.flow_preset);
-    flow_in.resize(static_cast<std::size_t>(4) * model_w * model_h);
+    flow_est.emplace(FlowFeatureOptions{model_w, model_h, options.flow_width, options.flow_preset},
+                     size, video_ois_sampler(log, size));
+    flow_in.resize(flow_est->input_size());
   }
-  // OIS in the log is in pixels of the log's intrinsics; the mesh and the flow want the video's.
+  // OIS in the log is in pixels of the log's intrinsics; the mesh wants the video's.
   const double ois_sx = static_cast<double>(size.width) / log.intrinsics->width;
   const double ois_sy = static_cast<double>(size.height) / log.intrinsics->height;
-  const OisSampler ois_sampler = [&log, ois_sx, ois_sy](core::TimeNs t) {
-    const core::OisLookup o = core::ois_at(log.ois, t);
-    return Eigen::Vector2d(o.ox * ois_sx, o.oy * ois_sy);
-  };
 
   VideoWriter writer(output, size, fps, options.codec);
   result.fourcc = writer.fourcc();
@@ -360,18 +351,7 @@ RunResult run_stabilizer(const std::filesystem::path& input, const core::SensorL
       std::span<const float> flow;
       if (flow_est) {
         const auto t0 = Clock::now();
-        FlowPair pair;
-        if (flow_est->push(*f, pair)) {
-          const core::FrameTiming& prev = log.frames[static_cast<std::size_t>(k - 1)];
-          if (!log.ois.empty()) {
-            remove_ois_motion(pair.forward, prev, timing, size, ois_sampler);
-            remove_ois_motion(pair.backward, timing, prev, size, ois_sampler);
-          }
-          const cv::Mat fw = pair.forward.isContinuous() ? pair.forward : pair.forward.clone();
-          const cv::Mat bw = pair.backward.isContinuous() ? pair.backward : pair.backward.clone();
-          const std::size_t n = static_cast<std::size_t>(fw.total()) * 2;
-          core::model::flow_input({fw.ptr<float>(), n}, {bw.ptr<float>(), n}, fw.cols, fw.rows,
-                                  model_w, model_h, flow_in);
+        if (flow_est->push(*f, timing, flow_in)) {
           flow = flow_in;
         }
         result.stages.flow += since(t0);
