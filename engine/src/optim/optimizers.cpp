@@ -1,7 +1,9 @@
 #include "dvs/engine/optim/optimizers.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace dvs::engine::optim {
 
@@ -44,6 +46,45 @@ void Adam::step() {
     }
     ++p.version;
   }
+}
+
+AdamState Adam::state() const {
+  AdamState s;
+  s.steps = t_;
+  for (std::size_t k = 0; k < params_.size(); ++k) {
+    s.first_moment.emplace_back(m_[k].data(), m_[k].data() + m_[k].numel());
+    s.second_moment.emplace_back(v_[k].data(), v_[k].data() + v_[k].numel());
+  }
+  return s;
+}
+
+void Adam::restore(const AdamState& s) {
+  if (s.steps < 0) {
+    throw std::invalid_argument("Adam::restore: negative step count " + std::to_string(s.steps));
+  }
+  if (s.first_moment.size() != params_.size() || s.second_moment.size() != params_.size()) {
+    throw std::invalid_argument(
+        "Adam::restore: the state holds " + std::to_string(s.first_moment.size()) + " first and " +
+        std::to_string(s.second_moment.size()) + " second moments, the optimizer has " +
+        std::to_string(params_.size()) + " parameters");
+  }
+  for (std::size_t k = 0; k < params_.size(); ++k) {
+    const auto n = static_cast<std::size_t>(params_[k]->value.numel());
+    for (const auto* moment : {&s.first_moment[k], &s.second_moment[k]}) {
+      if (moment->size() != n) {
+        throw std::invalid_argument(
+            "Adam::restore: parameter " + std::to_string(k) + " (" + params_[k]->name + ", " +
+            params_[k]->value.shape().to_string() + ") has " + std::to_string(n) +
+            " weights, its " + (moment == &s.first_moment[k] ? "first" : "second") +
+            " moment in the state " + std::to_string(moment->size()));
+      }
+    }
+  }
+  for (std::size_t k = 0; k < params_.size(); ++k) {
+    std::copy(s.first_moment[k].begin(), s.first_moment[k].end(), m_[k].data());
+    std::copy(s.second_moment[k].begin(), s.second_moment[k].end(), v_[k].data());
+  }
+  t_ = s.steps;
 }
 
 Sgd::Sgd(std::vector<Parameter*> params, const SgdOptions& options)

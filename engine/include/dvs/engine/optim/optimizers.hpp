@@ -18,6 +18,13 @@ struct AdamOptions {
   bool decoupled = false;
 };
 
+// What Adam carries between steps: the step count and, per parameter (in the optimizer's order),
+// the first and second moments, one float per weight. Enough to continue a run bit-exactly.
+struct AdamState {
+  std::int64_t steps = 0;
+  std::vector<std::vector<float>> first_moment, second_moment;
+};
+
 // Adam / AdamW with bias correction, PyTorch's update rule. Each step() bumps the parameters'
 // versions.
 class Adam {
@@ -27,6 +34,14 @@ class Adam {
   void set_lr(float lr) { options_.lr = lr; }
   const AdamOptions& options() const { return options_; }
   std::int64_t steps() const { return t_; }
+  const std::vector<Parameter*>& parameters() const { return params_; }
+
+  // A copy of the state (for checkpoints).
+  AdamState state() const;
+  // Replaces the whole state. Throws std::invalid_argument, saying which parameter (name and
+  // index) and the sizes expected and given, when the parameter count or a moment's size differs
+  // or the step count is negative; a refused state leaves the optimizer unchanged.
+  void restore(const AdamState& state);
 
  private:
   std::vector<Parameter*> params_;

@@ -7,19 +7,19 @@
 #include "dvs/engine/io/weights_file.hpp"
 #include "dvs/engine/optim/optimizers.hpp"
 
-// Adam with its state exposed, so that a checkpoint can hold the moments: a resumed run then
-// continues exactly. A fresh Adam after resuming is not harmless: its first step moves every
-// weight by about lr in the sign of its gradient (measured here: a stage-1 loss of 0.033 became
-// 9.6 at the first update after such a restart). The update rule is the engine's Adam
-// (PyTorch's), operation for operation, so both give the same bits (tested).
+// The engine's Adam with its state kept in a checkpoint file, so that a resumed run continues
+// exactly. A fresh Adam after resuming is not harmless: its first step moves every weight by
+// about lr in the sign of its gradient (measured here: a stage-1 loss of 0.033 became 9.6 at the
+// first update after such a restart). The update itself is engine::optim::Adam's (the only copy).
 namespace dvs::core::training {
 
 class ResumableAdam {
  public:
   ResumableAdam(std::vector<engine::Parameter*> params, const engine::optim::AdamOptions& options);
-  void step();
-  void set_lr(float lr) { options_.lr = lr; }
-  std::int64_t steps() const { return t_; }
+  void step() { adam_.step(); }
+  void set_lr(float lr) { adam_.set_lr(lr); }
+  std::int64_t steps() const { return adam_.steps(); }
+  const engine::optim::Adam& adam() const { return adam_; }
 
   // The moments as tensors "adam.m.<param>" / "adam.v.<param>" and the step count in the header.
   engine::io::WeightFile state() const;
@@ -27,10 +27,7 @@ class ResumableAdam {
   void load_state(const engine::io::WeightFile& file, std::string_view source);
 
  private:
-  std::vector<engine::Parameter*> params_;
-  engine::optim::AdamOptions options_;
-  std::vector<std::vector<float>> m_, v_;
-  std::int64_t t_ = 0;
+  engine::optim::Adam adam_;
 };
 
 }  // namespace dvs::core::training
