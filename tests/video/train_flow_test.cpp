@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "data_sources.hpp"
+#include "dvs/core/losses/losses.hpp"
 #include "dvs/core/sensors/gcsv.hpp"
 #include "dvs/core/sensors/paper_dataset.hpp"
 #include "dvs/video/flow_features.hpp"
@@ -220,6 +221,36 @@ TEST(TrainFlowFromVideo, GcsvWithTheVideoBesideItHasFlows) {
     pairs += seq.has_flow(k) ? 1 : 0;
   EXPECT_GE(pairs + 1, seq.frame_times.size());
   EXPECT_EQ(train_tool::video_beside_gcsv((dir / "none.gcsv").string()), "");
+}
+
+// The flows from the video agree with the trainer's flow loss: for a virtual camera held still,
+// the loss with them is far below the loss with zero flow (which scores the raw camera motion);
+// a sign or axis slip between DIS, flow_input and the loss would make it larger instead.
+TEST(TrainFlowFromVideo, FlowsAgreeWithTheFlowLossConvention) {
+  const fs::path dir = write_folder("convention");
+  const auto seq = train_tool::load_paper_folder(dir.string(), settings());
+  const std::vector<float> zero(static_cast<std::size_t>(4 * kModelW * kModelH), 0.0f);
+  auto q4 = [](const core::Quat& q) {
+    const core::Quat c = core::canonical(q);
+    return core::losses::Q4{c.x, c.y, c.z, c.w};
+  };
+  double with_flow = 0.0, without = 0.0;
+  for (std::size_t k = 1; k < seq.frame_times.size(); ++k) {
+    const core::Quat anchor_conj = core::conjugate(seq.real.at(seq.frame_times[k - 1]).q);
+    core::losses::StepPoses poses;
+    poses.past = 0;
+    poses.real = {q4(seq.real.at(seq.frame_times[k]).q * anchor_conj)};
+    core::losses::FlowPair pair;
+    pair.w = kModelW;
+    pair.h = kModelH;
+    pair.r_prev_frame = q4(seq.real.at(seq.frame_times[k - 1]).q * anchor_conj);
+    pair.flow = seq.flows[k].data();
+    with_flow += core::losses::flow_loss(core::losses::kIdentity, poses, pair, seq.camera, nullptr);
+    pair.flow = zero.data();
+    without += core::losses::flow_loss(core::losses::kIdentity, poses, pair, seq.camera, nullptr);
+  }
+  EXPECT_GT(without, 0.0);
+  EXPECT_LT(with_flow, 0.3 * without) << with_flow << " vs " << without;
 }
 
 }  // namespace
