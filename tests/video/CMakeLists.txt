@@ -22,6 +22,17 @@ dvs_add_test(video_run_tests
   LIBS dvs_video
   LABELS video)
 
+# dvs_synth's parallax (translation + near board) and the pixel-centre convention shared by the
+# synthetic camera, the core mesh and the MeshRenderer.
+dvs_add_test(video_synth_tests
+  SOURCES synth_parallax_test.cpp pixel_convention_test.cpp
+  LIBS dvs_video
+  LABELS video)
+if(TARGET dvs_synth)
+  target_compile_definitions(video_synth_tests PRIVATE DVS_SYNTH_EXE="$<TARGET_FILE:dvs_synth>")
+  add_dependencies(video_synth_tests dvs_synth)
+endif()
+
 # dvs_train's flows from decoded videos against dvs_run's pipeline, the flow cache, frame counts.
 if(TARGET dvs_train_data)
   dvs_add_test(video_train_flow_tests

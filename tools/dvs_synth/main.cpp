@@ -21,18 +21,20 @@ namespace {
 
 const char* kUsage = R"(usage: dvs_synth --out DIR [options]
 
-Renders a shaky clip of a photograph (a plane at infinity) with exact ground truth and writes,
-into DIR/NAME/:
+Renders a shaky clip of a photograph (a plane at infinity, and with --near-depth-m or the
+parallax profile a nearer textured board) with exact ground truth and writes, into DIR/NAME/:
   NAME.mp4                  the video
   NAME.gcsv                 gyro log, Gyroflow .gcsv v1.3 (time 0 = first frame)
   NAME_frame.txt, NAME_gyro.txt, NAME_ois.txt   the paper's dataset layout (ois only with --ois)
   intended.csv              true intended path, t_ns,qx,qy,qz,qw at every gyro sample time
   intended_per_frame.csv    the same at each frame's centre time (a perfect stabilizer's output)
   camera.csv                true real camera orientation at every gyro sample time
+  translation.csv           true camera centre, t_ns,x_m,y_m,z_m in the world frame of
+                            intended.csv (origin: the centre at the first gyro sample)
   synth.json                every parameter, the intrinsics and the frame count
 
 options:
-  --profile NAME        still | walking | running | panning | driving   (walking)
+  --profile NAME        still | walking | running | panning | driving | parallax   (walking)
   --gyro-log PATH       take the motion from a real recording instead: a .gcsv file or a folder
                         in the paper's dataset layout; its integrated gyro is the real camera and
                         its offline Gaussian smoothing (sigma --intended-sigma s, 0.5) the truth
@@ -54,6 +56,12 @@ options:
   --ois-hz HZ           OIS log rate (200)
   --scene PATH          photograph to use (the project's fixture)
   --scene-fov-scale S   the photo spans S times the output's horizontal FOV (1.0)
+  --translation-scale S multiplies the profile's camera translation (1 for parallax, 0 for the
+                        other profiles; must be 0 with --gyro-log)
+  --near-depth-m D      depth in metres of a near textured board, 0 = none (2.5 for parallax,
+                        0 for the other profiles)
+  --near-extent E       the board covers E of the first view's width and height (0.75)
+  --near-scene PATH     the board's texture (the --scene photo mirrored and cropped)
   --codec C             mp4v | h264 (mp4v)
   --help
 )";
@@ -95,7 +103,8 @@ std::string json_escape(const std::string& s) {
 int main(int argc, char** argv) {
   using dvs::video::synth::SynthOptions;
   SynthOptions o;
-  std::string out_dir, name, scene_path = DVS_DEFAULT_SCENE, codec = "mp4v", gyro_log;
+  std::string out_dir, name, scene_path = DVS_DEFAULT_SCENE, codec = "mp4v", gyro_log,
+                             near_scene_path;
   double intended_sigma = 0.5;
   const std::map<std::string, int> takes_value = {{"--profile", 1},
                                                   {"--name", 1},
@@ -120,7 +129,11 @@ int main(int argc, char** argv) {
                                                   {"--out", 1},
                                                   {"--help", 0},
                                                   {"--gyro-log", 1},
-                                                  {"--intended-sigma", 1}};
+                                                  {"--intended-sigma", 1},
+                                                  {"--translation-scale", 1},
+                                                  {"--near-depth-m", 1},
+                                                  {"--near-extent", 1},
+                                                  {"--near-scene", 1}};
   for (int i = 1; i < argc; ++i) {
     const std::string key = argv[i];
     const auto it = takes_value.find(key);
@@ -179,12 +192,28 @@ int main(int argc, char** argv) {
       gyro_log = v;
     } else if (key == "--intended-sigma") {
       intended_sigma = to_double(key, v);
+    } else if (key == "--translation-scale") {
+      o.translation_scale = to_double(key, v);
+      if (!(*o.translation_scale >= 0.0))
+        usage_error("--translation-scale must be >= 0, got '" + v + "'");
+    } else if (key == "--near-depth-m") {
+      o.near_depth_m = to_double(key, v);
+      if (!(*o.near_depth_m >= 0.0))
+        usage_error("--near-depth-m must be >= 0 metres (0 = no near plane), got '" + v + "'");
+    } else if (key == "--near-extent") {
+      o.near_extent = to_double(key, v);
+      if (!(o.near_extent > 0.0 && o.near_extent <= 3.0))
+        usage_error("--near-extent must be in (0, 3], got '" + v + "'");
+    } else if (key == "--near-scene") {
+      near_scene_path = v;
     } else if (key == "--out") {
       out_dir = v;
     }
   }
   if (out_dir.empty())
     usage_error("--out DIR is required");
+  if (!gyro_log.empty() && o.translation_scale.value_or(0.0) != 0.0)
+    usage_error("--translation-scale must be 0 with --gyro-log (a gyro log holds no translation)");
   if (name.empty()) {
     name = gyro_log.empty() ? o.profile : "recorded";
   }
@@ -201,14 +230,21 @@ int main(int argc, char** argv) {
     if (scene.empty()) {
       throw std::runtime_error(scene_path + ": cannot be read as an image");
     }
+    cv::Mat near_scene;
+    if (!near_scene_path.empty()) {
+      near_scene = cv::imread(near_scene_path, cv::IMREAD_COLOR);
+      if (near_scene.empty()) {
+        throw std::runtime_error(near_scene_path + ": cannot be read as an image");
+      }
+    }
     std::optional<dvs::video::synth::SynthClip> made;
     if (gyro_log.empty()) {
-      made.emplace(o, scene);
+      made.emplace(o, scene, near_scene);
     } else {
       const bool folder = std::filesystem::is_directory(gyro_log);
       const auto gyro = folder ? dvs::core::read_paper_dataset(gyro_log).log.gyro
                                : dvs::core::read_gcsv(gyro_log).log.gyro;
-      made.emplace(o, scene, gyro, intended_sigma);
+      made.emplace(o, scene, gyro, intended_sigma, near_scene);
       o.profile = "gyro-log:" + gyro_log;
     }
     dvs::video::synth::SynthClip& clip = *made;
@@ -240,6 +276,35 @@ int main(int argc, char** argv) {
     dvs::core::smoothing::write_pose_csv((dir / "intended_per_frame.csv").string(),
                                          clip.intended_at_frames());
     dvs::core::smoothing::write_pose_csv((dir / "camera.csv").string(), clip.camera_path());
+    {
+      std::ofstream tr(dir / "translation.csv");
+      tr << "t_ns,x_m,y_m,z_m\n";
+      char line[160];
+      for (const auto& s : clip.translation_path()) {
+        std::snprintf(line, sizeof line, "%lld,%.9f,%.9f,%.9f\n", static_cast<long long>(s.t_ns),
+                      s.centre.x(), s.centre.y(), s.centre.z());
+        tr << line;
+      }
+      if (!tr) {
+        throw std::runtime_error((dir / "translation.csv").string() + ": write failed");
+      }
+    }
+    std::ostringstream near_json;
+    if (const auto& np = clip.near_plane()) {
+      near_json << "{\"depth_m\": " << np->depth_m << ", \"normal\": [0, 0, 1]"
+                << ", \"half_width_m\": " << np->half_width_m
+                << ", \"half_height_m\": " << np->half_height_m << ", \"extent\": " << o.near_extent
+                << ", \"covers\": \"centred board, this fraction of the first view's width and "
+                   "height\""
+                << ", \"texture\": \""
+                << json_escape(near_scene_path.empty()
+                                   ? "the scene mirrored left-right, central 80% crop"
+                                   : near_scene_path)
+                << "\", \"texture_width\": " << np->texture_size.width
+                << ", \"texture_height\": " << np->texture_size.height << "}";
+    } else {
+      near_json << "null";
+    }
 
     const auto& k = clip.intrinsics();
     std::ofstream js(dir / "synth.json");
@@ -253,6 +318,8 @@ int main(int argc, char** argv) {
        << ",\n  \"gyro_bias_rad_s\": [" << o.gyro_bias_rad_s.x() << ", " << o.gyro_bias_rad_s.y()
        << ", " << o.gyro_bias_rad_s.z() << "],\n  \"ois\": " << (o.ois ? "true" : "false")
        << ",\n  \"ois_gain\": " << o.ois_gain
+       << ",\n  \"translation_scale\": " << clip.translation_scale()
+       << ",\n  \"near_plane\": " << near_json.str()
        << ",\n  \"first_frame_ns\": " << log.frames.front().t_start_ns << ",\n  \"scene\": \""
        << json_escape(scene_path) << "\",\n  \"codec\": \"" << writer.fourcc() << "\"\n}\n";
     const double total =

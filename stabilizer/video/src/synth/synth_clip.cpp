@@ -48,21 +48,60 @@ void check(const SynthOptions& o) {
     fail("OIS rate must be at least 10 Hz");
   if (!(o.scene_fov_scale > 0.2))
     fail("scene FOV scale must be above 0.2");
+  if (o.translation_scale && !(*o.translation_scale >= 0.0 && std::isfinite(*o.translation_scale)))
+    fail("translation scale must be a finite number >= 0, got " +
+         std::to_string(*o.translation_scale));
+  if (o.near_depth_m && !(*o.near_depth_m >= 0.0 && std::isfinite(*o.near_depth_m)))
+    fail("near-plane depth must be a finite number of metres >= 0 (0 = no near plane), got " +
+         std::to_string(*o.near_depth_m));
+  if (!(o.near_extent > 0.0 && o.near_extent <= 3.0))
+    fail("near-plane extent must be in (0, 3] (fraction of the view), got " +
+         std::to_string(o.near_extent));
 }
 }  // namespace
 
-SynthClip::SynthClip(const SynthOptions& options, const cv::Mat& scene) : options_(options) {
+cv::Mat near_texture_from_scene(const cv::Mat& scene, double aspect_w_over_h) {
+  if (scene.empty() || !(aspect_w_over_h > 0.0)) {
+    throw std::invalid_argument("near texture: empty scene or bad aspect");
+  }
+  cv::Mat mirrored;
+  cv::flip(scene, mirrored, 1);
+  double w = 0.8 * scene.cols, h = w / aspect_w_over_h;
+  if (h > 0.8 * scene.rows) {
+    h = 0.8 * scene.rows;
+    w = h * aspect_w_over_h;
+  }
+  const int iw = std::max(2, static_cast<int>(std::lround(w)));
+  const int ih = std::max(2, static_cast<int>(std::lround(h)));
+  return mirrored(cv::Rect((scene.cols - iw) / 2, (scene.rows - ih) / 2, iw, ih)).clone();
+}
+
+SynthClip::SynthClip(const SynthOptions& options, const cv::Mat& scene, const cv::Mat& near_texture)
+    : options_(options) {
   check(options);
-  const auto motion = std::make_shared<CameraMotion>(motion_profile(options.profile), options.seed);
+  const MotionProfile profile = motion_profile(options.profile);
+  translation_scale_ = options.translation_scale.value_or(profile.translation_scale);
+  if (!options_.near_depth_m) {
+    options_.near_depth_m = profile.near_depth_m;
+  }
+  const auto motion = std::make_shared<CameraMotion>(profile, options.seed, translation_scale_);
   raw_real_ = [motion](double t) { return motion->real(t); };
   raw_intended_ = [motion](double t) { return motion->intended(t); };
-  build(scene);
+  raw_translation_ = [motion](double t) { return motion->translation(t); };
+  build(scene, near_texture);
 }
 
 SynthClip::SynthClip(const SynthOptions& options, const cv::Mat& scene,
-                     const std::vector<core::GyroSample>& real_gyro, double intended_sigma_s)
+                     const std::vector<core::GyroSample>& real_gyro, double intended_sigma_s,
+                     const cv::Mat& near_texture)
     : options_(options) {
   check(options);
+  if (options.translation_scale.value_or(0.0) != 0.0) {
+    throw std::invalid_argument(
+        "synthetic clip: a recorded gyro log carries no translation (translation scale must be "
+        "0)");
+  }
+  options_.near_depth_m = options.near_depth_m.value_or(0.0);
   if (real_gyro.size() < 2) {
     throw std::invalid_argument("synthetic clip: the gyro log holds fewer than 2 samples");
   }
@@ -86,10 +125,11 @@ SynthClip::SynthClip(const SynthOptions& options, const cv::Mat& scene,
   }
   raw_real_ = [track, t0](double t) { return track->at(t0 + to_ns(t)).q; };
   raw_intended_ = [intended, t0](double t) { return intended->at(t0 + to_ns(t)); };
-  build(scene);
+  raw_translation_ = [](double) { return Eigen::Vector3d::Zero().eval(); };
+  build(scene, near_texture);
 }
 
-void SynthClip::build(const cv::Mat& scene) {
+void SynthClip::build(const cv::Mat& scene, const cv::Mat& near_texture) {
   const SynthOptions& options = options_;
   if (scene.empty() || scene.type() != CV_8UC3) {
     throw std::invalid_argument("synthetic clip: the scene must be an 8-bit colour image");
@@ -121,6 +161,37 @@ void SynthClip::build(const cv::Mat& scene) {
   const TimeNs begin = options.first_frame_ns - to_ns(options.sensor_margin_s);
   const TimeNs end = log_.frames.back().t_start_ns + readout + to_ns(options.sensor_margin_s);
   reference_inv_ = core::conjugate(raw_real_(seconds(begin)));
+  // The world frame is the camera's at `begin`: rotate the motion's centres into it and put the
+  // origin at the centre then.
+  reference_rotation_ = core::to_rotation_matrix(raw_real_(seconds(begin)));
+  reference_centre_ = raw_translation_(seconds(begin));
+
+  const double depth = options.near_depth_m.value_or(0.0);
+  if (depth > 0.0) {
+    NearPlane plane;
+    plane.depth_m = depth;
+    // Covers near_extent of the reference view: half-width = extent * (W/2) / f at unit depth.
+    const double hx = options.near_extent * 0.5 * options.width_over_focal;
+    const double hy = hx * options.height / options.width;
+    plane.half_width_m = hx * depth;
+    plane.half_height_m = hy * depth;
+    const cv::Mat tex =
+        near_texture.empty()
+            ? near_texture_from_scene(scene, static_cast<double>(options.width) / options.height)
+            : near_texture;
+    if (tex.type() != CV_8UC3 || tex.cols < 2 || tex.rows < 2) {
+      throw std::invalid_argument("synthetic clip: the near texture must be an 8-bit colour image");
+    }
+    near_texture_ = tex;
+    plane.texture_size = tex.size();
+    // Board coordinates u in [-hx, hx] x [-hy, hy] span the texture edge to edge (texel centres at
+    // integers, as cv::remap reads them).
+    near_k_ = cv::Matx33d(tex.cols / (2.0 * hx), 0, 0.5 * (tex.cols - 1), 0, tex.rows / (2.0 * hy),
+                          0.5 * (tex.rows - 1), 0, 0, 1);
+    near_ = plane;
+    near_map_.create(options.height, options.width, CV_32FC2);
+    near_mask_.create(options.height, options.width, CV_8U);
+  }
 
   std::mt19937_64 rng(options.seed ^ 0x9e3779b97f4a7c15ULL);
   std::normal_distribution<double> noise(0.0, 1.0);
@@ -142,6 +213,15 @@ void SynthClip::build(const cv::Mat& scene) {
     log_.gyro.push_back({t, omega});
     camera_.push_back(t, q);
     intended_.push_back(t, intended_orientation(t));
+    const Eigen::Vector3d c = camera_centre(t);
+    if (near_ && c.z() > 0.8 * near_->depth_m) {
+      throw std::invalid_argument(
+          "synthetic clip: the camera comes within " + std::to_string(near_->depth_m - c.z()) +
+          " m of the near plane at " + std::to_string(near_->depth_m) +
+          " m (at most 80% of the depth may be crossed: lower the translation or the duration, "
+          "or move the plane further)");
+    }
+    translation_.push_back({t, c});
   }
   if (options.ois) {
     const double odt = 1.0 / options.ois_hz;
@@ -162,6 +242,10 @@ Quat SynthClip::real_orientation(TimeNs t) const {
 
 Quat SynthClip::intended_orientation(TimeNs t) const {
   return core::normalized(raw_intended_(seconds(t)) * reference_inv_);
+}
+
+Eigen::Vector3d SynthClip::camera_centre(TimeNs t) const {
+  return reference_rotation_ * (raw_translation_(seconds(t)) - reference_centre_);
 }
 
 Eigen::Vector2d SynthClip::ois_offset(TimeNs t) const {
@@ -187,29 +271,77 @@ core::smoothing::PosePath SynthClip::intended_at_frames() const {
   return p;
 }
 
+TimeNs SynthClip::row_time(const core::FrameTiming& frame, double y) const {
+  return frame.t_start_ns +
+         static_cast<TimeNs>(static_cast<double>(frame.readout_ns) * y / options_.height);
+}
+
+SynthClip::RowCameras SynthClip::row_cameras(TimeNs t) const {
+  const core::Intrinsics& in = *log_.intrinsics;
+  const Eigen::Matrix3d r = core::to_rotation_matrix(real_orientation(t));
+  const Eigen::Vector2d o = ois_offset(t);
+  // Output pixel -> direction d = R^T K(o)^-1 p -> scene pixel K_s d.
+  const cv::Matx33d kinv(1.0 / in.fx, 0, -(in.cx + o.x()) / in.fx, 0, 1.0 / in.fy,
+                         -(in.cy + o.y()) / in.fy, 0, 0, 1);
+  const cv::Matx33d rt(r(0, 0), r(1, 0), r(2, 0), r(0, 1), r(1, 1), r(2, 1), r(0, 2), r(1, 2),
+                       r(2, 2));
+  RowCameras cams;
+  cams.far = scene_k_ * rt * kinv;
+  if (near_) {
+    const Eigen::Vector3d c = camera_centre(t);
+    const double d = near_->depth_m;
+    const cv::Matx33d a(d - c.z(), 0, c.x(), 0, d - c.z(), c.y(), 0, 0, d);
+    cams.near = a * rt * kinv;
+  }
+  return cams;
+}
+
+namespace {
+// Board test and texel of u ~ m p: on the board when w > 0 (in front) and |u| within the half
+// extents.
+bool on_board(double ux, double uy, double w, double hx, double hy) {
+  return w > 0.0 && std::abs(ux) <= hx * w && std::abs(uy) <= hy * w;
+}
+}  // namespace
+
+ScenePoint SynthClip::trace(int k, double x, double y) const {
+  if (k < 0 || k >= frame_count()) {
+    throw std::out_of_range("synthetic clip: frame " + std::to_string(k) + " of " +
+                            std::to_string(frame_count()));
+  }
+  const RowCameras cams = row_cameras(row_time(log_.frames[k], y));
+  const cv::Vec3d p(x, y, 1.0);
+  if (near_) {
+    const double hx = near_->half_width_m / near_->depth_m;
+    const double hy = near_->half_height_m / near_->depth_m;
+    const cv::Vec3d u = cams.near * p;
+    if (on_board(u[0], u[1], u[2], hx, hy)) {
+      const cv::Vec3d tx = near_k_ * cv::Vec3d(u[0] / u[2], u[1] / u[2], 1.0);
+      return {true, {tx[0], tx[1]}};
+    }
+  }
+  const cv::Vec3d s = cams.far * p;
+  return {false, {s[0] / s[2], s[1] / s[2]}};
+}
+
 void SynthClip::render(int k, cv::Mat& out) {
   if (k < 0 || k >= frame_count()) {
     throw std::out_of_range("synthetic clip: frame " + std::to_string(k) + " of " +
                             std::to_string(frame_count()));
   }
   const core::FrameTiming& frame = log_.frames[k];
-  const core::Intrinsics& in = *log_.intrinsics;
   const int h = options_.height;
   const int w = options_.width;
   const double lo_x = -4.0 * scene_.cols, hi_x = 5.0 * scene_.cols;
   const double lo_y = -4.0 * scene_.rows, hi_y = 5.0 * scene_.rows;
+  const bool near = near_.has_value();
+  const double hx = near ? near_->half_width_m / near_->depth_m : 0.0;
+  const double hy = near ? near_->half_height_m / near_->depth_m : 0.0;
   cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& range) {
     for (int y = range.start; y < range.end; ++y) {
-      const TimeNs t =
-          frame.t_start_ns + static_cast<TimeNs>(static_cast<double>(frame.readout_ns) * y / h);
-      const Eigen::Matrix3d r = core::to_rotation_matrix(real_orientation(t));
-      const Eigen::Vector2d o = ois_offset(t);
-      // Output pixel -> direction d = R^T K(o)^-1 p -> scene pixel K_s d.
-      const cv::Matx33d kinv(1.0 / in.fx, 0, -(in.cx + o.x()) / in.fx, 0, 1.0 / in.fy,
-                             -(in.cy + o.y()) / in.fy, 0, 0, 1);
-      const cv::Matx33d rt(r(0, 0), r(1, 0), r(2, 0), r(0, 1), r(1, 1), r(2, 1), r(0, 2), r(1, 2),
-                           r(2, 2));
-      const cv::Matx33d m = scene_k_ * rt * kinv;
+      const RowCameras cams = row_cameras(
+          frame.t_start_ns + static_cast<TimeNs>(static_cast<double>(frame.readout_ns) * y / h));
+      const cv::Matx33d& m = cams.far;
       const double yy = y;
       const double bx = m(0, 1) * yy + m(0, 2), by = m(1, 1) * yy + m(1, 2),
                    bz = m(2, 1) * yy + m(2, 2);
@@ -222,9 +354,34 @@ void SynthClip::render(int k, cv::Mat& out) {
         dst[x][0] = static_cast<float>(std::clamp((m(0, 0) * x + bx) * inv, lo_x, hi_x));
         dst[x][1] = static_cast<float>(std::clamp((m(1, 0) * x + by) * inv, lo_y, hi_y));
       }
+      if (!near) {
+        continue;
+      }
+      const cv::Matx33d& n = cams.near;
+      const double nbx = n(0, 1) * yy + n(0, 2), nby = n(1, 1) * yy + n(1, 2),
+                   nbz = n(2, 1) * yy + n(2, 2);
+      auto* ndst = near_map_.ptr<cv::Vec2f>(y);
+      auto* mask = near_mask_.ptr<std::uint8_t>(y);
+      for (int x = 0; x < w; ++x) {
+        const double ux = n(0, 0) * x + nbx, uy = n(1, 0) * x + nby, uw = n(2, 0) * x + nbz;
+        const bool hit = on_board(ux, uy, uw, hx, hy);
+        mask[x] = hit ? 255 : 0;
+        if (hit) {
+          const double inv = 1.0 / uw;
+          ndst[x][0] = static_cast<float>(near_k_(0, 0) * ux * inv + near_k_(0, 2));
+          ndst[x][1] = static_cast<float>(near_k_(1, 1) * uy * inv + near_k_(1, 2));
+        } else {
+          ndst[x][0] = ndst[x][1] = -1.0f;  // unused: outside the board
+        }
+      }
     }
   });
   cv::remap(scene_, out, map_, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REFLECT_101);
+  if (near) {
+    cv::remap(near_texture_, near_out_, near_map_, cv::noArray(), cv::INTER_LINEAR,
+              cv::BORDER_REPLICATE);
+    near_out_.copyTo(out, near_mask_);
+  }
 }
 
 }  // namespace dvs::video::synth

@@ -21,6 +21,15 @@ struct MotionBand {
   int count = 8;
 };
 
+// A band of camera translation: like MotionBand, with the RMS displacement along each world axis
+// (x right, y down, z forward) in metres.
+struct TranslationBand {
+  double f_lo_hz = 0.0;
+  double f_hi_hz = 0.0;
+  Eigen::Vector3d rms_m = Eigen::Vector3d::Zero();
+  int count = 8;
+};
+
 struct MotionProfile {
   std::string name;
   std::vector<MotionBand> intended;  // the smooth path the operator meant
@@ -29,16 +38,26 @@ struct MotionProfile {
   // the intended bands.
   double pan_amplitude_deg = 0.0;
   double pan_period_s = 0.0;
+  // Camera translation (metres): the intended drift plus the shake, and a constant intended
+  // velocity (m/s). Only rendered when a near plane is present; scaled by translation_scale.
+  std::vector<TranslationBand> intended_translation;
+  std::vector<TranslationBand> shake_translation;
+  Eigen::Vector3d velocity_m_s = Eigen::Vector3d::Zero();
+  double translation_scale = 0.0;  // the profile's default for --translation-scale
+  double near_depth_m = 0.0;       // the profile's default near-plane depth; 0 = no near plane
 };
 
-// "still", "walking", "running", "panning", "driving". Throws std::invalid_argument otherwise.
+// "still", "walking", "running", "panning", "driving", "parallax". Throws std::invalid_argument
+// otherwise.
 MotionProfile motion_profile(const std::string& name);
 std::vector<std::string> motion_profile_names();
 
 // A realization of a profile: deterministic from the seed.
 class CameraMotion {
  public:
-  CameraMotion(const MotionProfile& profile, std::uint64_t seed);
+  // translation_scale multiplies the whole translation (0 = a camera that only rotates). The
+  // translation draws use their own generator, so the rotation of a seed does not depend on it.
+  CameraMotion(const MotionProfile& profile, std::uint64_t seed, double translation_scale = 0.0);
 
   // World->camera orientation of the smooth intended path at time t (seconds from 0).
   core::Quat intended(double t_s) const;
@@ -46,12 +65,14 @@ class CameraMotion {
   Eigen::Vector3d shake(double t_s) const;
   // The real camera: exp(shake) ⊗ intended.
   core::Quat real(double t_s) const;
+  // The real camera centre in the motion's world frame (metres): intended + shake translation.
+  Eigen::Vector3d translation(double t_s) const;
 
  private:
   struct Sinusoid {
     int axis;
-    double amplitude_rad;
-    double omega;  // rad/s
+    double amplitude;  // radians (rotation) or metres (translation)
+    double omega;      // rad/s
     double phase;
   };
   static Eigen::Vector3d evaluate(const std::vector<Sinusoid>& s, double t_s);
@@ -60,6 +81,8 @@ class CameraMotion {
   std::vector<Sinusoid> shake_;
   double pan_amplitude_rad_ = 0.0;
   double pan_omega_ = 0.0;
+  std::vector<Sinusoid> translation_;  // amplitudes in metres, already scaled
+  Eigen::Vector3d velocity_m_s_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace dvs::video::synth
