@@ -91,7 +91,10 @@ UpdateStats Trainer::run(std::span<const ClipRef> batch, int stage, std::uint64_
   if (batch.empty()) {
     throw std::invalid_argument("Trainer: empty batch");
   }
-  const losses::LossWeights weights = losses::LossWeights::stage(stage);
+  losses::LossWeights weights = losses::LossWeights::stage(stage);
+  if (stage >= 2) {
+    weights.follow += options_.late_follow_weight;
+  }
   const model::ModelOptions& mo = options_.model;
   const HistoryParams& hist = mo.history;
   const int length = options_.clip_length;
