@@ -55,8 +55,10 @@ Training:
   --stages A,B,C       updates in stages 1, 2, 3 (default 300,150,0); stage 3 needs flows
   --batch N (16)  --clip N (50)  --threads N (2)  --lr X (1e-4, halved half-way)
   --wd X (1e-4, Adam L2)  --perturb-deg X (6)  --clip-grad X (0 = off)  --seed N (1)
-  --follow-late X      follow-loss weight added in stages 2 and 3 (0, the reference: none);
-                       without it a constant offset from the real camera costs nothing there
+  --centring X         weight of the centring loss (pull toward the Gaussian-weighted mean of
+                       the real poses in the window) added in stages 2 and 3 (0: the reference,
+                       which is blind there to a constant offset from the real camera)
+  --centring-sigma S   its Gaussian sigma in steps (2.5)
   --stride N           clip start stride in frames (default 5)
 
 Output:
@@ -92,7 +94,7 @@ struct Args {
   int fc_hidden = 256, code = 64;
   std::vector<int> stages{300, 150, 0};
   int batch = 16, clip = 50, threads = 2, stride = 5;
-  double lr = 1e-4, wd = 1e-4, perturb = 6.0, clip_grad = 0.0, late_follow = 0.0;
+  double lr = 1e-4, wd = 1e-4, perturb = 6.0, clip_grad = 0.0, centring = 0.0, centring_sigma = 2.5;
   std::uint64_t seed = 1;
   std::string out = "dvs_weights.dvsw", log, plot, checkpoint, resume,
               flow_cache = ".dvs_flow_cache";
@@ -210,8 +212,16 @@ Args parse(int argc, char** argv) {
       a.lr = number(opt, v);
     } else if (opt == "--wd") {
       a.wd = number(opt, v);
-    } else if (opt == "--follow-late") {
-      a.late_follow = number(opt, v);
+    } else if (opt == "--centring") {
+      a.centring = number(opt, v);
+      if (a.centring < 0.0) {
+        usage_error("--centring: expected a weight >= 0, got '" + v + "'");
+      }
+    } else if (opt == "--centring-sigma") {
+      a.centring_sigma = number(opt, v);
+      if (!(a.centring_sigma > 0.0)) {
+        usage_error("--centring-sigma: expected a positive number of steps, got '" + v + "'");
+      }
     } else if (opt == "--perturb-deg") {
       a.perturb = number(opt, v);
     } else if (opt == "--clip-grad") {
@@ -358,7 +368,8 @@ int run(int argc, char** argv) {
   to.adam.lr = static_cast<float>(a.lr);
   to.adam.weight_decay = static_cast<float>(a.wd);
   to.perturb_deg = a.perturb;
-  to.late_follow_weight = a.late_follow;
+  to.centring_weight = a.centring;
+  to.centring_sigma_steps = a.centring_sigma;
   to.clip_grad_norm = a.clip_grad;
   to.seed = a.seed;
   const core::HistoryParams& hist = to.model.history;

@@ -119,6 +119,45 @@ TEST(Losses, ZeroWhereTheyShouldBe) {
   EXPECT_DOUBLE_EQ(c1_smooth_loss(neg, nullptr), c1_smooth_loss(pos, nullptr));
 }
 
+// Σ g_j |v − r_j|² = |v − Σ g_j r_j|² + const: the centring loss pulls v toward the weighted
+// mean of the real poses, so its gradient is that of the MSE to the mean, and it is blind to
+// nothing but that mean (a constant offset shows up, unlike in C1/C2).
+TEST(Losses, CentringPullsTowardTheWeightedMeanOfTheRealPoses) {
+  std::mt19937_64 rng(11);
+  const StepPoses p = random_poses(rng, 3.0);
+  const double sigma = 2.5;
+  double wsum = 0.0;
+  for (int j = -10; j <= 10; ++j) {
+    wsum += std::exp(-0.5 * j * j / (sigma * sigma));
+  }
+  Q4 mean{};
+  for (int j = -10; j <= 10; ++j) {
+    const double w = std::exp(-0.5 * j * j / (sigma * sigma)) / wsum;
+    for (int i = 0; i < 4; ++i) {
+      mean[i] += w * p.r(j)[i];
+    }
+  }
+  StepPoses at_mean = p;
+  at_mean.real.assign(21, mean);
+  for (int t = 0; t < 5; ++t) {
+    const Q4 dq = random_rotation(rng, 2.0);
+    Q4 g{}, g_mean{};
+    centring_loss(dq, p, &g, sigma);
+    centring_loss(dq, at_mean, &g_mean, sigma);
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_NEAR(g[i], g_mean[i], 1e-12) << i;
+    }
+  }
+  StepPoses still;
+  still.real.assign(21, kIdentity);
+  EXPECT_DOUBLE_EQ(centring_loss(kIdentity, still, nullptr), 0.0);
+  // A constant 1° offset costs what MSE says: |v − r|² / 4 with |v − r| = 2 sin(0.25°).
+  const Q4 offset = to_q4(Quat::from_axis_angle(Eigen::Vector3d::UnitY(), 1.0 * kDeg));
+  const double chord = 2.0 * std::sin(0.25 * kDeg);
+  EXPECT_NEAR(centring_loss(offset, still, nullptr), chord * chord / 4.0, 1e-12);
+  EXPECT_THROW(centring_loss(offset, still, nullptr, 0.0), std::invalid_argument);
+}
+
 TEST(Losses, AngleLossSwitchesOnPastSixDegrees) {
   StepPoses p;
   p.real.assign(21, kIdentity);
@@ -151,6 +190,9 @@ TEST(Losses, FiniteDifferenceGradients) {
     const StepPoses p = random_poses(rng, 8.0);
     const Q4 dq = random_rotation(rng, 4.0);
     expect_gradient([&](const Q4& q, Q4* g) { return follow_loss(q, p, g); }, dq, "follow");
+    expect_gradient([&](const Q4& q, Q4* g) { return centring_loss(q, p, g); }, dq, "centring");
+    expect_gradient([&](const Q4& q, Q4* g) { return centring_loss(q, p, g, 6.0); }, dq,
+                    "centring sigma 6");
     expect_gradient([&](const Q4& q, Q4* g) { return angle_loss(q, p, g); }, dq, "angle");
     expect_gradient([&](const Q4& q, Q4* g) { return c1_smooth_loss(q, g); }, dq, "c1");
     expect_gradient([&](const Q4& q, Q4* g) { return c2_smooth_loss(q, p, g); }, dq, "c2");

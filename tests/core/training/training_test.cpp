@@ -104,22 +104,22 @@ TEST(Trainer, DeterministicFromTheSeedAndTheThreadSplitOnlyRoundsDifferently) {
   EXPECT_NEAR(a.second, c.second, 1e-4 * std::abs(a.second) + 1e-9);
 }
 
-// Stage 2 has no follow term in the reference; the late follow weight adds it there (and only
-// there: stage 1's own weight is unchanged), so the total grows by exactly weight × follow.
-TEST(Trainer, LateFollowWeightAddsTheFollowTermInStage2Only) {
+// The centring weight adds the centring loss in stages 2 and 3 only, so the stage-2 total grows
+// by exactly weight × centring and stage 1 is unchanged.
+TEST(Trainer, CentringWeightAddsItsTermInStage2Only) {
   const std::vector<TrainSequence> data = tiny_data(false);
   const auto starts = clip_starts(data, 10, HistoryParams{}, false);
   const std::vector<ClipRef> probe = batch_of(starts, 4, 3);
   TrainerOptions plain = tiny_options(false, 1);
   TrainerOptions late = plain;
-  late.late_follow_weight = 3.0;
+  late.centring_weight = 3.0;
   Trainer a(tiny_config(), plain, &data);
   Trainer b(tiny_config(), late, &data);
   const UpdateStats s2a = a.evaluate(probe, 2, 0);
   const UpdateStats s2b = b.evaluate(probe, 2, 0);
-  EXPECT_EQ(s2a.terms[losses::kFollow], 0.0);
-  ASSERT_GT(s2b.terms[losses::kFollow], 0.0);
-  EXPECT_NEAR(s2b.total - s2a.total, 3.0 * s2b.terms[losses::kFollow],
+  EXPECT_EQ(s2a.terms[losses::kCentring], 0.0);
+  ASSERT_GT(s2b.terms[losses::kCentring], 0.0);
+  EXPECT_NEAR(s2b.total - s2a.total, 3.0 * s2b.terms[losses::kCentring],
               1e-9 + 1e-6 * std::abs(s2b.total));
   EXPECT_EQ(a.evaluate(probe, 1, 0).total, b.evaluate(probe, 1, 0).total);
 }

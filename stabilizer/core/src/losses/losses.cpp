@@ -110,6 +110,36 @@ double follow_loss(const Q4& dq, const StepPoses& p, Q4* grad, int half_window) 
   return loss;
 }
 
+double centring_loss(const Q4& dq, const StepPoses& p, Q4* grad, double sigma_steps) {
+  if (!(sigma_steps > 0.0)) {
+    throw std::invalid_argument("centring_loss: sigma must be positive");
+  }
+  const Q4 v = qmul(dq, p.v_prev1);
+  double s = 0.0;
+  const Q4 vc = canonical(v, &s);
+  double wsum = 0.0;
+  for (int j = -p.past; j <= p.future(); ++j) {
+    wsum += std::exp(-0.5 * j * j / (sigma_steps * sigma_steps));
+  }
+  double loss = 0.0;
+  Q4 gvc{};
+  for (int j = -p.past; j <= p.future(); ++j) {
+    const double w = std::exp(-0.5 * j * j / (sigma_steps * sigma_steps)) / wsum;
+    Q4 g{};
+    loss += w * mse(vc, p.r(j), &g);
+    for (int i = 0; i < 4; ++i) {
+      gvc[i] += w * g[i];
+    }
+  }
+  if (grad != nullptr) {
+    const Q4 gv{gvc[0] * s, gvc[1] * s, gvc[2] * s, gvc[3] * s};
+    Q4 gdq{};
+    qmul_backward(dq, p.v_prev1, gv, &gdq, nullptr);
+    *grad = gdq;
+  }
+  return loss;
+}
+
 double angle_loss(const Q4& dq, const StepPoses& p, Q4* grad, double threshold_rad,
                   double sharpness) {
   const Q4 v = qmul(dq, p.v_prev1);
@@ -329,8 +359,8 @@ LossWeights LossWeights::stage(int stage) {
 }
 
 const char* loss_name(int term) {
-  static constexpr const char* kNames[kLossTerms] = {"follow", "angle",      "c1",
-                                                     "c2",     "protrusion", "flow"};
+  static constexpr const char* kNames[kLossTerms] = {"follow",     "angle", "c1",      "c2",
+                                                     "protrusion", "flow",  "centring"};
   return term >= 0 && term < kLossTerms ? kNames[term] : "?";
 }
 
@@ -360,6 +390,9 @@ StepLoss step_loss(const Q4& dq, const StepPoses& p, const LossCamera& cam,
   }
   if (weights.protrusion != 0.0) {
     add(kProtrusion, weights.protrusion, protrusion_loss(dq, p, cam, &g, protrusion), g);
+  }
+  if (weights.centring != 0.0) {
+    add(kCentring, weights.centring, centring_loss(dq, p, &g, weights.centring_sigma), g);
   }
   if (weights.flow != 0.0 && pair != nullptr) {
     add(kFlow, weights.flow, flow_loss(dq, p, *pair, cam, &g), g);

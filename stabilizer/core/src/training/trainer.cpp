@@ -93,7 +93,8 @@ UpdateStats Trainer::run(std::span<const ClipRef> batch, int stage, std::uint64_
   }
   losses::LossWeights weights = losses::LossWeights::stage(stage);
   if (stage >= 2) {
-    weights.follow += options_.late_follow_weight;
+    weights.centring = options_.centring_weight;
+    weights.centring_sigma = options_.centring_sigma_steps;
   }
   const model::ModelOptions& mo = options_.model;
   const HistoryParams& hist = mo.history;

@@ -40,6 +40,14 @@ struct LossCamera {
 // Σ_{j=−2..2} MSE(v, r_j), MSE over the 4 components (v taken with w >= 0).
 double follow_loss(const Q4& dq, const StepPoses& p, Q4* grad, int half_window = 2);
 
+// Σ_j g_j · MSE(v, r_j) over the whole window j = −past … future, g_j Gaussian (σ in steps)
+// normalized over the window. Up to a constant this is the MSE between v and the g-weighted mean
+// of the real poses: a pull toward the low-passed real path, which costs no smoothness. Not in the
+// reference. C1, C2 and protrusion are blind to a constant offset inside the crop margin, and
+// models trained with them settle on one (0.6° in yaw here), which wastes margin on one side and
+// lowers the measured FOV ratio.
+double centring_loss(const Q4& dq, const StepPoses& p, Q4* grad, double sigma_steps = 2.5);
+
 // θ·sigmoid(100(θ − 6°)), θ = 2·acos(|v·r_0|) the angle between v and r_0.
 double angle_loss(const Q4& dq, const StepPoses& p, Q4* grad,
                   double threshold_rad = 0.10471975511965977, double sharpness = 100.0);
@@ -86,11 +94,13 @@ double flow_loss(const Q4& dq, const StepPoses& p, const FlowPair& pair, const L
 
 struct LossWeights {
   double follow = 0.0, angle = 0.0, c1 = 0.0, c2 = 0.0, protrusion = 0.0, flow = 0.0;
+  double centring = 0.0;        // not part of any reference stage; see centring_loss
+  double centring_sigma = 2.5;  // steps
   // The three training stages of §5 with the reference weights.
   static LossWeights stage(int stage);
 };
 
-enum LossTerm { kFollow, kAngle, kC1, kC2, kProtrusion, kFlow, kLossTerms };
+enum LossTerm { kFollow, kAngle, kC1, kC2, kProtrusion, kFlow, kCentring, kLossTerms };
 const char* loss_name(int term);
 
 struct StepLoss {

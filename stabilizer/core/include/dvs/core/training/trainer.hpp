@@ -29,10 +29,9 @@ struct TrainerOptions {
   // Augmentation: the initial virtual poses are the real ones rotated by a random rotation of
   // up to this angle (uniform axis, uniform angle).
   double perturb_deg = 6.0;
-  // Follow weight added in stages 2 and 3 (the reference has none there). C1, C2 and protrusion
-  // only see increments and the crop margin, so a constant offset from the real camera costs
-  // nothing in those stages; a small follow term keeps the virtual camera centred.
-  double late_follow_weight = 0.0;
+  // Centring loss (losses::centring_loss) added in stages 2 and 3; 0 = the reference's stages.
+  double centring_weight = 0.0;
+  double centring_sigma_steps = 2.5;
   losses::ProtrusionOptions protrusion;
   std::uint64_t seed = 1;
 };
