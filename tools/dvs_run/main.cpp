@@ -48,6 +48,8 @@ Stabilizer:
                         exponential with a note)
   --weights FILE        weight file (default: the bundled weights/dvs_default.dvsw)
   --sensor-only         run the model without flow (zero flow code; no DIS)
+  --soft-threshold X    shrink each step's |dq.xyz| by X (design 4.7); default: the value stored
+                        in the weights by dvs_train (0.0006, the reference's, if none)
   --zoom Z              crop factor of the virtual camera, >= 1 (1.15)
   --fov-deg D           alternatively: the output's horizontal field of view in degrees
   --no-crop-limit       let the virtual camera leave the crop margin
@@ -79,6 +81,7 @@ struct Args {
   bool auto_sync = false;
   double zoom = 1.15;
   std::optional<double> fov_deg;
+  std::optional<double> soft_threshold;
   int mesh_rows = 12, mesh_cols = 12, threads = -1, flow_width = 480;
   long max_frames = -1;
 };
@@ -109,7 +112,7 @@ Args parse(int argc, char** argv) {
       {"--focal", 1},      {"--orientation", 1}, {"--predictor", 1},      {"--weights", 1},
       {"--zoom", 1},       {"--fov-deg", 1},     {"--mesh", 1},           {"--flow-preset", 1},
       {"--flow-width", 1}, {"--codec", 1},       {"--path-csv", 1},       {"--side-by-side", 1},
-      {"--plot", 1},       {"--threads", 1},     {"--max-frames", 1}};
+      {"--plot", 1},       {"--threads", 1},     {"--max-frames", 1},     {"--soft-threshold", 1}};
   for (int i = 1; i < argc; ++i) {
     const std::string key = argv[i];
     if (key == "-h" || key == "--help") {
@@ -156,7 +159,11 @@ Args parse(int argc, char** argv) {
       a.weights = v;
     else if (key == "--sensor-only")
       a.sensor_only = true;
-    else if (key == "--zoom")
+    else if (key == "--soft-threshold") {
+      a.soft_threshold = to_double(key, v);
+      if (!(*a.soft_threshold >= 0.0 && *a.soft_threshold <= 0.1))
+        throw std::invalid_argument("--soft-threshold must be in [0, 0.1], got " + v);
+    } else if (key == "--zoom")
       a.zoom = to_double(key, v);
     else if (key == "--fov-deg")
       a.fov_deg = to_double(key, v);
@@ -241,7 +248,10 @@ std::unique_ptr<dvs::core::online::VirtualPosePredictor> make_predictor(const Ar
   }
   if (name == "learned") {
     try {
-      return dvs::core::online::LearnedPredictor::load(weights, a.sensor_only);
+      std::optional<dvs::core::OutputOptions> output;
+      if (a.soft_threshold)
+        output = dvs::core::OutputOptions{*a.soft_threshold};
+      return dvs::core::online::LearnedPredictor::load(weights, a.sensor_only, output);
     } catch (const std::exception& e) {
       throw std::runtime_error(std::string("bad weights file: ") + e.what());
     }
@@ -353,8 +363,11 @@ int main(int argc, char** argv) {
     }
     std::cerr << "dvs_run: " << a.input << " (" << info.width << "x" << info.height << ", "
               << sensors.kind << " sensors from " << sensors.log.source << "), predictor "
-              << predictor->name() << (predictor->uses_flow() ? " with flow" : " sensor-only")
-              << (a.fixed ? ", fixed point" : "") << "\n";
+              << predictor->name() << (predictor->uses_flow() ? " with flow" : " sensor-only");
+    if (const auto* learned =
+            dynamic_cast<const dvs::core::online::LearnedPredictor*>(predictor.get()))
+      std::cerr << ", soft threshold " << learned->model().options().output.soft_threshold;
+    std::cerr << (a.fixed ? ", fixed point" : "") << "\n";
     const auto r =
         dvs::video::run_stabilizer(a.input, sensors.log, a.output, std::move(predictor), ro);
     if (!a.quiet)

@@ -58,14 +58,18 @@ Metrics metrics(const std::vector<core::Quat>& v, const std::vector<core::Quat>&
 }  // namespace
 
 int evaluate_model(const std::string& weights, const std::vector<EvalInput>& inputs,
-                   double soft_threshold) {
+                   std::optional<double> soft_threshold) {
   std::printf(
       "| sequence | method | frames | jerk RMS (deg/frame^2) | deviation from real mean / max "
       "(deg) | residual vs truth RMS (deg/frame) |\n");
   std::printf("|---|---|---|---|---|---|\n");
   for (const EvalInput& in : inputs) {
     const core::training::TrainSequence& seq = *in.sequence;
-    core::model::OnlineModel model = core::model::OnlineModel::load(weights, {soft_threshold});
+    std::optional<core::OutputOptions> output;
+    if (soft_threshold) {
+      output = core::OutputOptions{*soft_threshold};
+    }
+    core::model::OnlineModel model = core::model::OnlineModel::load(weights, output);
     const core::HistoryParams& h = model.options().history;
     std::vector<core::TimeNs> times;
     for (const core::TimeNs t : seq.frame_times) {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,8 +17,8 @@ struct EvalInput {
   std::string truth_csv;  // empty: no truth
 };
 
-// Prints a markdown table; returns 0.
+// Prints a markdown table; returns 0. Without `soft_threshold`, the weight file's own applies.
 int evaluate_model(const std::string& weights, const std::vector<EvalInput>& inputs,
-                   double soft_threshold);
+                   std::optional<double> soft_threshold);
 
 }  // namespace dvs::train_tool

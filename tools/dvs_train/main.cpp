@@ -77,7 +77,8 @@ Output:
   --flow-width N       DIS working width for flows from videos (default 480, as dvs_run)
   --evaluate FILE       no training: path quality of weights FILE on the data (truth from a
                        paper folder's intended_per_frame.csv, as dvs_synth writes)
-  --soft-threshold X   inference soft threshold for --evaluate (default 0.0006)
+  --soft-threshold X   inference soft threshold: stored in the trained weights for dvs_run
+                       (default 0.0006, the reference's); with --evaluate it overrides the file's
   --help
 )";
 
@@ -100,7 +101,7 @@ struct Args {
               flow_cache = ".dvs_flow_cache";
   int checkpoint_every = 50;
   std::string evaluate;
-  double soft_threshold = 0.0006;
+  std::optional<double> soft_threshold;
   long max_updates = -1;
 };
 
@@ -246,6 +247,9 @@ Args parse(int argc, char** argv) {
       a.evaluate = v;
     } else if (opt == "--soft-threshold") {
       a.soft_threshold = number(opt, v);
+      if (*a.soft_threshold < 0.0 || *a.soft_threshold > 0.1) {
+        usage_error("--soft-threshold: expected a number in [0, 0.1], got '" + v + "'");
+      }
     } else if (opt == "--flow-cache") {
       a.flow_cache = v;
     } else {
@@ -281,12 +285,16 @@ int run(int argc, char** argv) {
   config.code = a.code;
   core::training::TrainerOptions to;
   to.model.use_flow = !a.sensor_only;
+  to.model.output.soft_threshold = a.soft_threshold.value_or(core::kReferenceSoftThreshold);
   std::uint64_t start_update = 0;
   std::optional<engine::io::WeightFile> resumed;
   if (!a.resume.empty()) {
     resumed = engine::io::load_weights(a.resume);
     config = engine::nn::NetworkConfig::from_map(resumed->header);
     to.model = core::model::model_options_from_header(resumed->header);
+    if (a.soft_threshold) {
+      to.model.output.soft_threshold = *a.soft_threshold;
+    }
     const auto it = resumed->header.find("train.update");
     if (it == resumed->header.end()) {
       throw std::runtime_error(a.resume + ": not a dvs_train checkpoint (no train.update)");

@@ -39,6 +39,26 @@ TEST(ModelHeader, RoundTripsAndDefaults) {
   EXPECT_THROW(model_options_from_header({{"model.step_ns", "fast"}}), std::invalid_argument);
 }
 
+// The inference soft threshold travels in the file (bit-exact), files without it get the
+// reference's, and a malformed or out-of-range value is refused with the key named.
+TEST(ModelHeader, CarriesTheInferenceSoftThreshold) {
+  ModelOptions o;
+  o.output.soft_threshold = 0.0012345678901234567;
+  EXPECT_EQ(model_options_from_header(model_header(o)).output.soft_threshold,
+            o.output.soft_threshold);
+  EXPECT_EQ(model_options_from_header({}).output.soft_threshold, kReferenceSoftThreshold);
+  o.output.soft_threshold = 0.0;
+  EXPECT_EQ(model_options_from_header(model_header(o)).output.soft_threshold, 0.0);
+  for (const char* bad : {"-0.001", "0.5", "nan", "1e-3x", ""}) {
+    try {
+      model_options_from_header({{"model.soft_threshold", bad}});
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("model.soft_threshold"), std::string::npos) << bad;
+    }
+  }
+}
+
 TEST(FlowInput, NormalizesXByWidthAndYByHeight) {
   // A constant flow of (48, 27) px on a 480x270 image is 0.1 of each side.
   const int sw = 480, sh = 270, w = 12, h = 9;

@@ -1,6 +1,7 @@
 #include "dvs/core/model/stab_model.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -28,6 +29,27 @@ long parse_long(const std::string& key, const std::string& text) {
   return v;
 }
 
+double parse_threshold(const std::string& key, const std::string& text) {
+  std::size_t used = 0;
+  double v = -1.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(v) || v < 0.0 || v > 0.1) {
+    throw std::invalid_argument("model header: '" + key + "' must be a number in [0, 0.1], got '" +
+                                text + "'");
+  }
+  return v;
+}
+
+std::string exact_decimal(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
 }  // namespace
 
 std::map<std::string, std::string> model_header(const ModelOptions& o) {
@@ -35,7 +57,8 @@ std::map<std::string, std::string> model_header(const ModelOptions& o) {
           {"model.step_ns", std::to_string(o.history.step_ns)},
           {"model.past_real", std::to_string(o.history.past_real)},
           {"model.future_real", std::to_string(o.history.future_real)},
-          {"model.past_virtual", std::to_string(o.history.past_virtual)}};
+          {"model.past_virtual", std::to_string(o.history.past_virtual)},
+          {"model.soft_threshold", exact_decimal(o.output.soft_threshold)}};
 }
 
 ModelOptions model_options_from_header(const std::map<std::string, std::string>& header) {
@@ -50,6 +73,10 @@ ModelOptions model_options_from_header(const std::map<std::string, std::string>&
   o.history.future_real = static_cast<int>(get("model.future_real", o.history.future_real));
   o.history.past_virtual = static_cast<int>(get("model.past_virtual", o.history.past_virtual));
   o.history.validate();
+  // Files from before the key existed were made for the reference's inference threshold.
+  const auto st = header.find("model.soft_threshold");
+  o.output.soft_threshold =
+      st == header.end() ? kReferenceSoftThreshold : parse_threshold(st->first, st->second);
   return o;
 }
 
@@ -163,10 +190,12 @@ OnlineModel::OnlineModel(std::unique_ptr<engine::nn::Network> net, const ModelOp
   reset();
 }
 
-OnlineModel OnlineModel::load(const std::string& path, const OutputOptions& output) {
+OnlineModel OnlineModel::load(const std::string& path, const std::optional<OutputOptions>& output) {
   const engine::io::WeightFile file = engine::io::load_weights(path);
   ModelOptions options = model_options_from_header(file.header);
-  options.output = output;
+  if (output) {
+    options.output = *output;
+  }
   return OnlineModel(engine::io::network_from_weights(file, path), options);
 }
 

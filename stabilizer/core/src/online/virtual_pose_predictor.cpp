@@ -9,11 +9,13 @@ namespace dvs::core::online {
 
 LearnedPredictor::LearnedPredictor(model::OnlineModel model) : model_(std::move(model)) {}
 
-std::unique_ptr<LearnedPredictor> LearnedPredictor::load(const std::string& path, bool sensor_only,
-                                                         const OutputOptions& output) {
+std::unique_ptr<LearnedPredictor> LearnedPredictor::load(
+    const std::string& path, bool sensor_only, const std::optional<OutputOptions>& output) {
   const engine::io::WeightFile file = engine::io::load_weights(path);
   model::ModelOptions options = model::model_options_from_header(file.header);
-  options.output = output;
+  if (output) {
+    options.output = *output;
+  }
   if (sensor_only) {
     options.use_flow = false;
   }

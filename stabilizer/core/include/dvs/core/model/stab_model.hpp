@@ -2,6 +2,7 @@
 
 #include <map>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -21,7 +22,9 @@ struct ModelOptions {
   // false: the sensor-only model (the stage-2 model of §5): the flow code is all zeros, so the
   // encoder is never run and needs no flow; the rest of the network is unchanged.
   bool use_flow = true;
-  OutputOptions output;  // the soft threshold is for inference only
+  // The soft threshold is for inference only (training never applies it). dvs_train stores the
+  // one it recommends in the weight file; reading a file without it gives the reference's 0.0006.
+  OutputOptions output;
 };
 
 // The model's keys in a weight file's header ("model.*"), and back (missing keys: defaults).
@@ -57,8 +60,10 @@ engine::Var model_step(const engine::nn::Network& net, engine::Tape& tape, bool 
 class OnlineModel {
  public:
   OnlineModel(std::unique_ptr<engine::nn::Network> net, const ModelOptions& options);
-  // Loads a weight file (dvs_train's output); throws engine::io::WeightFileError.
-  static OnlineModel load(const std::string& path, const OutputOptions& output = {});
+  // Loads a weight file (dvs_train's output); throws engine::io::WeightFileError. Without
+  // `output`, the file's own output options (its recommended soft threshold) apply.
+  static OnlineModel load(const std::string& path,
+                          const std::optional<OutputOptions>& output = std::nullopt);
 
   struct Step {
     Quat delta;         // the network's unit Δq

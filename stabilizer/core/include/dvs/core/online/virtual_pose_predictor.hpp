@@ -1,6 +1,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 
@@ -35,9 +36,11 @@ class LearnedPredictor final : public VirtualPosePredictor {
  public:
   explicit LearnedPredictor(model::OnlineModel model);
   // Loads a weight file (throws engine::io::WeightFileError naming it). sensor_only runs the
-  // model with a zero flow code (no flow needed), whatever the file was trained with.
-  static std::unique_ptr<LearnedPredictor> load(const std::string& path, bool sensor_only,
-                                                const OutputOptions& output = {});
+  // model with a zero flow code (no flow needed), whatever the file was trained with. Without
+  // `output`, the file's recommended output options (soft threshold) apply.
+  static std::unique_ptr<LearnedPredictor> load(
+      const std::string& path, bool sensor_only,
+      const std::optional<OutputOptions>& output = std::nullopt);
 
   Quat predict(const PoseSource& real, TimeNs t, std::span<const float> flow) override;
   TimeNs lookahead_ns() const override;
