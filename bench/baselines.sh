@@ -6,9 +6,14 @@
 # camera path) and frames per second of the stabilization step (decode + stabilize + encode).
 #
 # usage: bench/baselines.sh [BUILD_DIR] [OUT_DIR]
-# environment: DURATION (s, 4), WIDTH (960), HEIGHT (540), FPS (30), SEED (1),
-#              PROFILES ("still walking running panning driving"), EVAL_WIDTH (640),
-#              LEARNED_CMD: command template for the learned model, see the hook below.
+# environment: DURATION (s, 4), WIDTH (960), HEIGHT (540), FPS (30), SEED (101),
+#              PROFILES ("still walking running panning driving parallax"), EVAL_WIDTH (640),
+#              MODELS ("learned=weights/dvs_default.dvsw": space-separated LABEL=WEIGHTS pairs, each
+#              run through dvs_run; "none" skips dvs_run), RUN_ZOOM (1.15),
+#              RUN_ARGS (extra dvs_run options for every learned model),
+#              LEARNED_CMD: command template replacing the learned row, see the hook below.
+# The learned model and a second causal-exponential row ("eis-run") both go through dvs_run with
+# the same zoom and crop limit, so their stability is compared at an equal field of view.
 set -euo pipefail
 
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -18,10 +23,14 @@ duration=${DURATION:-4}
 width=${WIDTH:-960}
 height=${HEIGHT:-540}
 fps=${FPS:-30}
-seed=${SEED:-1}
-profiles=${PROFILES:-"still walking running panning driving"}
+seed=${SEED:-101}  # held out: the default weights were trained on seeds 1-3
+profiles=${PROFILES:-"still walking running panning driving parallax"}
 eval_width=${EVAL_WIDTH:-640}
 synth=$build/tools/dvs_synth
+run=$build/tools/dvs_run
+models=${MODELS:-learned=$here/weights/dvs_default.dvsw}
+run_zoom=${RUN_ZOOM:-1.15}
+read -r -a run_args <<<"${RUN_ARGS:-}"
 evaluate=$build/tools/dvs_eval
 for t in "$synth" "$evaluate"; do
   [[ -x $t ]] || { echo "baselines.sh: $t not built (cmake --build $build --target dvs_synth dvs_eval)" >&2; exit 2; }
@@ -95,12 +104,35 @@ for p in $profiles; do
     evaluate_one vidstab "$dir" "$res/vidstab.mp4" "$(echo "$t1 - $t0" | bc -l)"
   fi
 
+  # dvs_run: the same pipeline and crop limit for EIS and the learned model. Its path CSV holds
+  # the real and the virtual pose; the residual wants t_ns + the virtual quaternion.
+  run_one() {
+    local label=$1
+    shift
+    t0=$(now)
+    "$run" "$input" -o "$res/$label.mp4" --paper "$dir" --zoom "$run_zoom" --quiet \
+      --path-csv "$res/$label.run.csv" "$@" >&2
+    t1=$(now)
+    awk -F, 'NR == 1 { print "t_ns,qx,qy,qz,qw"; next } { print $1 "," $6 "," $7 "," $8 "," $9 }' \
+      "$res/$label.run.csv" >"$res/$label.path.csv"
+    evaluate_one "$label" "$dir" "$res/$label.mp4" "$(echo "$t1 - $t0" | bc -l)" "$res/$label.path.csv"
+  }
+  if [[ -x $run && $models != none ]]; then
+    run_one eis-run --predictor exponential
+    if [[ -z ${LEARNED_CMD:-} ]]; then
+      for m in $models; do
+        run_one "${m%%=*}" --weights "${m#*=}" "${run_args[@]}"
+      done
+    fi
+  fi
+
   # ---- HOOK: the learned model -------------------------------------------------------------
   # Set LEARNED_CMD to a command template; {input} {dataset} {output} {path} are substituted, e.g.
   #   LEARNED_CMD='build/tools/dvs_run --video {input} --dataset {dataset} --out {output} --path-out {path}'
   # (the option names are dvs_run's to define). Its path CSV (t_ns,qx,qy,qz,qw per frame) makes
   # the residual against the truth appear in the table.
   if [[ -n ${LEARNED_CMD:-} ]]; then
+    # (LEARNED_CMD replaces the MODELS rows.)
     cmd=${LEARNED_CMD//\{input\}/$input}
     cmd=${cmd//\{dataset\}/$dir}
     cmd=${cmd//\{output\}/$res/learned.mp4}
