@@ -59,6 +59,7 @@ Training:
                        the real poses in the window) added in stages 2 and 3 (0: the reference,
                        which is blind there to a constant offset from the real camera)
   --centring-sigma S   its Gaussian sigma in steps (2.5)
+  --flow-weight X      weight of the optical-flow loss in stage 3 (0.1, the reference's)
   --stride N           clip start stride in frames (default 5)
 
 Output:
@@ -95,7 +96,8 @@ struct Args {
   int fc_hidden = 256, code = 64;
   std::vector<int> stages{300, 150, 0};
   int batch = 16, clip = 50, threads = 2, stride = 5;
-  double lr = 1e-4, wd = 1e-4, perturb = 6.0, clip_grad = 0.0, centring = 0.0, centring_sigma = 2.5;
+  double lr = 1e-4, wd = 1e-4, perturb = 6.0, clip_grad = 0.0, centring = 0.0, centring_sigma = 2.5,
+         flow_weight = 0.1;
   std::uint64_t seed = 1;
   std::string out = "dvs_weights.dvsw", log, plot, checkpoint, resume,
               flow_cache = ".dvs_flow_cache";
@@ -217,6 +219,11 @@ Args parse(int argc, char** argv) {
       a.centring = number(opt, v);
       if (a.centring < 0.0) {
         usage_error("--centring: expected a weight >= 0, got '" + v + "'");
+      }
+    } else if (opt == "--flow-weight") {
+      a.flow_weight = number(opt, v);
+      if (a.flow_weight < 0.0) {
+        usage_error("--flow-weight: expected a weight >= 0, got '" + v + "'");
       }
     } else if (opt == "--centring-sigma") {
       a.centring_sigma = number(opt, v);
@@ -378,6 +385,7 @@ int run(int argc, char** argv) {
   to.perturb_deg = a.perturb;
   to.centring_weight = a.centring;
   to.centring_sigma_steps = a.centring_sigma;
+  to.flow_weight = a.flow_weight;
   to.clip_grad_norm = a.clip_grad;
   to.seed = a.seed;
   const core::HistoryParams& hist = to.model.history;
@@ -444,6 +452,9 @@ int run(int argc, char** argv) {
     extra["train.seed"] = std::to_string(a.seed);
     extra["train.lr"] = fmt(a.lr);
     extra["train.wd"] = fmt(a.wd);
+    extra["train.centring"] = fmt(a.centring);
+    extra["train.centring_sigma"] = fmt(a.centring_sigma);
+    extra["train.flow_weight"] = fmt(a.flow_weight);
     engine::io::save_weights(path + ".tmp", engine::io::network_weights(trainer.network(), extra));
     std::filesystem::rename(path + ".tmp", path);
     if (path == a.checkpoint) {  // the moments, so that --resume continues exactly

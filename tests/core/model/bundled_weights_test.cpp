@@ -18,7 +18,7 @@ double jerk(const Quat& a, const Quat& b, const Quat& c) {
 
 TEST(BundledWeights, LoadAndGiveASmootherPathThanTheRealCamera) {
   const std::string weights = std::string(DVS_SOURCE_DIR) + "/weights/dvs_default.dvsw";
-  OnlineModel m = OnlineModel::load(weights, OutputOptions{kReferenceSoftThreshold});
+  OnlineModel m = OnlineModel::load(weights);  // its own soft threshold, as dvs_run uses it
   PhoneCaptureOptions po;
   po.axis_map << 0, 1, 0, 1, 0, 0, 0, 0, 1;  // tests/data/phone/SYNC.md
   const SensorLog log = read_phone_capture(std::string(DVS_SOURCE_DIR) + "/tests/data/phone", po);

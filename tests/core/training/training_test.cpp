@@ -124,6 +124,24 @@ TEST(Trainer, CentringWeightAddsItsTermInStage2Only) {
   EXPECT_EQ(a.evaluate(probe, 1, 0).total, b.evaluate(probe, 1, 0).total);
 }
 
+TEST(Trainer, FlowWeightScalesTheStage3FlowTerm) {
+  const std::vector<TrainSequence> data = tiny_data(true);
+  const auto starts = clip_starts(data, 10, HistoryParams{}, true);
+  const std::vector<ClipRef> probe = batch_of(starts, 4, 2);
+  TrainerOptions ref = tiny_options(true, 1);
+  TrainerOptions heavy = ref;
+  heavy.flow_weight = 2.5;
+  Trainer a(tiny_config(), ref, &data);
+  Trainer b(tiny_config(), heavy, &data);
+  const UpdateStats sa = a.evaluate(probe, 3, 0);
+  const UpdateStats sb = b.evaluate(probe, 3, 0);
+  ASSERT_GT(sa.terms[losses::kFlow], 0.0);
+  EXPECT_EQ(sa.terms[losses::kFlow], sb.terms[losses::kFlow]);
+  EXPECT_NEAR(sb.total - sa.total, (2.5 - 0.1) * sa.terms[losses::kFlow],
+              1e-9 + 1e-6 * std::abs(sb.total));
+  EXPECT_EQ(a.evaluate(probe, 2, 0).total, b.evaluate(probe, 2, 0).total);
+}
+
 TEST(Trainer, RefusesBadClipsAndStages) {
   const std::vector<TrainSequence> data = tiny_data(false);
   Trainer t(tiny_config(), tiny_options(false, 1), &data);

@@ -96,6 +96,9 @@ UpdateStats Trainer::run(std::span<const ClipRef> batch, int stage, std::uint64_
     weights.centring = options_.centring_weight;
     weights.centring_sigma = options_.centring_sigma_steps;
   }
+  if (stage == 3) {
+    weights.flow = options_.flow_weight;
+  }
   const model::ModelOptions& mo = options_.model;
   const HistoryParams& hist = mo.history;
   const int length = options_.clip_length;

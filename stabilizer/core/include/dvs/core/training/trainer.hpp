@@ -32,6 +32,9 @@ struct TrainerOptions {
   // Centring loss (losses::centring_loss) added in stages 2 and 3; 0 = the reference's stages.
   double centring_weight = 0.0;
   double centring_sigma_steps = 2.5;
+  // Stage 3's optical-flow weight (the reference's 0.1). The loss is a squared distance in
+  // frame-size units, so 1 px of misfit on a 320-px frame is about 1e-5 before weighting.
+  double flow_weight = 0.1;
   losses::ProtrusionOptions protrusion;
   std::uint64_t seed = 1;
 };
