@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -47,9 +48,9 @@ void write_loss_plot(const std::string& path, const std::vector<Series>& series,
   cv::putText(img, "update " + std::to_string(static_cast<long>(x1)), {W - R - 110, H - 15},
               cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0));
   const cv::Scalar colours[] = {{200, 0, 0},   {0, 150, 0},   {0, 0, 220}, {200, 0, 200},
-                                {0, 150, 200}, {100, 100, 0}, {0, 0, 0}};
+                                {0, 150, 200}, {100, 100, 0}, {0, 0, 0},   {0, 120, 255}};
   for (std::size_t k = 0; k < series.size(); ++k) {
-    const cv::Scalar c = colours[k % 7];
+    const cv::Scalar c = colours[k % std::size(colours)];
     std::vector<cv::Point> pts;
     for (std::size_t i = 0; i < series[k].x.size(); ++i) {
       if (series[k].y[i] > 0 && std::isfinite(series[k].y[i])) {
