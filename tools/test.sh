@@ -7,6 +7,9 @@ cd "$(dirname "$0")/.."
 bash tools/install-deps.sh --test
 build_dir=${DVS_BUILD_DIR:-build}
 jobs=${DVS_JOBS:-$(nproc)}
-cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DDVS_WERROR="${DVS_WERROR:-OFF}"
+# Tests and benchmarks are named explicitly: tools/demo.sh configures the same folder without them,
+# and a cached OFF would otherwise leave ctest with nothing to run.
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DDVS_WERROR="${DVS_WERROR:-OFF}" \
+  -DDVS_BUILD_TESTS=ON -DDVS_BUILD_BENCH=ON
 cmake --build "$build_dir" -j "$jobs"
-ctest --test-dir "$build_dir" -j "$jobs" --output-on-failure
+ctest --test-dir "$build_dir" -j "$jobs" --output-on-failure --no-tests=error
