@@ -86,45 +86,18 @@ double outside(double c, double lo, double hi, double* d) {
   return 0.0;
 }
 
-}  // namespace
-
-double follow_loss(const Q4& dq, const StepPoses& p, Q4* grad, int half_window) {
+// Σ_{j=first..last} weight(j) · MSE(v, r_j), with its gradient w.r.t. Δq: the shared body of
+// the follow and centring losses (a callable, so no per-step allocation).
+template <typename Weight>
+double weighted_mse_to_real(const Q4& dq, const StepPoses& p, int first, int last,
+                            const Weight& weight, Q4* grad) {
   const Q4 v = qmul(dq, p.v_prev1);
   double s = 0.0;
   const Q4 vc = canonical(v, &s);
   double loss = 0.0;
   Q4 gvc{};
-  for (int j = -half_window; j <= half_window; ++j) {
-    Q4 g{};
-    loss += mse(vc, p.r(j), &g);
-    for (int i = 0; i < 4; ++i) {
-      gvc[i] += g[i];
-    }
-  }
-  if (grad != nullptr) {
-    const Q4 gv{gvc[0] * s, gvc[1] * s, gvc[2] * s, gvc[3] * s};
-    Q4 gdq{};
-    qmul_backward(dq, p.v_prev1, gv, &gdq, nullptr);
-    *grad = gdq;
-  }
-  return loss;
-}
-
-double centring_loss(const Q4& dq, const StepPoses& p, Q4* grad, double sigma_steps) {
-  if (!(sigma_steps > 0.0)) {
-    throw std::invalid_argument("centring_loss: sigma must be positive");
-  }
-  const Q4 v = qmul(dq, p.v_prev1);
-  double s = 0.0;
-  const Q4 vc = canonical(v, &s);
-  double wsum = 0.0;
-  for (int j = -p.past; j <= p.future(); ++j) {
-    wsum += std::exp(-0.5 * j * j / (sigma_steps * sigma_steps));
-  }
-  double loss = 0.0;
-  Q4 gvc{};
-  for (int j = -p.past; j <= p.future(); ++j) {
-    const double w = std::exp(-0.5 * j * j / (sigma_steps * sigma_steps)) / wsum;
+  for (int j = first; j <= last; ++j) {
+    const double w = weight(j);
     Q4 g{};
     loss += w * mse(vc, p.r(j), &g);
     for (int i = 0; i < 4; ++i) {
@@ -138,6 +111,27 @@ double centring_loss(const Q4& dq, const StepPoses& p, Q4* grad, double sigma_st
     *grad = gdq;
   }
   return loss;
+}
+
+}  // namespace
+
+double follow_loss(const Q4& dq, const StepPoses& p, Q4* grad, int half_window) {
+  return weighted_mse_to_real(
+      dq, p, -half_window, half_window, [](int) { return 1.0; }, grad);
+}
+
+double centring_loss(const Q4& dq, const StepPoses& p, Q4* grad, double sigma_steps) {
+  if (!(sigma_steps > 0.0)) {
+    throw std::invalid_argument("centring_loss: sigma must be positive");
+  }
+  const double inv_two_var = 0.5 / (sigma_steps * sigma_steps);
+  double wsum = 0.0;
+  for (int j = -p.past; j <= p.future(); ++j) {
+    wsum += std::exp(-inv_two_var * j * j);
+  }
+  return weighted_mse_to_real(
+      dq, p, -p.past, p.future(), [&](int j) { return std::exp(-inv_two_var * j * j) / wsum; },
+      grad);
 }
 
 double angle_loss(const Q4& dq, const StepPoses& p, Q4* grad, double threshold_rad,
