@@ -60,6 +60,11 @@ Training:
                        which is blind there to a constant offset from the real camera)
   --centring-sigma S   its Gaussian sigma in steps (2.5)
   --flow-weight X      weight of the optical-flow loss in stage 3 (0.1, the reference's)
+  --c1-weight X        weight of the C1 smoothness loss in every stage (10, the reference's)
+  --c2-weight X        weight of the C2 smoothness loss in every stage (200, the reference's)
+  --protrusion-inset X  the protrusion loss's corners sit at X and 1 - X of the frame (0.08)
+  --protrusion-margin X  and must stay in [X, 1 - X] after the warp (0.04): the reference's pair
+                       allows about 4 % of the frame; a crop of zoom Z allows 0.5 - 0.5/Z
   --stride N           clip start stride in frames (default 5)
 
 Output:
@@ -97,7 +102,8 @@ struct Args {
   std::vector<int> stages{300, 150, 0};
   int batch = 16, clip = 50, threads = 2, stride = 5;
   double lr = 1e-4, wd = 1e-4, perturb = 6.0, clip_grad = 0.0, centring = 0.0, centring_sigma = 2.5,
-         flow_weight = 0.1;
+         flow_weight = 0.1, c1_weight = 10.0, c2_weight = 200.0, protrusion_inset = 0.08,
+         protrusion_margin = 0.04;
   std::uint64_t seed = 1;
   std::string out = "dvs_weights.dvsw", log, plot, checkpoint, resume,
               flow_cache = ".dvs_flow_cache";
@@ -225,6 +231,18 @@ Args parse(int argc, char** argv) {
       if (a.flow_weight < 0.0) {
         usage_error("--flow-weight: expected a weight >= 0, got '" + v + "'");
       }
+    } else if (opt == "--c1-weight" || opt == "--c2-weight") {
+      const double w = number(opt, v);
+      if (w < 0.0) {
+        usage_error(opt + ": expected a weight >= 0, got '" + v + "'");
+      }
+      (opt == "--c1-weight" ? a.c1_weight : a.c2_weight) = w;
+    } else if (opt == "--protrusion-inset" || opt == "--protrusion-margin") {
+      const double x = number(opt, v);
+      if (!(x >= 0.0 && x < 0.5)) {
+        usage_error(opt + ": expected a fraction of the frame in [0, 0.5), got '" + v + "'");
+      }
+      (opt == "--protrusion-inset" ? a.protrusion_inset : a.protrusion_margin) = x;
     } else if (opt == "--centring-sigma") {
       a.centring_sigma = number(opt, v);
       if (!(a.centring_sigma > 0.0)) {
@@ -386,6 +404,10 @@ int run(int argc, char** argv) {
   to.centring_weight = a.centring;
   to.centring_sigma_steps = a.centring_sigma;
   to.flow_weight = a.flow_weight;
+  to.c1_weight = a.c1_weight;
+  to.c2_weight = a.c2_weight;
+  to.protrusion.inset = a.protrusion_inset;
+  to.protrusion.margin = a.protrusion_margin;
   to.clip_grad_norm = a.clip_grad;
   to.seed = a.seed;
   const core::HistoryParams& hist = to.model.history;
@@ -455,6 +477,10 @@ int run(int argc, char** argv) {
     extra["train.centring"] = fmt(a.centring);
     extra["train.centring_sigma"] = fmt(a.centring_sigma);
     extra["train.flow_weight"] = fmt(a.flow_weight);
+    extra["train.c1_weight"] = fmt(a.c1_weight);
+    extra["train.c2_weight"] = fmt(a.c2_weight);
+    extra["train.protrusion_inset"] = fmt(a.protrusion_inset);
+    extra["train.protrusion_margin"] = fmt(a.protrusion_margin);
     engine::io::save_weights(path + ".tmp", engine::io::network_weights(trainer.network(), extra));
     std::filesystem::rename(path + ".tmp", path);
     if (path == a.checkpoint) {  // the moments, so that --resume continues exactly

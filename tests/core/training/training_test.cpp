@@ -142,6 +142,39 @@ TEST(Trainer, FlowWeightScalesTheStage3FlowTerm) {
   EXPECT_EQ(a.evaluate(probe, 2, 0).total, b.evaluate(probe, 2, 0).total);
 }
 
+// The smoothness weights reach every stage's objective, and a wider protrusion band (the
+// margin a zoom-1.15 crop allows instead of the reference's 4 %) can only lower that term.
+TEST(Trainer, SmoothnessWeightsAndProtrusionBandReachTheObjective) {
+  const std::vector<TrainSequence> data = tiny_data(false);
+  const auto starts = clip_starts(data, 10, HistoryParams{}, false);
+  const std::vector<ClipRef> probe = batch_of(starts, 4, 3);
+  TrainerOptions ref = tiny_options(false, 1);
+  TrainerOptions smooth = ref;
+  smooth.c1_weight = 25.0;
+  smooth.c2_weight = 1000.0;
+  Trainer a(tiny_config(), ref, &data);
+  Trainer b(tiny_config(), smooth, &data);
+  for (int stage : {1, 2}) {
+    const UpdateStats sa = a.evaluate(probe, stage, 0);
+    const UpdateStats sb = b.evaluate(probe, stage, 0);
+    ASSERT_GT(sa.terms[losses::kC2], 0.0);
+    EXPECT_EQ(sa.terms[losses::kC1], sb.terms[losses::kC1]);
+    EXPECT_NEAR(sb.total - sa.total, 15.0 * sa.terms[losses::kC1] + 800.0 * sa.terms[losses::kC2],
+                1e-9 + 1e-6 * std::abs(sb.total));
+  }
+  TrainerOptions wide = ref;
+  wide.perturb_deg = 20.0;  // start far enough off that the reference band is crossed
+  TrainerOptions wider = wide;
+  wider.protrusion.inset = 0.0652;
+  wider.protrusion.margin = 0.0;
+  Trainer c(tiny_config(), wide, &data);
+  Trainer d(tiny_config(), wider, &data);
+  const double p_ref = c.evaluate(probe, 2, 0).terms[losses::kProtrusion];
+  const double p_wide = d.evaluate(probe, 2, 0).terms[losses::kProtrusion];
+  ASSERT_GT(p_ref, 0.0);
+  EXPECT_LT(p_wide, p_ref);
+}
+
 TEST(Trainer, RefusesBadClipsAndStages) {
   const std::vector<TrainSequence> data = tiny_data(false);
   Trainer t(tiny_config(), tiny_options(false, 1), &data);

@@ -92,6 +92,8 @@ UpdateStats Trainer::run(std::span<const ClipRef> batch, int stage, std::uint64_
     throw std::invalid_argument("Trainer: empty batch");
   }
   losses::LossWeights weights = losses::LossWeights::stage(stage);
+  weights.c1 = options_.c1_weight;
+  weights.c2 = options_.c2_weight;
   if (stage >= 2) {
     weights.centring = options_.centring_weight;
     weights.centring_sigma = options_.centring_sigma_steps;

@@ -35,6 +35,10 @@ struct TrainerOptions {
   // Stage 3's optical-flow weight (the reference's 0.1). The loss is a squared distance in
   // frame-size units, so 1 px of misfit on a 320-px frame is about 1e-5 before weighting.
   double flow_weight = 0.1;
+  // The smoothness weights of every stage (the reference's 10 and 200). The stability metrics
+  // score the output path's spectrum, and these are the terms that shape it.
+  double c1_weight = 10.0;
+  double c2_weight = 200.0;
   losses::ProtrusionOptions protrusion;
   std::uint64_t seed = 1;
 };
