@@ -11,7 +11,7 @@
 namespace dvs::train_tool {
 
 void write_loss_plot(const std::string& path, const std::vector<Series>& series,
-                     const std::string& title) {
+                     const std::string& title, const std::vector<Marker>& markers) {
   const int W = 1000, H = 600, L = 80, R = 170, T = 40, B = 50;
   cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
   double x0 = std::numeric_limits<double>::max(), x1 = -x0, y0 = x0, y1 = -x0;
@@ -45,8 +45,29 @@ void write_loss_plot(const std::string& path, const std::vector<Series>& series,
                 cv::Scalar(0, 0, 0));
   }
   cv::putText(img, title, {L, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0));
-  cv::putText(img, "update " + std::to_string(static_cast<long>(x1)), {W - R - 110, H - 15},
-              cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0));
+  // Round tick steps (1, 2 or 5 × 10^n) so that about five labels fit under the axis.
+  const double raw = (x1 - x0) / 5.0;
+  const double mag = std::pow(10.0, std::floor(std::log10(std::max(raw, 1.0))));
+  const double step = raw <= mag       ? mag
+                      : raw <= 2 * mag ? 2 * mag
+                      : raw <= 5 * mag ? 5 * mag
+                                       : 10 * mag;
+  for (double t = std::ceil(x0 / step) * step; t <= x1; t += step) {
+    cv::line(img, {px(t), H - B}, {px(t), H - B + 5}, cv::Scalar(0, 0, 0));
+    cv::putText(img, std::to_string(static_cast<long>(t)), {px(t) - 15, H - B + 20},
+                cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0));
+  }
+  cv::putText(img, "update", {W - R - 60, H - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              cv::Scalar(0, 0, 0));
+  for (const Marker& m : markers) {
+    if (m.x > x0 && m.x < x1) {
+      for (int y = T; y < H - B; y += 8) {  // dashed, so it reads as a boundary, not a curve
+        cv::line(img, {px(m.x), y}, {px(m.x), std::min(y + 4, H - B)}, cv::Scalar(120, 120, 120));
+      }
+      cv::putText(img, m.label, {px(m.x) + 4, T + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                  cv::Scalar(90, 90, 90));
+    }
+  }
   const cv::Scalar colours[] = {{200, 0, 0},   {0, 150, 0},   {0, 0, 220}, {200, 0, 200},
                                 {0, 150, 200}, {100, 100, 0}, {0, 0, 0},   {0, 120, 255}};
   for (std::size_t k = 0; k < series.size(); ++k) {

@@ -11,7 +11,13 @@ struct Series {
   std::vector<double> x, y;  // points with y <= 0 are skipped (log scale)
 };
 
+// A vertical line at update `x` labelled `label` (the start of a training stage).
+struct Marker {
+  double x = 0.0;
+  std::string label;
+};
+
 void write_loss_plot(const std::string& path, const std::vector<Series>& series,
-                     const std::string& title);
+                     const std::string& title, const std::vector<Marker>& markers = {});
 
 }  // namespace dvs::train_tool

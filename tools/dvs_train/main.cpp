@@ -460,6 +460,13 @@ int run(int argc, char** argv) {
   }
   std::vector<train_tool::Series> series(core::losses::kLossTerms + 1);
   series[0].name = "total";
+  std::vector<train_tool::Marker> stage_markers;
+  if (a.stages[1] > 0) {
+    stage_markers.push_back({a.stages[0] + 0.5, "stage 2"});
+  }
+  if (a.stages[2] > 0) {
+    stage_markers.push_back({a.stages[0] + a.stages[1] + 0.5, "stage 3"});
+  }
   for (int t = 0; t < core::losses::kLossTerms; ++t) {
     series[static_cast<std::size_t>(t) + 1].name = core::losses::loss_name(t);
   }
@@ -525,12 +532,12 @@ int run(int argc, char** argv) {
     log << ',' << fmt(st.grad_norm) << ',' << fmt(sec) << '\n' << std::flush;
     if ((u + 1) % static_cast<std::uint64_t>(a.checkpoint_every) == 0) {
       save(a.checkpoint, u + 1);
-      train_tool::write_loss_plot(a.plot, series, "dvs_train " + a.out);
+      train_tool::write_loss_plot(a.plot, series, "dvs_train " + a.out, stage_markers);
     }
   }
   save(a.checkpoint, end);
   save(a.out, end);
-  train_tool::write_loss_plot(a.plot, series, "dvs_train " + a.out);
+  train_tool::write_loss_plot(a.plot, series, "dvs_train " + a.out, stage_markers);
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   std::cout << "wrote " << a.out << " (" << std::filesystem::file_size(a.out) << " bytes), "
