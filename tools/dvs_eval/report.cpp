@@ -79,7 +79,15 @@ std::string format_json(const Report& r) {
       << ", \"distortion\": " << (f.matched ? num(f.distortion) : "null")
       << ", \"scale\": " << (f.matched ? num(f.scale) : "null")
       << ", \"correlation\": " << (f.matched ? num(f.correlation) : "null")
-      << ", \"pair_matched\": " << (f.pair_matched ? "true" : "false") << "}";
+      << ", \"pair_matched\": " << (f.pair_matched ? "true" : "false");
+    if (f.pair_matched) {  // the homography the stability chains, so a reader can redo it
+      o << ", \"to_next\": [";
+      for (int i = 0; i < 9; ++i) {
+        o << (i ? ", " : "") << num(f.to_next(i / 3, i % 3));
+      }
+      o << "]";
+    }
+    o << "}";
   }
   o << "\n  ]\n}\n";
   return o.str();
