@@ -93,6 +93,14 @@ TEST_P(MetricsOnClips, UnstabilizedRanksBelowTheOfflineBaseline) {
   const PathResidual virt = path_residual(stab.virtual_path, truth, po);
   EXPECT_LT(virt.hf_rms_deg, 0.5 * real.hf_rms_deg)
       << "real " << real.hf_rms_deg << " virtual " << virt.hf_rms_deg;
+  // The unstabilized video is the real camera's view, so the ideal-view score of the real path
+  // is what feature matching measured on it, up to the matcher's error and rolling shutter.
+  const StabilityScore ideal = path_stability(stab.real_path, clip.intrinsics().fx,
+                                              clip.options().width, clip.options().height);
+  std::printf("%-8s unstabilized stability measured %.3f / %.3f, ideal %.3f / %.3f\n",
+              GetParam().c_str(), unstabilized.stability.translation,
+              unstabilized.stability.rotation, ideal.translation, ideal.rotation);
+  EXPECT_NEAR(unstabilized.stability.translation, ideal.translation, 0.1);
   // The crop is what the homography sees: about 1 / zoom of the field of view.
   EXPECT_NEAR(offline.fov_ratio, 1.0 / so.zoom, 0.05);
   EXPECT_NEAR(unstabilized.distortion_min, 1.0, 1e-3);

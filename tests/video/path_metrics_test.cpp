@@ -11,6 +11,35 @@ namespace {
 using core::smoothing::PosePath;
 using core::smoothing::rotation_exp;
 
+// A slow sway (0.25 Hz yaw, 0.125 Hz roll: bins 2 and 1 of 8 s) is all low-frequency motion; 7 Hz
+// roll shake of 1° on top of it moves the rotation series' energy out of the lowest bins while the
+// translation series loses less of its own. (A linear pan would score only about 0.89: a ramp's
+// spectrum falls as 1/k.)
+TEST(PathStability, SlowPanScoresHighAndRollShakeLowersTheRotationPart) {
+  PosePath pan, shaky;
+  for (int k = 0; k < 240; ++k) {
+    const core::TimeNs t = k * 33'333'333LL;
+    const double s = t * 1e-9;
+    const double deg = M_PI / 180.0;
+    const core::Quat q = rotation_exp({0.0, 2.0 * deg * std::sin(2 * M_PI * 0.25 * s),
+                                       0.5 * deg * std::sin(2 * M_PI * 0.125 * s)});
+    pan.push_back(t, q);
+    const double roll = 1.0 * deg * std::sin(2 * M_PI * 7.0 * s);
+    shaky.push_back(t, rotation_exp({0.0, 0.0, roll}) * q);
+  }
+  const StabilityScore calm = path_stability(pan, 250.0, 320.0, 180.0);
+  const StabilityScore shook = path_stability(shaky, 250.0, 320.0, 180.0);
+  EXPECT_GT(calm.translation, 0.95);
+  EXPECT_GT(calm.rotation, 0.95);
+  EXPECT_LT(shook.rotation, 0.5) << "calm " << calm.rotation;
+  EXPECT_GT(shook.translation, shook.rotation);
+  EXPECT_NEAR(shook.combined, 0.5 * (shook.translation + shook.rotation), 1e-12);
+  PosePath one;
+  one.push_back(0, core::Quat{});
+  EXPECT_THROW(path_stability(one, 250.0, 320.0, 180.0), std::invalid_argument);
+  EXPECT_THROW(path_stability(pan, 0.0, 320.0, 180.0), std::invalid_argument);
+}
+
 TEST(PathResidual, ZeroForTheTruthAndMeasuresAddedShake) {
   PosePath truth, shaky;
   const double amp = 0.5 * M_PI / 180.0;  // 0.5 degrees at 7 Hz

@@ -38,7 +38,9 @@ fails are counted, never filled in.
   --max-frames N        evaluate the first N frames only
   --truth FILE          true intended path CSV (t_ns,qx,qy,qz,qw), e.g. dvs_synth's intended.csv
   --path FILE           the stabilized output's camera path CSV (one pose per frame)
-  --focal PX            focal length for the residual in pixels (1511.8)
+  --focal PX            focal length in the video's pixels (1511.8), for the residual and for the
+                        path stability: the stability score of --path's ideal pinhole views, free
+                        of the matcher's error (reported beside the measured one)
   --plot FILE.png       plot the paths per axis (--path, --truth, and --real when given)
   --real FILE           the real camera path CSV, for the plot
   --side-by-side FILE   write input | output side by side as a video
@@ -162,6 +164,8 @@ int run_metrics(std::map<std::string, std::string>& opt) {
     if (opt.count("--focal"))
       po.focal_px = to_double("--focal", opt["--focal"]);
     rep.residual = video::path_residual(*path, *truth, po);
+    const video::VideoInfo info = video::VideoReader(rep.output).info();
+    rep.path_stability = video::path_stability(*path, po.focal_px, info.width, info.height);
   } else if (truth || path) {
     usage_error("--truth and --path go together");
   }

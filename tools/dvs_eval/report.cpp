@@ -49,6 +49,14 @@ std::string format_table(const Report& r) {
                   r.residual->rms_deg);
     s += b;
   }
+  if (r.path_stability) {
+    std::snprintf(b, sizeof b,
+                  "  path stability         %.4f (translation %.4f, rotation %.4f): the same score "
+                  "on the path's ideal views, without matching error\n",
+                  r.path_stability->combined, r.path_stability->translation,
+                  r.path_stability->rotation);
+    s += b;
+  }
   return s;
 }
 
@@ -70,6 +78,11 @@ std::string format_json(const Report& r) {
       << ",\n  \"residual_hf_rms_px\": " << num(r.residual->hf_rms_px)
       << ",\n  \"residual_hf_max_deg\": " << num(r.residual->hf_max_deg)
       << ",\n  \"residual_rms_deg\": " << num(r.residual->rms_deg);
+  }
+  if (r.path_stability) {
+    o << ",\n  \"path_stability\": " << num(r.path_stability->combined)
+      << ",\n  \"path_stability_translation\": " << num(r.path_stability->translation)
+      << ",\n  \"path_stability_rotation\": " << num(r.path_stability->rotation);
   }
   o << ",\n  \"per_frame\": [";
   for (std::size_t k = 0; k < m.per_frame.size(); ++k) {

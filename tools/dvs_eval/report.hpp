@@ -15,6 +15,7 @@ struct Report {
   std::string output;
   video::EvalResult metrics;
   std::optional<video::PathResidual> residual;
+  std::optional<video::StabilityScore> path_stability;  // of --path's ideal views
 };
 
 // One line per metric, human-readable.

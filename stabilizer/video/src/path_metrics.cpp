@@ -1,5 +1,6 @@
 #include "dvs/video/path_metrics.hpp"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -50,6 +51,35 @@ PathResidual path_residual(const core::smoothing::PosePath& camera,
   r.hf_rms_deg = std::sqrt(hf_sq / static_cast<double>(n)) * kDeg;
   r.hf_rms_px = r.hf_rms_deg / kDeg * options.focal_px;
   return r;
+}
+
+StabilityScore path_stability(const core::smoothing::PosePath& camera, double focal_px,
+                              double width, double height) {
+  if (camera.size() < 2) {
+    throw std::invalid_argument("path stability needs at least two poses");
+  }
+  if (!(focal_px > 0.0) || !(width > 0.0) || !(height > 0.0)) {
+    throw std::invalid_argument("path stability needs a positive focal length and frame size");
+  }
+  Eigen::Matrix3d k;
+  k << focal_px, 0.0, 0.5 * width, 0.0, focal_px, 0.5 * height, 0.0, 0.0, 1.0;
+  const Eigen::Matrix3d k_inv = k.inverse();
+  std::vector<cv::Matx33d> pairs;
+  pairs.reserve(camera.size() - 1);
+  // Poses are world -> camera, so output k's pixel p maps to K R(k+1) R(k)ᵀ K⁻¹ p in output k+1:
+  // the direction dvs_eval measures (frame k to frame k+1).
+  for (std::size_t i = 0; i + 1 < camera.size(); ++i) {
+    const Eigen::Matrix3d h = k * core::to_rotation_matrix(camera.q[i + 1]) *
+                              core::to_rotation_matrix(camera.q[i]).transpose() * k_inv;
+    cv::Matx33d m;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        m(r, c) = h(r, c);
+      }
+    }
+    pairs.push_back(m);
+  }
+  return stability_from_pairs(pairs);
 }
 
 }  // namespace dvs::video
