@@ -2,8 +2,8 @@
 # The held-out evaluation recorded in weights/README.md: dvs_synth clips that no model was trained
 # on (seeds 101-108 by default; the default weights train on seeds 1-3), every motion profile,
 # 320x180, 8 s. Every method runs through dvs_run at the same zoom and crop limit: the causal
-# exponential EIS ("eis") and each model of MODELS. dvs_eval scores each output at 320 px against
-# its input, with the true intended path. The table gives, per profile and method, the mean
+# exponential EIS ("eis") and each model of MODELS. dvs_eval scores each output against
+# its input (at the clips' width), with the true intended path. The table gives, per profile and method, the mean
 # stability, its paired difference from eis (mean ± standard error over seeds, and on how many
 # seeds it is higher), the mean FOV ratio, the mean high-frequency residual against the truth,
 # and the mean path stability (the same score on the method's ideal views: no matcher error).
@@ -12,15 +12,19 @@
 # environment: SEEDS ("101 102 103 104 105 106 107 108"),
 #              PROFILES ("still walking running panning driving parallax"),
 #              MODELS ("learned=weights/dvs_default.dvsw": space-separated LABEL=WEIGHTS pairs),
-#              JOBS (2: clips evaluated at once). About 10 s per clip and method on one core.
+#              JOBS (2: clips evaluated at once), WIDTH x HEIGHT (320 x 180: the clips' size and
+#              dvs_eval's working width; larger clips lower the matcher's error).
+#              About 10 s per 320x180 clip and method on one core.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
-build=${1:-$here/build}
+build=$(cd "${1:-$here/build}" && pwd)
 work=${2:-/tmp/dvs-eval-default}
 seeds=${SEEDS:-"101 102 103 104 105 106 107 108"}
 profiles=${PROFILES:-"still walking running panning driving parallax"}
 models=${MODELS:-learned=$here/weights/dvs_default.dvsw}
 jobs=${JOBS:-2}
+width=${WIDTH:-320}
+height=${HEIGHT:-180}
 synth=$build/tools/dvs_synth
 run=$build/tools/dvs_run
 evaluate=$build/tools/dvs_eval
@@ -45,7 +49,7 @@ mkdir -p "$work"
 one_clip() {
   local seed=$1 p=$2 dir=$work/${2}_$1
   if [[ ! -f $dir/$p/synth.json ]]; then
-    "$synth" --profile "$p" --seed "$seed" --width 320 --height 180 --duration 8 --out "$dir" \
+    "$synth" --profile "$p" --seed "$seed" --width "$width" --height "$height" --duration 8 --out "$dir" \
       >/dev/null
   fi
   local clip=$dir/$p fx
@@ -54,11 +58,11 @@ one_clip() {
     local o=$dir/$label predictor=(--predictor exponential)
     [[ $label == eis ]] || predictor=(--weights "${weights_of[$label]}")
     "$run" "$clip/$p.mp4" -o "$o.mp4" --paper "$clip" --quiet --path-csv "$o.run.csv" \
-      "${predictor[@]}" >/dev/null
+      "${predictor[@]}" >"$o.run.log" 2>&1 || { cat "$o.run.log" >&2; return 1; }
     # dvs_run's path CSV has real and virtual poses; dvs_eval wants the virtual one.
     awk -F, 'NR == 1 { print "t_ns,qx,qy,qz,qw"; next } { print $1 "," $6 "," $7 "," $8 "," $9 }' \
       "$o.run.csv" >"$o.path.csv"
-    "$evaluate" --input "$clip/$p.mp4" --output "$o.mp4" --width 320 --json "$o.json" \
+    "$evaluate" --input "$clip/$p.mp4" --output "$o.mp4" --width "$width" --json "$o.json" \
       --truth "$clip/intended.csv" --path "$o.path.csv" --focal "$fx" >/dev/null
   done
   echo "  done: $p seed $seed" >&2
