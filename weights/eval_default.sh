@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # The held-out evaluation recorded in weights/README.md: dvs_synth clips that no model was trained
 # on (seeds 101-108 by default; the default weights train on seeds 1-3), every motion profile,
-# 320x180, 8 s. Every method runs through dvs_run at the same zoom and crop limit: the causal
-# exponential EIS ("eis") and each model of MODELS. dvs_eval scores each output against
-# its input (at the clips' width), with the true intended path. The table gives, per profile and method, the mean
-# stability, its paired difference from eis (mean ± standard error over seeds, and on how many
-# seeds it is higher), the mean FOV ratio, the mean high-frequency residual against the truth,
-# and the mean path stability (the same score on the method's ideal views: no matcher error).
+# 320x180 (WIDTH x HEIGHT), 8 s. Every method runs through dvs_run at the same zoom and crop
+# limit: the causal exponential EIS ("eis") and each model of MODELS. dvs_eval scores each output
+# against its input at the clips' width, with the true intended path. The table gives, per
+# profile and method, the mean stability, its paired difference from eis (mean ± standard error
+# over seeds, and on how many seeds it is higher), the mean FOV ratio, the mean high-frequency
+# residual against the truth, and the mean path stability (the same score on the method's ideal
+# views: no matcher error).
 #
 # usage: weights/eval_default.sh [BUILD_DIR] [WORK_DIR]
 # environment: SEEDS ("101 102 103 104 105 106 107 108"),
