@@ -164,8 +164,8 @@ int run_metrics(std::map<std::string, std::string>& opt) {
     if (opt.count("--focal"))
       po.focal_px = to_double("--focal", opt["--focal"]);
     rep.residual = video::path_residual(*path, *truth, po);
-    const video::VideoInfo info = video::VideoReader(rep.output).info();
-    rep.path_stability = video::path_stability(*path, po.focal_px, info.width, info.height);
+    rep.path_stability = video::path_stability(*path, po.focal_px, rep.metrics.output_width,
+                                               rep.metrics.output_height);
   } else if (truth || path) {
     usage_error("--truth and --path go together");
   }

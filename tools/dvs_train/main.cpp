@@ -102,8 +102,11 @@ struct Args {
   std::vector<int> stages{300, 150, 0};
   int batch = 16, clip = 50, threads = 2, stride = 5;
   double lr = 1e-4, wd = 1e-4, perturb = 6.0, clip_grad = 0.0, centring = 0.0, centring_sigma = 2.5,
-         flow_weight = 0.1, c1_weight = 10.0, c2_weight = 200.0, protrusion_inset = 0.08,
-         protrusion_margin = 0.04;
+         flow_weight = core::training::TrainerOptions{}.flow_weight,
+         c1_weight = core::training::TrainerOptions{}.c1_weight,
+         c2_weight = core::training::TrainerOptions{}.c2_weight,
+         protrusion_inset = core::losses::ProtrusionOptions{}.inset,
+         protrusion_margin = core::losses::ProtrusionOptions{}.margin;
   std::uint64_t seed = 1;
   std::string out = "dvs_weights.dvsw", log, plot, checkpoint, resume,
               flow_cache = ".dvs_flow_cache";

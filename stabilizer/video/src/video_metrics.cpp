@@ -141,6 +141,8 @@ EvalResult evaluate_videos(const std::filesystem::path& input, const std::filesy
     throw VideoError(output.string() + ": no frame could be decoded");
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.output_width = out.info().width;
+  r.output_height = out.info().height;
   return r;
 }
 

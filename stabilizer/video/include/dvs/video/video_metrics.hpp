@@ -41,6 +41,8 @@ struct EvalResult {
   StabilityScore stability;
   double correlation = 0.0;  // mean over the matched frames
   double seconds = 0.0;      // wall time of the evaluation
+  int output_width = 0;      // the output video's size (evaluate_videos sets it)
+  int output_height = 0;
   std::vector<FrameEval> per_frame;
 };
 

@@ -37,8 +37,8 @@ struct TrainerOptions {
   double flow_weight = 0.1;
   // The smoothness weights of every stage (the reference's 10 and 200). The stability metrics
   // score the output path's spectrum, and these are the terms that shape it.
-  double c1_weight = 10.0;
-  double c2_weight = 200.0;
+  double c1_weight = losses::LossWeights::stage(1).c1;
+  double c2_weight = losses::LossWeights::stage(1).c2;
   losses::ProtrusionOptions protrusion;
   std::uint64_t seed = 1;
 };
