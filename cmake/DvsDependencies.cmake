@@ -24,6 +24,11 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 if(DVS_WITH_OPENCV)
   find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video calib3d features2d)
+  # Video decode/encode/mux (dvs_video): FFmpeg's libraries through pkg-config (Debian's
+  # libavformat-dev, libavcodec-dev, libswscale-dev, libavutil-dev).
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(DVS_LIBAV REQUIRED IMPORTED_TARGET libavformat>=59 libavcodec>=59 libswscale>=6
+                    libavutil>=57)
 endif()
 
 if(DVS_BUILD_TESTS)

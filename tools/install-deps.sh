@@ -3,13 +3,14 @@
 # is present it changes nothing and needs no network; otherwise it runs apt-get update, then
 # installs what is missing. Needs root (it uses sudo when not run as root).
 #
-#   tools/install-deps.sh            build + run (libraries, compilers, OpenCV, ffmpeg)
+#   tools/install-deps.sh            build + run (libraries, compilers, OpenCV, FFmpeg's libs)
 #   tools/install-deps.sh --test     + GoogleTest, Google Benchmark
 #   tools/install-deps.sh --ci       + aarch64 cross compiler, qemu-user, clang, clang-format
 set -euo pipefail
 
 base=(build-essential g++ cmake ninja-build pkg-config git
-      libeigen3-dev libxsimd-dev xtl-dev libopencv-dev ffmpeg)
+      libeigen3-dev libxsimd-dev xtl-dev libopencv-dev ffmpeg
+      libavformat-dev libavcodec-dev libswscale-dev libavutil-dev)
 testing=(libgtest-dev libgmock-dev libbenchmark-dev qemu-user-static)
 ci=(g++-aarch64-linux-gnu clang clang-format libclang-rt-14-dev)
 

@@ -1,6 +1,10 @@
-# libdvs_video: the OpenCV layer (decode/encode, optical flow, rendering, metrics, plots).
+# libdvs_video: the video layer. Decode/encode/mux through FFmpeg's libraries (libavformat,
+# libavcodec, libswscale, libavutil); optical flow, rendering, metrics and plots through OpenCV.
 add_library(dvs_video STATIC
+  src/av_util.cpp
+  src/output_file.cpp
   src/video_probe.cpp
+  src/video_timestamps.cpp
   src/video_io.cpp
   src/optical_flow.cpp
   src/flow_features.cpp
@@ -17,5 +21,5 @@ add_library(dvs_video STATIC
   src/run_time_sync.cpp
 )
 target_include_directories(dvs_video PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(dvs_video PUBLIC dvs_core ${OpenCV_LIBS} PRIVATE dvs_warnings)
+target_link_libraries(dvs_video PUBLIC dvs_core ${OpenCV_LIBS} PRIVATE PkgConfig::DVS_LIBAV dvs_warnings)
 target_include_directories(dvs_video SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -13,7 +13,10 @@ TEST(VideoWriter, WritesUnderATemporaryNameAndRenamesOnClose) {
   const auto target = dir / "clip.mp4";
   {
     VideoWriter w(target, {64, 48}, 25.0);
-    EXPECT_EQ(w.temporary_path(), dir / "clip.partial.mp4");
+    // A unique hidden name in the target's folder, with the target's extension.
+    EXPECT_EQ(w.temporary_path().parent_path(), dir);
+    EXPECT_EQ(w.temporary_path().filename().string().rfind(".clip.dvs-", 0), 0u);
+    EXPECT_EQ(w.temporary_path().extension(), ".mp4");
     for (int i = 0; i < 8; ++i) {
       w.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(30 * i, 90, 160)));
     }

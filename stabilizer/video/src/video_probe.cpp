@@ -1,38 +1,69 @@
 #include "dvs/video/video_probe.hpp"
 
-#include <opencv2/videoio.hpp>
+#include "av_util.hpp"
 
 namespace dvs::video {
 
 namespace {
-std::string fourcc_to_string(double value) {
-  const auto code = static_cast<unsigned>(value);
+std::string tag_to_string(std::uint32_t code) {
   std::string s;
   for (int i = 0; i < 4; ++i) {
     const char c = static_cast<char>((code >> (8 * i)) & 0xff);
-    s += (c >= 32 && c < 127) ? c : '?';
+    if (c < 32 || c >= 127) {
+      return {};
+    }
+    s += c;
   }
   return s;
 }
 }  // namespace
 
 VideoInfo probe_video(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    throw VideoError(path.string() + ": no such video file");
-  }
-  cv::VideoCapture cap(path.string(), cv::CAP_FFMPEG);
-  if (!cap.isOpened()) {
-    throw VideoError(path.string() + ": cannot be opened as a video (not a format FFmpeg decodes)");
-  }
+  av::InputFormat f = av::open_input(path);
+  const int vi = av::video_stream_index(f.get(), path);
+  const AVStream* s = f->streams[vi];
+  const AVCodecParameters* par = s->codecpar;
   VideoInfo info;
-  info.width = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_WIDTH));
-  info.height = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_HEIGHT));
-  info.fps = cap.get(cv::CAP_PROP_FPS);
-  info.frame_count = static_cast<long>(cap.get(cv::CAP_PROP_FRAME_COUNT));
-  info.codec = fourcc_to_string(cap.get(cv::CAP_PROP_FOURCC));
+  info.width = par->width;
+  info.height = par->height;
   if (info.width <= 0 || info.height <= 0) {
     throw VideoError(path.string() + ": video stream reports no frame size");
+  }
+  AVRational rate = s->avg_frame_rate;
+  if (rate.num <= 0 || rate.den <= 0) {
+    rate = s->r_frame_rate;
+  }
+  info.fps = rate.num > 0 && rate.den > 0 ? av_q2d(rate) : 0.0;
+  if (s->duration != AV_NOPTS_VALUE && s->duration > 0) {
+    info.duration_s = static_cast<double>(s->duration) * av_q2d(s->time_base);
+  } else if (f->duration != AV_NOPTS_VALUE && f->duration > 0) {
+    info.duration_s = static_cast<double>(f->duration) / AV_TIME_BASE;
+  }
+  info.frame_count = s->nb_frames > 0 ? static_cast<long>(s->nb_frames)
+                                      : static_cast<long>(std::lround(info.duration_s * info.fps));
+  info.codec = tag_to_string(par->codec_tag);
+  const AVCodecDescriptor* desc = avcodec_descriptor_get(par->codec_id);
+  info.codec_name = desc ? desc->name : "unknown";
+  if (info.codec.empty()) {
+    info.codec = info.codec_name;
+  }
+  const auto fmt = static_cast<AVPixelFormat>(par->format);
+  const char* fmt_name = av_get_pix_fmt_name(fmt);
+  info.pix_fmt = fmt_name ? fmt_name : "unknown";
+  info.bit_depth = par->bits_per_raw_sample > 8 ? par->bits_per_raw_sample : av::bit_depth(fmt);
+  if (info.bit_depth <= 0) {
+    info.bit_depth = 8;
+  }
+  info.rotation_deg = av::rotation_deg(s);
+  for (unsigned i = 0; i < f->nb_streams; ++i) {
+    if (static_cast<int>(i) == vi) {
+      continue;
+    }
+    if (f->streams[i]->codecpar->codec_type == AVMEDIA_TYPE_AUDIO) {
+      ++info.audio_streams;
+    } else {
+      ++info.other_streams;
+    }
   }
   return info;
 }
