@@ -43,7 +43,7 @@ SensorInput from_gcsv(const std::string& path, const dvs::video::VideoInfo& info
                       const SensorInputOptions& o) {
   dvs::core::GcsvOptions g;
   if (o.orient)
-    g.axis_map = dvs::core::axis_map_from_orientation(*o.orient);
+    g.axis_map = dvs::core::camera_map_from_orientation(*o.orient);
   dvs::core::GcsvLog gl = dvs::core::read_gcsv(path, g);
   SensorInput in{std::move(gl.log), "gcsv"};
   // A .gcsv has no frame log: time 0 is the first frame, frames follow the video's frame rate.
@@ -68,7 +68,7 @@ SensorInput from_gcsv(const std::string& path, const dvs::video::VideoInfo& info
 SensorInput from_phone(const std::string& dir, const SensorInputOptions& o) {
   dvs::core::PhoneCaptureOptions p;
   // tests/data/phone/SYNC.md: the time sync of this capture.
-  p.axis_map = dvs::core::axis_map_from_orientation(o.orient.value_or("YXZ"));
+  p.axis_map = dvs::core::camera_map_from_orientation(o.orient.value_or("XYZ"));
   p.gyro_time_offset_ns = 3'140'000;
   p.readout_ns = 29'829'000;
   return {dvs::core::read_phone_capture(dir, p), "phone"};

@@ -190,7 +190,7 @@ int run(const Args& a) {
     o.axis_search = AxisSearch::kProper24;
   } else {
     o.axis_search = AxisSearch::kFixed;
-    o.axis_map = axis_map_from_orientation(a.axes);
+    o.axis_map = camera_map_from_orientation(a.axes);
   }
 
   const SyncProblem p0 = make_sync_problem(log, rows, 0);
@@ -201,13 +201,13 @@ int run(const Args& a) {
     const double med = median_of(sync_residuals(p0, 0, o.readout_ns, m));
     if (med < best_before) {
       best_before = med;
-      best_before_map = orientation_from_axis_map(m);
+      best_before_map = orientation_from_camera_map(m);
     }
   }
   std::printf("  median px, identity axis map XYZ:       %.3f\n",
               median_of(sync_residuals(p0, 0, o.readout_ns, Eigen::Matrix3d::Identity())));
   std::printf("  median px, README hint (image x = gyro y) YXZ: %.3f\n",
-              median_of(sync_residuals(p0, 0, o.readout_ns, axis_map_from_orientation("YXZ"))));
+              median_of(sync_residuals(p0, 0, o.readout_ns, camera_map_from_orientation("YXZ"))));
   std::printf("  median px, best of the 48 maps (%s):   %.3f\n", best_before_map.c_str(),
               best_before);
 
@@ -226,7 +226,7 @@ int run(const Args& a) {
     }
     const SyncResult r = estimate_time_sync(p, o);
     std::printf("  %5d %12.3f %11.3f %6s %10.3f %10.3f %8.3f\n", s, r.offset_ns / 1e6,
-                r.readout_ns / 1e6, orientation_from_axis_map(r.axis_map).c_str(), r.median_px,
+                r.readout_ns / 1e6, orientation_from_camera_map(r.axis_map).c_str(), r.median_px,
                 r.median_px_initial, r.median_px_no_rotation);
     // Same clock by the README: the mapping is the one needing the smallest offset.
     if (!best.set || std::llabs(r.offset_ns) < std::llabs(best.r.offset_ns)) {
@@ -250,7 +250,7 @@ int run(const Args& a) {
     });
     std::printf("\nbest axis maps at s=%d (coarse cost):", best.shift);
     for (std::size_t k = 0; k < std::min<std::size_t>(5, order.size()); ++k) {
-      std::printf(" %s %.3f", orientation_from_axis_map(maps[order[k]]).c_str(),
+      std::printf(" %s %.3f", orientation_from_camera_map(maps[order[k]]).c_str(),
                   r.axis_map_costs[order[k]]);
     }
     std::printf("\n");
@@ -259,8 +259,8 @@ int run(const Args& a) {
       "\nresult: frame file N starts at framestamp.txt 0-based row N%+d (1-based row N%+d)\n",
       best.shift, best.shift + 1);
   std::printf("  gyro time = frame time %+.3f ms; readout %.3f ms; axis map %s (det %+.0f)\n",
-              r.offset_ns / 1e6, r.readout_ns / 1e6, orientation_from_axis_map(r.axis_map).c_str(),
-              r.axis_map.determinant());
+              r.offset_ns / 1e6, r.readout_ns / 1e6,
+              orientation_from_camera_map(r.axis_map).c_str(), r.axis_map.determinant());
   std::printf("  median px: no rotation %.3f, before sync %.3f, after sync %.3f (%zu points)\n",
               r.median_px_no_rotation, r.median_px_initial, r.median_px, r.points_used);
   return 0;

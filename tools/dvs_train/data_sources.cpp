@@ -124,7 +124,7 @@ TrainSequence load_paper_folder(const std::string& folder, const FlowSettings& f
 
 TrainSequence load_phone_capture(const std::string& folder) {
   core::PhoneCaptureOptions o;
-  o.axis_map << 0, 1, 0, 1, 0, 0, 0, 0, 1;
+  o.axis_map << 0, -1, 0, -1, 0, 0, 0, 0, -1;
   o.gyro_time_offset_ns = 3'140'000;  // gyro time = frame start − 3.14 ms
   // The capture's gyro has gaps (one of 235 ms near its end): read it whole, then train on the
   // longest stretch without a gap over 100 ms, so no clip integrates across a hole.

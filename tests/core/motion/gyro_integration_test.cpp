@@ -28,7 +28,8 @@ TEST(GyroIntegration, ConstantRateMatchesClosedForm) {
   EXPECT_LT(angle_between(poses[0].q, Quat::identity()), 1e-15);
   for (std::size_t i = 0; i < poses.size(); i += 97) {
     const double t = static_cast<double>(poses[i].t_ns) * 1e-9;
-    const Quat expected = Quat::from_axis_angle(omega, omega.norm() * t);
+    // World→camera turns against the body rate (gyro_integration.hpp).
+    const Quat expected = Quat::from_axis_angle(omega, -omega.norm() * t);
     EXPECT_LT(angle_between(poses[i].q, expected), 1e-10) << "i = " << i;
   }
 }
@@ -38,18 +39,18 @@ TEST(GyroIntegration, RateAppliesOverTheIntervalBeforeItsSample) {
   const std::vector<GyroSample> gyro = {
       {0, {9, 9, 9}}, {100'000'000, {0, 0, 1}}, {200'000'000, {0, 0, 0}}};
   const auto poses = integrate_gyro(gyro);
-  const Quat expected = Quat::from_axis_angle(Eigen::Vector3d::UnitZ(), 0.1);
+  const Quat expected = Quat::from_axis_angle(Eigen::Vector3d::UnitZ(), -0.1);
   EXPECT_LT(angle_between(poses[1].q, expected), 1e-14);
   EXPECT_LT(angle_between(poses[2].q, expected), 1e-14);
 }
 
 TEST(GyroIntegration, UsesDesignFormulaLeftMultiplied) {
-  // q_i = Δq ⊗ q_{i−1}: two different axes do not commute, so the order is observable.
+  // q_i = Δq* ⊗ q_{i−1}: two different axes do not commute, so the order is observable.
   const std::vector<GyroSample> gyro = {
       {0, {0, 0, 0}}, {1'000'000'000, {1, 0, 0}}, {2'000'000'000, {0, 1, 0}}};
   const auto poses = integrate_gyro(gyro);
-  const Quat expected = Quat::from_axis_angle(Eigen::Vector3d::UnitY(), 1.0) *
-                        Quat::from_axis_angle(Eigen::Vector3d::UnitX(), 1.0);
+  const Quat expected = Quat::from_axis_angle(Eigen::Vector3d::UnitY(), -1.0) *
+                        Quat::from_axis_angle(Eigen::Vector3d::UnitX(), -1.0);
   EXPECT_LT(angle_between(poses[2].q, expected), 1e-14);
 }
 
@@ -76,7 +77,7 @@ TEST(OrientationTrack, InterpolatesBetweenSamplesAndClampsOutside) {
   for (TimeNs t : {TimeNs{1}, TimeNs{2'345'678}, TimeNs{777'777'777}, TimeNs{999'999'999}}) {
     const PoseLookup p = track.at(t);
     EXPECT_EQ(p.status, LookupStatus::kInside);
-    const Quat expected = Quat::from_axis_angle(omega, 3.0 * static_cast<double>(t) * 1e-9);
+    const Quat expected = Quat::from_axis_angle(omega, -3.0 * static_cast<double>(t) * 1e-9);
     EXPECT_LT(angle_between(p.q, expected), 1e-11) << t;
   }
   const PoseLookup before = track.at(-5);
@@ -94,7 +95,7 @@ TEST(OrientationTrack, RelativeRotationMapsCameraFrames) {
   const auto track = OrientationTrack::from_gyro(constant_rate(omega, 1'000'000, 1001));
   const PoseLookup rel = track.relative(100'000'000, 350'000'000);
   EXPECT_EQ(rel.status, LookupStatus::kInside);
-  EXPECT_LT(angle_between(rel.q, Quat::from_axis_angle(omega, 0.5)), 1e-11);
+  EXPECT_LT(angle_between(rel.q, Quat::from_axis_angle(omega, -0.5)), 1e-11);
   EXPECT_EQ(track.relative(0, 2'000'000'000).status, LookupStatus::kClampedAfter);
 }
 

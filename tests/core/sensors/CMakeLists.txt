@@ -3,6 +3,7 @@ dvs_add_test(core_sensors_tests
     axis_map_test.cpp
     flo_test.cpp
     gcsv_test.cpp
+    gcsv_gyroflow_convention_test.cpp
     paper_dataset_test.cpp
     phone_capture_test.cpp
     plain_csv_test.cpp

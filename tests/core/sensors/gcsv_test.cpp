@@ -34,10 +34,11 @@ TEST(Gcsv, ReadsMetadataScalesAndOrientation) {
   EXPECT_EQ(g.meta.frame_readout_direction, 1);
   ASSERT_EQ(g.log.gyro.size(), 2u);
   EXPECT_EQ(g.log.gyro[1].t_ns, 10'000'000);  // 10 ms exactly
-  // raw (1,2,3) rad/s after gscale; YxZ: image = (y, -x, z).
-  EXPECT_EQ(g.log.gyro[0].omega, Eigen::Vector3d(2, -1, 3));
+  // raw (1,2,3) rad/s after gscale; YxZ feeds Gyroflow's axes (up, left, back) with
+  // (2, -1, 3), which in our frame (right, down, forward) is (1, -2, -3).
+  EXPECT_EQ(g.log.gyro[0].omega, Eigen::Vector3d(1, -2, -3));
   ASSERT_EQ(g.accel.size(), 2u);
-  EXPECT_EQ(g.accel[0], Eigen::Vector3d(0, -1, 0));
+  EXPECT_EQ(g.accel[0], Eigen::Vector3d(1, 0, 0));
 }
 
 TEST(Gcsv, OffsetAndExplicitMatrixOverride) {
@@ -68,6 +69,9 @@ TEST(Gcsv, MalformedFiles) {
   bad("GYROFLOW IMU LOG\norientation,XXZ\n", 2, "orientation like YxZ");
   bad("GYROFLOW IMU LOG\ntscale,-1\n", 2, "tscale > 0");
   bad("GYROFLOW IMU LOG\nframe_readout_direction,7\n", 2, "0, 1, 2 or 3");
+  bad("GYROFLOW IMU LOG\nframe_readout_direction,2\n", 2, "not supported yet");
+  bad("GYROFLOW IMU LOG\nframe_readout_direction,3\n", 2, "not supported yet");
+  bad("GYROFLOW IMU LOG\nt,gx,gy,gz\n0,1,2,3,4\n", 3, "4 columns");
   bad("GYROFLOW IMU LOG\nlonely\n", 2, "key,value");
   bad("GYROFLOW IMU LOG\nt,gx,gz,gy\n", 2, "header");
   bad("GYROFLOW IMU LOG\nt,gx,gy,gz,temp\n", 2, "unexpected column 'temp'");
@@ -102,6 +106,31 @@ TEST(Gcsv, WriterRoundTripsExactly) {
     EXPECT_EQ(back.log.gyro[i].omega, log.gyro[i].omega);
     EXPECT_EQ(back.accel[i], accel[i]);
   }
+}
+
+TEST(Gcsv, FilesAsRealLoggersWriteThem) {
+  // MotionCam ends rows with a comma, some loggers leave a key empty, Windows tools write CRLF.
+  const std::string text =
+      "GYROFLOW IMU LOG\r\nversion,1.3\r\nid,motioncam\r\norientation,yxz\r\nmscale,\r\n"
+      "lensprofile,Sony/a7s3_24mm.json\r\nvendor_key,42\r\ntscale,0.001\r\n"
+      "time,gx,gy,gz,\r\n0,0.1,0.2,0.3,\r\n1,0.1,0.2,0.3,\r\n";
+  const GcsvLog g = parse_gcsv_text(text, "mc.gcsv");
+  ASSERT_EQ(g.log.gyro.size(), 2u);
+  EXPECT_EQ(g.log.gyro[1].t_ns, 1'000'000);
+  EXPECT_EQ(g.log.gyro[0].omega, Eigen::Vector3d(0.1, 0.2, 0.3));  // yxz: camera frame as is
+  EXPECT_DOUBLE_EQ(g.meta.mscale, 1.0);
+  EXPECT_EQ(g.meta.other.at("mscale"), "");
+  EXPECT_EQ(g.meta.other.at("lensprofile"), "Sony/a7s3_24mm.json");
+  EXPECT_EQ(g.meta.other.at("vendor_key"), "42");
+  EXPECT_TRUE(g.meta.orientation_given);
+}
+
+TEST(Gcsv, MissingOrientationMeansGyroflowsDefault) {
+  const GcsvLog g = parse_gcsv_text("GYROFLOW IMU LOG\nt,gx,gy,gz\n0,1,2,3\n", "e.gcsv");
+  EXPECT_FALSE(g.meta.orientation_given);
+  EXPECT_EQ(g.meta.orientation, "xzY");
+  // xzY feeds Gyroflow (-1, -3, 2): camera (-g_y, -g_x, -g_z) = (3, 1, -2).
+  EXPECT_EQ(g.log.gyro[0].omega, Eigen::Vector3d(3, 1, -2));
 }
 
 TEST(Gcsv, LiveParserSeesEveryRow) {

@@ -44,7 +44,7 @@ TEST(PaperDataset, AppliesShiftSwapAndClocks) {
   ASSERT_EQ(d.log.gyro.size(), 2u);
   EXPECT_EQ(d.log.gyro[0].t_ns, 1'000'000'000);
   EXPECT_EQ(d.log.gyro[1].t_ns, 1'002'500'500);
-  EXPECT_EQ(d.log.gyro[0].omega, Eigen::Vector3d(0.2, 0.1, 0.3));  // (wy, wx, wz)
+  EXPECT_EQ(d.log.gyro[0].omega, Eigen::Vector3d(-0.2, -0.1, -0.3));  // (-wy, -wx, -wz)
   ASSERT_EQ(d.log.ois.size(), 2u);
   EXPECT_EQ(d.log.ois[0].t_ns, 1'010'000'000);  // + (1000000000 - 500000000)
   EXPECT_DOUBLE_EQ(d.log.ois[0].ox, 1920.0);

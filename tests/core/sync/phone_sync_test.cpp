@@ -23,7 +23,7 @@ struct PhoneFixture {
 
 SyncOptions phone_options() {
   SyncOptions o;
-  o.axis_search = AxisSearch::kAll48;
+  o.axis_search = AxisSearch::kProper24;
   o.estimate_readout = true;
   o.readout_ns = 33'312'000;
   o.offset_min_ns = -60'000'000;
@@ -38,9 +38,10 @@ TEST(PhoneSync, FindsTheAxisMapOffsetAndReadoutOfTheFullCapture) {
   ASSERT_EQ(f.rows.size(), 1128u);
   // Frame file N is framestamp.txt's 1-based row N (0-based row N - 1).
   const SyncResult r = estimate_time_sync(make_sync_problem(f.log, f.rows, -1), phone_options());
-  EXPECT_EQ(orientation_from_axis_map(r.axis_map), "YXZ");
-  // image = (wy, wx, wz): a reflection, so the rates follow the opposite sign convention.
-  EXPECT_NEAR(r.axis_map.determinant(), -1.0, 1e-12);
+  // camera = (-wy, -wx, -wz): the phone's axes are Gyroflow's XYZ (a landscape hold), a proper
+  // rotation now that rates are integrated physically.
+  EXPECT_EQ(orientation_from_camera_map(r.axis_map), "XYZ");
+  EXPECT_NEAR(r.axis_map.determinant(), 1.0, 1e-12);
   // The centre row's offset (offset + readout/2) is what the data pins down best: 11.78 ms on
   // all frames; offset and readout alone trade off against each other on a short cut.
   const double centre_ms = (r.offset_ns + r.readout_ns / 2) / 1e6;
@@ -52,11 +53,22 @@ TEST(PhoneSync, FindsTheAxisMapOffsetAndReadoutOfTheFullCapture) {
   EXPECT_GT(r.median_px_no_rotation, 2.0 * r.median_px);
 }
 
+TEST(PhoneSync, NoReflectionFitsBetterThanTheProperMap) {
+  // Searching all 48 signed permutations: with physical rates the best map must be a rotation; a
+  // reflection winning would mean a sign convention is wrong somewhere.
+  const PhoneFixture f;
+  SyncOptions o = phone_options();
+  o.axis_search = AxisSearch::kAll48;
+  const SyncResult r = estimate_time_sync(make_sync_problem(f.log, f.rows, -1), o);
+  EXPECT_EQ(orientation_from_camera_map(r.axis_map), "XYZ");
+  EXPECT_NEAR(r.axis_map.determinant(), 1.0, 1e-12);
+}
+
 TEST(PhoneSync, TheZeroBasedReadingNeedsOneFrameMoreOffset) {
   const PhoneFixture f;
   SyncOptions o = phone_options();
   o.axis_search = AxisSearch::kFixed;
-  o.axis_map = axis_map_from_orientation("YXZ");
+  o.axis_map = camera_map_from_orientation("XYZ");
   o.estimate_readout = false;
   const SyncResult one_based = estimate_time_sync(make_sync_problem(f.log, f.rows, -1), o);
   const SyncResult zero_based = estimate_time_sync(make_sync_problem(f.log, f.rows, 0), o);

@@ -16,7 +16,7 @@ namespace {
 struct Truth {
   TimeNs offset_ns = 37'300'000;
   TimeNs readout_ns = 24'000'000;
-  Eigen::Matrix3d axis_map = axis_map_from_orientation("yXZ");  // a proper rotation
+  Eigen::Matrix3d axis_map = signed_permutation_from_letters("yXZ");  // a proper rotation
   double noise_px = 0.3;
 };
 
@@ -100,7 +100,7 @@ TEST(TimeSync, RecoversOffsetReadoutAndAxisMapTogether) {
   o.readout_min_ns = 0;
   o.readout_max_ns = 40'000'000;
   const SyncResult r = estimate_time_sync(p, o);
-  EXPECT_EQ(orientation_from_axis_map(r.axis_map), "yXZ");
+  EXPECT_EQ(letters_from_signed_permutation(r.axis_map), "yXZ");
   EXPECT_LT(std::llabs(r.offset_ns - truth.offset_ns), 1'000'000) << r.offset_ns;
   EXPECT_LT(std::llabs(r.readout_ns - truth.readout_ns), 1'000'000) << r.readout_ns;
   ASSERT_EQ(r.axis_map_costs.size(), 24u);
@@ -109,13 +109,13 @@ TEST(TimeSync, RecoversOffsetReadoutAndAxisMapTogether) {
 
 TEST(TimeSync, TellsAReflectionFromItsNegation) {
   Truth truth;
-  truth.axis_map = axis_map_from_orientation("YXZ");  // the paper dataset's swap, det -1
+  truth.axis_map = signed_permutation_from_letters("YXZ");  // the paper dataset's swap, det -1
   const SyncProblem p = make_problem(truth, 6);
   SyncOptions o = fast_options();
   o.axis_search = AxisSearch::kAll48;
   o.readout_ns = truth.readout_ns;
   const SyncResult r = estimate_time_sync(p, o);
-  EXPECT_EQ(orientation_from_axis_map(r.axis_map), "YXZ");
+  EXPECT_EQ(letters_from_signed_permutation(r.axis_map), "YXZ");
   EXPECT_LT(std::llabs(r.offset_ns - truth.offset_ns), 1'000'000) << r.offset_ns;
   // -M conjugates the same way; only the rate sign tells them apart, and it must.
   const double at_truth =

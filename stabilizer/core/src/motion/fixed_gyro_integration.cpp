@@ -106,7 +106,9 @@ FixedStepStatus FixedGyroIntegrator::push(const GyroSampleQ& sample) {
     residual_[c] = target - (r << 30);
     rounded[c] = saturate32(r, nullptr);
   }
-  QuatQ30 q = mul({rounded[0], rounded[1], rounded[2], rounded[3]}, last_.q);
+  // World→camera takes the conjugate of the camera's own turn (gyro_integration.hpp). The vector
+  // part is at most 2^30 in magnitude, so negating it cannot overflow.
+  QuatQ30 q = mul({-rounded[0], -rounded[1], -rounded[2], rounded[3]}, last_.q);
   normalize(q);  // cannot be degenerate: both factors are unit to within 2^−29
   last_ = {sample.t_ns, q};
   return FixedStepStatus::kOk;

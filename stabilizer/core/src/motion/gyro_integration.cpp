@@ -23,8 +23,10 @@ Quat integrate_step(const Quat& q, const Eigen::Vector3d& omega, double dt_s) {
     return q;
   }
   const double s = std::sin(0.5 * theta) / rate;
-  const Quat dq{omega.x() * s, omega.y() * s, omega.z() * s, std::cos(0.5 * theta)};
-  return normalized(dq * q);
+  // The camera's own turn is Δq = (sin(θ/2)·ω̂, cos(θ/2)); the world seen from the camera turns
+  // the other way, so the world→camera orientation takes the conjugate.
+  const Quat dq_conj{-omega.x() * s, -omega.y() * s, -omega.z() * s, std::cos(0.5 * theta)};
+  return normalized(dq_conj * q);
 }
 
 TimedQuat GyroIntegrator::push(const GyroSample& sample) {

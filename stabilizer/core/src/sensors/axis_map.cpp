@@ -6,7 +6,7 @@
 
 namespace dvs::core {
 
-Eigen::Matrix3d axis_map_from_orientation(std::string_view orientation) {
+Eigen::Matrix3d signed_permutation_from_letters(std::string_view orientation) {
   const auto bad = [&]() {
     throw std::invalid_argument("orientation '" + std::string(orientation) +
                                 "': expected three letters naming x, y and z once each "
@@ -56,7 +56,7 @@ bool is_signed_permutation(const Eigen::Matrix3d& m) {
   return true;
 }
 
-std::string orientation_from_axis_map(const Eigen::Matrix3d& m) {
+std::string letters_from_signed_permutation(const Eigen::Matrix3d& m) {
   if (!is_signed_permutation(m)) {
     throw std::invalid_argument("axis map is not a signed permutation; no orientation string");
   }
@@ -69,6 +69,19 @@ std::string orientation_from_axis_map(const Eigen::Matrix3d& m) {
     }
   }
   return out;
+}
+
+Eigen::Matrix3d gyroflow_to_camera() {
+  return (Eigen::Matrix3d() << 0, -1, 0, -1, 0, 0, 0, 0, -1).finished();
+}
+
+Eigen::Matrix3d camera_map_from_orientation(std::string_view gyroflow_orientation) {
+  return gyroflow_to_camera() * signed_permutation_from_letters(gyroflow_orientation);
+}
+
+std::string orientation_from_camera_map(const Eigen::Matrix3d& map) {
+  // gyroflow_to_camera() is its own inverse.
+  return letters_from_signed_permutation(gyroflow_to_camera() * map);
 }
 
 std::array<Eigen::Matrix3d, 48> all_axis_maps() {

@@ -70,6 +70,9 @@ void GcsvParser::parse_meta(std::string_view line, const LineRef& at) {
     for (const auto f : fields) {
       meta_.columns.emplace_back(lower(f));
     }
+    if (meta_.columns.back().empty()) {
+      meta_.columns.pop_back();  // a trailing comma, as on the rows of the same loggers
+    }
     const auto& c = meta_.columns;
     const auto col_is = [&](std::size_t i, const char* name) {
       return i < c.size() && c[i] == name;
@@ -92,7 +95,8 @@ void GcsvParser::parse_meta(std::string_view line, const LineRef& at) {
                          "unexpected column '" + c[next] + "'");
     }
     try {
-      map_ = options_.axis_map ? *options_.axis_map : axis_map_from_orientation(meta_.orientation);
+      map_ =
+          options_.axis_map ? *options_.axis_map : camera_map_from_orientation(meta_.orientation);
     } catch (const std::invalid_argument& e) {
       throw_format_error(at, "a valid orientation before the header", e.what());
     }
@@ -105,6 +109,11 @@ void GcsvParser::parse_meta(std::string_view line, const LineRef& at) {
   }
   // A value may itself hold commas (e.g. a note); keep everything after the first one.
   const std::string value(trim(line.substr(line.find(',') + 1)));
+  if (value.empty()) {
+    // Loggers write known keys with nothing after the comma (`mscale,`): the default stands.
+    meta_.other.emplace(key, value);
+    return;
+  }
   const auto scale = [&](const char* what) {
     const double v = parse_finite_double(value, at, what);
     if (!(v > 0.0)) {
@@ -118,11 +127,12 @@ void GcsvParser::parse_meta(std::string_view line, const LineRef& at) {
     meta_.id = value;
   } else if (key == "orientation") {
     try {
-      axis_map_from_orientation(value);
+      camera_map_from_orientation(value);
     } catch (const std::invalid_argument& e) {
       throw_format_error(at, "an orientation like YxZ", quote_field(value));
     }
     meta_.orientation = value;
+    meta_.orientation_given = true;
   } else if (key == "tscale") {
     meta_.tscale = scale("tscale");
   } else if (key == "gscale") {
@@ -142,6 +152,12 @@ void GcsvParser::parse_meta(std::string_view line, const LineRef& at) {
     if (d < 0 || d > 3) {
       throw_format_error(at, "frame_readout_direction 0, 1, 2 or 3", value);
     }
+    if (d >= 2) {
+      throw_format_error(at,
+                         "frame_readout_direction 0 (top to bottom) or 1 (bottom to top); "
+                         "column-wise rolling shutters (2, 3) are not supported yet",
+                         value);
+    }
     meta_.frame_readout_direction = static_cast<int>(d);
   } else {
     meta_.other[key] = value;
@@ -149,7 +165,11 @@ void GcsvParser::parse_meta(std::string_view line, const LineRef& at) {
 }
 
 void GcsvParser::parse_row(std::string_view line, const LineRef& at) {
-  const auto fields = split_fields(line, ',');
+  auto fields = split_fields(line, ',');
+  // Some loggers (MotionCam) end every row with a comma.
+  if (fields.size() == meta_.columns.size() + 1 && fields.back().empty()) {
+    fields.pop_back();
+  }
   if (fields.size() != meta_.columns.size()) {
     throw_format_error(at, std::to_string(meta_.columns.size()) + " columns as in the header",
                        std::to_string(fields.size()) + " columns");

@@ -22,8 +22,8 @@ std::string format_gcsv(const SensorLog& log, const GcsvWriteOptions& options, T
   if (!accel.empty() && accel.size() != log.gyro.size()) {
     throw std::invalid_argument("format_gcsv: accel must have one vector per gyro sample");
   }
-  // The file stores device axes: device = M^-1 image, and M^-1 = M^T for a signed permutation.
-  const Eigen::Matrix3d to_device = axis_map_from_orientation(options.orientation).transpose();
+  // The file stores device axes: device = M^-1 camera, and M^-1 = M^T for a signed permutation.
+  const Eigen::Matrix3d to_device = camera_map_from_orientation(options.orientation).transpose();
   std::string out = "GYROFLOW IMU LOG\nversion,1.3\nid," + options.id + "\norientation," +
                     options.orientation + "\n";
   // Times are integer ns relative to time zero: exact with tscale 1e-9.

@@ -204,8 +204,9 @@ void SynthClip::build(const cv::Mat& scene, const cv::Mat& near_texture) {
     const Quat q = real_orientation(t);
     const Quat prev_q = i == 0 ? previous : camera_.q.back();
     const TimeNs prev_t = i == 0 ? t - to_ns(dt) : camera_.t_ns.back();
-    // The design's integration step is q_i = exp(omega_i dt) ⊗ q_{i-1}: invert it exactly.
-    Eigen::Vector3d omega = rotation_log(q * core::conjugate(prev_q)) / seconds(t - prev_t);
+    // The physical body rate: the integration step q_i = exp(omega_i dt)* ⊗ q_{i-1}, inverted
+    // exactly (gyro_integration.hpp).
+    Eigen::Vector3d omega = rotation_log(prev_q * core::conjugate(q)) / seconds(t - prev_t);
     omega += options.gyro_bias_rad_s;
     for (int a = 0; a < 3; ++a) {
       omega[a] += options.gyro_noise_rad_s * noise(rng);

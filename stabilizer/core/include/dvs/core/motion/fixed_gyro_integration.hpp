@@ -1,7 +1,7 @@
 #pragma once
 
 // Integer-only gyro integration and orientation lookup (design.md §3, §4.1): the same convention
-// as gyro_integration.hpp — ω_i applies over (t_{i−1}, t_i], q_i = normalize(Δq ⊗ q_{i−1}) —
+// as gyro_integration.hpp — ω_i applies over (t_{i−1}, t_i], q_i = normalize(Δq* ⊗ q_{i−1}) —
 // with Q2.30 quaternions. <cstdint>-level only; compiled with -mgeneral-regs-only on aarch64.
 
 #include <cstdint>

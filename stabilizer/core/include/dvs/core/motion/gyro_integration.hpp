@@ -10,14 +10,16 @@ namespace dvs::core {
 
 // Gyro → orientation, design.md §4.1, in double precision.
 //
-// Convention: the rate ω_i of sample i applies over the interval BEFORE it, (t_{i−1}, t_i]:
-//   θ = |ω_i|·(t_i − t_{i−1}),  Δq = (sin(θ/2)·ω̂_i, cos(θ/2)),  q_i = normalize(Δq ⊗ q_{i−1}).
+// Convention: ω_i is the camera's physical body rate, right-handed, in the camera frame (x right,
+// y down, z forward): +ω_y pans right and the scene moves left in the image. It applies over the
+// interval BEFORE sample i, (t_{i−1}, t_i]:
+//   θ = |ω_i|·(t_i − t_{i−1}),  Δq = (sin(θ/2)·ω̂_i, cos(θ/2)),  q_i = normalize(Δq* ⊗ q_{i−1}),
+// with q world→camera: the camera turns by Δq, so the world, seen from it, turns by Δq*.
 // The first sample only starts the clock: q_0 = the initial orientation (identity by default)
 // at t_0 and ω_0 is not used. Timestamps must increase strictly.
 //
-// Sign: this is exactly the design's formula. For a camera physically turning with body rate ω
-// the world→camera rotation evolves as exp(−[ω]dt), so readers must hand over the rate with the
-// sign that makes this formula correct for their device (see the report of issue 4).
+// Every reader converts its device's axes to these physical rates; nothing downstream flips a
+// sign. tests/core/motion/gyro_physics_test.cpp checks the sign against a projected world point.
 class GyroIntegrator {
  public:
   explicit GyroIntegrator(const Quat& initial = Quat::identity()) : initial_(initial) {}
@@ -36,7 +38,7 @@ class GyroIntegrator {
   bool started_ = false;
 };
 
-// One integration step on its own: Δq(ω, dt) ⊗ q, normalized. dt in seconds.
+// One integration step on its own: Δq(ω, dt)* ⊗ q, normalized. dt in seconds.
 Quat integrate_step(const Quat& q, const Eigen::Vector3d& omega, double dt_s);
 
 // The orientation at every gyro sample (same length as `samples`, q_0 = initial).

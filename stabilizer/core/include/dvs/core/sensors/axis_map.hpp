@@ -7,16 +7,36 @@
 
 namespace dvs::core {
 
-// An axis map M takes a device-axis vector v (as the file stores it) into the image frame
-// (x right, y down, z forward): v_image = M * v_device.
+// An axis map M takes a vector as a file stores it (device axes) into the camera frame (x right,
+// y down, z forward): v_camera = M * v_device. Gyro rates mapped by it are physical,
+// right-handed body rates (gyro_integration.hpp), so a correct M is a proper rotation.
 //
-// Orientation strings follow Gyroflow's rule: character i names the device axis that becomes
-// image axis i, uppercase as is, lowercase negated. "XYZ" is the identity; "YxZ" gives
-// image x = device y, image y = -device x, image z = device z.
-// Throws std::invalid_argument unless the string is three letters naming x, y, z once each.
-Eigen::Matrix3d axis_map_from_orientation(std::string_view orientation);
+// Letter strings: character i names the input axis that becomes output axis i, uppercase as is,
+// lowercase negated ("YxZ": out = (in_y, -in_x, in_z)). Two frames use them:
+//
+// - signed_permutation_from_letters: the plain rule, output = our camera frame. Internal only.
+// - Gyroflow orientation strings (`.gcsv` `orientation`, --orientation, calibration files): the
+//   output is Gyroflow's frame, x = image up, y = image left, z = backward (telemetry-parser
+//   tags_impl.rs, gyroflow frame_transform.rs). Our frame is then (-g_y, -g_x, -g_z), so
+//   M = G * P(letters) with G = [[0,-1,0],[-1,0,0],[0,0,-1]]. Physical camera-frame rates are
+//   "yxz"; a landscape phone's device axes (x up, y left, z out of the screen) are "XYZ";
+//   Gyroflow's default for a missing line is "xzY".
+//
+// Both throw std::invalid_argument unless the string is three letters naming x, y, z once each.
+Eigen::Matrix3d signed_permutation_from_letters(std::string_view letters);
 // The inverse; throws std::invalid_argument unless M is a signed permutation matrix.
-std::string orientation_from_axis_map(const Eigen::Matrix3d& map);
+std::string letters_from_signed_permutation(const Eigen::Matrix3d& map);
+
+Eigen::Matrix3d camera_map_from_orientation(std::string_view gyroflow_orientation);
+std::string orientation_from_camera_map(const Eigen::Matrix3d& map);
+// Gyroflow's frame in ours: v_camera = gyroflow_to_camera() * v_gyroflow (the matrix is its own
+// inverse).
+Eigen::Matrix3d gyroflow_to_camera();
+// What Gyroflow assumes when a .gcsv has no orientation line.
+inline constexpr std::string_view kGyroflowDefaultOrientation = "xzY";
+// How dvs labels files that already hold physical camera-frame rates.
+inline constexpr std::string_view kCameraFrameOrientation = "yxz";
+
 // True for a matrix whose rows and columns each hold exactly one +-1.
 bool is_signed_permutation(const Eigen::Matrix3d& map);
 

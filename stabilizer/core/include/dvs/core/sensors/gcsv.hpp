@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "dvs/core/sensors/axis_map.hpp"
 #include "dvs/core/sensors/sensor_log_builder.hpp"
 
 namespace dvs::core {
@@ -18,30 +19,36 @@ namespace dvs::core {
 //   t,gx,gy,gz[,ax,ay,az[,mx,my,mz]]   (first column may be "time")
 //   rows of integers or decimals: t * tscale = s, g * gscale = rad/s, a * ascale = g.
 // Time 0 is the video's first frame, shifted by GcsvOptions::time_offset_ns.
+// Axes as Gyroflow reads them (axis_map.hpp): letter i of `orientation` names the column that feeds
+// Gyroflow's axis i (x up, y left, z back), lowercase negated; the rates are right-handed. The
+// parser hands out physical camera-frame rates (x right, y down, z forward). Rows may end in a
+// comma (MotionCam); a key with an empty value keeps its default; frame_readout_direction 2 and 3
+// are refused.
 struct GcsvMetadata {
   std::string magic;  // first line
   std::string version;
   std::string id;
-  std::string orientation = "XYZ";
+  std::string orientation = std::string(kGyroflowDefaultOrientation);  // when the file has none
+  bool orientation_given = false;
   double tscale = 0.001;  // Gyroflow's default (ms)
   double gscale = 1.0;
   double ascale = 1.0;
   double mscale = 1.0;
   std::optional<double> frame_readout_time_ms;
   int frame_readout_direction = 0;  // 0 top->bottom, 1 bottom->top, 2 left->right, 3 right->left
-  std::map<std::string, std::string> other;  // every other key, as written
+  std::map<std::string, std::string> other;  // every other key, as written (lensprofile, ...)
   std::vector<std::string> columns;          // the header row
 };
 
 struct GcsvSample {
   TimeNs t_ns = 0;
-  Eigen::Vector3d gyro = Eigen::Vector3d::Zero();  // rad/s, image frame
-  std::optional<Eigen::Vector3d> accel;            // g, image frame
-  std::optional<Eigen::Vector3d> mag;              // scaled, image frame
+  Eigen::Vector3d gyro = Eigen::Vector3d::Zero();  // rad/s, physical, camera frame
+  std::optional<Eigen::Vector3d> accel;            // g, camera frame
+  std::optional<Eigen::Vector3d> mag;              // scaled, camera frame
 };
 
 struct GcsvOptions {
-  // Overrides the file's orientation string when set.
+  // Overrides the file's orientation string when set: v_camera = axis_map * v_file.
   std::optional<Eigen::Matrix3d> axis_map;
   TimeNs time_offset_ns = 0;  // added to every time
   SensorLimits limits;
@@ -91,13 +98,14 @@ GcsvLog parse_gcsv_text(std::string_view text, const std::string& name,
 
 struct GcsvWriteOptions {
   std::string id = "dvs";
-  std::string orientation = "XYZ";  // the device frame to write in (inverse-mapped from image)
+  // Gyroflow orientation of the columns written; the default stores camera-frame rates as they are.
+  std::string orientation = std::string(kCameraFrameOrientation);
   std::optional<double> frame_readout_time_ms;
   int frame_readout_direction = 0;
 };
-// Writes log.gyro (image-frame rad/s) as a .gcsv v1.3: times as integer ns (tscale 1e-9) relative
-// to `time_zero_ns` (the first video frame), rates with 17 digits. accel, if not empty, must match
-// log.gyro in length.
+// Writes log.gyro (physical camera-frame rad/s) as a .gcsv v1.3: times as integer ns (tscale 1e-9)
+// relative to `time_zero_ns` (the first video frame), rates with 17 digits. accel, if not empty,
+// must match log.gyro in length.
 void write_gcsv(const std::string& path, const SensorLog& log, const GcsvWriteOptions& options,
                 TimeNs time_zero_ns = 0, const std::vector<Eigen::Vector3d>& accel = {});
 std::string format_gcsv(const SensorLog& log, const GcsvWriteOptions& options,

@@ -20,9 +20,10 @@ namespace dvs::core {
 // id (or of the nearest frame when the id is unknown); OIS offsets are scaled by
 // frame width / active_array_width.
 struct PaperDatasetOptions {
-  // The device axes are swapped: image = (wy, wx, wz). Note this is a reflection (det -1), kept
-  // because it is what the reference implementation does.
-  Eigen::Matrix3d axis_map = (Eigen::Matrix3d() << 0, 1, 0, 1, 0, 0, 0, 0, 1).finished();
+  // Physical camera-frame rates from the Pixel 4's device axes: camera = (-wy, -wx, -wz), a proper
+  // rotation. (The reference swaps to (wy, wx, wz) and integrates with the opposite sign, which
+  // is the same motion.)
+  Eigen::Matrix3d axis_map = (Eigen::Matrix3d() << 0, -1, 0, -1, 0, 0, 0, 0, -1).finished();
   double active_array_width = 4032.0;
   Intrinsics intrinsics{1511.8, 1511.8, 960.0, 540.0, 1920, 1080};
   SensorLimits limits;
