@@ -15,6 +15,8 @@ add_library(dvs_engine STATIC
   src/ops/linear_reference.cpp
   src/ops/lstm.cpp
   src/ops/lstm_reference.cpp
+  src/ops/gemm.cpp
+  src/ops/gemm_reference.cpp
   src/autodiff/tape.cpp
   src/nn/init.cpp
   src/nn/layers.cpp
@@ -32,6 +34,13 @@ dvs_add_simd_kernels(dvs_engine
   src/ops/elementwise.kernel.cpp
   src/ops/linear.kernel.cpp
   src/ops/lstm.kernel.cpp
+  src/ops/gemm.kernel.cpp
 )
+# Test-only: DVS_FAULT_KERNEL=<name> then negates one backward kernel's output (src/ops/fault.hpp),
+# to show that the tests catch a broken kernel. Never on in a normal or CI build.
+option(DVS_FAULT_INJECTION "test-only: let DVS_FAULT_KERNEL=<name> break a backward kernel" OFF)
+if(DVS_FAULT_INJECTION)
+  target_compile_definitions(dvs_engine PRIVATE DVS_FAULT_INJECTION=1)
+endif()
 target_include_directories(dvs_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dvs_engine PUBLIC dvs::xsimd PRIVATE dvs_warnings)

@@ -172,6 +172,98 @@ void register_layers(Bench& b) {
   linear("head/fc256to4", b.net.fc2, false);
 }
 
+// Backward of each layer alone, as training runs it: the forward on a recording tape (the
+// layer's input requires grad except for the first conv, whose input is the flow), a gradient
+// seeded on the output, and only tape.backward() timed. ms = backward per call.
+void run_backward(benchmark::State& state, const std::function<Var(Tape&)>& forward) {
+  Tape tape(true);
+  auto once = [&]() {
+    tape.clear();
+    const Var y = forward(tape);
+    float* g = tape.grad(y);
+    const std::size_t n = static_cast<std::size_t>(tape.shape(y).numel());
+    for (std::size_t i = 0; i < n; ++i) {
+      g[i] = (i % 3 == 0) ? -0.5f : 1.0f;
+    }
+    const double t0 = thread_seconds();
+    tape.backward();
+    return thread_seconds() - t0;
+  };
+  once();
+  once();
+  double seconds = 0;
+  for (auto _ : state) {
+    seconds += once();
+  }
+  state.counters["ms"] = seconds / double(state.iterations()) * 1e3;
+}
+
+// An input that requires grad (so the layer computes its input gradient, as inside the net).
+Var trainable_input(Tape& tape, const std::vector<float>& x, const Shape& s) {
+  const Var v = tape.make(s, true);
+  std::memcpy(tape.mutable_data(v), x.data(), x.size() * sizeof(float));
+  return v;
+}
+
+void register_backward(Bench& b) {
+  const nn::NetworkConfig& c = b.config;
+  for (std::size_t i = 0; i < c.conv_channels.size(); ++i) {
+    const int cin = i == 0 ? c.in_channels : c.conv_channels[i - 1];
+    const int h = c.stage_h(int(i)), w = c.stage_w(int(i));
+    const bool pooled = i + 1 < c.conv_channels.size();
+    const std::string name = "backward/stage" + std::to_string(i) + "/conv" + std::to_string(cin) +
+                             "to" + std::to_string(c.conv_channels[i]) + "_" + std::to_string(h) +
+                             "x" + std::to_string(w) + (pooled ? "_relu_pool" : "_relu");
+    benchmark::RegisterBenchmark(name.c_str(), [&b, i, cin, h, w, pooled](benchmark::State& st) {
+      nn::Rng rng(5);
+      std::vector<float> x(std::size_t(cin) * h * w);
+      for (auto& v : x) {
+        v = rng.uniform(-1.0f, 1.0f);
+      }
+      run_backward(st, [&](Tape& tape) {
+        const Shape s = Shape::nchw(1, cin, h, w);
+        const Var in = i == 0 ? tape.constant(x.data(), s) : trainable_input(tape, x, s);
+        return pooled ? b.net.convs[i].forward_relu_pool(tape, in, b.config.pool)
+                      : b.net.convs[i].forward(tape, in, true);
+      });
+    });
+  }
+  auto linear = [](const std::string& name, const nn::Linear& layer, bool relu) {
+    benchmark::RegisterBenchmark(name.c_str(), [&layer, relu](benchmark::State& st) {
+      std::vector<float> x(std::size_t(layer.in), 0.5f);
+      run_backward(st, [&](Tape& tape) {
+        return layer.forward(tape, trainable_input(tape, x, Shape::nc(1, layer.in)), relu);
+      });
+    });
+  };
+  linear("backward/encoder_fc128to64_relu", b.net.code_fc, true);
+  for (std::size_t i = 0; i < b.net.cells.size(); ++i) {
+    for (int n : {1, 16}) {
+      const auto& cell = b.net.cells[i];
+      const std::string name = "backward/lstm" + std::to_string(i) + "_" + std::to_string(cell.in) +
+                               "to" + std::to_string(cell.hidden) + "_b" + std::to_string(n);
+      benchmark::RegisterBenchmark(name.c_str(), [&cell, n](benchmark::State& st) {
+        nn::Rng rng(9);
+        std::vector<float> x(std::size_t(n) * cell.in), h(std::size_t(n) * cell.hidden),
+            cs(std::size_t(n) * cell.hidden);
+        for (auto* v : {&x, &h, &cs}) {
+          for (auto& e : *v) {
+            e = rng.uniform(-0.5f, 0.5f);
+          }
+        }
+        run_backward(st, [&](Tape& tape) {
+          const auto out = cell.forward(tape, trainable_input(tape, x, Shape::nc(n, cell.in)),
+                                        {trainable_input(tape, h, Shape::nc(n, cell.hidden)),
+                                         trainable_input(tape, cs, Shape::nc(n, cell.hidden))});
+          return out.h;
+        });
+      });
+    }
+  }
+  linear("backward/head_fc512to256_relu", b.net.fc1, true);
+  linear("backward/head_fc256to4", b.net.fc2, false);
+}
+
 double step_flops(const nn::NetworkConfig& c, int n) {
   double f = 0;
   for (std::size_t i = 0; i < c.conv_channels.size(); ++i) {
@@ -330,6 +422,7 @@ int main(int argc, char** argv) {
               std::string(dvs::simd::level_name(dvs::simd::best_level())).c_str(), peak_seconds,
               b.peak);
   register_layers(b);
+  register_backward(b);
   register_steps(b);
   int n = static_cast<int>(rest.size());
   benchmark::Initialize(&n, rest.data());

@@ -9,7 +9,8 @@ dvs_add_test(engine_kernel_tests
   LABELS engine)
 
 dvs_add_test(engine_autodiff_tests
-  SOURCES network_test.cpp weights_file_test.cpp optimizer_test.cpp adam_state_test.cpp
+  SOURCES network_test.cpp tape_gradient_test.cpp weights_file_test.cpp optimizer_test.cpp
+          adam_state_test.cpp
   LIBS dvs_engine
   LABELS engine)
 

@@ -2,8 +2,11 @@
 // parameter kind, SIMD backend against reference backend, determinism, and a long sequence.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #include "dvs/engine/autodiff/tape.hpp"
@@ -76,6 +79,23 @@ double run_clip(Network& net, Tape& tape, const Clip& clip, bool backward) {
   return loss;
 }
 
+// Step and tolerance per tensor. Away from the encoder a large step keeps the float rounding of
+// the loss small against the gradient (relative errors reached: <= 5e-3, the ReLU of fc1 the
+// largest). A step in an encoder conv moves many ReLU and max-pool kinks downstream, so those
+// take a smaller step, whose rounding noise is ~1e-2 of their small (~5e-3) gradients. Both
+// tolerances stay far below the error of a zero (1), sign-flipped (2) or 10 % mis-scaled (0.1)
+// gradient.
+struct GradCheck {
+  float eps;
+  double tol;
+};
+GradCheck grad_check_for(const Parameter& p) {
+  if (p.name.rfind("encoder.conv", 0) == 0) {
+    return {3e-3f, 5e-2};
+  }
+  return {1e-2f, 2e-2};
+}
+
 TEST(Network, ReferenceShapesOfDesign) {
   const NetworkConfig c;
   EXPECT_EQ(c.stage_h(1), 67);
@@ -103,7 +123,10 @@ TEST(Network, WholeNetworkGradientMatchesFiniteDifferencesOverUnrolledSteps) {
   }
   Tape probe(false, Backend{simd::best_level(), true});
   auto loss = [&] { return run_clip(net, probe, clip, false); };
+  // Every parameter tensor on its own scale (see expect_gradient_scaled): a zero, sign-flipped or
+  // mis-scaled gradient of any one tensor fails (grad_check_for: the step and tolerance).
   std::size_t i = 0;
+  double worst = 0.0;
   for (Parameter* p : net.parameters()) {
     // Bump the version so the packed LSTM weights follow each perturbation.
     float* data = p->value.data();
@@ -113,7 +136,40 @@ TEST(Network, WholeNetworkGradientMatchesFiniteDifferencesOverUnrolledSteps) {
       ++p->version;
       return loss();
     };
-    testing::expect_gradient(p->name, data, n, analytic[i++], versioned_loss, 2e-3f, 2e-2, stride);
+    const GradCheck g = grad_check_for(*p);
+    const double rel = testing::expect_gradient_scaled(p->name, data, n, analytic[i++],
+                                                       versioned_loss, g.eps, g.tol, stride);
+    std::printf("  %-22s relative error %.2e\n", p->name.c_str(), rel);
+    worst = std::max(worst, rel);
+  }
+  std::printf("  worst over all tensors: %.2e\n", worst);
+}
+
+// The same check through the optimized kernels (the SIMD backend training uses), at every level.
+TEST(Network, WholeNetworkSimdGradientMatchesFiniteDifferences) {
+  Network net(small_config());
+  net.init(5);
+  const Clip clip = make_clip(net.config(), 2, 3, 99);
+  for (simd::Level level : testing::runnable_levels()) {
+    Tape tape(true, Backend{level, false});
+    run_clip(net, tape, clip, true);
+    std::vector<std::vector<float>> analytic;
+    for (Parameter* p : net.parameters()) {
+      analytic.emplace_back(p->grad.data(), p->grad.data() + p->grad.numel());
+    }
+    Tape probe(false, Backend{level, false});
+    std::size_t i = 0;
+    for (Parameter* p : net.parameters()) {
+      const std::size_t n = static_cast<std::size_t>(p->value.numel());
+      auto versioned_loss = [&] {
+        ++p->version;
+        return run_clip(net, probe, clip, false);
+      };
+      const GradCheck g = grad_check_for(*p);
+      testing::expect_gradient_scaled(std::string(simd::level_name(level)) + " " + p->name,
+                                      p->value.data(), n, analytic[i++], versioned_loss, g.eps,
+                                      g.tol, n > 60 ? n / 15 : 1);
+    }
   }
 }
 

@@ -17,7 +17,7 @@
 namespace dvs::engine::ops {
 namespace {
 
-using testing::expect_gradient;
+using testing::expect_gradient_scaled;
 using testing::TestRng;
 using testing::weighted_sum;
 
@@ -35,9 +35,9 @@ TEST(OpGradient, Conv3x3) {
   };
   std::vector<float> dx(x.size()), dw(w.size()), db(b.size());
   conv3x3_backward_reference(s, x.data(), w.data(), r.data(), dx.data(), dw.data(), db.data());
-  expect_gradient("conv dx", x.data(), x.size(), dx, loss, 1e-2f, 2e-3);
-  expect_gradient("conv dw", w.data(), w.size(), dw, loss, 1e-2f, 2e-3);
-  expect_gradient("conv db", b.data(), b.size(), db, loss, 1e-2f, 2e-3);
+  expect_gradient_scaled("conv dx", x.data(), x.size(), dx, loss, 1e-2f, 2e-3);
+  expect_gradient_scaled("conv dw", w.data(), w.size(), dw, loss, 1e-2f, 2e-3);
+  expect_gradient_scaled("conv db", b.data(), b.size(), db, loss, 1e-2f, 2e-3);
 }
 
 TEST(OpGradient, MaxPoolRoutesToArgmax) {
@@ -59,13 +59,13 @@ TEST(OpGradient, MaxPoolRoutesToArgmax) {
   loss();
   std::vector<float> dx(x.size());
   maxpool_backward_reference(s, r.data(), arg.data(), dx.data());
-  expect_gradient("maxpool dx", x.data(), x.size(), dx, loss, 1e-3f, 1e-3);
+  expect_gradient_scaled("maxpool dx", x.data(), x.size(), dx, loss, 1e-3f, 1e-3);
   // The optimized backward, at every level, against the same finite differences.
   for (simd::Level level : testing::runnable_levels()) {
     std::vector<float> dxl(x.size());
     maxpool_backward(s, r.data(), arg.data(), dxl.data(), level);
-    expect_gradient("maxpool dx " + std::string(simd::level_name(level)), x.data(), x.size(), dxl,
-                    loss, 1e-3f, 1e-3);
+    expect_gradient_scaled("maxpool dx " + std::string(simd::level_name(level)), x.data(), x.size(),
+                           dxl, loss, 1e-3f, 1e-3);
   }
 }
 
@@ -93,7 +93,7 @@ TEST(OpGradient, FusedConvReluPoolBackwardThroughUnfusedPieces) {
   maxpool_backward_reference(ps, r.data(), arg.data(), dconv.data());
   relu_backward_reference(conv.data(), dconv.data(), dmask.data(), conv.size());
   conv3x3_backward_reference(s, x.data(), w.data(), dmask.data(), nullptr, dw.data(), nullptr);
-  expect_gradient("conv-relu-pool dw", w.data(), w.size(), dw, loss, 1e-3f, 5e-3);
+  expect_gradient_scaled("conv-relu-pool dw", w.data(), w.size(), dw, loss, 1e-3f, 5e-3);
 }
 
 TEST(OpGradient, Relu) {
@@ -111,7 +111,7 @@ TEST(OpGradient, Relu) {
   loss();
   std::vector<float> dx(50);
   relu_backward_reference(y.data(), r.data(), dx.data(), 50);
-  expect_gradient("relu dx", x.data(), x.size(), dx, loss, 1e-3f, 1e-3);
+  expect_gradient_scaled("relu dx", x.data(), x.size(), dx, loss, 1e-3f, 1e-3);
 }
 
 TEST(OpGradient, Linear) {
@@ -128,9 +128,9 @@ TEST(OpGradient, Linear) {
   };
   std::vector<float> dx(x.size()), dw(w.size()), db(b.size());
   linear_backward_reference(s, x.data(), w.data(), r.data(), dx.data(), dw.data(), db.data());
-  expect_gradient("linear dx", x.data(), x.size(), dx, loss, 1e-2f, 1e-3);
-  expect_gradient("linear dw", w.data(), w.size(), dw, loss, 1e-2f, 1e-3);
-  expect_gradient("linear db", b.data(), b.size(), db, loss, 1e-2f, 1e-3);
+  expect_gradient_scaled("linear dx", x.data(), x.size(), dx, loss, 1e-2f, 1e-3);
+  expect_gradient_scaled("linear dw", w.data(), w.size(), dw, loss, 1e-2f, 1e-3);
+  expect_gradient_scaled("linear db", b.data(), b.size(), db, loss, 1e-2f, 1e-3);
 }
 
 TEST(OpGradient, Concat) {
@@ -145,8 +145,8 @@ TEST(OpGradient, Concat) {
   };
   std::vector<float> da(a.size()), db(b.size());
   concat_backward_reference(r.data(), 3, 5, da.data(), db.data(), 2);
-  expect_gradient("concat da", a.data(), a.size(), da, loss, 1e-2f, 1e-4);
-  expect_gradient("concat db", b.data(), b.size(), db, loss, 1e-2f, 1e-4);
+  expect_gradient_scaled("concat da", a.data(), a.size(), da, loss, 1e-2f, 1e-4);
+  expect_gradient_scaled("concat db", b.data(), b.size(), db, loss, 1e-2f, 1e-4);
 }
 
 TEST(OpGradient, QuaternionNormalize) {
@@ -164,7 +164,7 @@ TEST(OpGradient, QuaternionNormalize) {
   quat_normalize_backward_reference(q.data(), r.data(), dq.data(), 3);
   // Rows 0 and 1 by finite differences; row 2 is the identity by definition.
   std::vector<float> first(dq.begin(), dq.begin() + 8);
-  expect_gradient("normalize dq", q.data(), 8, first, loss, 1e-3f, 2e-3);
+  expect_gradient_scaled("normalize dq", q.data(), 8, first, loss, 1e-3f, 2e-3);
   for (int i = 8; i < 12; ++i) {
     EXPECT_EQ(dq[i], r[i]);
   }
@@ -173,8 +173,8 @@ TEST(OpGradient, QuaternionNormalize) {
     std::vector<float> dql(12);
     quat_normalize_backward(q.data(), r.data(), dql.data(), 3, level);
     std::vector<float> head(dql.begin(), dql.begin() + 8);
-    expect_gradient("normalize dq " + std::string(simd::level_name(level)), q.data(), 8, head, loss,
-                    1e-3f, 2e-3);
+    expect_gradient_scaled("normalize dq " + std::string(simd::level_name(level)), q.data(), 8,
+                           head, loss, 1e-3f, 2e-3);
     for (int i = 8; i < 12; ++i) {
       EXPECT_EQ(dql[i], r[i]);
     }
@@ -206,31 +206,47 @@ TEST(OpGradient, LstmCell) {
   lstm_backward_reference(s, x.data(), h.data(), c.data(), wi.data(), wh.data(), gates.data(),
                           co.data(), rh.data(), rc.data(), dx.data(), dh.data(), dc.data(),
                           dwi.data(), dwh.data(), dbi.data(), dbh.data(), scratch.data());
-  expect_gradient("lstm dx", x.data(), x.size(), dx, loss, 1e-3f, 2e-3);
-  expect_gradient("lstm dh", h.data(), h.size(), dh, loss, 1e-3f, 2e-3);
-  expect_gradient("lstm dc", c.data(), c.size(), dc, loss, 1e-3f, 2e-3);
-  expect_gradient("lstm dw_ih", wi.data(), wi.size(), dwi, loss, 1e-3f, 2e-3);
-  expect_gradient("lstm dw_hh", wh.data(), wh.size(), dwh, loss, 1e-3f, 2e-3);
-  expect_gradient("lstm db_ih", bi.data(), bi.size(), dbi, loss, 1e-3f, 2e-3);
-  expect_gradient("lstm db_hh", bh.data(), bh.size(), dbh, loss, 1e-3f, 2e-3);
-  // The optimized backward (gate gradients + SIMD GEMMs) agrees with the reference, from the
-  // unperturbed forward state.
+  expect_gradient_scaled("lstm dx", x.data(), x.size(), dx, loss, 1e-3f, 2e-3);
+  expect_gradient_scaled("lstm dh", h.data(), h.size(), dh, loss, 1e-3f, 2e-3);
+  expect_gradient_scaled("lstm dc", c.data(), c.size(), dc, loss, 1e-3f, 2e-3);
+  expect_gradient_scaled("lstm dw_ih", wi.data(), wi.size(), dwi, loss, 1e-3f, 2e-3);
+  expect_gradient_scaled("lstm dw_hh", wh.data(), wh.size(), dwh, loss, 1e-3f, 2e-3);
+  expect_gradient_scaled("lstm db_ih", bi.data(), bi.size(), dbi, loss, 1e-3f, 2e-3);
+  expect_gradient_scaled("lstm db_hh", bh.data(), bh.size(), dbh, loss, 1e-3f, 2e-3);
+  // The optimized backward (gate gradients in registers + blocked products) against the same
+  // finite differences, every output, at every level, and against the reference within the
+  // rounding of its sums (4H terms for dx and dh, n for the parameters).
   loss();
+  std::vector<float> scratch_simd(lstm_backward_scratch_floats(s));
   for (simd::Level level : testing::runnable_levels()) {
+    const std::string at(simd::level_name(level));
     std::vector<float> ex(x.size()), eh(h.size()), ec(c.size()), ewi(wi.size()), ewh(wh.size()),
         ebi(bi.size()), ebh(bh.size());
     lstm_backward(s, x.data(), h.data(), c.data(), wi.data(), wh.data(), gates.data(), co.data(),
                   rh.data(), rc.data(), ex.data(), eh.data(), ec.data(), ewi.data(), ewh.data(),
-                  ebi.data(), ebh.data(), scratch.data(), level);
-    for (std::size_t i = 0; i < ewi.size(); ++i) {
-      ASSERT_NEAR(ewi[i], dwi[i], 1e-5 * (1 + std::abs(dwi[i])) + 1e-4 * std::abs(dwi[i]));
+                  ebi.data(), ebh.data(), scratch_simd.data(), level);
+    const double bx = testing::accumulation_bound(4.0 * H + 1, 4.0 * H + 1.0) + 1e-5;
+    const double bp = testing::accumulation_bound(s.n + 1.0, s.n + 1.0) + 1e-5;
+    struct Out {
+      const char* name;
+      const std::vector<float>& got;
+      const std::vector<float>& ref;
+      double tol;
+    };
+    for (const Out& o : {Out{"dx", ex, dx, bx}, Out{"dh", eh, dh, bx}, Out{"dc", ec, dc, 1e-5},
+                         Out{"dw_ih", ewi, dwi, bp}, Out{"dw_hh", ewh, dwh, bp},
+                         Out{"db_ih", ebi, dbi, bp}, Out{"db_hh", ebh, dbh, bp}}) {
+      for (std::size_t i = 0; i < o.ref.size(); ++i) {
+        ASSERT_NEAR(o.got[i], o.ref[i], o.tol) << at << " " << o.name << " " << i;
+      }
     }
-    for (std::size_t i = 0; i < ex.size(); ++i) {
-      ASSERT_NEAR(ex[i], dx[i], 1e-5 + 1e-4 * std::abs(dx[i]));
-    }
-    for (std::size_t i = 0; i < ec.size(); ++i) {
-      ASSERT_NEAR(ec[i], dc[i], 1e-6);
-    }
+    testing::expect_gradient_scaled(at + " lstm dx", x.data(), x.size(), ex, loss, 1e-2f, 1e-3);
+    testing::expect_gradient_scaled(at + " lstm dh", h.data(), h.size(), eh, loss, 1e-2f, 1e-3);
+    testing::expect_gradient_scaled(at + " lstm dc", c.data(), c.size(), ec, loss, 1e-2f, 1e-3);
+    testing::expect_gradient_scaled(at + " lstm dw_hh", wh.data(), wh.size(), ewh, loss, 1e-2f,
+                                    1e-3);
+    testing::expect_gradient_scaled(at + " lstm db_hh", bh.data(), bh.size(), ebh, loss, 1e-2f,
+                                    1e-3);
   }
 }
 

@@ -4,10 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "dvs/engine/ops/conv.hpp"
 #include "dvs/engine/ops/elementwise.hpp"
+#include "dvs/engine/ops/gemm.hpp"
 #include "dvs/engine/ops/linear.hpp"
 #include "dvs/engine/ops/lstm.hpp"
 #include "dvs/engine/ops/pool.hpp"
@@ -372,6 +374,215 @@ TEST(LstmKernel, FusedPackedForwardMatchesReference) {
       }
       for (std::size_t i = 0; i < og.size(); ++i) {
         ASSERT_NEAR(og[i], rg[i], tol) << simd::level_name(level) << " gate " << i;
+      }
+    }
+  }
+}
+
+TEST(LstmKernel, BackwardMatchesReferenceAtEveryLevel) {
+  TestRng rng(70);
+  const std::vector<LstmShape> shapes = {{1, 1, 1},   {1, 156, 32}, {3, 7, 5},  {5, 20, 17},
+                                         {16, 9, 48}, {2, 33, 31},  {7, 64, 64}};
+  for (const LstmShape& s : shapes) {
+    const std::size_t H = std::size_t(s.hidden), G = 4 * H;
+    const auto x = rng.vec(std::size_t(s.n) * s.in);
+    const auto h = rng.vec(std::size_t(s.n) * H);
+    const auto c = rng.vec(std::size_t(s.n) * H);
+    const auto wi = rng.vec(G * s.in);
+    const auto wh = rng.vec(G * H);
+    const auto bi = rng.vec(G);
+    const auto bh = rng.vec(G);
+    const auto gh = rng.vec(std::size_t(s.n) * H);
+    const auto gc = rng.vec(std::size_t(s.n) * H);
+    std::vector<float> ho(s.n * H), co(s.n * H), gates(s.n * G);
+    lstm_forward_reference(s, x.data(), h.data(), c.data(), wi.data(), wh.data(), bi.data(),
+                           bh.data(), ho.data(), co.data(), gates.data());
+    // Accumulating outputs start non-zero; dh_out or dc_out may be absent.
+    for (int absent = 0; absent < 3; ++absent) {
+      const float* dho = absent == 1 ? nullptr : gh.data();
+      const float* dco = absent == 2 ? nullptr : gc.data();
+      std::vector<float> rx(x.size(), 0.1f), rh(h.size(), 0.2f), rc(c.size(), 0.3f),
+          rwi(wi.size(), 0.4f), rwh(wh.size(), 0.5f), rbi(G, 0.6f), rbh(G, 0.7f), rs(s.n * G);
+      lstm_backward_reference(s, x.data(), h.data(), c.data(), wi.data(), wh.data(), gates.data(),
+                              co.data(), dho, dco, rx.data(), rh.data(), rc.data(), rwi.data(),
+                              rwh.data(), rbi.data(), rbh.data(), rs.data());
+      // |dG| <= 1 + |dh| + |dc|: products of weights in [-1, 1] with it bound each term by ~3.
+      const double bx = accumulation_bound(G + 1.0, 3.0 * G + 1.0);
+      const double bp = accumulation_bound(s.n + 1.0, 3.0 * s.n + 1.0);
+      for (simd::Level level : runnable_levels()) {
+        std::vector<float> ex(x.size(), 0.1f), eh(h.size(), 0.2f), ec(c.size(), 0.3f),
+            ewi(wi.size(), 0.4f), ewh(wh.size(), 0.5f), ebi(G, 0.6f), ebh(G, 0.7f);
+        std::vector<float> scratch(lstm_backward_scratch_floats(s));
+        lstm_backward(s, x.data(), h.data(), c.data(), wi.data(), wh.data(), gates.data(),
+                      co.data(), dho, dco, ex.data(), eh.data(), ec.data(), ewi.data(), ewh.data(),
+                      ebi.data(), ebh.data(), scratch.data(), level);
+        const std::string at = std::string(simd::level_name(level)) + " n=" + std::to_string(s.n) +
+                               " in=" + std::to_string(s.in) + " H=" + std::to_string(s.hidden);
+        for (std::size_t i = 0; i < ex.size(); ++i) {
+          ASSERT_NEAR(ex[i], rx[i], bx) << at << " dx " << i;
+        }
+        for (std::size_t i = 0; i < eh.size(); ++i) {
+          ASSERT_NEAR(eh[i], rh[i], bx) << at << " dh " << i;
+          ASSERT_NEAR(ec[i], rc[i], 1e-5) << at << " dc " << i;
+        }
+        for (std::size_t i = 0; i < ewi.size(); ++i) {
+          ASSERT_NEAR(ewi[i], rwi[i], bp) << at << " dw_ih " << i;
+        }
+        for (std::size_t i = 0; i < ewh.size(); ++i) {
+          ASSERT_NEAR(ewh[i], rwh[i], bp) << at << " dw_hh " << i;
+        }
+        for (std::size_t i = 0; i < G; ++i) {
+          ASSERT_NEAR(ebi[i], rbi[i], bp) << at << " db_ih " << i;
+          ASSERT_NEAR(ebh[i], rbh[i], bp) << at << " db_hh " << i;
+        }
+      }
+    }
+  }
+}
+
+TEST(LstmKernel, WeightGradientOfStackedStepsIsTheSumOverSteps) {
+  // Training's split: per step the input gradients (gate gradients in place), then one
+  // weight-gradient product over all steps' stacked rows = the sum of the per-step references.
+  TestRng rng(71);
+  const LstmShape step{3, 13, 21};
+  const int steps = 5;
+  const std::size_t H = std::size_t(step.hidden), G = 4 * H;
+  const auto wi = rng.vec(G * step.in);
+  const auto wh = rng.vec(G * H);
+  const auto bi = rng.vec(G);
+  const auto bh = rng.vec(G);
+  const std::size_t rows = std::size_t(steps) * step.n;
+  const auto x = rng.vec(rows * step.in);
+  const auto h = rng.vec(rows * H);
+  const auto c = rng.vec(rows * H);
+  const auto gh = rng.vec(rows * H);
+  std::vector<float> ho(rows * H), co(rows * H), gates(rows * G);
+  const LstmShape all{static_cast<int>(rows), step.in, step.hidden};
+  lstm_forward_reference(all, x.data(), h.data(), c.data(), wi.data(), wh.data(), bi.data(),
+                         bh.data(), ho.data(), co.data(), gates.data());
+  std::vector<float> rwi(wi.size()), rwh(wh.size()), rbi(G), rbh(G), rs(step.n * G);
+  for (int t = 0; t < steps; ++t) {
+    const std::size_t r0 = std::size_t(t) * step.n;
+    lstm_backward_reference(step, x.data() + r0 * step.in, h.data() + r0 * H, c.data() + r0 * H,
+                            wi.data(), wh.data(), gates.data() + r0 * G, co.data() + r0 * H,
+                            gh.data() + r0 * H, nullptr, nullptr, nullptr, nullptr, rwi.data(),
+                            rwh.data(), rbi.data(), rbh.data(), rs.data());
+  }
+  const double bp = accumulation_bound(rows + 1.0, 3.0 * rows + 1.0);
+  for (simd::Level level : runnable_levels()) {
+    std::vector<float> dg = gates;
+    std::vector<float> scratch(lstm_backward_inputs_scratch_floats(step) +
+                               lstm_backward_weights_scratch_floats(all));
+    for (int t = 0; t < steps; ++t) {
+      const std::size_t r0 = std::size_t(t) * step.n;
+      lstm_backward_inputs(step, wi.data(), wh.data(), c.data() + r0 * H, dg.data() + r0 * G,
+                           co.data() + r0 * H, gh.data() + r0 * H, nullptr, nullptr, nullptr,
+                           nullptr, scratch.data(), level);
+    }
+    std::vector<float> ewi(wi.size()), ewh(wh.size()), ebi(G), ebh(G);
+    lstm_backward_weights(all, dg.data(), x.data(), h.data(), ewi.data(), ewh.data(), ebi.data(),
+                          ebh.data(), scratch.data(), level);
+    for (std::size_t i = 0; i < ewi.size(); ++i) {
+      ASSERT_NEAR(ewi[i], rwi[i], bp) << simd::level_name(level) << " dw_ih " << i;
+    }
+    for (std::size_t i = 0; i < ewh.size(); ++i) {
+      ASSERT_NEAR(ewh[i], rwh[i], bp) << simd::level_name(level) << " dw_hh " << i;
+    }
+    for (std::size_t i = 0; i < G; ++i) {
+      ASSERT_NEAR(ebi[i], rbi[i], bp) << simd::level_name(level) << " db_ih " << i;
+      ASSERT_NEAR(ebh[i], rbh[i], bp) << simd::level_name(level) << " db_hh " << i;
+    }
+  }
+}
+
+TEST(GemmKernel, MatchesReferenceForBothLayoutsOfA) {
+  TestRng rng(72);
+  // Remainders of every register tile (rows 1..7, columns around each lane count) and depths.
+  const std::vector<GemmShape> shapes = {{1, 1, 1},    {1, 156, 2048}, {16, 156, 64}, {7, 33, 5},
+                                         {6, 64, 3},   {5, 17, 9},     {13, 48, 31},  {2, 3, 1},
+                                         {64, 512, 8}, {25, 100, 40}};
+  for (const GemmShape& s : shapes) {
+    for (bool transposed : {false, true}) {
+      // A(i, k): row-major [m][depth] or stored transposed [depth][m] (with padding in lda).
+      const std::size_t lda = transposed ? std::size_t(s.m) + 3 : std::size_t(s.depth) + 1;
+      const std::size_t a_row = transposed ? 1 : lda, a_col = transposed ? lda : 1;
+      const std::size_t ldb = std::size_t(s.n) + 2, ldc = std::size_t(s.n) + 5;
+      const auto a = rng.vec(lda * (transposed ? s.depth : s.m));
+      const auto b = rng.vec(ldb * s.depth);
+      const auto c0 = rng.vec(ldc * s.m);
+      auto ref = c0;
+      gemm_accumulate_reference(s, a.data(), a_row, a_col, b.data(), ldb, ref.data(), ldc);
+      const double tol = accumulation_bound(s.depth + 1.0, s.depth + 1.0);
+      for (simd::Level level : runnable_levels()) {
+        auto c = c0;
+        std::vector<float> scratch(gemm_scratch_floats(s));
+        gemm_accumulate(s, a.data(), a_row, a_col, b.data(), ldb, c.data(), ldc, scratch.data(),
+                        level);
+        for (int i = 0; i < s.m; ++i) {
+          for (std::size_t j = 0; j < ldc; ++j) {
+            const std::size_t at = std::size_t(i) * ldc + j;
+            if (j < std::size_t(s.n)) {
+              ASSERT_NEAR(c[at], ref[at], tol)
+                  << simd::level_name(level) << " m=" << s.m << " n=" << s.n << " depth=" << s.depth
+                  << " transposed=" << transposed << " " << i << "," << j;
+            } else {
+              ASSERT_EQ(c[at], c0[at]) << "wrote past column n";
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST(ConvKernel, FusedReluMaxPoolBackwardMatchesReference) {
+  TestRng rng(73);
+  std::vector<std::pair<Conv3x3Shape, int>> cases = {
+      {{1, 3, 5, 8, 8}, 4},   {{2, 4, 8, 9, 17}, 4},  {{1, 2, 3, 7, 33}, 2},
+      {{1, 5, 9, 12, 20}, 3}, {{1, 1, 1, 4, 4}, 4},   {{1, 8, 16, 16, 30}, 4},
+      {{2, 7, 33, 4, 7}, 4},  {{1, 3, 40, 9, 11}, 2}, {{1, 32, 64, 4, 7}, 4},
+      {{1, 2, 2, 5, 5}, 1},
+  };
+  if (!testing::light_mode()) {
+    cases.push_back({{2, 4, 8, 27, 48}, 4});
+  }
+  for (const auto& [s, k] : cases) {
+    const auto x = rng.vec(s.in_numel());
+    const auto w = rng.vec(s.weight_numel());
+    const auto b = rng.vec(s.cout, -0.2f, 0.2f);
+    const MaxPoolShape ps{s.n * s.cout, s.h, s.w, k};
+    const std::size_t pooled = std::size_t(ps.planes) * ps.out_h() * ps.out_w();
+    std::vector<float> y(pooled);
+    std::vector<std::uint8_t> arg(pooled);
+    std::vector<float> fwd_scratch(conv3x3_scratch_floats(s));
+    conv3x3_relu_maxpool_forward(s, k, x.data(), w.data(), b.data(), y.data(), arg.data(),
+                                 fwd_scratch.data());
+    auto dy = rng.vec(pooled);
+    dy[0] = 0.0f;
+    const auto dx0 = rng.vec(s.in_numel());
+    std::vector<float> rdx = dx0, rdw(s.weight_numel(), 0.5f), rdb(s.cout, 0.25f);
+    conv3x3_relu_maxpool_backward_reference(s, k, x.data(), w.data(), y.data(), dy.data(),
+                                            arg.data(), rdx.data(), rdw.data(), rdb.data());
+    std::vector<float> scratch(conv3x3_relu_maxpool_backward_scratch_floats(s));
+    for (simd::Level level : runnable_levels()) {
+      for (bool with_dx : {true, false}) {
+        SCOPED_TRACE(std::string(simd::level_name(level)) + (with_dx ? " with dx" : " no dx"));
+        std::vector<float> dx = dx0, dw(s.weight_numel(), 0.5f), db(s.cout, 0.25f);
+        conv3x3_relu_maxpool_backward(s, k, x.data(), w.data(), y.data(), dy.data(), arg.data(),
+                                      with_dx ? dx.data() : nullptr, dw.data(), db.data(),
+                                      scratch.data(), level);
+        // dx: at most 9 * cout terms; dweight and dbias: one term per window of the batch.
+        const double bx = accumulation_bound(9.0 * s.cout + 1, 9.0 * s.cout + 1.0);
+        const double bw = accumulation_bound(pooled + 1.0, pooled + 1.0);
+        for (std::size_t i = 0; i < dx.size(); ++i) {
+          ASSERT_NEAR(dx[i], with_dx ? rdx[i] : dx0[i], bx) << "dx " << i << " k=" << k;
+        }
+        for (std::size_t i = 0; i < dw.size(); ++i) {
+          ASSERT_NEAR(dw[i], rdw[i], bw) << "dw " << i << " cin=" << s.cin << " k=" << k;
+        }
+        for (int i = 0; i < s.cout; ++i) {
+          ASSERT_NEAR(db[i], rdb[i], bw) << "db " << i;
+        }
       }
     }
   }

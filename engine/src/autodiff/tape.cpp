@@ -103,11 +103,27 @@ void Tape::backward() {
       node.backward(*this, node);
     }
   }
+  // Deferred work may defer nothing new; the list is walked by index all the same.
+  for (std::size_t i = 0; i < deferred_.size(); ++i) {
+    begin_op();
+    deferred_[i].first(*this, deferred_[i].second);
+  }
+  deferred_.clear();
+}
+
+void Tape::defer(DeferredFn fn, const void* key) {
+  for (const auto& d : deferred_) {
+    if (d.first == fn && d.second == key) {
+      return;
+    }
+  }
+  deferred_.emplace_back(fn, key);
 }
 
 void Tape::clear() {
   values_.clear();
   nodes_.clear();
+  deferred_.clear();
   arena_.reset();
   temp_.reset();
 }

@@ -69,34 +69,18 @@ void conv_pool_backward(Tape& tape, const TapeNode& node) {
   const Var x{node.in[0]}, y{node.out[0]};
   const ops::Conv3x3Shape s = conv_shape(tape, x, layer);
   const int k = node.iarg;
-  const ops::MaxPoolShape ps{s.n * s.cout, s.h, s.w, k};
-  const std::size_t pooled = std::size_t(ps.planes) * ps.out_h() * ps.out_w();
-  // The pooled output is max(ReLU(conv)); its gradient reaches the window's argmax only where
-  // the output is positive.
-  float* gp = tape.temp(pooled);
-  const float* gy = tape.grad_or_null(y);
-  const float* yv = tape.data(y);
-  for (std::size_t i = 0; i < pooled; ++i) {
-    gp[i] = yv[i] > 0.0f ? gy[i] : 0.0f;
-  }
-  float* dconv = tape.temp(s.out_numel());
-  std::memset(dconv, 0, s.out_numel() * sizeof(float));
   const auto* argmax = static_cast<const std::uint8_t*>(node.saved);
+  float* dx = grad_if(tape, x);  // null for the first conv: its input is the flow
   if (tape.backend().reference) {
-    ops::maxpool_backward_reference(ps, gp, argmax, dconv);
-  } else {
-    ops::maxpool_backward(ps, gp, argmax, dconv, tape.backend().level);
+    ops::conv3x3_relu_maxpool_backward_reference(s, k, tape.data(x), layer.weight.value.data(),
+                                                 tape.data(y), tape.grad_or_null(y), argmax, dx,
+                                                 layer.weight.grad.data(), layer.bias.grad.data());
+    return;
   }
-  float* dx = grad_if(tape, x);
-  if (tape.backend().reference) {
-    ops::conv3x3_backward_reference(s, tape.data(x), layer.weight.value.data(), dconv, dx,
-                                    layer.weight.grad.data(), layer.bias.grad.data());
-  } else {
-    float* scratch = tape.temp(ops::conv3x3_backward_scratch_floats(s));
-    ops::conv3x3_backward(s, tape.data(x), layer.weight.value.data(), dconv, dx,
-                          layer.weight.grad.data(), layer.bias.grad.data(), scratch,
-                          tape.backend().level);
-  }
+  float* scratch = tape.temp(ops::conv3x3_relu_maxpool_backward_scratch_floats(s));
+  ops::conv3x3_relu_maxpool_backward(s, k, tape.data(x), layer.weight.value.data(), tape.data(y),
+                                     tape.grad_or_null(y), argmax, dx, layer.weight.grad.data(),
+                                     layer.bias.grad.data(), scratch, tape.backend().level);
 }
 
 // ---- linear (+ ReLU) ----
@@ -124,13 +108,60 @@ void linear_backward(Tape& tape, const TapeNode& node) {
 }
 
 // ---- LSTM cell ----
+// The saved buffer: the gate activations [n][4H], then one float that the SIMD backward sets to 1
+// once it has turned them into the gate gradients (kGatesReady), which the deferred weight
+// gradient gathers over every step of the tape.
+constexpr float kGatesReady = 1.0f;
+std::size_t lstm_saved_floats(int n, int hidden) {
+  return std::size_t(n) * 4 * hidden + 1;
+}
+
+void lstm_backward(Tape& tape, const TapeNode& node);
+
+// All steps of one cell at once: dW += dG^T [X | H] over the stacked rows of every step.
+void lstm_weight_gradients(Tape& tape, const void* key) {
+  const auto& l = *static_cast<const LstmCell*>(key);
+  const std::size_t G = 4 * std::size_t(l.hidden);
+  int rows = 0;
+  auto ready = [&](const TapeNode& node) {
+    if (node.backward != lstm_backward || node.op != key) {
+      return 0;
+    }
+    const int n = static_cast<int>(tape.shape(Var{node.in[0]})[0]);
+    return static_cast<const float*>(node.saved)[std::size_t(n) * G] == kGatesReady ? n : 0;
+  };
+  for (const TapeNode& node : tape.nodes()) {
+    rows += ready(node);
+  }
+  if (rows == 0) {
+    return;
+  }
+  const ops::LstmShape s{rows, l.in, l.hidden};
+  float* dg = tape.temp(std::size_t(rows) * G);
+  float* xs = tape.temp(std::size_t(rows) * l.in);
+  float* hs = tape.temp(std::size_t(rows) * l.hidden);
+  float* scratch = tape.temp(ops::lstm_backward_weights_scratch_floats(s));
+  std::size_t r = 0;
+  for (const TapeNode& node : tape.nodes()) {
+    const std::size_t n = static_cast<std::size_t>(ready(node));
+    if (n == 0) {
+      continue;
+    }
+    std::memcpy(dg + r * G, node.saved, n * G * sizeof(float));
+    std::memcpy(xs + r * l.in, tape.data(Var{node.in[0]}), n * l.in * sizeof(float));
+    std::memcpy(hs + r * l.hidden, tape.data(Var{node.in[1]}), n * l.hidden * sizeof(float));
+    r += n;
+  }
+  ops::lstm_backward_weights(s, dg, xs, hs, l.w_ih.grad.data(), l.w_hh.grad.data(),
+                             l.b_ih.grad.data(), l.b_hh.grad.data(), scratch, tape.backend().level);
+}
+
 void lstm_backward(Tape& tape, const TapeNode& node) {
   const auto& layer = *static_cast<const LstmCell*>(node.op);
   const Var x{node.in[0]}, h{node.in[1]}, c{node.in[2]};
   const Var h_out{node.out[0]}, c_out{node.out[1]};
   const ops::LstmShape s{static_cast<int>(tape.shape(x)[0]), layer.in, layer.hidden};
-  float* scratch = tape.temp(std::size_t(s.n) * 4 * s.hidden);
-  const float* gates = static_cast<const float*>(node.saved);
+  float* gates = static_cast<float*>(node.saved);
   float* dx = grad_if(tape, x);
   float* dh = grad_if(tape, h);
   float* dc = grad_if(tape, c);
@@ -138,16 +169,19 @@ void lstm_backward(Tape& tape, const TapeNode& node) {
   const float* gcy = tape.grad_or_null(c_out);
   auto& l = layer;
   if (tape.backend().reference) {
+    float* scratch = tape.temp(std::size_t(s.n) * 4 * s.hidden);
     ops::lstm_backward_reference(s, tape.data(x), tape.data(h), tape.data(c), l.w_ih.value.data(),
                                  l.w_hh.value.data(), gates, tape.data(c_out), ghy, gcy, dx, dh, dc,
                                  l.w_ih.grad.data(), l.w_hh.grad.data(), l.b_ih.grad.data(),
                                  l.b_hh.grad.data(), scratch);
-  } else {
-    ops::lstm_backward(s, tape.data(x), tape.data(h), tape.data(c), l.w_ih.value.data(),
-                       l.w_hh.value.data(), gates, tape.data(c_out), ghy, gcy, dx, dh, dc,
-                       l.w_ih.grad.data(), l.w_hh.grad.data(), l.b_ih.grad.data(),
-                       l.b_hh.grad.data(), scratch, tape.backend().level);
+    return;
   }
+  // Gate gradients and input gradients now; the weight gradients of every step at the end.
+  float* scratch = tape.temp(ops::lstm_backward_inputs_scratch_floats(s));
+  ops::lstm_backward_inputs(s, l.w_ih.value.data(), l.w_hh.value.data(), tape.data(c), gates,
+                            tape.data(c_out), ghy, gcy, dx, dh, dc, scratch, tape.backend().level);
+  gates[std::size_t(s.n) * 4 * s.hidden] = kGatesReady;
+  tape.defer(lstm_weight_gradients, &layer);
 }
 
 void relu_backward_node(Tape& tape, const TapeNode& node) {
@@ -388,7 +422,10 @@ LstmCell::State LstmCell::forward(Tape& tape, Var x, State state) const {
          });
   const ops::LstmShape s{n, in, hidden};
   const State out{tape.make(Shape::nc(n, hidden), true), tape.make(Shape::nc(n, hidden), true)};
-  float* gates = tape.recording() ? tape.saved(std::size_t(n) * 4 * hidden) : nullptr;
+  float* gates = tape.recording() ? tape.saved(lstm_saved_floats(n, hidden)) : nullptr;
+  if (gates) {
+    gates[lstm_saved_floats(n, hidden) - 1] = 0.0f;  // not yet gate gradients
+  }
   if (tape.backend().reference) {
     ops::lstm_forward_reference(s, tape.data(x), tape.data(state.h), tape.data(state.c),
                                 w_ih.value.data(), w_hh.value.data(), b_ih.value.data(),

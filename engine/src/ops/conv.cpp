@@ -5,6 +5,7 @@
 
 #include "dvs/engine/ops/conv.hpp"
 #include "dvs/engine/simd/dispatch.hpp"
+#include "fault.hpp"
 #include "kernels.hpp"
 
 namespace dvs::engine::ops {
@@ -238,6 +239,174 @@ void conv3x3_relu_maxpool_forward(const Conv3x3Shape& s, int k, const float* x, 
   }
 }
 
+namespace {
+// Slack after each compact padded buffer: the 4-wide tap rows below read and write one float
+// past a row's last column.
+constexpr std::size_t kTapSlack = 4;
+}  // namespace
+
+std::size_t conv3x3_relu_maxpool_backward_scratch_floats(const Conv3x3Shape& s) {
+  const std::size_t plane = std::size_t(s.h + 2) * (s.w + 2);
+  const std::size_t pooled = std::size_t(s.h) * s.w;  // bounds the windows of one plane
+  return 2 * (std::size_t(s.cin) * plane + kTapSlack) + std::size_t(s.cout) * s.cin * 12 +
+         std::size_t(s.cin) * 12 + 2 * pooled;
+}
+
+// Each nonzero pooled gradient g at winner (yy, xx) adds g * x[ci][yy-1..yy+1][xx-1..xx+1] to
+// dweight[co][ci] and g * weight[co][ci] to dx[ci] around (yy, xx): per output channel, the list
+// of such pixels, then the kernels over it (rows of 4 taps: the weight rows zero-padded, the 4th
+// x column accumulated and dropped).
+void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
+                                   const float* weight, const float* y, const float* dy,
+                                   const std::uint8_t* argmax, float* dx, float* dweight,
+                                   float* dbias, float* scratch, simd::Level level) {
+  check(s);
+  if (k < 1 || k > kernels::kConvMaxPool || k > s.h || k > s.w) {
+    throw std::invalid_argument("conv3x3_relu_maxpool_backward: pool size " + std::to_string(k) +
+                                " does not fit the " + std::to_string(s.h) + "x" +
+                                std::to_string(s.w) + " image");
+  }
+  const int oh = s.h / k, ow = s.w / k;
+  const int cps = s.w + 2;
+  const std::size_t plane = std::size_t(s.h + 2) * cps;
+  float* xp = scratch;
+  float* dxp = xp + std::size_t(s.cin) * plane + kTapSlack;
+  float* wrows = dxp + std::size_t(s.cin) * plane + kTapSlack;  // [cout][cin][3][4]
+  float* acc = wrows + std::size_t(s.cout) * s.cin * 12;        // [cin][3][4]
+  float* gl = acc + std::size_t(s.cin) * 12;                    // the pixels' gradients
+  auto* at = reinterpret_cast<std::uint32_t*>(gl + std::size_t(s.h) * s.w);  // and offsets
+  std::memset(xp + std::size_t(s.cin) * plane, 0, kTapSlack * sizeof(float));
+  std::memset(dxp + std::size_t(s.cin) * plane, 0, kTapSlack * sizeof(float));
+  if (dx) {
+    for (std::size_t i = 0; i < std::size_t(s.cout) * s.cin; ++i) {
+      for (int ky = 0; ky < 3; ++ky) {
+        for (int j = 0; j < 4; ++j) {
+          wrows[i * 12 + ky * 4 + j] = j < 3 ? weight[i * 9 + ky * 3 + j] : 0.0f;
+        }
+      }
+    }
+  }
+  const std::size_t pooled_plane = std::size_t(oh) * ow;
+  for (int n = 0; n < s.n; ++n) {
+    if (dweight) {
+      pad_compact(x + std::size_t(n) * s.cin * s.h * s.w, s.cin, s.h, s.w, xp);
+    }
+    if (dx) {
+      std::memset(dxp, 0, std::size_t(s.cin) * plane * sizeof(float));
+    }
+    for (int co = 0; co < s.cout; ++co) {
+      const std::size_t base = (std::size_t(n) * s.cout + co) * pooled_plane;
+      int count = 0;
+      float bsum = 0.0f;
+      for (int oy = 0; oy < oh; ++oy) {
+        for (int ox = 0; ox < ow; ++ox) {
+          const std::size_t o = base + std::size_t(oy) * ow + ox;
+          if (!(y[o] > 0.0f) || dy[o] == 0.0f) {
+            continue;
+          }
+          // The winner is image pixel (oy*k + a/k, ox*k + a%k); its 3x3 neighbourhood starts at
+          // the same coordinates in the padded layout.
+          const int a = argmax[o];
+          at[count] = static_cast<std::uint32_t>((oy * k + a / k) * cps + ox * k + a % k);
+          gl[count] = dy[o];
+          bsum += dy[o];
+          ++count;
+        }
+      }
+      if (dbias) {
+        dbias[co] += bsum;
+      }
+      if (count == 0) {
+        continue;
+      }
+      if (dweight) {
+        std::memset(acc, 0, std::size_t(s.cin) * 12 * sizeof(float));
+        simd::with_level(level, [&](auto l) {
+          kernels::Conv<l.value>::sparse_weight_grad(s.cin, plane, cps, xp, at, gl, count, acc);
+        });
+        float* dw = dweight + std::size_t(co) * s.cin * 9;
+        for (int ci = 0; ci < s.cin; ++ci) {
+          for (int ky = 0; ky < 3; ++ky) {
+            for (int kx = 0; kx < 3; ++kx) {
+              dw[ci * 9 + ky * 3 + kx] += acc[ci * 12 + ky * 4 + kx];
+            }
+          }
+        }
+      }
+      if (dx) {
+        const float* wc = wrows + std::size_t(co) * s.cin * 12;
+        simd::with_level(level, [&](auto l) {
+          kernels::Conv<l.value>::sparse_input_grad(s.cin, plane, cps, dxp, at, gl, count, wc);
+        });
+      }
+    }
+    if (dx) {
+      float* dxn = dx + std::size_t(n) * s.cin * s.h * s.w;
+      for (int ci = 0; ci < s.cin; ++ci) {
+        for (int yy = 0; yy < s.h; ++yy) {
+          const float* src = dxp + ci * plane + std::size_t(yy + 1) * cps + 1;
+          float* dst = dxn + (std::size_t(ci) * s.h + yy) * s.w;
+          for (int xx = 0; xx < s.w; ++xx) {
+            dst[xx] += src[xx];
+          }
+        }
+      }
+    }
+  }
+  if (dweight) {
+    fault::negate_if("conv_pool_weights", dweight, s.weight_numel());
+  }
+  if (dx) {
+    fault::negate_if("conv_pool_input", dx, s.in_numel());
+  }
+}
+
+namespace {
+// Direct backward for narrow images: per nonzero output gradient, the taps that stay inside.
+void conv3x3_backward_direct(const Conv3x3Shape& s, const float* x, const float* weight,
+                             const float* dy, float* dx, float* dweight, float* dbias) {
+  const std::size_t plane = std::size_t(s.h) * s.w;
+  for (int n = 0; n < s.n; ++n) {
+    const float* xn = x + std::size_t(n) * s.cin * plane;
+    float* dxn = dx ? dx + std::size_t(n) * s.cin * plane : nullptr;
+    for (int co = 0; co < s.cout; ++co) {
+      const float* dyp = dy + (std::size_t(n) * s.cout + co) * plane;
+      float bsum = 0.0f;
+      for (int yy = 0; yy < s.h; ++yy) {
+        const int ky0 = yy == 0 ? 1 : 0, ky1 = yy == s.h - 1 ? 2 : 3;
+        for (int xx = 0; xx < s.w; ++xx) {
+          const float g = dyp[std::size_t(yy) * s.w + xx];
+          if (g == 0.0f) {
+            continue;
+          }
+          bsum += g;
+          const int kx0 = xx == 0 ? 1 : 0, kx1 = xx == s.w - 1 ? 2 : 3;
+          for (int ci = 0; ci < s.cin; ++ci) {
+            const std::size_t woff = (std::size_t(co) * s.cin + ci) * 9;
+            const std::size_t xoff = std::size_t(ci) * plane;
+            for (int ky = ky0; ky < ky1; ++ky) {
+              const std::size_t row = xoff + std::size_t(yy + ky - 1) * s.w;
+              for (int kx = kx0; kx < kx1; ++kx) {
+                const std::size_t xi = row + std::size_t(xx + kx - 1);
+                if (dweight) {
+                  dweight[woff + ky * 3 + kx] += g * xn[xi];
+                }
+                if (dxn) {
+                  dxn[xi] += g * weight[woff + ky * 3 + kx];
+                }
+              }
+            }
+          }
+        }
+      }
+      if (dbias) {
+        dbias[co] += bsum;
+      }
+    }
+  }
+}
+}  // namespace
+
 std::size_t conv3x3_backward_scratch_floats(const Conv3x3Shape& s) {
   const Conv3x3Shape t{1, s.cout, s.cin, s.h, s.w};
   return std::size_t(s.cin + s.cout) * padded_plane(s) + rowbuf_floats(s) + t.weight_numel();
@@ -246,6 +415,11 @@ std::size_t conv3x3_backward_scratch_floats(const Conv3x3Shape& s) {
 void conv3x3_backward(const Conv3x3Shape& s, const float* x, const float* weight, const float* dy,
                       float* dx, float* dweight, float* dbias, float* scratch, simd::Level level) {
   check(s);
+  if (conv3x3_prefers_channels_last(s)) {
+    conv3x3_backward_direct(s, x, weight, dy, dx, dweight, dbias);
+    fault::negate_if("conv_weights", dweight, s.weight_numel());
+    return;
+  }
   const int ps = padded_stride(s.w);
   float* xpad = scratch;
   float* dypad = xpad + std::size_t(s.cin) * padded_plane(s);
@@ -279,6 +453,7 @@ void conv3x3_backward(const Conv3x3Shape& s, const float* x, const float* weight
       });
     }
   }
+  fault::negate_if("conv_weights", dweight, s.weight_numel());
 }
 
 }  // namespace dvs::engine::ops

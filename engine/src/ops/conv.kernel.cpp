@@ -412,4 +412,67 @@ void Conv<kLevel>::weight_grad(const float* xpad, const float* dypad, int ps, in
   }
 }
 
+namespace {
+// The 3-tap rows of the sparse backward are rows of 4: one 128-bit vector at every level.
+#if defined(DVS_SIMD_ARCH_neon64)
+using Quad = xsimd::batch<float, xsimd::neon64>;
+#else
+using Quad = xsimd::batch<float, xsimd::sse2>;
+#endif
+static_assert(Quad::size == 4);
+}  // namespace
+
+template <>
+void Conv<kLevel>::sparse_weight_grad(int cin, std::size_t plane, int cps, const float* xp,
+                                      const std::uint32_t* at, const float* g, int count,
+                                      float* acc) {
+  const std::size_t r1 = std::size_t(cps), r2 = 2 * std::size_t(cps);
+  for (int ci = 0; ci < cin; ++ci) {
+    const float* xc = xp + ci * plane;
+    // Two pixels per iteration into separate sums: six independent FMA chains.
+    Quad a0(0.0f), a1(0.0f), a2(0.0f), b0(0.0f), b1(0.0f), b2(0.0f);
+    int i = 0;
+    for (; i + 2 <= count; i += 2) {
+      const float* p = xc + at[i];
+      const float* q = xc + at[i + 1];
+      const Quad gp(g[i]), gq(g[i + 1]);
+      a0 = xsimd::fma(gp, Quad::load_unaligned(p), a0);
+      a1 = xsimd::fma(gp, Quad::load_unaligned(p + r1), a1);
+      a2 = xsimd::fma(gp, Quad::load_unaligned(p + r2), a2);
+      b0 = xsimd::fma(gq, Quad::load_unaligned(q), b0);
+      b1 = xsimd::fma(gq, Quad::load_unaligned(q + r1), b1);
+      b2 = xsimd::fma(gq, Quad::load_unaligned(q + r2), b2);
+    }
+    if (i < count) {
+      const float* p = xc + at[i];
+      const Quad gp(g[i]);
+      a0 = xsimd::fma(gp, Quad::load_unaligned(p), a0);
+      a1 = xsimd::fma(gp, Quad::load_unaligned(p + r1), a1);
+      a2 = xsimd::fma(gp, Quad::load_unaligned(p + r2), a2);
+    }
+    float* out = acc + ci * 12;
+    (Quad::load_unaligned(out) + (a0 + b0)).store_unaligned(out);
+    (Quad::load_unaligned(out + 4) + (a1 + b1)).store_unaligned(out + 4);
+    (Quad::load_unaligned(out + 8) + (a2 + b2)).store_unaligned(out + 8);
+  }
+}
+
+template <>
+void Conv<kLevel>::sparse_input_grad(int cin, std::size_t plane, int cps, float* dxp,
+                                     const std::uint32_t* at, const float* g, int count,
+                                     const float* wrows) {
+  for (int i = 0; i < count; ++i) {
+    const Quad gv(g[i]);
+    for (int ci = 0; ci < cin; ++ci) {
+      float* q = dxp + ci * plane + at[i];
+      const float* w = wrows + ci * 12;
+      for (int ky = 0; ky < 3; ++ky) {
+        float* row = q + std::size_t(ky) * cps;
+        xsimd::fma(gv, Quad::load_unaligned(w + 4 * ky), Quad::load_unaligned(row))
+            .store_unaligned(row);
+      }
+    }
+  }
+}
+
 }  // namespace dvs::engine::kernels

@@ -1,4 +1,7 @@
+#include <vector>
+
 #include "dvs/engine/ops/conv.hpp"
+#include "dvs/engine/ops/pool.hpp"
 
 namespace dvs::engine::ops {
 
@@ -74,6 +77,22 @@ void conv3x3_backward_reference(const Conv3x3Shape& s, const float* x, const flo
       }
     }
   }
+}
+
+void conv3x3_relu_maxpool_backward_reference(const Conv3x3Shape& s, int k, const float* x,
+                                             const float* weight, const float* y, const float* dy,
+                                             const std::uint8_t* argmax, float* dx, float* dweight,
+                                             float* dbias) {
+  const MaxPoolShape ps{s.n * s.cout, s.h, s.w, k};
+  const std::size_t pooled = std::size_t(ps.planes) * ps.out_h() * ps.out_w();
+  // y = max-pool(ReLU(conv)): the gradient passes where y > 0 (then the winner is positive).
+  std::vector<float> gp(pooled);
+  for (std::size_t i = 0; i < pooled; ++i) {
+    gp[i] = y[i] > 0.0f ? dy[i] : 0.0f;
+  }
+  std::vector<float> dconv(s.out_numel(), 0.0f);
+  maxpool_backward_reference(ps, gp.data(), argmax, dconv.data());
+  conv3x3_backward_reference(s, x, weight, dconv.data(), dx, dweight, dbias);
 }
 
 }  // namespace dvs::engine::ops

@@ -49,6 +49,16 @@ struct Conv {
   // layout of xpad with cout channels.
   static void weight_grad(const float* xpad, const float* dypad, int ps, int cin, int cout, int h,
                           int w, float* dweight, float* dbias);
+  // Sparse backward of one output channel (ops::conv3x3_relu_maxpool_backward): `count` pixels
+  // with gradients g[i], whose 3x3 neighbourhoods start at offset at[i] of every channel of the
+  // compact padded planes ([cin][plane], row stride cps, each readable and writable for one
+  // float past a row's end). acc [cin][3][4] += g * x rows; dxp += g * wrows ([cin][3][4], the
+  // 4th of each row zero).
+  static void sparse_weight_grad(int cin, std::size_t plane, int cps, const float* xp,
+                                 const std::uint32_t* at, const float* g, int count, float* acc);
+  static void sparse_input_grad(int cin, std::size_t plane, int cps, float* dxp,
+                                const std::uint32_t* at, const float* g, int count,
+                                const float* wrows);
 };
 
 template <simd::Level L>
@@ -86,6 +96,25 @@ struct Lstm {
   static void forward(int n, int in, int hidden, const float* w_ih_packed, const float* w_hh_packed,
                       const float* bias_packed, const float* x, const float* h, const float* c,
                       float* h_out, float* c_out, float* gates);
+  // lstm_gate_gradients (kernels.hpp, below) in registers; dgates may be `gates` (in place).
+  static void gate_gradients(int n, int hidden, const float* c, const float* gates,
+                             const float* c_out, const float* dh_out, const float* dc_out,
+                             float* dc, float* dgates);
+};
+
+// Tail columns of B that a Gemm call packs (zero-padded to a whole vector) in its scratch.
+inline constexpr int kGemmMaxLanes = 16;
+
+template <simd::Level L>
+struct Gemm {
+  // C[i][j] += sum_k A(i, k) B[k][j] for i < m, j < n, k < depth, with A(i, k) =
+  // a[i * a_row + k * a_col] (a_col = 1: A row-major; a_row = 1: A stored transposed, as the
+  // gate gradients are for a weight gradient) and B row-major with stride ldb. Register tiles of
+  // C are accumulated over the whole depth; B's last partial vector of columns is packed into
+  // `scratch` (depth * kGemmMaxLanes floats), so no row is read past column n.
+  static void accumulate(int m, int n, int depth, const float* a, std::size_t a_row,
+                         std::size_t a_col, const float* b, std::size_t ldb, float* c,
+                         std::size_t ldc, float* scratch);
 };
 
 }  // namespace dvs::engine::kernels

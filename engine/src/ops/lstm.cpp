@@ -1,8 +1,11 @@
+#include <algorithm>
+#include <cstring>
 #include <stdexcept>
 
-#include "dvs/engine/ops/linear.hpp"
+#include "dvs/engine/ops/gemm.hpp"
 #include "dvs/engine/ops/lstm.hpp"
 #include "dvs/engine/simd/dispatch.hpp"
+#include "fault.hpp"
 #include "kernels.hpp"
 
 namespace dvs::engine::ops {
@@ -69,16 +72,78 @@ void lstm_forward(const LstmShape& s, const LstmPacked& p, const float* x, const
   });
 }
 
+std::size_t lstm_backward_inputs_scratch_floats(const LstmShape& s) {
+  return gemm_scratch_floats(GemmShape{s.n, std::max(s.in, s.hidden), 4 * s.hidden});
+}
+
+void lstm_backward_inputs(const LstmShape& s, const float* w_ih, const float* w_hh, const float* c,
+                          float* gates, const float* c_out, const float* dh_out,
+                          const float* dc_out, float* dx, float* dh, float* dc, float* scratch,
+                          simd::Level level) {
+  const std::size_t G = 4 * std::size_t(s.hidden);
+  simd::with_level(level, [&](auto l) {
+    kernels::Lstm<l.value>::gate_gradients(s.n, s.hidden, c, gates, c_out, dh_out, dc_out, dc,
+                                           gates);
+  });
+  fault::negate_if("lstm_gate_gradients", gates, std::size_t(s.n) * G);
+  if (dx) {
+    gemm_accumulate(GemmShape{s.n, s.in, 4 * s.hidden}, gates, G, 1, w_ih, std::size_t(s.in), dx,
+                    std::size_t(s.in), scratch, level);
+  }
+  if (dh) {
+    gemm_accumulate(GemmShape{s.n, s.hidden, 4 * s.hidden}, gates, G, 1, w_hh,
+                    std::size_t(s.hidden), dh, std::size_t(s.hidden), scratch, level);
+  }
+}
+
+std::size_t lstm_backward_weights_scratch_floats(const LstmShape& s) {
+  return gemm_scratch_floats(GemmShape{4 * s.hidden, std::max(s.in, s.hidden), s.n});
+}
+
+void lstm_backward_weights(const LstmShape& s, const float* dgates, const float* x, const float* h,
+                           float* dw_ih, float* dw_hh, float* db_ih, float* db_hh, float* scratch,
+                           simd::Level level) {
+  const std::size_t G = 4 * std::size_t(s.hidden);
+  if (dw_ih) {
+    gemm_accumulate(GemmShape{4 * s.hidden, s.in, s.n}, dgates, 1, G, x, std::size_t(s.in), dw_ih,
+                    std::size_t(s.in), scratch, level);
+    fault::negate_if("lstm_weights", dw_ih, G * std::size_t(s.in));
+  }
+  if (dw_hh) {
+    gemm_accumulate(GemmShape{4 * s.hidden, s.hidden, s.n}, dgates, 1, G, h, std::size_t(s.hidden),
+                    dw_hh, std::size_t(s.hidden), scratch, level);
+  }
+  if (db_ih || db_hh) {
+    for (int r = 0; r < s.n; ++r) {
+      const float* dg = dgates + std::size_t(r) * G;
+      for (std::size_t j = 0; j < G; ++j) {
+        if (db_ih) {
+          db_ih[j] += dg[j];
+        }
+        if (db_hh) {
+          db_hh[j] += dg[j];
+        }
+      }
+    }
+  }
+}
+
+std::size_t lstm_backward_scratch_floats(const LstmShape& s) {
+  return std::size_t(s.n) * 4 * s.hidden +
+         std::max(lstm_backward_inputs_scratch_floats(s), lstm_backward_weights_scratch_floats(s));
+}
+
 void lstm_backward(const LstmShape& s, const float* x, const float* h, const float* c,
                    const float* w_ih, const float* w_hh, const float* gates, const float* c_out,
                    const float* dh_out, const float* dc_out, float* dx, float* dh, float* dc,
                    float* dw_ih, float* dw_hh, float* db_ih, float* db_hh, float* scratch,
                    simd::Level level) {
-  lstm_gate_gradients(s, c, gates, c_out, dh_out, dc_out, dc, scratch);
-  const LinearShape in{s.n, s.in, 4 * s.hidden};
-  const LinearShape hid{s.n, s.hidden, 4 * s.hidden};
-  linear_backward(in, x, w_ih, scratch, dx, dw_ih, db_ih, level);
-  linear_backward(hid, h, w_hh, scratch, dh, dw_hh, db_hh, level);
+  const std::size_t ng = std::size_t(s.n) * 4 * s.hidden;
+  float* dgates = scratch;
+  std::memcpy(dgates, gates, ng * sizeof(float));
+  lstm_backward_inputs(s, w_ih, w_hh, c, dgates, c_out, dh_out, dc_out, dx, dh, dc, scratch + ng,
+                       level);
+  lstm_backward_weights(s, dgates, x, h, dw_ih, dw_hh, db_ih, db_hh, scratch + ng, level);
 }
 
 }  // namespace dvs::engine::ops

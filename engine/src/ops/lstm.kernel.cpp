@@ -129,4 +129,80 @@ void Lstm<kLevel>::forward(int n, int in, int hidden, const float* w_ih_packed,
   }
 }
 
+namespace {
+// The gate pre-activation gradients of V units (see lstm_gate_gradients); returns dc_total * f.
+struct GateGrads {
+  FloatBatch di, df, dg, do_, dc_prev;
+};
+GateGrads gate_grads(FloatBatch i, FloatBatch f, FloatBatch g, FloatBatch o, FloatBatch c,
+                     FloatBatch c_out, FloatBatch dh, FloatBatch dc_out) {
+  const FloatBatch one(1.0f);
+  const FloatBatch tc = xsimd::tanh(c_out);
+  const FloatBatch dcn = xsimd::fma(dh * o, one - tc * tc, dc_out);
+  return {dcn * g * (i * (one - i)), dcn * c * (f * (one - f)), dcn * i * (one - g * g),
+          dh * tc * (o * (one - o)), dcn * f};
+}
+}  // namespace
+
+template <>
+void Lstm<kLevel>::gate_gradients(int n, int hidden, const float* c, const float* gates,
+                                  const float* c_out, const float* dh_out, const float* dc_out,
+                                  float* dc, float* dgates) {
+  const std::size_t H = std::size_t(hidden);
+  const FloatBatch zero(0.0f);
+  for (int r = 0; r < n; ++r) {
+    const std::size_t row = std::size_t(r) * H;
+    const float* gn = gates + 4 * row;
+    float* dg = dgates + 4 * row;
+    std::size_t u = 0;
+    for (; u + V <= H; u += V) {
+      const GateGrads d = gate_grads(
+          FloatBatch::load_unaligned(gn + u), FloatBatch::load_unaligned(gn + H + u),
+          FloatBatch::load_unaligned(gn + 2 * H + u), FloatBatch::load_unaligned(gn + 3 * H + u),
+          FloatBatch::load_unaligned(c + row + u), FloatBatch::load_unaligned(c_out + row + u),
+          dh_out ? FloatBatch::load_unaligned(dh_out + row + u) : zero,
+          dc_out ? FloatBatch::load_unaligned(dc_out + row + u) : zero);
+      d.di.store_unaligned(dg + u);
+      d.df.store_unaligned(dg + H + u);
+      d.dg.store_unaligned(dg + 2 * H + u);
+      d.do_.store_unaligned(dg + 3 * H + u);
+      if (dc) {
+        (FloatBatch::load_unaligned(dc + row + u) + d.dc_prev).store_unaligned(dc + row + u);
+      }
+    }
+    if (u < H) {  // the last units through zero-padded lanes
+      const std::size_t rem = H - u;
+      alignas(64) float in[8][kUnits] = {};
+      for (std::size_t l = 0; l < rem; ++l) {
+        for (std::size_t q = 0; q < 4; ++q) {
+          in[q][l] = gn[q * H + u + l];
+        }
+        in[4][l] = c[row + u + l];
+        in[5][l] = c_out[row + u + l];
+        in[6][l] = dh_out ? dh_out[row + u + l] : 0.0f;
+        in[7][l] = dc_out ? dc_out[row + u + l] : 0.0f;
+      }
+      const GateGrads d =
+          gate_grads(FloatBatch::load_aligned(in[0]), FloatBatch::load_aligned(in[1]),
+                     FloatBatch::load_aligned(in[2]), FloatBatch::load_aligned(in[3]),
+                     FloatBatch::load_aligned(in[4]), FloatBatch::load_aligned(in[5]),
+                     FloatBatch::load_aligned(in[6]), FloatBatch::load_aligned(in[7]));
+      alignas(64) float out[5][kUnits];
+      d.di.store_aligned(out[0]);
+      d.df.store_aligned(out[1]);
+      d.dg.store_aligned(out[2]);
+      d.do_.store_aligned(out[3]);
+      d.dc_prev.store_aligned(out[4]);
+      for (std::size_t l = 0; l < rem; ++l) {
+        for (std::size_t q = 0; q < 4; ++q) {
+          dg[q * H + u + l] = out[q][l];
+        }
+        if (dc) {
+          dc[row + u + l] += out[4][l];
+        }
+      }
+    }
+  }
+}
+
 }  // namespace dvs::engine::kernels

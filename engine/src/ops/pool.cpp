@@ -3,6 +3,7 @@
 
 #include "dvs/engine/ops/pool.hpp"
 #include "dvs/engine/simd/dispatch.hpp"
+#include "fault.hpp"
 #include "kernels.hpp"
 
 namespace dvs::engine::ops {
@@ -25,6 +26,7 @@ void maxpool_backward(const MaxPoolShape& s, const float* dy, const std::uint8_t
   simd::with_level(level, [&](auto l) {
     kernels::Pool<l.value>::backward(s.planes, s.h, s.w, s.k, dy, argmax, dx);
   });
+  fault::negate_if("maxpool_backward", dx, std::size_t(s.planes) * s.h * s.w);
 }
 
 }  // namespace dvs::engine::ops

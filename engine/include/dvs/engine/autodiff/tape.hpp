@@ -3,6 +3,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dvs/engine/arena.hpp"
@@ -96,8 +97,17 @@ class Tape {
   void begin_op() { temp_.reset(); }
 
   void record(const TapeNode& node);
-  // Runs every recorded node in reverse order. Seed the outputs' gradients first via grad().
+  // Runs every recorded node in reverse order, then the deferred work. Seed the outputs'
+  // gradients first via grad().
   void backward();
+  // Work that an op batches over the whole tape, run once after every node of backward() (in the
+  // order first deferred), e.g. an LSTM's weight gradient of all time steps as one product
+  // instead of a rank-n update per step. `key` names the work (the layer); deferring a key
+  // again before the end of backward() does nothing.
+  using DeferredFn = void (*)(Tape& tape, const void* key);
+  void defer(DeferredFn fn, const void* key);
+  // The recorded nodes, in forward order (for deferred work that gathers its nodes' data).
+  const std::vector<TapeNode>& nodes() const { return nodes_; }
   // Forgets all values and nodes; keeps the memory.
   void clear();
 
@@ -123,6 +133,7 @@ class Tape {
 
   std::vector<Value> values_;
   std::vector<TapeNode> nodes_;
+  std::vector<std::pair<DeferredFn, const void*>> deferred_;
   Arena arena_;
   Arena temp_;
   Backend backend_;

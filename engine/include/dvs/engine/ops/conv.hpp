@@ -50,7 +50,26 @@ void conv3x3_relu_maxpool_forward(const Conv3x3Shape& s, int k, const float* x, 
                                   simd::Level level = simd::best_level(),
                                   const float* channels_last = nullptr);
 
+// Backward of the fused conv + ReLU + k x k max-pool, from its pooled output y, the gradient dy
+// of y and the argmax of the forward: only a window's winner with y > 0 gets a gradient, so dx,
+// dweight and dbias are sums over those pixels (at most one in k*k) instead of a convolution of
+// the full-resolution, mostly-zero gradient. Accumulates (+=); dx, dweight, dbias nullable.
+// The reference is the composition: ReLU mask, max-pool scatter, conv3x3_backward_reference.
+void conv3x3_relu_maxpool_backward_reference(const Conv3x3Shape& s, int k, const float* x,
+                                             const float* weight, const float* y, const float* dy,
+                                             const std::uint8_t* argmax, float* dx, float* dweight,
+                                             float* dbias);
+std::size_t conv3x3_relu_maxpool_backward_scratch_floats(const Conv3x3Shape& s);
+void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
+                                   const float* weight, const float* y, const float* dy,
+                                   const std::uint8_t* argmax, float* dx, float* dweight,
+                                   float* dbias, float* scratch,
+                                   simd::Level level = simd::best_level());
+
 // Accumulates (+=) into dx, dweight, dbias (each nullable). scratch: conv3x3_backward_scratch.
+// Narrow images (conv3x3_prefers_channels_last) take a direct loop that skips zero gradients
+// and the taps that fall on the border; the others a transposed convolution for dx and a
+// blocked correlation for dweight.
 std::size_t conv3x3_backward_scratch_floats(const Conv3x3Shape& s);
 void conv3x3_backward(const Conv3x3Shape& s, const float* x, const float* weight, const float* dy,
                       float* dx, float* dweight, float* dbias, float* scratch,

@@ -48,10 +48,30 @@ void lstm_repack(LstmPacked& p, const float* w_ih, const float* w_hh, const floa
 void lstm_forward(const LstmShape& s, const LstmPacked& p, const float* x, const float* h,
                   const float* c, float* h_out, float* c_out, float* gates,
                   simd::Level level = simd::best_level());
+// The optimized backward of one step (what lstm_backward_reference computes): the gate
+// gradients in registers, then dx = dG W_ih, dh = dG W_hh and the parameter gradients as
+// blocked products (ops/gemm.hpp). scratch: lstm_backward_scratch_floats(s).
+std::size_t lstm_backward_scratch_floats(const LstmShape& s);
 void lstm_backward(const LstmShape& s, const float* x, const float* h, const float* c,
                    const float* w_ih, const float* w_hh, const float* gates, const float* c_out,
                    const float* dh_out, const float* dc_out, float* dx, float* dh, float* dc,
                    float* dw_ih, float* dw_hh, float* db_ih, float* db_hh, float* scratch,
                    simd::Level level = simd::best_level());
+
+// The same backward split the way training runs it. Per step, lstm_backward_inputs turns the
+// saved gate activations into the gate pre-activation gradients dG in place (`gates` is
+// overwritten: backward no longer needs it) and accumulates dx, dh, dc (each nullable). Once per
+// clip, lstm_backward_weights adds the parameter gradients of all steps from the stacked rows
+// (s.n = the number of rows: steps x batch): dW_ih += dG^T X, dW_hh += dG^T H, db += the column
+// sums of dG, each one product over the whole clip instead of a rank-n update per step.
+std::size_t lstm_backward_inputs_scratch_floats(const LstmShape& s);
+void lstm_backward_inputs(const LstmShape& s, const float* w_ih, const float* w_hh, const float* c,
+                          float* gates, const float* c_out, const float* dh_out,
+                          const float* dc_out, float* dx, float* dh, float* dc, float* scratch,
+                          simd::Level level = simd::best_level());
+std::size_t lstm_backward_weights_scratch_floats(const LstmShape& s);
+void lstm_backward_weights(const LstmShape& s, const float* dgates, const float* x, const float* h,
+                           float* dw_ih, float* dw_hh, float* db_ih, float* db_hh, float* scratch,
+                           simd::Level level = simd::best_level());
 
 }  // namespace dvs::engine::ops

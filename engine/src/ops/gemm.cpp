@@ -1,0 +1,25 @@
+#include "dvs/engine/ops/gemm.hpp"
+
+#include <stdexcept>
+
+#include "dvs/engine/simd/dispatch.hpp"
+#include "kernels.hpp"
+
+namespace dvs::engine::ops {
+
+std::size_t gemm_scratch_floats(const GemmShape& s) {
+  return std::size_t(s.depth > 0 ? s.depth : 0) * kernels::kGemmMaxLanes;
+}
+
+void gemm_accumulate(const GemmShape& s, const float* a, std::size_t a_row, std::size_t a_col,
+                     const float* b, std::size_t ldb, float* c, std::size_t ldc, float* scratch,
+                     simd::Level level) {
+  if (s.m < 0 || s.n < 0 || s.depth < 0) {
+    throw std::invalid_argument("gemm_accumulate: negative size");
+  }
+  simd::with_level(level, [&](auto l) {
+    kernels::Gemm<l.value>::accumulate(s.m, s.n, s.depth, a, a_row, a_col, b, ldb, c, ldc, scratch);
+  });
+}
+
+}  // namespace dvs::engine::ops
