@@ -12,8 +12,8 @@ bin=$build/bench/engine/bench_engine_layers
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 "$bin" --export="$work"
-"$bin" --peak_seconds=3 --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
+"$bin" --peak_seconds=3 --benchmark_repetitions=5 --benchmark_display_aggregates_only=true \
   --benchmark_min_time=0.3 --benchmark_out="$work/ours.json" --benchmark_out_format=json \
-  --benchmark_filter='^(encoder|head|step/forward_b1$|step/forward_backward_b1$|fma_peak)' \
+  --benchmark_filter='^(encoder|head|backward|step/|fma_peak)' \
   | grep -E 'FMA peak|median' || true
 OMP_NUM_THREADS=1 /usr/bin/python3 bench/pytorch/compare.py "$work"

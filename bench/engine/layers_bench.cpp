@@ -11,7 +11,9 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "dvs/engine/autodiff/tape.hpp"
@@ -55,6 +57,83 @@ double measure_peak_gflops(double seconds) {
     (void)sink;
     return best;
   });
+}
+
+// ---- FLOP counts: the multiply-adds of the taps and products actually computed ----
+// A 3x3 tap counts where it falls inside the image (the kernels skip, or compute as zeros, the
+// others), summed over the output pixels that are computed: with a k x k pool in floor mode only
+// the rows and columns that some window covers. So the 1x1 stage counts 1 tap of 9 and the 4x7
+// stage 10 x 19 of 4 x 7 x 9.
+double conv_taps(int h, int w, int rows, int cols) {
+  auto inside = [](int p, int n) { return (p > 0 ? 1 : 0) + 1 + (p + 1 < n ? 1 : 0); };
+  double ty = 0, tx = 0;
+  for (int y = 0; y < rows; ++y) {
+    ty += inside(y, h);
+  }
+  for (int x = 0; x < cols; ++x) {
+    tx += inside(x, w);
+  }
+  return ty * tx;
+}
+
+// Forward of conv stage i (+ ReLU, + the fused pool when pooled) at batch n.
+double conv_stage_flops(const nn::NetworkConfig& c, std::size_t i, int n) {
+  const int cin = i == 0 ? c.in_channels : c.conv_channels[i - 1];
+  const int h = c.stage_h(int(i)), w = c.stage_w(int(i));
+  const bool pooled = i + 1 < c.conv_channels.size();
+  const int rows = pooled ? h / c.pool * c.pool : h, cols = pooled ? w / c.pool * c.pool : w;
+  return 2.0 * n * cin * c.conv_channels[i] * conv_taps(h, w, rows, cols);
+}
+
+// Backward of conv stage i as it runs: a pooled stage visits one pixel per window (the winner,
+// only where the pooled output is positive: counted here for every window, so this is an upper
+// bound) for dweight and, except for the first stage (its input is the flow), for dx; the last
+// stage runs a direct loop over its (nonzero) output gradients, also counted for all of them.
+double conv_stage_backward_flops(const nn::NetworkConfig& c, std::size_t i, int n) {
+  const int cin = i == 0 ? c.in_channels : c.conv_channels[i - 1];
+  const int h = c.stage_h(int(i)), w = c.stage_w(int(i));
+  const int products = i == 0 ? 1 : 2;  // dweight (+ dx)
+  if (i + 1 < c.conv_channels.size()) {
+    const double windows = double(n) * c.conv_channels[i] * (h / c.pool) * (w / c.pool);
+    return windows * products * 2.0 * cin * 9.0;
+  }
+  return products * 2.0 * n * cin * c.conv_channels[i] * conv_taps(h, w, h, w);
+}
+
+// Forward of the products after the convs (code layer, LSTMs, head) at batch n.
+double dense_flops(const nn::NetworkConfig& c, int n) {
+  double f = 2.0 * n * c.encoder_features() * c.code;
+  int in = c.pose_features + c.code;
+  for (int h : c.lstm_hidden) {
+    f += 2.0 * n * 4 * h * (in + h);
+    in = h;
+  }
+  return f + 2.0 * n * (in * c.fc_hidden + c.fc_hidden * c.out);
+}
+
+// Forward of the whole step at batch n.
+double step_flops(const nn::NetworkConfig& c, int n) {
+  double f = dense_flops(c, n);
+  for (std::size_t i = 0; i < c.conv_channels.size(); ++i) {
+    f += conv_stage_flops(c, i, n);
+  }
+  return f;
+}
+
+// Backward of the step as it runs: every linear and LSTM product twice (input and weight
+// gradient; the code layer's input gradient included, it feeds the last conv), except the
+// LSTMs' state gradient dh of a first step (its state is a constant), the convs as above.
+double step_backward_flops(const nn::NetworkConfig& c, int n, bool first_step) {
+  double f = 2.0 * dense_flops(c, n);
+  if (first_step) {
+    for (int h : c.lstm_hidden) {
+      f -= 2.0 * n * 4 * h * h;
+    }
+  }
+  for (std::size_t i = 0; i < c.conv_channels.size(); ++i) {
+    f += conv_stage_backward_flops(c, i, n);
+  }
+  return f;
 }
 
 struct Inputs {
@@ -126,7 +205,7 @@ void register_layers(Bench& b) {
           for (auto& v : x) {
             v = rng.uniform(-1.0f, 1.0f);
           }
-          const double flops = 2.0 * cin * b.config.conv_channels[i] * 9.0 * h * w;
+          const double flops = conv_stage_flops(b.config, i, 1);
           run_timed(st, tape, flops, 0, peak, [&] {
             tape.clear();
             const Var in = tape.constant(x.data(), Shape::nchw(1, cin, h, w));
@@ -174,8 +253,10 @@ void register_layers(Bench& b) {
 
 // Backward of each layer alone, as training runs it: the forward on a recording tape (the
 // layer's input requires grad except for the first conv, whose input is the flow), a gradient
-// seeded on the output, and only tape.backward() timed. ms = backward per call.
-void run_backward(benchmark::State& state, const std::function<Var(Tape&)>& forward) {
+// seeded on the output, and only tape.backward() timed. ms = backward per call; GFLOP/s from
+// the backward's FLOPs as it runs (conv_stage_backward_flops for the convs).
+void run_backward(benchmark::State& state, double flops, double peak,
+                  const std::function<Var(Tape&)>& forward) {
   Tape tape(true);
   auto once = [&]() {
     tape.clear();
@@ -195,7 +276,10 @@ void run_backward(benchmark::State& state, const std::function<Var(Tape&)>& forw
   for (auto _ : state) {
     seconds += once();
   }
-  state.counters["ms"] = seconds / double(state.iterations()) * 1e3;
+  const double per_iter = seconds / double(state.iterations());
+  state.counters["ms"] = per_iter * 1e3;
+  state.counters["GFLOP/s"] = flops / per_iter / 1e9;
+  state.counters["peak_frac"] = flops / per_iter / 1e9 / peak;
 }
 
 // An input that requires grad (so the layer computes its input gradient, as inside the net).
@@ -207,6 +291,7 @@ Var trainable_input(Tape& tape, const std::vector<float>& x, const Shape& s) {
 
 void register_backward(Bench& b) {
   const nn::NetworkConfig& c = b.config;
+  const double peak = b.peak;
   for (std::size_t i = 0; i < c.conv_channels.size(); ++i) {
     const int cin = i == 0 ? c.in_channels : c.conv_channels[i - 1];
     const int h = c.stage_h(int(i)), w = c.stage_w(int(i));
@@ -214,24 +299,25 @@ void register_backward(Bench& b) {
     const std::string name = "backward/stage" + std::to_string(i) + "/conv" + std::to_string(cin) +
                              "to" + std::to_string(c.conv_channels[i]) + "_" + std::to_string(h) +
                              "x" + std::to_string(w) + (pooled ? "_relu_pool" : "_relu");
-    benchmark::RegisterBenchmark(name.c_str(), [&b, i, cin, h, w, pooled](benchmark::State& st) {
-      nn::Rng rng(5);
-      std::vector<float> x(std::size_t(cin) * h * w);
-      for (auto& v : x) {
-        v = rng.uniform(-1.0f, 1.0f);
-      }
-      run_backward(st, [&](Tape& tape) {
-        const Shape s = Shape::nchw(1, cin, h, w);
-        const Var in = i == 0 ? tape.constant(x.data(), s) : trainable_input(tape, x, s);
-        return pooled ? b.net.convs[i].forward_relu_pool(tape, in, b.config.pool)
-                      : b.net.convs[i].forward(tape, in, true);
-      });
-    });
+    benchmark::RegisterBenchmark(
+        name.c_str(), [&b, i, cin, h, w, pooled, peak](benchmark::State& st) {
+          nn::Rng rng(5);
+          std::vector<float> x(std::size_t(cin) * h * w);
+          for (auto& v : x) {
+            v = rng.uniform(-1.0f, 1.0f);
+          }
+          run_backward(st, conv_stage_backward_flops(b.config, i, 1), peak, [&](Tape& tape) {
+            const Shape s = Shape::nchw(1, cin, h, w);
+            const Var in = i == 0 ? tape.constant(x.data(), s) : trainable_input(tape, x, s);
+            return pooled ? b.net.convs[i].forward_relu_pool(tape, in, b.config.pool)
+                          : b.net.convs[i].forward(tape, in, true);
+          });
+        });
   }
-  auto linear = [](const std::string& name, const nn::Linear& layer, bool relu) {
-    benchmark::RegisterBenchmark(name.c_str(), [&layer, relu](benchmark::State& st) {
+  auto linear = [peak](const std::string& name, const nn::Linear& layer, bool relu) {
+    benchmark::RegisterBenchmark(name.c_str(), [&layer, relu, peak](benchmark::State& st) {
       std::vector<float> x(std::size_t(layer.in), 0.5f);
-      run_backward(st, [&](Tape& tape) {
+      run_backward(st, 4.0 * layer.in * layer.out, peak, [&](Tape& tape) {
         return layer.forward(tape, trainable_input(tape, x, Shape::nc(1, layer.in)), relu);
       });
     });
@@ -242,7 +328,7 @@ void register_backward(Bench& b) {
       const auto& cell = b.net.cells[i];
       const std::string name = "backward/lstm" + std::to_string(i) + "_" + std::to_string(cell.in) +
                                "to" + std::to_string(cell.hidden) + "_b" + std::to_string(n);
-      benchmark::RegisterBenchmark(name.c_str(), [&cell, n](benchmark::State& st) {
+      benchmark::RegisterBenchmark(name.c_str(), [&cell, n, peak](benchmark::State& st) {
         nn::Rng rng(9);
         std::vector<float> x(std::size_t(n) * cell.in), h(std::size_t(n) * cell.hidden),
             cs(std::size_t(n) * cell.hidden);
@@ -251,33 +337,18 @@ void register_backward(Bench& b) {
             e = rng.uniform(-0.5f, 0.5f);
           }
         }
-        run_backward(st, [&](Tape& tape) {
-          const auto out = cell.forward(tape, trainable_input(tape, x, Shape::nc(n, cell.in)),
-                                        {trainable_input(tape, h, Shape::nc(n, cell.hidden)),
-                                         trainable_input(tape, cs, Shape::nc(n, cell.hidden))});
-          return out.h;
-        });
+        run_backward(
+            st, 2.0 * ops::LstmShape{n, cell.in, cell.hidden}.flops(), peak, [&](Tape& tape) {
+              const auto out = cell.forward(tape, trainable_input(tape, x, Shape::nc(n, cell.in)),
+                                            {trainable_input(tape, h, Shape::nc(n, cell.hidden)),
+                                             trainable_input(tape, cs, Shape::nc(n, cell.hidden))});
+              return out.h;
+            });
       });
     }
   }
   linear("backward/head_fc512to256_relu", b.net.fc1, true);
   linear("backward/head_fc256to4", b.net.fc2, false);
-}
-
-double step_flops(const nn::NetworkConfig& c, int n) {
-  double f = 0;
-  for (std::size_t i = 0; i < c.conv_channels.size(); ++i) {
-    const int cin = i == 0 ? c.in_channels : c.conv_channels[i - 1];
-    f += 2.0 * cin * c.conv_channels[i] * 9.0 * c.stage_h(int(i)) * c.stage_w(int(i));
-  }
-  f += 2.0 * c.encoder_features() * c.code;
-  int in = c.pose_features + c.code;
-  for (int h : c.lstm_hidden) {
-    f += 2.0 * 4 * h * (in + h);
-    in = h;
-  }
-  f += 2.0 * in * c.fc_hidden + 2.0 * c.fc_hidden * c.out;
-  return f * n;
 }
 
 void register_steps(Bench& b) {
@@ -291,7 +362,7 @@ void register_steps(Bench& b) {
         const Inputs in = make_inputs(c, n);
         Tape tape(train);
         nn::Network::State state;
-        const double flops = step_flops(c, n) * (train ? 3.0 : 1.0);  // backward ~ 2x forward
+        const double flops = step_flops(c, n) + (train ? step_backward_flops(c, n, true) : 0.0);
         run_timed(st, tape, flops, 0, peak, [&] {
           tape.clear();
           state = b.net.zero_state(tape, n);
@@ -312,16 +383,19 @@ void register_steps(Bench& b) {
   }
   // A training clip as the design trains it: 50 steps at batch 16 on one tape, then backward.
   // Reports the tape's memory (values + saved data after the forward pass), the peak with the
-  // gradients, and the largest per-op working memory. The flow inputs are the caller's memory
-  // and referenced, not copied (their size is reported separately).
+  // gradients, and the largest per-op working memory. The flow inputs are the caller's memory and
+  // referenced, not copied (their size is reported separately). The tape is warmed by one clip
+  // first, as a training worker's is (its memory is kept from one update to the next); ms is
+  // the thread CPU time of the second clip.
   benchmark::RegisterBenchmark(
       "tape/clip50_b16_forward_backward",
       [&b](benchmark::State& st) {
         const nn::NetworkConfig& c = b.config;
         const int n = 16, steps = 50;
         const Inputs in = make_inputs(c, n);
-        for (auto _ : st) {
-          Tape tape(true);
+        Tape tape(true);
+        auto run = [&] {
+          tape.clear();
           auto state = b.net.zero_state(tape, n);
           std::vector<Var> outs;
           for (int t = 0; t < steps; ++t) {
@@ -338,10 +412,18 @@ void register_steps(Bench& b) {
             }
           }
           tape.backward();
+        };
+        run();
+        double seconds = 0;
+        for (auto _ : st) {
+          const double t0 = thread_seconds();
+          run();
+          seconds += thread_seconds() - t0;
           st.counters["with_grads_MB"] = double(tape.arena_bytes_peak()) / 1e6;
           st.counters["op_temp_MB"] = double(tape.temp_bytes_peak()) / 1e6;
           st.counters["inputs_MB"] = double(in.flow.size() * sizeof(float)) * steps / 1e6;
         }
+        st.counters["ms"] = seconds / double(st.iterations()) * 1e3;
       })
       ->Iterations(1)
       ->Unit(benchmark::kMillisecond);
@@ -365,6 +447,96 @@ void register_steps(Bench& b) {
     st.counters["GFLOP/s"] = gflops;
     st.counters["startup_best_GFLOP/s"] = peak;
   });
+}
+
+// One training update's network work as dvs_train's Trainer runs it: the 16 clips of 50 steps
+// split into contiguous parts, one per worker thread, each worker with its own copy of the
+// network and its own (warm) tape, forward over the clip then backward; the loss and the Adam
+// step are left out. Every step of a clip sees the same flow (referenced, as on the trainer's
+// tape). s_per_update is wall time (the threads run at once), cpu_s the process CPU time of the
+// update; with the machine shared, compare them with the 1-thread run of the same binary.
+double process_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+struct TrainWorker {
+  nn::Network net;
+  Tape tape{true};
+  Inputs in;
+  int n;
+  TrainWorker(const nn::NetworkConfig& c, int rows) : net(c), in(make_inputs(c, rows)), n(rows) {
+    net.init(kSeed);
+  }
+  void update(int steps) {
+    const nn::NetworkConfig& c = net.config();
+    tape.clear();
+    net.zero_grad();
+    auto state = net.zero_state(tape, n);
+    std::vector<Var> outs;
+    for (int t = 0; t < steps; ++t) {
+      outs.push_back(net.step(
+          tape, tape.constant(in.flow.data(), Shape::nchw(n, c.in_channels, c.in_h, c.in_w)),
+          tape.constant(in.poses.data(), Shape::nc(n, c.pose_features)), state));
+    }
+    for (Var q : outs) {
+      float* g = tape.grad(q);
+      for (int i = 0; i < n * 4; ++i) {
+        g[i] = 1.0f;
+      }
+    }
+    tape.backward();
+  }
+};
+
+void register_training(const nn::NetworkConfig& paper) {
+  nn::NetworkConfig small_flow = paper;  // the paper head over the shipped model's 60x34 flow
+  small_flow.in_h = 34;
+  small_flow.in_w = 60;
+  small_flow.conv_channels = {8, 16, 32};
+  for (const nn::NetworkConfig& c : {paper, small_flow}) {
+    for (int threads : {1, 2}) {
+      const std::string name = "train/update_16x50_" + std::to_string(c.in_w) + "x" +
+                               std::to_string(c.in_h) + "_threads" + std::to_string(threads);
+      benchmark::RegisterBenchmark(
+          name.c_str(),
+          [c, threads](benchmark::State& st) {
+            const int batch = 16, steps = 50;
+            std::vector<std::unique_ptr<TrainWorker>> workers;
+            for (int t = 0; t < threads; ++t) {
+              workers.push_back(std::make_unique<TrainWorker>(
+                  c, batch * (t + 1) / threads - batch * t / threads));
+            }
+            auto update = [&] {
+              std::vector<std::thread> pool;
+              for (int t = 1; t < threads; ++t) {
+                pool.emplace_back([&, t] { workers[std::size_t(t)]->update(steps); });
+              }
+              workers[0]->update(steps);
+              for (auto& th : pool) {
+                th.join();
+              }
+            };
+            update();  // warm: the tapes grow to the clip's size
+            double wall = 0, cpu = 0;
+            for (auto _ : st) {
+              const auto t0 = Clock::now();
+              const double c0 = process_seconds();
+              update();
+              cpu += process_seconds() - c0;
+              wall += std::chrono::duration<double>(Clock::now() - t0).count();
+            }
+            const double it = double(st.iterations());
+            st.counters["s_per_update"] = wall / it;
+            st.counters["updates_per_s"] = it / wall;
+            st.counters["cpu_s"] = cpu / it;
+          })
+          ->Iterations(2)
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime();
+    }
+  }
 }
 
 void write_floats(const std::string& path, const float* p, std::size_t n) {
@@ -424,6 +596,7 @@ int main(int argc, char** argv) {
   register_layers(b);
   register_backward(b);
   register_steps(b);
+  register_training(b.config);
   int n = static_cast<int>(rest.size());
   benchmark::Initialize(&n, rest.data());
   benchmark::RunSpecifiedBenchmarks();

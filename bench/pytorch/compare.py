@@ -103,6 +103,74 @@ def median_ms(fn, reps=5, min_time=0.3):
     return statistics.median(samples)
 
 
+def backward_ms(forward, seed, reps=5):
+    """Backward alone: median(forward + backward) - median(forward), with grad enabled."""
+    def fwd():
+        with torch.enable_grad():
+            return forward()
+
+    def fwd_bwd():
+        with torch.enable_grad():
+            out = forward()
+            out.backward(seed(out))
+
+    return median_ms(fwd_bwd, reps) - median_ms(fwd, reps)
+
+
+# Allocation, view and bookkeeping ops that the profiler lists but that do no arithmetic.
+_TRIVIAL = {"aten::empty", "aten::empty_like", "aten::empty_strided", "aten::zeros", "aten::zero_",
+            "aten::zeros_like", "aten::fill_", "aten::view", "aten::as_strided", "aten::resize_",
+            "aten::t", "aten::transpose", "aten::expand", "aten::ones_like", "aten::detach",
+            "aten::to", "aten::_to_copy", "aten::copy_", "aten::reshape", "aten::result_type",
+            "aten::set_", "aten::unsqueeze", "aten::squeeze", "aten::select", "aten::slice",
+            "aten::narrow", "aten::chunk", "aten::split", "aten::unsafe_split", "aten::contiguous",
+            "aten::clone", "aten::flatten", "aten::_reshape_alias", "aten::permute",
+            "aten::unbind", "aten::alias", "aten::lift_fresh", "aten::_unsafe_view",
+            "aten::new_empty_strided", "aten::new_zeros", "aten::new_empty", "detach",
+            "aten::empty_quantized", "aten::resolve_conj", "aten::resolve_neg", "aten::is_nonzero",
+            "aten::item", "aten::_local_scalar_dense", "aten::sum_to_size", "aten::expand_as",
+            "aten::scalar_tensor", "aten::_has_compatible_shallow_copy_type", "AccumulateGrad",
+            "torch::autograd::AccumulateGrad"}
+
+
+def torch_ops(fn):
+    """The framework ops (and autograd nodes) one call runs, in order, without the trivial ones."""
+    with torch.profiler.profile(activities=[torch.profiler.ProfilerActivity.CPU]) as prof:
+        fn()
+    names = []
+    for evt in prof.events():
+        n = evt.name
+        if n in _TRIVIAL or not (n.startswith("aten::") or n.endswith("Backward0")):
+            continue
+        if n not in names:
+            names.append(n)
+    return names
+
+
+# What each of our benchmarks runs (one entry per name prefix), for the per-op table.
+OURS_KERNELS = [
+    ("encoder/stage4", "conv3x3_forward, channels-last kernel, ReLU fused: 1 op"),
+    ("encoder/stage", "conv3x3_relu_maxpool_forward: conv + ReLU + pool fused, 1 op"),
+    ("encoder/fc", "linear_forward, ReLU fused: 1 op"),
+    ("head/lstm", "lstm_forward: packed gate panels, activations fused: 1 op"),
+    ("head/fc512", "linear_forward, ReLU fused: 1 op"),
+    ("head/fc256", "linear_forward: 1 op"),
+    ("backward/stage0", "conv3x3_relu_maxpool_backward (winners only), dweight + dbias, no dx"),
+    ("backward/stage4", "conv3x3_backward, direct loop (narrow image), ReLU mask"),
+    ("backward/stage", "conv3x3_relu_maxpool_backward (winners only), dx + dweight + dbias"),
+    ("backward/lstm", "Lstm::gate_gradients + Gemm dx, dh; Gemm dW deferred (once per tape)"),
+    ("backward/", "linear_backward (ReLU mask)"),
+    ("step/", "the layers above"),
+]
+
+
+def ours_kernels(name):
+    for prefix, what in OURS_KERNELS:
+        if name.startswith(prefix):
+            return what
+    return ""
+
+
 def main(work):
     header, tensors = dvsw.read(os.path.join(work, "weights.dvsw"))
     net = Net(header, tensors)
@@ -133,20 +201,72 @@ def main(work):
         stage_inputs.append(x.clone())
         x = net.stage(i, x)
     ours_json = json.load(open(os.path.join(work, "ours.json")))
-    ours_ms = {}
+    ours_ms, ours_gflops = {}, {}
+    peaks = []  # the start-up best and every repetition of fma_peak: the peak is their best
     for b in ours_json["benchmarks"]:
+        if b["run_name"].startswith("fma_peak"):
+            if "startup_best_GFLOP/s" in b:
+                peaks.append(b["startup_best_GFLOP/s"])
+            if b.get("run_type") == "iteration" and "GFLOP/s" in b:  # each repetition
+                peaks.append(b["GFLOP/s"])
+            continue
         if b.get("aggregate_name") == "median" and "ms" in b:
             ours_ms[b["run_name"]] = b["ms"]
+            if "GFLOP/s" in b:
+                ours_gflops[b["run_name"]] = b["GFLOP/s"]
     torch_ms = {}
+    torch_kernels = {}
     for name in ours_ms:
         parts = name.split("/")
-        if parts[0] == "encoder" and parts[1].startswith("stage"):
+        if parts[0] == "backward":
+            params = net.params()
+            for p in params:
+                p.requires_grad_(True)
+
+            def seed(out):  # the gradient our benchmark seeds: -0.5 at every third element, else 1
+                g = torch.ones(out.numel())
+                g[::3] = -0.5
+                return g.reshape(out.shape)
+
+            if parts[1].startswith("stage"):
+                i = int(parts[1][5:])
+                xi = stage_inputs[i].clone().uniform_(-1, 1).requires_grad_(i > 0)
+                fwd = (lambda i=i, xi=xi: net.stage(i, xi))
+            elif parts[1].startswith("lstm"):
+                idx = int(parts[1][4:parts[1].index("_")])
+                n = int(parts[1].rsplit("_b", 1)[1])
+                cell = net.cells[idx]
+                xin = (torch.rand(n, cell.input_size) - 0.5).requires_grad_(True)
+                hc = ((torch.rand(n, cell.hidden_size) - 0.5).requires_grad_(True),
+                      (torch.rand(n, cell.hidden_size) - 0.5).requires_grad_(True))
+                fwd = (lambda cell=cell, xin=xin, hc=hc: cell(xin, hc)[0])
+            else:
+                layer = {"encoder_fc128to64_relu": (net.fc, True),
+                         "head_fc512to256_relu": (net.fc1, True),
+                         "head_fc256to4": (net.fc2, False)}[parts[1]]
+                (w, b), relu = layer
+                xin = torch.full((1, w.shape[1]), 0.5).requires_grad_(True)
+                fwd = (lambda w=w, b=b, relu=relu, xin=xin:
+                       F.relu(F.linear(xin, w, b)) if relu else F.linear(xin, w, b))
+            torch_ms[name] = backward_ms(fwd, seed)
+
+            def once(fwd=fwd):
+                with torch.enable_grad():
+                    out = fwd()
+                    out.backward(seed(out))
+            torch_kernels[name] = torch_ops(once)
+            for p in params:
+                p.requires_grad_(False)
+                p.grad = None
+        elif parts[0] == "encoder" and parts[1].startswith("stage"):
             i = int(parts[1][5:])
             xi = stage_inputs[i].uniform_(-1, 1)
             torch_ms[name] = median_ms(lambda i=i, xi=xi: net.stage(i, xi))
+            torch_kernels[name] = torch_ops(lambda i=i, xi=xi: net.stage(i, xi))
         elif name.startswith("encoder/fc"):
             xin = torch.full((1, net.fc[0].shape[1]), 0.5)
             torch_ms[name] = median_ms(lambda: F.relu(F.linear(xin, *net.fc)))
+            torch_kernels[name] = torch_ops(lambda: F.relu(F.linear(xin, *net.fc)))
         elif name.startswith("head/lstm"):
             idx = int(parts[1][4:parts[1].index("_")])
             n = int(parts[1].rsplit("_b", 1)[1])
@@ -154,12 +274,15 @@ def main(work):
             xin = torch.full((n, cell.input_size), 0.5)
             hc = (torch.full((n, cell.hidden_size), 0.1), torch.full((n, cell.hidden_size), 0.1))
             torch_ms[name] = median_ms(lambda cell=cell, xin=xin, hc=hc: cell(xin, hc))
+            torch_kernels[name] = torch_ops(lambda cell=cell, xin=xin, hc=hc: cell(xin, hc))
         elif name.startswith("head/fc512"):
             xin = torch.full((1, net.fc1[0].shape[1]), 0.5)
             torch_ms[name] = median_ms(lambda: F.relu(F.linear(xin, *net.fc1)))
+            torch_kernels[name] = torch_ops(lambda: F.relu(F.linear(xin, *net.fc1)))
         elif name.startswith("head/fc256"):
             xin = torch.full((1, net.fc2[0].shape[1]), 0.5)
             torch_ms[name] = median_ms(lambda: F.linear(xin, *net.fc2))
+            torch_kernels[name] = torch_ops(lambda: F.linear(xin, *net.fc2))
         elif name.startswith("step/forward_b"):
             n = int(name.rsplit("_b", 1)[1])
             fl = torch.rand(n, cin, h, w) * 2 - 1
@@ -180,13 +303,35 @@ def main(work):
                     q.sum().backward()
 
             torch_ms[name] = median_ms(train_step, reps=3)
+            torch_kernels[name] = torch_ops(train_step)
+    peak = max(peaks) if peaks else float("nan")
     print()
-    print(f"{'layer':48s} {'ours (ms)':>10s} {'PyTorch (ms)':>13s} {'ratio':>7s}")
+    print(f"FMA peak: best of {len(peaks)} measurements in this run = {peak:.1f} GFLOP/s")
+    print(f"{'layer':48s} {'ours (ms)':>10s} {'PyTorch (ms)':>13s} {'ratio':>7s} "
+          f"{'GFLOP/s':>8s} {'% peak':>7s}")
+    over = []
     for name, ms in ours_ms.items():
         if name in torch_ms:
             t = torch_ms[name]
-            print(f"{name:48s} {ms:10.4f} {t:13.4f} {t / ms:6.2f}x")
-    print("(ratio = PyTorch time / our time; > 1 means we are faster)")
+            g = ours_gflops.get(name)
+            frac = f"{100 * g / peak:6.1f}%" if g else ""
+            if g and g > peak:
+                over.append(name)
+            gs = f"{g:8.1f}" if g else ""
+            print(f"{name:48s} {ms:10.4f} {t:13.4f} {t / ms:6.2f}x {gs:>8s} {frac:>7s}")
+    print("(ratio = PyTorch time / our time; > 1 means we are faster. Backward rows: ours is")
+    print(" tape.backward() of the layer alone; PyTorch's is median(forward + backward) minus")
+    print(" median(forward). GFLOP/s count the taps and products actually computed; the")
+    print(" sparse conv backward is counted for every pool window, an upper bound.)")
+    if over:
+        print("ABOVE 100 % OF PEAK (a FLOP count is wrong): " + ", ".join(over))
+    print()
+    print("What each side runs per layer (ours: our ops; PyTorch: the ops its profiler records):")
+    for name in ours_ms:
+        if name in torch_kernels:
+            print(f"  {name}")
+            print(f"    ours:    {ours_kernels(name)}")
+            print(f"    PyTorch: {', '.join(torch_kernels[name])}")
     return 0 if worst < 1e-3 else 1
 
 

@@ -239,23 +239,17 @@ void conv3x3_relu_maxpool_forward(const Conv3x3Shape& s, int k, const float* x, 
   }
 }
 
-namespace {
-// Slack after each compact padded buffer: the 4-wide tap rows below read and write one float
-// past a row's last column.
-constexpr std::size_t kTapSlack = 4;
-}  // namespace
-
 std::size_t conv3x3_relu_maxpool_backward_scratch_floats(const Conv3x3Shape& s) {
-  const std::size_t plane = std::size_t(s.h + 2) * (s.w + 2);
-  const std::size_t pooled = std::size_t(s.h) * s.w;  // bounds the windows of one plane
-  return 2 * (std::size_t(s.cin) * plane + kTapSlack) + std::size_t(s.cout) * s.cin * 12 +
-         std::size_t(s.cin) * 12 + 2 * pooled;
+  const std::size_t pixels = std::size_t(s.h) * s.w;  // bounds the windows of one plane
+  return std::size_t(s.cout) * s.cin * 12 + std::size_t(s.cin) * 12 + 4 * pixels;
 }
 
 // Each nonzero pooled gradient g at winner (yy, xx) adds g * x[ci][yy-1..yy+1][xx-1..xx+1] to
-// dweight[co][ci] and g * weight[co][ci] to dx[ci] around (yy, xx): per output channel, the list
-// of such pixels, then the kernels over it (rows of 4 taps: the weight rows zero-padded, the 4th
-// x column accumulated and dropped).
+// dweight[co][ci] and g * weight[co][ci] to dx[ci] around (yy, xx). Per output channel the
+// winners away from the border (their 3x3 neighbourhood and one column more inside the image)
+// go to the kernels, which treat a 3-tap row as a row of 4 (the weight rows zero-padded, the
+// 4th x column accumulated and dropped); the few on the border take a bounds-checked loop.
+// Neither reads more of x than those neighbourhoods: no padded copy of the image.
 void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
                                    const float* weight, const float* y, const float* dy,
                                    const std::uint8_t* argmax, float* dx, float* dweight,
@@ -267,16 +261,13 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
                                 std::to_string(s.w) + " image");
   }
   const int oh = s.h / k, ow = s.w / k;
-  const int cps = s.w + 2;
-  const std::size_t plane = std::size_t(s.h + 2) * cps;
-  float* xp = scratch;
-  float* dxp = xp + std::size_t(s.cin) * plane + kTapSlack;
-  float* wrows = dxp + std::size_t(s.cin) * plane + kTapSlack;  // [cout][cin][3][4]
+  const std::size_t plane = std::size_t(s.h) * s.w;
+  float* wrows = scratch;                                       // [cout][cin][3][4]
   float* acc = wrows + std::size_t(s.cout) * s.cin * 12;        // [cin][3][4]
-  float* gl = acc + std::size_t(s.cin) * 12;                    // the pixels' gradients
-  auto* at = reinterpret_cast<std::uint32_t*>(gl + std::size_t(s.h) * s.w);  // and offsets
-  std::memset(xp + std::size_t(s.cin) * plane, 0, kTapSlack * sizeof(float));
-  std::memset(dxp + std::size_t(s.cin) * plane, 0, kTapSlack * sizeof(float));
+  float* gl = acc + std::size_t(s.cin) * 12;                    // interior winners: gradient,
+  auto* at = reinterpret_cast<std::uint32_t*>(gl + plane);      // offset of the neighbourhood,
+  float* gb = gl + 2 * plane;                                   // border winners: gradient,
+  auto* pb = reinterpret_cast<std::uint32_t*>(gl + 3 * plane);  // pixel
   if (dx) {
     for (std::size_t i = 0; i < std::size_t(s.cout) * s.cin; ++i) {
       for (int ky = 0; ky < 3; ++ky) {
@@ -288,15 +279,11 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
   }
   const std::size_t pooled_plane = std::size_t(oh) * ow;
   for (int n = 0; n < s.n; ++n) {
-    if (dweight) {
-      pad_compact(x + std::size_t(n) * s.cin * s.h * s.w, s.cin, s.h, s.w, xp);
-    }
-    if (dx) {
-      std::memset(dxp, 0, std::size_t(s.cin) * plane * sizeof(float));
-    }
+    const float* xn = x + std::size_t(n) * s.cin * plane;
+    float* dxn = dx ? dx + std::size_t(n) * s.cin * plane : nullptr;
     for (int co = 0; co < s.cout; ++co) {
       const std::size_t base = (std::size_t(n) * s.cout + co) * pooled_plane;
-      int count = 0;
+      int count = 0, border = 0;
       float bsum = 0.0f;
       for (int oy = 0; oy < oh; ++oy) {
         for (int ox = 0; ox < ow; ++ox) {
@@ -304,50 +291,65 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
           if (!(y[o] > 0.0f) || dy[o] == 0.0f) {
             continue;
           }
-          // The winner is image pixel (oy*k + a/k, ox*k + a%k); its 3x3 neighbourhood starts at
-          // the same coordinates in the padded layout.
           const int a = argmax[o];
-          at[count] = static_cast<std::uint32_t>((oy * k + a / k) * cps + ox * k + a % k);
-          gl[count] = dy[o];
+          const int yy = oy * k + a / k, xx = ox * k + a % k;  // the window's winner
           bsum += dy[o];
-          ++count;
+          if (yy >= 1 && yy + 1 < s.h && xx >= 1 && xx + 2 < s.w) {
+            at[count] = static_cast<std::uint32_t>((yy - 1) * s.w + xx - 1);
+            gl[count++] = dy[o];
+          } else {
+            pb[border] = static_cast<std::uint32_t>(yy * s.w + xx);
+            gb[border++] = dy[o];
+          }
         }
       }
       if (dbias) {
         dbias[co] += bsum;
       }
-      if (count == 0) {
-        continue;
+      std::memset(acc, 0, std::size_t(s.cin) * 12 * sizeof(float));
+      const float* wc = wrows + std::size_t(co) * s.cin * 12;
+      if (count > 0) {
+        simd::with_level(level, [&](auto l) {
+          using K = kernels::Conv<l.value>;
+          if (dweight) {
+            K::sparse_weight_grad(s.cin, plane, s.w, xn, at, gl, count, acc);
+          }
+          if (dxn) {
+            K::sparse_input_grad(s.cin, plane, s.w, dxn, at, gl, count, wc);
+          }
+        });
+      }
+      for (int b = 0; b < border; ++b) {
+        const int yy = static_cast<int>(pb[b] / std::uint32_t(s.w));
+        const int xx = static_cast<int>(pb[b] % std::uint32_t(s.w));
+        const float g = gb[b];
+        for (int ky = 0; ky < 3; ++ky) {
+          const int iy = yy + ky - 1;
+          if (iy < 0 || iy >= s.h) {
+            continue;
+          }
+          for (int kx = 0; kx < 3; ++kx) {
+            const int ix = xx + kx - 1;
+            if (ix < 0 || ix >= s.w) {
+              continue;
+            }
+            const std::size_t pix = std::size_t(iy) * s.w + ix;
+            for (int ci = 0; ci < s.cin; ++ci) {
+              acc[ci * 12 + ky * 4 + kx] += g * xn[ci * plane + pix];
+              if (dxn) {
+                dxn[ci * plane + pix] += g * wc[ci * 12 + ky * 4 + kx];
+              }
+            }
+          }
+        }
       }
       if (dweight) {
-        std::memset(acc, 0, std::size_t(s.cin) * 12 * sizeof(float));
-        simd::with_level(level, [&](auto l) {
-          kernels::Conv<l.value>::sparse_weight_grad(s.cin, plane, cps, xp, at, gl, count, acc);
-        });
         float* dw = dweight + std::size_t(co) * s.cin * 9;
         for (int ci = 0; ci < s.cin; ++ci) {
           for (int ky = 0; ky < 3; ++ky) {
             for (int kx = 0; kx < 3; ++kx) {
               dw[ci * 9 + ky * 3 + kx] += acc[ci * 12 + ky * 4 + kx];
             }
-          }
-        }
-      }
-      if (dx) {
-        const float* wc = wrows + std::size_t(co) * s.cin * 12;
-        simd::with_level(level, [&](auto l) {
-          kernels::Conv<l.value>::sparse_input_grad(s.cin, plane, cps, dxp, at, gl, count, wc);
-        });
-      }
-    }
-    if (dx) {
-      float* dxn = dx + std::size_t(n) * s.cin * s.h * s.w;
-      for (int ci = 0; ci < s.cin; ++ci) {
-        for (int yy = 0; yy < s.h; ++yy) {
-          const float* src = dxp + ci * plane + std::size_t(yy + 1) * cps + 1;
-          float* dst = dxn + (std::size_t(ci) * s.h + yy) * s.w;
-          for (int xx = 0; xx < s.w; ++xx) {
-            dst[xx] += src[xx];
           }
         }
       }

@@ -458,13 +458,13 @@ void Conv<kLevel>::sparse_weight_grad(int cin, std::size_t plane, int cps, const
 }
 
 template <>
-void Conv<kLevel>::sparse_input_grad(int cin, std::size_t plane, int cps, float* dxp,
+void Conv<kLevel>::sparse_input_grad(int cin, std::size_t plane, int cps, float* dx,
                                      const std::uint32_t* at, const float* g, int count,
                                      const float* wrows) {
   for (int i = 0; i < count; ++i) {
     const Quad gv(g[i]);
     for (int ci = 0; ci < cin; ++ci) {
-      float* q = dxp + ci * plane + at[i];
+      float* q = dx + ci * plane + at[i];
       const float* w = wrows + ci * 12;
       for (int ky = 0; ky < 3; ++ky) {
         float* row = q + std::size_t(ky) * cps;

@@ -50,13 +50,12 @@ struct Conv {
   static void weight_grad(const float* xpad, const float* dypad, int ps, int cin, int cout, int h,
                           int w, float* dweight, float* dbias);
   // Sparse backward of one output channel (ops::conv3x3_relu_maxpool_backward): `count` pixels
-  // with gradients g[i], whose 3x3 neighbourhoods start at offset at[i] of every channel of the
-  // compact padded planes ([cin][plane], row stride cps, each readable and writable for one
-  // float past a row's end). acc [cin][3][4] += g * x rows; dxp += g * wrows ([cin][3][4], the
-  // 4th of each row zero).
+  // with gradients g[i], whose 3x3 neighbourhoods start at offset at[i] of every channel plane
+  // ([cin][plane], row stride cps; each neighbourhood has a 4th column inside the plane).
+  // acc [cin][3][4] += g * x rows; dx += g * wrows ([cin][3][4], the 4th of each row zero).
   static void sparse_weight_grad(int cin, std::size_t plane, int cps, const float* xp,
                                  const std::uint32_t* at, const float* g, int count, float* acc);
-  static void sparse_input_grad(int cin, std::size_t plane, int cps, float* dxp,
+  static void sparse_input_grad(int cin, std::size_t plane, int cps, float* dx,
                                 const std::uint32_t* at, const float* g, int count,
                                 const float* wrows);
 };
