@@ -143,6 +143,45 @@ void Gemm<kLevel>::accumulate(int m, int n, int depth, const float* a, std::size
     }
     return;
   }
+  if (m == 1) {
+    // One row of C (a batch-1 input gradient, bound by reading B once): stream B's rows in
+    // order, four at a time into the row of C, which stays in L1.
+    int k = 0;
+    for (; k + 4 <= depth; k += 4) {
+      const float* b0 = b + std::size_t(k) * ldb;
+      const float* b1 = b0 + ldb;
+      const float* b2 = b1 + ldb;
+      const float* b3 = b2 + ldb;
+      const float s0 = a[std::size_t(k) * a_col], s1 = a[std::size_t(k + 1) * a_col];
+      const float s2 = a[std::size_t(k + 2) * a_col], s3 = a[std::size_t(k + 3) * a_col];
+      const FloatBatch a0(s0), a1(s1), a2(s2), a3(s3);
+      int j = 0;
+      for (; j + V <= n; j += V) {
+        FloatBatch v =
+            xsimd::fma(a0, FloatBatch::load_unaligned(b0 + j), FloatBatch::load_unaligned(c + j));
+        v = xsimd::fma(a1, FloatBatch::load_unaligned(b1 + j), v);
+        v = xsimd::fma(a2, FloatBatch::load_unaligned(b2 + j), v);
+        xsimd::fma(a3, FloatBatch::load_unaligned(b3 + j), v).store_unaligned(c + j);
+      }
+      for (; j < n; ++j) {
+        c[j] += s0 * b0[j] + s1 * b1[j] + s2 * b2[j] + s3 * b3[j];
+      }
+    }
+    for (; k < depth; ++k) {
+      const float* bk = b + std::size_t(k) * ldb;
+      const float sk = a[std::size_t(k) * a_col];
+      const FloatBatch ak(sk);
+      int j = 0;
+      for (; j + V <= n; j += V) {
+        xsimd::fma(ak, FloatBatch::load_unaligned(bk + j), FloatBatch::load_unaligned(c + j))
+            .store_unaligned(c + j);
+      }
+      for (; j < n; ++j) {
+        c[j] += sk * bk[j];
+      }
+    }
+    return;
+  }
   const int full = n / V;  // whole vectors of columns
   const int tail = n - full * V;
   if (tail > 0) {
