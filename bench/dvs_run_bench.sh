@@ -1,66 +1,88 @@
 #!/usr/bin/env bash
-# dvs_run end to end (decode + stabilize + encode) on a 1080p30 synthetic clip against ffmpeg
-# vidstab's two passes (vidstabdetect, then vidstabtransform) on the same clip; medians of RUNS
-# runs each. Also reports dvs_run's per-stage profile and peak RSS.
+# dvs_run end to end (decode + stabilize + encode) on a 1080p30 synthetic H.264 clip, in one run
+# and as medians of RUNS runs, against
+#   - the floor: plain decode + libx264 encode with ffmpeg at the same preset and CRF (what any
+#     stabilizer that re-encodes sits on),
+#   - ffmpeg vidstab's two passes (vidstabdetect, then vidstabtransform + libx264 at the same
+#     preset and CRF).
+# dvs_run runs with the default (flow) model and with --sensor-only. The runs are interleaved
+# (floor, dvs, dvs sensor-only, vidstab, then again) so that drift in machine load hits all alike.
 #
-# usage: bench/dvs_run_bench.sh [BUILD_DIR] [RUNS] [DURATION_S]
+# usage: bench/dvs_run_bench.sh [BUILD_DIR] [RUNS] [DURATION_S] [PRESETS]
 #   BUILD_DIR   a Release build with tools (default: build)
-#   RUNS        runs per tool, the median is reported (default 3)
+#   RUNS        runs per tool and preset, the median is reported (default 3)
 #   DURATION_S  length of the dvs_synth clip (default 10)
-# Targets (issue 7): dvs_run >= 30 fps with defaults on a 2-core machine, and >= 2x vidstab.
+#   PRESETS     x264 presets to measure (default "ultrafast superfast veryfast faster medium")
+# Environment: CRF (20), VIDSTAB=0 skips vidstab, TASKSET="taskset -c 0,1" pins every command
+# (e.g. to measure 2 cores on a bigger machine), DVS_BENCH_DIR (/tmp/dvs_run_bench).
+# Targets (issue 15): dvs_run with the flow model >= 0.75x the floor at every preset, >= 60 fps
+# with superfast, >= 4x vidstab's two passes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-build=${1:-build}
+build=$(realpath "${1:-build}")
 runs=${2:-3}
 duration=${3:-10}
+presets=${4:-"ultrafast superfast veryfast faster medium"}
+crf=${CRF:-20}
+pin=${TASKSET:-}
 work=${DVS_BENCH_DIR:-/tmp/dvs_run_bench}
 mkdir -p "$work"
-name=walk1080_${duration}s
+name=walk1080h264_${duration}s
 clip="$work/$name/$name.mp4"
 if [ ! -f "$clip" ]; then
-  "$build/tools/dvs_synth" --out "$work" --name "$name" --duration "$duration" >/dev/null
+  "$build/tools/dvs_synth" --out "$work" --name "$name" --duration "$duration" --codec h264 \
+    >/dev/null
 fi
-frames=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames \
+frames=$(ffprobe -v error -count_packets -select_streams v:0 -show_entries stream=nb_read_packets \
   -of csv=p=0 "$clip")
 
 median() { sort -g | awk '{a[NR]=$1} END {print (NR%2 ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2)}'; }
 now() { date +%s.%N; }
+timed() { local t0 t1; t0=$(now); $pin "$@"; t1=$(now); echo "$t1 - $t0" | bc -l; }
+size_mb() { echo "scale=2; $(stat -c %s "$1") / 1000000" | bc -l; }
 
-echo "clip: $clip ($frames frames 1920x1080)"
-echo "machine: $(nproc) cores; load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "clip: $clip ($frames frames 1920x1080, $(ffprobe -v error -select_streams v:0 \
+  -show_entries stream=codec_name -of csv=p=0 "$clip"))"
+echo "machine: $(nproc) cores${pin:+, pinned: $pin}; load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "settings: libx264 CRF $crf; medians of $runs runs"
 
-dvs_times=()
-for i in $(seq "$runs"); do
-  t0=$(now)
-  "$build/tools/dvs_run" "$clip" -o "$work/dvs_out.mp4" --quiet --profile 2>"$work/dvs_run.log"
-  t1=$(now)
-  dvs_times+=("$(echo "$t1 - $t0" | bc -l)")
-done
-grep -A1 "profile" "$work/dvs_run.log" || true
-rss=""
-if [ -x /usr/bin/time ]; then
-  /usr/bin/time -v "$build/tools/dvs_run" "$clip" -o "$work/dvs_out.mp4" --quiet 2>"$work/time.log"
-  rss=$(awk -F: '/Maximum resident/ {gsub(/ /, "", $2); print $2}' "$work/time.log")
-fi
-
-vs_times=()
-for i in $(seq "$runs"); do
-  t0=$(now)
-  ffmpeg -v error -y -i "$clip" -vf vidstabdetect=result="$work/transforms.trf" -f null -
-  ffmpeg -v error -y -i "$clip" -vf vidstabtransform=input="$work/transforms.trf" \
-    -c:v mpeg4 -q:v 3 "$work/vidstab_out.mp4"
-  t1=$(now)
-  vs_times+=("$(echo "$t1 - $t0" | bc -l)")
+declare -A T
+for p in $presets; do
+  for i in $(seq "$runs"); do
+    T[floor,$p]+="$(timed ffmpeg -v error -y -i "$clip" -an -c:v libx264 -preset "$p" -crf "$crf" \
+      "$work/floor_$p.mp4") "
+    T[dvs,$p]+="$(timed "$build/tools/dvs_run" "$clip" -o "$work/dvs_$p.mp4" -y --quiet \
+      --preset "$p" --crf "$crf" --profile 2>"$work/dvs_$p.log") "
+    T[sensor,$p]+="$(timed "$build/tools/dvs_run" "$clip" -o "$work/dvs_sensor_$p.mp4" -y --quiet \
+      --sensor-only --preset "$p" --crf "$crf") "
+    if [ "${VIDSTAB:-1}" != 0 ]; then
+      T[vidstab,$p]+="$(timed bash -c "ffmpeg -v error -y -i '$clip' \
+        -vf vidstabdetect=result='$work/transforms.trf' -f null - && ffmpeg -v error -y \
+        -i '$clip' -vf vidstabtransform=input='$work/transforms.trf' -c:v libx264 -preset $p \
+        -crf $crf '$work/vidstab_$p.mp4'") "
+    fi
+  done
 done
 
-dvs_s=$(printf '%s\n' "${dvs_times[@]}" | median)
-vs_s=$(printf '%s\n' "${vs_times[@]}" | median)
-dvs_fps=$(echo "$frames / $dvs_s" | bc -l)
-vs_fps=$(echo "$frames / $vs_s" | bc -l)
-printf '%-28s %8s %8s\n' "tool (median of $runs)" "s" "fps"
-printf '%-28s %8.2f %8.1f\n' "dvs_run (defaults)" "$dvs_s" "$dvs_fps"
-printf '%-28s %8.2f %8.1f\n' "ffmpeg vidstab (2 passes)" "$vs_s" "$vs_fps"
-printf 'dvs_run / vidstab throughput: %.2fx (target >= 2x); dvs_run target >= 30 fps\n' \
-  "$(echo "$dvs_fps / $vs_fps" | bc -l)"
-[ -n "$rss" ] && echo "dvs_run peak RSS: $rss kB"
+fps_of() { local s; s=$(printf '%s\n' $1 | median); echo "$frames / $s" | bc -l; }
+printf '\n%-10s %8s %8s %6s %9s %8s %9s %8s %9s %9s %9s\n' preset floor dvs "/floor" \
+  "sensor" "/floor" vidstab "dvs/vs" "floor MB" "dvs MB" "vidstab MB"
+for p in $presets; do
+  f=$(fps_of "${T[floor,$p]}")
+  d=$(fps_of "${T[dvs,$p]}")
+  s=$(fps_of "${T[sensor,$p]}")
+  if [ -n "${T[vidstab,$p]:-}" ]; then
+    v=$(fps_of "${T[vidstab,$p]}")
+    vr=$(echo "$d / $v" | bc -l)
+    vmb=$(size_mb "$work/vidstab_$p.mp4")
+  else
+    v=0 vr=0 vmb=0
+  fi
+  printf '%-10s %8.1f %8.1f %6.2f %9.1f %8.2f %9.1f %8.2f %9s %9s %9s\n' "$p" "$f" "$d" \
+    "$(echo "$d / $f" | bc -l)" "$s" "$(echo "$s / $f" | bc -l)" "$v" "$vr" \
+    "$(size_mb "$work/floor_$p.mp4")" "$(size_mb "$work/dvs_$p.mp4")" "$vmb"
+  grep -A1 "profile" "$work/dvs_$p.log" | tail -1 | sed "s/^/  dvs_run $p profile (ms\/frame):/"
+done
+echo "(fps; /floor = dvs_run / plain decode + encode at the same preset; dvs/vs = dvs_run with"
+echo " the flow model / vidstab's two passes; sizes of the last run's outputs)"
 echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"

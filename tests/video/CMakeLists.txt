@@ -9,6 +9,21 @@ dvs_add_test(video_layer_tests
   LIBS dvs_video
   LABELS video)
 
+# Video I/O through FFmpeg's libraries (clips made with them at test time: av_test_clip.hpp) and
+# the never-lose-a-file rules (same-file refusals, policy, signals, full disk).
+dvs_add_test(video_av_io_tests
+  SOURCES av_io_test.cpp output_file_test.cpp
+  LIBS dvs_video PkgConfig::DVS_LIBAV
+  LABELS video)
+if(TARGET dvs_run)
+  dvs_add_test(video_dvs_run_output_tests
+    SOURCES dvs_run_output_test.cpp
+    LIBS dvs_video
+    LABELS video)
+  target_compile_definitions(video_dvs_run_output_tests PRIVATE DVS_RUN_EXE="$<TARGET_FILE:dvs_run>")
+  add_dependencies(video_dvs_run_output_tests dvs_run)
+endif()
+
 # Generates small synthetic clips at run time (no video is committed), stabilizes them with the
 # gyro baselines and checks that the metrics rank them as they must.
 dvs_add_test(video_metrics_clip_tests
@@ -19,7 +34,7 @@ dvs_add_test(video_metrics_clip_tests
 # dvs_run's pipeline end to end on 320x180 synthetic clips made at test time.
 dvs_add_test(video_run_tests
   SOURCES run_pipeline_test.cpp
-  LIBS dvs_video
+  LIBS dvs_video PkgConfig::DVS_LIBAV
   LABELS video)
 
 # dvs_synth's parallax (translation + near board) and the pixel-centre convention shared by the

@@ -6,12 +6,17 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
+#include "av_test_clip.hpp"
 #include "dvs/core/model/stab_model.hpp"
 #include "dvs/video/path_metrics.hpp"
 #include "dvs/video/synth/synth_clip.hpp"
+#include "dvs/video/video_timestamps.hpp"
+#include "test_util.hpp"
 
 namespace dvs::video {
 namespace {
@@ -23,6 +28,12 @@ cv::Mat scene() {
   if (s.empty())
     throw std::runtime_error("missing fixture tests/data/video/scene_800x600.jpg");
   return s;
+}
+
+// This run's own folder (unique per process) for the clips and outputs of these tests.
+const fs::path& run_dir() {
+  static const fs::path dir = testing::scratch("run_pipeline");
+  return dir;
 }
 
 struct Clip {
@@ -44,7 +55,7 @@ Clip make_clip(const std::string& name, bool ois) {
   o.scene_fov_scale = 1.5;
   synth::SynthClip clip(o, scene());
   Clip c;
-  c.video = fs::path(testing::TempDir()) / ("dvs_run_" + name + ".mp4");
+  c.video = run_dir() / ("dvs_run_" + name + ".mp4");
   {
     VideoWriter w(c.video, {o.width, o.height}, o.fps);
     cv::Mat f;
@@ -69,6 +80,9 @@ const Clip& walking_clip() {
 RunOptions quiet_options() {
   RunOptions o;
   o.zoom = 1.2;
+  // Lossless x264: the frame comparisons below see the rendering, not the encoder's choices.
+  o.encode.crf = 0;
+  o.encode.preset = "ultrafast";
   return o;
 }
 
@@ -96,7 +110,7 @@ std::unique_ptr<core::online::VirtualPosePredictor> small_flow_model() {
 
 TEST(RunPipeline, ExponentialBaselineCutsTheJitterAgainstTheTruth) {
   const Clip& c = walking_clip();
-  const fs::path out = fs::path(testing::TempDir()) / "dvs_run_walking_out.mp4";
+  const fs::path out = run_dir() / "dvs_run_walking_out.mp4";
   const RunResult r = run_stabilizer(
       c.video, c.log, out, std::make_unique<core::online::ExponentialPredictor>(), quiet_options());
   ASSERT_EQ(r.frames, static_cast<long>(c.log.frames.size()));
@@ -116,8 +130,8 @@ TEST(RunPipeline, ExponentialBaselineCutsTheJitterAgainstTheTruth) {
 
 TEST(RunPipeline, FixedAndFloatPipelinesRenderTheSameFrames) {
   const Clip& c = walking_clip();
-  const fs::path a = fs::path(testing::TempDir()) / "dvs_run_float.mp4";
-  const fs::path b = fs::path(testing::TempDir()) / "dvs_run_fixed.mp4";
+  const fs::path a = run_dir() / "dvs_run_float.mp4";
+  const fs::path b = run_dir() / "dvs_run_fixed.mp4";
   RunOptions o = quiet_options();
   const RunResult ra =
       run_stabilizer(c.video, c.log, a, std::make_unique<core::online::ExponentialPredictor>(), o);
@@ -142,8 +156,8 @@ TEST(RunPipeline, FixedAndFloatPipelinesRenderTheSameFrames) {
 
 TEST(RunPipeline, TwoRunsGiveIdenticalOutputWithFlowAndOis) {
   const Clip c = make_clip("walking_ois", true);
-  const fs::path a = fs::path(testing::TempDir()) / "dvs_run_det_a.mp4";
-  const fs::path b = fs::path(testing::TempDir()) / "dvs_run_det_b.mp4";
+  const fs::path a = run_dir() / "dvs_run_det_a.mp4";
+  const fs::path b = run_dir() / "dvs_run_det_b.mp4";
   RunOptions o = quiet_options();
   o.flow_width = 112;
   const RunResult ra = run_stabilizer(c.video, c.log, a, small_flow_model(), o);
@@ -167,7 +181,7 @@ TEST(RunPipeline, MismatchedFrameCountFailsWithoutLeavingAnOutput) {
   const Clip& c = walking_clip();
   core::SensorLog shorter = c.log;
   shorter.frames.resize(shorter.frames.size() - 5);
-  const fs::path out = fs::path(testing::TempDir()) / "dvs_run_mismatch.mp4";
+  const fs::path out = run_dir() / "dvs_run_mismatch.mp4";
   fs::remove(out);
   try {
     run_stabilizer(c.video, shorter, out, std::make_unique<core::online::RealPosePredictor>(),
@@ -177,7 +191,103 @@ TEST(RunPipeline, MismatchedFrameCountFailsWithoutLeavingAnOutput) {
     EXPECT_NE(std::string(e.what()).find("mismatched frame count"), std::string::npos);
   }
   EXPECT_FALSE(fs::exists(out));
-  EXPECT_FALSE(fs::exists(fs::path(testing::TempDir()) / "dvs_run_mismatch.partial.mp4"));
+  for (const auto& e : fs::directory_iterator(run_dir())) {
+    EXPECT_EQ(e.path().filename().string().rfind(".dvs_run_mismatch.dvs-", 0), std::string::npos)
+        << "temporary file left: " << e.path();
+  }
+}
+
+// The walking clip's frames re-muxed with a variable frame rate and an AAC track.
+fs::path remux_with(const fs::path& dir, const Clip& c, bool vfr, double audio_s) {
+  testing::TestClip t;
+  VideoReader r(c.video);
+  cv::Mat f;
+  std::int64_t ms = 0;
+  while (r.read(f)) {
+    t.frames.push_back(f.clone());
+    t.t_ms.push_back(ms);
+    ms += vfr && t.frames.size() % 7 == 0 ? 95 : 33;
+  }
+  t.audio_s = audio_s;
+  const fs::path p = dir / (vfr ? "vfr.mp4" : "audio.mp4");
+  write_test_clip(p, t);
+  return p;
+}
+
+TEST(RunPipeline, VariableFrameRateTimestampsAndAudioSurvive) {
+  const Clip& c = walking_clip();
+  const auto dir = testing::scratch("run_vfr");
+  const fs::path in = remux_with(dir, c, true, 2.0);
+  const fs::path out = dir / "out.mp4";
+  const RunResult r = run_stabilizer(
+      in, c.log, out, std::make_unique<core::online::ExponentialPredictor>(), quiet_options());
+  EXPECT_EQ(r.fourcc, "libx264");
+  EXPECT_EQ(r.copied_streams, 1);
+  const auto t_in = read_frame_times_ns(in);
+  const auto t_out = read_frame_times_ns(out);
+  EXPECT_EQ(t_out, t_in);  // frame count and every timestamp
+  const VideoInfo info = probe_video(out);
+  EXPECT_EQ(info.audio_streams, 1);
+  const auto a = testing::stream_spans(in);
+  const auto b = testing::stream_spans(out);
+  ASSERT_EQ(b.size(), 2u);
+  EXPECT_EQ(b[1].packets, a[1].packets);
+  EXPECT_NEAR(b[1].end_s - b[1].start_s, a[1].end_s - a[1].start_s, 1e-3);
+  EXPECT_NEAR(b[0].end_s - b[0].start_s, a[0].end_s - a[0].start_s, 0.034);  // within a frame
+  fs::remove_all(dir);
+}
+
+TEST(RunPipeline, AnImageSequenceIsAVideoSource) {
+  const Clip& c = walking_clip();
+  const auto dir = testing::scratch("run_images");
+  std::vector<fs::path> files;
+  {
+    VideoReader r(c.video);
+    cv::Mat f;
+    while (r.read(f)) {
+      files.push_back(dir / ("frame-" + std::to_string(files.size()) + ".jpg"));
+      cv::imwrite(files.back().string(), f);
+    }
+  }
+  const RunResult r =
+      run_stabilizer(VideoSource::image_sequence(files, 30.0), c.log, dir / "out.mp4",
+                     std::make_unique<core::online::ExponentialPredictor>(), quiet_options());
+  EXPECT_EQ(r.frames, static_cast<long>(files.size()));
+  const auto t = read_frame_times_ns(dir / "out.mp4");
+  ASSERT_EQ(t.size(), files.size());
+  EXPECT_NEAR(static_cast<double>(t.back()), (files.size() - 1) * 1e9 / 30.0, 1e6);
+  fs::remove_all(dir);
+}
+
+TEST(RunPipeline, RefusesAnOutputThatIsTheInputBeforeDoingAnything) {
+  const Clip& c = walking_clip();
+  const auto dir = testing::scratch("run_refuse");
+  fs::copy_file(c.video, dir / "in.mp4");
+  const std::string before = [&] {
+    std::ifstream f(dir / "in.mp4", std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  }();
+  RunOptions o = quiet_options();
+  EXPECT_THROW(run_stabilizer(dir / "in.mp4", c.log, dir / "in.mp4",
+                              std::make_unique<core::online::RealPosePredictor>(), o),
+               OutputRefused);
+  o.path_csv = dir / "in.mp4";
+  EXPECT_THROW(run_stabilizer(dir / "in.mp4", c.log, dir / "out.mp4",
+                              std::make_unique<core::online::RealPosePredictor>(), o),
+               OutputRefused);
+  o.path_csv.clear();
+  o.encode.overwrite = Overwrite::kRefuse;
+  std::ofstream(dir / "old.mp4") << "old";
+  EXPECT_THROW(run_stabilizer(dir / "in.mp4", c.log, dir / "old.mp4",
+                              std::make_unique<core::online::RealPosePredictor>(), o),
+               OutputRefused);
+  const std::string after = [&] {
+    std::ifstream f(dir / "in.mp4", std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  }();
+  EXPECT_EQ(before, after);
+  EXPECT_FALSE(fs::exists(dir / "out.mp4"));
+  fs::remove_all(dir);
 }
 
 }  // namespace

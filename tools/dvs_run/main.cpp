@@ -13,6 +13,7 @@
 
 #include "dvs/core/online/online_stabilizer.hpp"
 #include "dvs/engine/io/weights_file.hpp"
+#include "dvs/video/output_file.hpp"
 #include "dvs/video/run_pipeline.hpp"
 #include "dvs/video/run_time_sync.hpp"
 #include "dvs/video/video_probe.hpp"
@@ -26,8 +27,11 @@ using dvs::core::TimeNs;
 const char* kUsage = R"(usage: dvs_run VIDEO -o OUTPUT.mp4 [options]
 
 Stabilizes VIDEO with its gyro (and OIS) log: decode -> flow (DIS, fwd+bwd, OIS removed) ->
-model -> virtual pose -> rolling-shutter mesh -> remap + crop -> encode. The output is written
-under a temporary name and renamed only when complete.
+model -> virtual pose -> rolling-shutter mesh -> remap + crop -> encode. The output keeps the
+input's frame count, timestamps (variable frame rate included), audio and other streams,
+metadata and rotation tag; 10-bit input gives 10-bit output. Every output is written under a
+unique temporary name in its folder and renamed only when complete; an interrupted or failed run
+(Ctrl-C, full disk) leaves existing files as they were.
 
 Sensor data (first match wins when no flag is given, looked for beside VIDEO):
   --sensors-csv FILE    dvs plain sensor CSV (dvs-sensors,1); auto: STEM.sensors.csv, STEM.csv
@@ -58,11 +62,18 @@ Stabilizer:
   --flow-preset NAME    ultrafast | fast | medium (ultrafast)
   --flow-width W        DIS working width (480)
 
-Output:
-  -o, --output FILE     stabilized video (required)
-  --codec NAME          mp4v (default) | h264 (when the FFmpeg build has an encoder)
+Output (no output may be an input or another output: refused with exit status 2):
+  -o, --output FILE     stabilized video (required); the container follows the extension
+                        (.mp4, .mov, .mkv)
+  -y, --overwrite       replace outputs that exist (default: refuse, exit status 2)
+  -n                    never replace an existing file (exit status 2 when one exists)
+  --codec NAME          h264 (libx264, default) | hevc (libx265) | mp4v (MPEG-4 part 2)
+  --crf N               constant rate factor, 0..51 (h264 20, hevc 24)
+  --preset NAME         x264 / x265 preset, ultrafast .. veryslow (veryfast)
+  --bitrate RATE        average bit rate instead of CRF, e.g. 8M or 2500k
+  --pix-fmt NAME        yuv420p | yuv420p10le (default: 10-bit for 10-bit input, else 8-bit)
   --path-csv FILE       camera path: t_ns, real and virtual quaternions per frame
-  --side-by-side FILE   input | output video at half size
+  --side-by-side FILE   input | output video at half size (same encoder settings)
   --plot FILE.png       real vs virtual rotation per axis
   --threads N           OpenCV worker threads (0 = OpenCV's default); 1 also runs decode and
                         encode on the main thread
@@ -73,8 +84,12 @@ Output:
 )";
 
 struct Args {
-  std::string input, output, predictor, weights, codec = "mp4v", flow_preset = "ultrafast";
+  std::string input, output, predictor, weights, codec = "h264", flow_preset = "ultrafast";
   std::string path_csv, side_by_side, plot;
+  std::string preset, pix_fmt;
+  int crf = -1;
+  long long bitrate = 0;
+  dvs::video::Overwrite overwrite = dvs::video::Overwrite::kRefuse;
   dvs_run::SensorInputOptions sensors;
   bool allow_partial = false, sensor_only = false, fixed = false, profile = false, quiet = false;
   bool crop_limit = true;
@@ -104,6 +119,20 @@ long to_long(const std::string& key, const std::string& v) {
   return static_cast<long>(d);
 }
 
+// "8M", "2500k", "800000" -> bit/s.
+long long parse_bitrate(const std::string& v) {
+  std::string num = v;
+  double mult = 1.0;
+  if (!num.empty() && (num.back() == 'k' || num.back() == 'K' || num.back() == 'M')) {
+    mult = num.back() == 'M' ? 1e6 : 1e3;
+    num.pop_back();
+  }
+  const double d = to_double("--bitrate", num) * mult;
+  if (!(d >= 1e4 && d <= 1e10))
+    throw std::invalid_argument("--bitrate: expected 10k .. 10000M, got " + v);
+  return static_cast<long long>(std::llround(d));
+}
+
 Args parse(int argc, char** argv) {
   Args a;
   const std::map<std::string, int> takes_value{
@@ -112,7 +141,8 @@ Args parse(int argc, char** argv) {
       {"--focal", 1},      {"--orientation", 1}, {"--predictor", 1},      {"--weights", 1},
       {"--zoom", 1},       {"--fov-deg", 1},     {"--mesh", 1},           {"--flow-preset", 1},
       {"--flow-width", 1}, {"--codec", 1},       {"--path-csv", 1},       {"--side-by-side", 1},
-      {"--plot", 1},       {"--threads", 1},     {"--max-frames", 1},     {"--soft-threshold", 1}};
+      {"--plot", 1},       {"--threads", 1},     {"--max-frames", 1},     {"--soft-threshold", 1},
+      {"--crf", 1},        {"--preset", 1},      {"--bitrate", 1},        {"--pix-fmt", 1}};
   for (int i = 1; i < argc; ++i) {
     const std::string key = argv[i];
     if (key == "-h" || key == "--help") {
@@ -185,6 +215,22 @@ Args parse(int argc, char** argv) {
       a.flow_width = static_cast<int>(to_long(key, v));
     else if (key == "--codec")
       a.codec = v;
+    else if (key == "--crf") {
+      a.crf = static_cast<int>(to_long(key, v));
+      if (a.crf < 0 || a.crf > 51)
+        throw std::invalid_argument("--crf must be 0..51, got " + v);
+    } else if (key == "--preset")
+      a.preset = v;
+    else if (key == "--bitrate")
+      a.bitrate = parse_bitrate(v);
+    else if (key == "--pix-fmt") {
+      if (v != "yuv420p" && v != "yuv420p10le")
+        throw std::invalid_argument("--pix-fmt: expected yuv420p or yuv420p10le, got " + v);
+      a.pix_fmt = v;
+    } else if (key == "-y" || key == "--overwrite")
+      a.overwrite = dvs::video::Overwrite::kYes;
+    else if (key == "-n")
+      a.overwrite = dvs::video::Overwrite::kNever;
     else if (key == "--path-csv")
       a.path_csv = v;
     else if (key == "--side-by-side")
@@ -313,6 +359,21 @@ int main(int argc, char** argv) {
     const Args a = parse(argc, argv);
     if (a.threads >= 0)
       cv::setNumThreads(a.threads);
+    // Outputs are checked before anything is read or computed: none may be an input or another
+    // output, each must be creatable, and existing ones are kept unless -y.
+    const std::vector<dvs::video::NamedPath> outputs{{"-o output", a.output},
+                                                     {"--side-by-side output", a.side_by_side},
+                                                     {"--path-csv output", a.path_csv},
+                                                     {"--plot output", a.plot}};
+    std::vector<dvs::video::NamedPath> inputs{{"input video", a.input},
+                                              {"--sensors-csv input", a.sensors.csv},
+                                              {"--gcsv input", a.sensors.gcsv},
+                                              {"--weights input", a.weights}};
+    dvs::video::check_distinct_files(inputs, outputs);
+    for (const auto& o : outputs) {
+      if (!o.path.empty())
+        dvs::video::check_output_target(o.path, a.overwrite);
+    }
     const dvs::video::VideoInfo info = dvs::video::probe_video(a.input);
     dvs_run::SensorInput sensors = dvs_run::load_sensor_input(a.input, info, a.sensors);
     if (a.auto_sync) {
@@ -327,6 +388,9 @@ int main(int argc, char** argv) {
                    -static_cast<double>(sr.offset_ns) / 1e6, sr.median_px, sr.median_px_initial,
                    sr.points_used);
     }
+    // The sensor file found beside the video is an input too.
+    inputs.push_back({"sensor log", sensors.log.source});
+    dvs::video::check_distinct_files(inputs, outputs);
     auto predictor = make_predictor(a);
 
     dvs::video::RunOptions ro;
@@ -343,7 +407,12 @@ int main(int argc, char** argv) {
     ro.pipeline = a.fixed ? dvs::core::online::RotationPipeline::kFixed
                           : dvs::core::online::RotationPipeline::kFloat;
     ro.limit_to_crop = a.crop_limit;
-    ro.codec = dvs::video::parse_codec(a.codec);
+    ro.encode.codec = dvs::video::parse_codec(a.codec);
+    ro.encode.crf = a.crf;
+    ro.encode.preset = a.preset;
+    ro.encode.bitrate = a.bitrate;
+    ro.encode.pix_fmt = a.pix_fmt;
+    ro.encode.overwrite = a.overwrite;
     ro.flow_preset = dvs::video::parse_flow_preset(a.flow_preset);
     ro.flow_width = a.flow_width;
     ro.threaded = a.threads != 1;
@@ -372,9 +441,12 @@ int main(int argc, char** argv) {
         dvs::video::run_stabilizer(a.input, sensors.log, a.output, std::move(predictor), ro);
     if (!a.quiet)
       std::fputs("\n", stderr);
-    std::fprintf(stderr, "dvs_run: %ld frames in %.2f s (%.1f fps) -> %s [%s]\n", r.frames,
-                 r.seconds, r.frames / std::max(r.seconds, 1e-9), a.output.c_str(),
-                 r.fourcc.c_str());
+    std::fprintf(stderr,
+                 "dvs_run: %ld frames in %.2f s (%.1f fps) -> %s [%s %s, %d streams copied]\n",
+                 r.frames, r.seconds, r.frames / std::max(r.seconds, 1e-9), a.output.c_str(),
+                 r.fourcc.c_str(), r.pix_fmt.c_str(), r.copied_streams);
+    for (const std::string& note : r.notes)
+      std::fprintf(stderr, "dvs_run: note: %s\n", note.c_str());
     if (r.frames_without_full_lookahead > 0 || r.missing_lookups > 0 || r.mesh_unconverged > 0) {
       std::fprintf(stderr,
                    "dvs_run: note: %ld frames without full look-ahead, %ld clamped lookups, %ld "
@@ -391,6 +463,9 @@ int main(int argc, char** argv) {
                    1e3 * s.decode / n, 1e3 * s.flow / n, 1e3 * s.model / n, 1e3 * s.mesh / n,
                    1e3 * s.render / n, 1e3 * s.encode / n, 1e3 * r.seconds / n);
     }
+  } catch (const dvs::video::OutputRefused& e) {
+    std::cerr << "dvs_run: error: " << e.what() << "\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "\ndvs_run: error: " << e.what() << "\n";
     return 1;

@@ -5,11 +5,11 @@
 #include <cmath>
 #include <deque>
 #include <exception>
-#include <fstream>
 #include <iomanip>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 #include <utility>
@@ -19,8 +19,10 @@
 #include "dvs/core/motion/orientation_track.hpp"
 #include "dvs/video/flow_features.hpp"
 #include "dvs/video/mesh_render.hpp"
+#include "dvs/video/output_file.hpp"
 #include "dvs/video/path_plot.hpp"
 #include "dvs/video/run_queue.hpp"
+#include "dvs/video/video_timestamps.hpp"
 
 namespace dvs::video {
 
@@ -55,12 +57,9 @@ class TimedPredictor final : public core::online::VirtualPosePredictor {
   double& seconds_;
 };
 
-void write_path_csv(const std::filesystem::path& path, const core::smoothing::PosePath& real,
-                    const core::smoothing::PosePath& virt) {
-  std::ofstream f(path);
-  if (!f) {
-    throw std::runtime_error(path.string() + ": cannot be written");
-  }
+std::string path_csv_text(const core::smoothing::PosePath& real,
+                          const core::smoothing::PosePath& virt) {
+  std::ostringstream f;
   f << "t_ns,real_qx,real_qy,real_qz,real_qw,virtual_qx,virtual_qy,virtual_qz,virtual_qw\n";
   f << std::setprecision(17);
   for (std::size_t i = 0; i < real.size(); ++i) {
@@ -69,24 +68,42 @@ void write_path_csv(const std::filesystem::path& path, const core::smoothing::Po
     f << real.t_ns[i] << ',' << r.x << ',' << r.y << ',' << r.z << ',' << r.w << ',' << v.x << ','
       << v.y << ',' << v.z << ',' << v.w << '\n';
   }
-  if (!f) {
-    throw std::runtime_error(path.string() + ": write failed");
-  }
+  return f.str();
 }
 
-void write_plot(const std::filesystem::path& path, const core::smoothing::PosePath& real,
-                const core::smoothing::PosePath& virt) {
+std::string plot_bytes(const std::filesystem::path& path, const core::smoothing::PosePath& real,
+                       const core::smoothing::PosePath& virt) {
   if (real.empty()) {
-    return;
+    throw VideoError(path.string() + ": no frames to plot");
   }
   const core::Quat ref = real.q.front();
   const core::TimeNs t0 = real.t_ns.front();
   std::vector<PlotSeries> series{path_series(real, ref, t0, "real", cv::Scalar(60, 60, 220)),
                                  path_series(virt, ref, t0, "virtual", cv::Scalar(200, 120, 0))};
   const cv::Mat img = plot_series(series, "camera rotation, real vs virtual", "degrees");
-  if (!cv::imwrite(path.string(), img)) {
-    throw std::runtime_error(path.string() + ": cannot write the plot");
+  std::vector<uchar> buf;
+  if (!cv::imencode(path.extension().string(), img, buf)) {
+    throw VideoError(path.string() + ": cannot encode the plot");
   }
+  return {buf.begin(), buf.end()};
+}
+
+// The Y, U and V planes of an I420 Mat (PixelLayout::kI420) as Mat headers over its data.
+struct Planes {
+  cv::Mat y, u, v;
+};
+Planes planes_of(cv::Mat& m, cv::Size size) {
+  const int w = size.width;
+  const int h = size.height;
+  const std::size_t es = m.elemSize1();
+  const int type = m.depth() == CV_16U ? CV_16UC1 : CV_8UC1;
+  Planes p;
+  p.y = cv::Mat(h, w, type, m.data, static_cast<std::size_t>(w) * es);
+  uchar* u = m.data + static_cast<std::size_t>(w) * h * es;
+  uchar* v = u + static_cast<std::size_t>(w / 2) * (h / 2) * es;
+  p.u = cv::Mat(h / 2, w / 2, type, u, static_cast<std::size_t>(w / 2) * es);
+  p.v = cv::Mat(h / 2, w / 2, type, v, static_cast<std::size_t>(w / 2) * es);
+  return p;
 }
 
 // Runs `body` on a thread and keeps its exception for the caller.
@@ -131,7 +148,7 @@ core::Intrinsics scale_intrinsics(const core::Intrinsics& k, int w, int h) {
   return {k.fx * sx, k.fy * sy, k.cx * sx, k.cy * sy, w, h};
 }
 
-RunResult run_stabilizer(const std::filesystem::path& input, const core::SensorLog& log,
+RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
                          const std::filesystem::path& output,
                          std::unique_ptr<core::online::VirtualPosePredictor> predictor,
                          const RunOptions& options) {
@@ -152,9 +169,39 @@ RunResult run_stabilizer(const std::filesystem::path& input, const core::SensorL
                                                options.first_frame + options.frame_count);
   const long expected = last_frame - options.first_frame;
 
-  VideoReader reader(input);
+  // Every output: not an input, not another output, creatable, allowed to replace what is there.
+  // All of it before a frame is decoded.
+  const Overwrite policy = options.encode.overwrite;
+  {
+    std::vector<NamedPath> ins;
+    for (const auto& f : input.files()) {
+      ins.push_back({input.is_images() ? "input image" : "input video", f});
+    }
+    const std::vector<NamedPath> outs{{"output", output},
+                                      {"--side-by-side output", options.side_by_side},
+                                      {"--path-csv output", options.path_csv},
+                                      {"--plot output", options.plot_png}};
+    check_distinct_files(ins, outs);
+    for (const NamedPath& o : outs) {
+      if (!o.path.empty()) {
+        check_output_target(o.path, policy);
+      }
+    }
+    if (!options.plot_png.empty() && !cv::haveImageWriter(options.plot_png.string())) {
+      throw VideoError(options.plot_png.string() + ": unknown image format for the extension '" +
+                       options.plot_png.extension().string() + "' (use .png)");
+    }
+  }
+
+  const std::string forced = options.encode.pix_fmt;
+  ReadOptions read_options;
+  read_options.layout = PixelLayout::kI420;
+  read_options.keep_depth =
+      options.keep_depth && forced != "yuv420p" && options.encode.codec != Codec::kMp4v;
+  VideoReader reader(input, read_options);
   const cv::Size size(reader.info().width, reader.info().height);
   const double fps = reader.info().fps > 0.0 ? reader.info().fps : 30.0;
+  const bool deep_in = reader.sample_bits() > 8;
 
   RunResult result;
   result.predictor = predictor->name();
@@ -182,88 +229,224 @@ RunResult run_stabilizer(const std::filesystem::path& input, const core::SensorL
   const double ois_sx = static_cast<double>(size.width) / log.intrinsics->width;
   const double ois_sy = static_cast<double>(size.height) / log.intrinsics->height;
 
-  VideoWriter writer(output, size, fps, options.codec);
+  // The encoders take the decoder's 4:2:0 planes; timestamps are the input's.
+  EncodeOptions eo = options.encode;
+  eo.layout = PixelLayout::kI420;
+  if (eo.pix_fmt.empty()) {
+    eo.pix_fmt = deep_in && eo.codec != Codec::kMp4v ? "yuv420p10le" : "yuv420p";
+  }
+  const bool deep_out = eo.pix_fmt == "yuv420p10le";
+  if (options.copy_streams && !input.is_images()) {
+    eo.copy_from = input.video;
+  }
+  if (options.first_frame > 0 || last_frame < static_cast<long>(log.frames.size())) {
+    // A part of the input: the output (and its copied audio) starts at the first frame written.
+    std::vector<std::int64_t> times;
+    if (input.is_images()) {
+      for (long k = 0; k <= last_frame; ++k) {
+        times.push_back(std::llround(static_cast<double>(k) * 1e9 / input.images_fps));
+      }
+    } else {
+      times = read_frame_times_ns(input.video);
+    }
+    if (options.first_frame < static_cast<long>(times.size())) {
+      eo.time_origin_ns = times[static_cast<std::size_t>(options.first_frame)];
+    }
+    if (last_frame < static_cast<long>(times.size())) {
+      eo.time_end_ns = times[static_cast<std::size_t>(last_frame)] - eo.time_origin_ns;
+    }
+  }
+  VideoWriter writer(output, size, fps, eo);
   result.fourcc = writer.fourcc();
+  result.pix_fmt = writer.pix_fmt();
+  result.copied_streams = writer.copied_streams();
+  result.notes = writer.notes();
   std::optional<VideoWriter> sbs;
-  const cv::Size sbs_size(size.width / 2 * 2, size.height / 2);
+  const int half_w = size.width / 2 / 2 * 2;
+  const int half_h = size.height / 2 / 2 * 2;
+  const cv::Size sbs_size(2 * half_w, half_h);
   if (!options.side_by_side.empty()) {
-    sbs.emplace(options.side_by_side, sbs_size, fps, options.codec);
+    if (half_w < 2 || half_h < 2) {
+      throw VideoError(options.side_by_side.string() +
+                       ": the video is too small for a side by side");
+    }
+    sbs.emplace(options.side_by_side, sbs_size, fps, eo);
+  }
+  std::optional<OutputFile> csv_file;
+  std::optional<OutputFile> plot_file;
+  if (!options.path_csv.empty()) {
+    csv_file.emplace(options.path_csv, policy);
+  }
+  if (!options.plot_png.empty()) {
+    plot_file.emplace(options.plot_png, policy);
   }
 
-  // Decode thread -> compute (this thread) -> encode thread.
-  BoundedQueue<cv::Mat> decoded(4);
-  struct Encoded {
+  // Black outside the crop: Y at the range's black, chroma at its middle.
+  const bool full_range = reader.info().full_range;
+  const double scale = deep_in ? 4.0 : 1.0;
+  RenderOptions y_options;
+  y_options.border_value = cv::Scalar::all((full_range ? 0.0 : 16.0) * scale);
+  RenderOptions c_options;
+  c_options.border_value = cv::Scalar::all(128.0 * scale);
+  const cv::Size chroma(size.width / 2, size.height / 2);
+
+  struct Decoded {
+    cv::Mat frame;
+    std::int64_t pts_ns = 0;
+  };
+  struct ToRender {
+    cv::Mat in;
+    std::vector<float> x, y;
+    std::int64_t pts_ns = 0;
+  };
+  struct ToEncode {
     cv::Mat out;
     cv::Mat in;  // for the side-by-side video
+    std::int64_t pts_ns = 0;
   };
-  BoundedQueue<Encoded> to_encode(4);
+  // Decode thread -> compute (this thread: flow, model, mesh) -> render thread -> encode thread.
+  BoundedQueue<Decoded> decoded(4);
+  BoundedQueue<ToRender> to_render(3);
+  BoundedQueue<ToEncode> to_encode(3);
   long video_frames = 0;
   bool video_short = false;
   bool video_longer = false;
-  auto read_one = [&](cv::Mat& f) {
+  auto read_one = [&](Decoded& d) {
     const auto t0 = Clock::now();
-    const bool ok = reader.read(f);
+    const bool ok = reader.read(d.frame);
+    d.pts_ns = reader.pts_ns();
     result.stages.decode += since(t0);
     return ok;
   };
   auto decode_all = [&] {
     struct CloseOnExit {
-      BoundedQueue<cv::Mat>& q;
+      BoundedQueue<Decoded>& q;
       ~CloseOnExit() { q.close(); }
     } close_decoded{decoded};
     for (long k = 0; k < last_frame; ++k) {
-      cv::Mat f;
-      if (!read_one(f)) {
+      Decoded d;
+      if (!read_one(d)) {
         video_short = true;
         break;
       }
       ++video_frames;
       if (k < options.first_frame)
         continue;
-      if (!decoded.push(std::move(f)))
+      if (!decoded.push(std::move(d)))
         break;
     }
     if (!video_short && options.frame_count < 0) {
       cv::Mat extra;
       video_longer = reader.read(extra);
     }
-    decoded.close();
   };
-  cv::Mat half_in, half_out, both;
-  auto encode_one = [&](const Encoded& e) {
+
+  // Render: the mesh's dense map on Y, the half-size map (vertices halved) on U and V.
+  MeshRenderer y_renderer(size, y_options);
+  MeshRenderer c_renderer(chroma, c_options);
+  WarpGrid grid;
+  grid.cols = options.mesh_cols;
+  grid.rows = options.mesh_rows;
+  grid.frame = size;
+  grid.span = GridSpan::kFrameEdges;
+  WarpGrid c_grid = grid;
+  c_grid.frame = chroma;
+  auto render_one = [&](ToRender& r) {
     const auto t0 = Clock::now();
-    writer.write(e.out);
+    grid.x = std::move(r.x);
+    grid.y = std::move(r.y);
+    c_grid.x.resize(grid.x.size());
+    c_grid.y.resize(grid.y.size());
+    for (std::size_t v = 0; v < grid.x.size(); ++v) {
+      c_grid.x[v] = 0.5f * grid.x[v];
+      c_grid.y[v] = 0.5f * grid.y[v];
+    }
+    ToEncode e;
+    e.pts_ns = r.pts_ns;
+    e.out.create(r.in.rows, r.in.cols, r.in.type());
+    Planes in = planes_of(r.in, size);
+    Planes out = planes_of(e.out, size);
+    y_renderer.render(grid, in.y, out.y);
+    c_renderer.build_map(c_grid);
+    c_renderer.remap(in.u, out.u);
+    c_renderer.remap(in.v, out.v);
+    if (deep_out && !deep_in) {
+      e.out.convertTo(e.out, CV_16U, 4.0);
+    }
     if (sbs) {
-      cv::resize(e.in, half_in, {sbs_size.width / 2, sbs_size.height}, 0, 0, cv::INTER_AREA);
-      cv::resize(e.out, half_out, {sbs_size.width / 2, sbs_size.height}, 0, 0, cv::INTER_AREA);
-      cv::hconcat(half_in, half_out, both);
-      sbs->write(both);
+      e.in = std::move(r.in);
+    }
+    result.stages.render += since(t0);
+    return e;
+  };
+  cv::Mat both;
+  auto encode_one = [&](ToEncode& e) {
+    const auto t0 = Clock::now();
+    writer.write(e.out, e.pts_ns);
+    if (sbs) {
+      cv::Mat in = e.in;
+      if (deep_out && !deep_in) {
+        in.convertTo(in, CV_16U, 4.0);
+      }
+      both.create(sbs_size.height * 3 / 2, sbs_size.width, e.out.type());
+      Planes b = planes_of(both, sbs_size);
+      Planes pi = planes_of(in, size);
+      Planes po = planes_of(e.out, size);
+      const int hw = half_w;
+      const int hh = half_h;
+      cv::Mat bl = b.y(cv::Rect(0, 0, hw, hh)), br = b.y(cv::Rect(hw, 0, hw, hh));
+      cv::resize(pi.y, bl, bl.size(), 0, 0, cv::INTER_AREA);
+      cv::resize(po.y, br, br.size(), 0, 0, cv::INTER_AREA);
+      for (int c = 0; c < 2; ++c) {
+        cv::Mat& dst = c == 0 ? b.u : b.v;
+        cv::Mat l = dst(cv::Rect(0, 0, hw / 2, hh / 2)),
+                r = dst(cv::Rect(hw / 2, 0, hw / 2, hh / 2));
+        cv::resize(c == 0 ? pi.u : pi.v, l, l.size(), 0, 0, cv::INTER_AREA);
+        cv::resize(c == 0 ? po.u : po.v, r, r.size(), 0, 0, cv::INTER_AREA);
+      }
+      sbs->write(both, e.pts_ns);
     }
     result.stages.encode += since(t0);
+  };
+  auto render_all = [&] {
+    struct CloseOnExit {
+      BoundedQueue<ToEncode>& q;
+      ~CloseOnExit() { q.close(); }
+    } close_encode{to_encode};
+    try {
+      while (auto r = to_render.pop()) {
+        if (!to_encode.push(render_one(*r)))
+          break;
+      }
+    } catch (...) {
+      to_render.close();  // the compute thread's pushes stop blocking
+      throw;
+    }
   };
   auto encode_all = [&] {
     try {
       while (auto e = to_encode.pop())
         encode_one(*e);
     } catch (...) {
-      to_encode.close();  // the compute thread's pushes stop blocking
+      to_encode.close();
+      to_render.close();
       throw;
     }
   };
   // Without threads, frames are read one at a time on this thread (no queue to fill).
   long inline_k = 0;
-  auto next_frame = [&]() -> std::optional<cv::Mat> {
+  auto next_frame = [&]() -> std::optional<Decoded> {
     if (options.threaded)
       return decoded.pop();
     while (inline_k < last_frame) {
-      cv::Mat f;
-      if (!read_one(f)) {
+      Decoded d;
+      if (!read_one(d)) {
         video_short = true;
         return std::nullopt;
       }
       ++video_frames;
       if (inline_k++ >= options.first_frame)
-        return f;
+        return d;
     }
     if (options.frame_count < 0) {
       cv::Mat extra;
@@ -272,16 +455,7 @@ RunResult run_stabilizer(const std::filesystem::path& input, const core::SensorL
     return std::nullopt;
   };
 
-  MeshRenderer renderer(size);
-  WarpGrid grid;
-  grid.cols = options.mesh_cols;
-  grid.rows = options.mesh_rows;
-  grid.frame = size;
-  grid.span = GridSpan::kFrameEdges;
-  grid.x.resize(static_cast<std::size_t>(grid.cols) * grid.rows);
-  grid.y.resize(grid.x.size());
-
-  std::deque<cv::Mat> waiting;  // decoded frames whose mesh is not out yet
+  std::deque<Decoded> waiting;  // decoded frames whose mesh is not out yet
   std::size_t gyro_next = 0;
   std::size_t ois_next = 0;
   long done = 0;
@@ -308,9 +482,12 @@ RunResult run_stabilizer(const std::filesystem::path& input, const core::SensorL
   auto drain = [&] {
     while (auto r = timed_pop()) {
       const auto t_mesh = Clock::now();
+      ToRender job;
+      job.x.resize(r->inverse_mesh.size());
+      job.y.resize(r->inverse_mesh.size());
       for (std::size_t v = 0; v < r->inverse_mesh.size(); ++v) {
-        grid.x[v] = static_cast<float>(r->inverse_mesh[v].x);
-        grid.y[v] = static_cast<float>(r->inverse_mesh[v].y);
+        job.x[v] = static_cast<float>(r->inverse_mesh[v].x);
+        job.y[v] = static_cast<float>(r->inverse_mesh[v].y);
       }
       result.stages.mesh += since(t_mesh);
       result.mesh_unconverged += r->mesh_unconverged;
@@ -318,16 +495,14 @@ RunResult run_stabilizer(const std::filesystem::path& input, const core::SensorL
       result.frames_without_full_lookahead += r->look_ahead_complete ? 0 : 1;
       result.real_path.push_back(r->timing.centre_ns(), r->real_pose);
       result.virtual_path.push_back(r->timing.centre_ns(), r->virtual_pose);
-      const auto t0 = Clock::now();
-      Encoded e;
-      renderer.render(grid, waiting.front(), e.out);
-      result.stages.render += since(t0);
-      if (sbs)
-        e.in = std::move(waiting.front());
+      job.in = std::move(waiting.front().frame);
+      job.pts_ns = waiting.front().pts_ns;
       waiting.pop_front();
       if (options.threaded) {
-        to_encode.push(std::move(e));
+        if (!to_render.push(std::move(job)))
+          throw VideoError("the render or encode thread stopped");  // its error is rethrown
       } else {
+        ToEncode e = render_one(job);
         encode_one(e);
       }
       ++done;
@@ -338,10 +513,13 @@ RunResult run_stabilizer(const std::filesystem::path& input, const core::SensorL
     }
   };
 
+  cv::Mat luma8;
   std::optional<Worker> decoder;
+  std::optional<Worker> renderer;
   std::optional<Worker> encoder;
   if (options.threaded) {
     decoder.emplace(decode_all);
+    renderer.emplace(render_all);
     encoder.emplace(encode_all);
   }
   try {
@@ -351,7 +529,14 @@ RunResult run_stabilizer(const std::filesystem::path& input, const core::SensorL
       std::span<const float> flow;
       if (flow_est) {
         const auto t0 = Clock::now();
-        if (flow_est->push(*f, timing, flow_in)) {
+        // DIS runs on the luma plane (8-bit).
+        Planes p = planes_of(f->frame, size);
+        if (p.y.depth() == CV_8U) {
+          luma8 = p.y;
+        } else {
+          p.y.convertTo(luma8, CV_8U, 1.0 / 4.0);
+        }
+        if (flow_est->push(luma8, timing, flow_in)) {
           flow = flow_in;
         }
         result.stages.flow += since(t0);
@@ -370,34 +555,53 @@ RunResult run_stabilizer(const std::filesystem::path& input, const core::SensorL
     drain();
   } catch (...) {
     decoded.close();
+    to_render.close();
     to_encode.close();
+    // A worker's own error is the cause: rethrow it rather than the symptom seen here.
+    if (encoder)
+      encoder->join();
+    if (renderer)
+      renderer->join();
+    if (decoder)
+      decoder->join();
     throw;  // the writers' destructors remove their temporary files
   }
-  to_encode.close();
+  to_render.close();
   if (decoder)
     decoder->join();
+  if (renderer)
+    renderer->join();
   if (encoder)
     encoder->join();
   if (video_short && video_frames < last_frame) {
-    throw VideoError(input.string() + ": the video has " + std::to_string(video_frames) +
+    throw VideoError(input.describe() + ": the video has " + std::to_string(video_frames) +
                      " frames, the sensor log times " + std::to_string(log.frames.size()) +
                      " (mismatched frame count)");
   }
   if (video_longer) {
-    throw VideoError(input.string() + ": the video has more frames than the " +
+    throw VideoError(input.describe() + ": the video has more frames than the " +
                      std::to_string(log.frames.size()) +
                      " the sensor log times (mismatched frame count)");
+  }
+  result.frames = done;
+  // Side files are complete in memory before the first rename; then every output is renamed.
+  std::string csv_text;
+  std::string plot_png;
+  if (csv_file) {
+    csv_text = path_csv_text(result.real_path, result.virtual_path);
+    csv_file->write_all(csv_text.data(), csv_text.size());
+  }
+  if (plot_file) {
+    plot_png = plot_bytes(options.plot_png, result.real_path, result.virtual_path);
+    plot_file->write_all(plot_png.data(), plot_png.size());
   }
   writer.close();
   if (sbs)
     sbs->close();
-  result.frames = done;
-  if (!options.path_csv.empty()) {
-    write_path_csv(options.path_csv, result.real_path, result.virtual_path);
-  }
-  if (!options.plot_png.empty()) {
-    write_plot(options.plot_png, result.real_path, result.virtual_path);
-  }
+  if (csv_file)
+    csv_file->commit();
+  if (plot_file)
+    plot_file->commit();
   result.seconds = since(start);
   return result;
 }

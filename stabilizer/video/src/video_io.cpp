@@ -390,6 +390,11 @@ struct VideoWriter::Impl {
   PixelLayout layout = PixelLayout::kBgr;
   std::int64_t last_pts = AV_NOPTS_VALUE;
   std::int64_t time_origin_ns = 0;
+  // Every frame's pts (increasing), so that each packet gets its frame's duration (the next
+  // frame's pts minus its own; the last frame keeps the one before's). Without it the container
+  // ends the track at the last frame's start and players drop that frame.
+  std::vector<std::int64_t> sent_pts;
+  std::int64_t nominal_duration = 1;
   // Copied streams.
   av::InputFormat src;
   std::vector<int> out_index;            // per source stream: output stream, or -1
@@ -608,6 +613,7 @@ VideoWriter::VideoWriter(const fs::path& path, cv::Size size, double fps,
       av_opt_set(c->priv_data, "x265-params", "log-level=error", 0);
     }
   }
+  m.nominal_duration = std::max<std::int64_t>(1, av_rescale_q(1, av_inv_q(rate), tb));
   int err = avcodec_open2(c, codec, nullptr);
   if (err < 0) {
     throw VideoError(path.string() + ": cannot open encoder " + enc_name + " (" +
@@ -768,6 +774,16 @@ void drain_encoder(VideoWriter::Impl& m, const fs::path& path) {
       throw VideoError(path.string() + ": encoding failed (" + av::error_string(err) + ")");
     }
     m.pkt->stream_index = m.vst->index;
+    if (m.pkt->duration <= 0 && m.pkt->pts != AV_NOPTS_VALUE) {
+      const auto it = std::upper_bound(m.sent_pts.begin(), m.sent_pts.end(), m.pkt->pts);
+      if (it != m.sent_pts.end()) {
+        m.pkt->duration = *it - m.pkt->pts;
+      } else if (m.sent_pts.size() >= 2) {
+        m.pkt->duration = m.sent_pts.back() - m.sent_pts[m.sent_pts.size() - 2];
+      } else {
+        m.pkt->duration = m.nominal_duration;
+      }
+    }
     av_packet_rescale_ts(m.pkt.get(), m.enc->time_base, m.vst->time_base);
     const int w = av_interleaved_write_frame(m.oc, m.pkt.get());
     if (w < 0 || m.io_errno) {
@@ -838,6 +854,7 @@ void VideoWriter::write(const cv::Mat& in, std::int64_t t_ns) {
   }
   f->pts = pts;
   m.last_pts = pts;
+  m.sent_pts.push_back(pts);
   const int err = avcodec_send_frame(m.enc.get(), f);
   if (err < 0) {
     throw VideoError(path_.string() + ": encoder " + encoder_name_ + " refused frame " +

@@ -4,6 +4,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "dvs/core/online/online_stabilizer.hpp"
 #include "dvs/core/sensors/sensor_log.hpp"
@@ -11,10 +12,12 @@
 #include "dvs/video/optical_flow.hpp"
 #include "dvs/video/video_io.hpp"
 
-// dvs_run's pipeline: decode -> (flow fwd+bwd, OIS removed -> network input) -> online
-// stabilizer (model / baseline -> virtual pose -> rolling-shutter inverse mesh) -> remap with the
-// crop -> encode. Decoding and encoding run on their own threads behind bounded queues; the
-// stabilizer holds only the frames waiting for their look-ahead.
+// dvs_run's pipeline: decode (libavcodec, 4:2:0 planes as stored, stream timestamps) -> (flow
+// fwd+bwd on the luma plane, OIS removed -> network input) -> online stabilizer (model / baseline
+// -> virtual pose -> rolling-shutter inverse mesh) -> remap of the Y, U and V planes with the crop
+// -> encode (libx264 by default) with the input's timestamps, audio and other streams copied.
+// Decoding and encoding run on their own threads behind bounded queues; the stabilizer holds only
+// the frames waiting for their look-ahead.
 namespace dvs::video {
 
 struct RunOptions {
@@ -24,7 +27,15 @@ struct RunOptions {
   core::online::RotationPipeline pipeline = core::online::RotationPipeline::kFloat;
   // Keep the virtual camera where the crop stays inside the frame (angle from the zoom).
   bool limit_to_crop = true;
-  Codec codec = Codec::kMp4v;
+  // Encoder, quality and the overwrite policy of every output (the main video and the side
+  // outputs). The default is libx264 at CRF 20, preset veryfast, replacing existing files
+  // (dvs_run refuses them unless -y).
+  EncodeOptions encode;
+  // 10-bit (or deeper) input: process and encode at 10 bits (yuv420p10le) unless encode.pix_fmt
+  // says otherwise. false: everything at 8 bits.
+  bool keep_depth = true;
+  // Copy the input's audio / subtitle / data streams, metadata and rotation tag into the output.
+  bool copy_streams = true;
   FlowPreset flow_preset = FlowPreset::kUltrafast;
   // DIS runs at this width (height from the aspect ratio, rounded to a multiple of the model's
   // input); the model's input is box-averaged from it.
@@ -56,13 +67,20 @@ struct RunResult {
   core::smoothing::PosePath real_path;     // at each frame centre
   core::smoothing::PosePath virtual_path;  // V_k
   std::string predictor;
-  std::string fourcc;
+  std::string fourcc;   // the encoder, e.g. "libx264"
+  std::string pix_fmt;  // the encoder's pixel format, e.g. "yuv420p10le"
+  int copied_streams = 0;
+  std::vector<std::string> notes;  // streams that could not be copied, and why
 };
 
-// Stabilizes `input` with the sensor `log` (frames[k] is video frame k; intrinsics present, any
-// size: they are scaled to the video). Writes `output` under a temporary name, renamed at the end.
+// Stabilizes `input` (a video file, or an image sequence with its nominal rate) with the sensor
+// `log` (frames[k] is video frame k; intrinsics present, any size: they are scaled to the video).
+// Before the first frame is decoded it refuses (OutputRefused) an output or side output that is
+// the same file as an input or as another output, or that exists when encode.overwrite is not
+// kYes, and checks that every output can be created. Every output is written under a unique
+// temporary name and renamed only when complete; on any error none of them is touched.
 // Throws VideoError / std::invalid_argument with messages naming what is wrong.
-RunResult run_stabilizer(const std::filesystem::path& input, const core::SensorLog& log,
+RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
                          const std::filesystem::path& output,
                          std::unique_ptr<core::online::VirtualPosePredictor> predictor,
                          const RunOptions& options = {});

@@ -14,10 +14,11 @@ struct VideoInfo {
   double fps = 0.0;  // average frame rate (variable-rate clips: frames / duration)
   // As the container reports it (nb_frames), else estimated from duration x fps.
   long frame_count = 0;
-  std::string codec;       // FourCC / codec tag when the container has one ("mp4v", "avc1")
-  std::string codec_name;  // FFmpeg's decoder name ("mpeg4", "h264", "hevc")
-  std::string pix_fmt;     // decoder pixel format ("yuv420p", "yuv420p10le")
-  int bit_depth = 8;       // bits per luma sample
+  std::string codec;        // FourCC / codec tag when the container has one ("mp4v", "avc1")
+  std::string codec_name;   // FFmpeg's decoder name ("mpeg4", "h264", "hevc")
+  std::string pix_fmt;      // decoder pixel format ("yuv420p", "yuv420p10le")
+  int bit_depth = 8;        // bits per luma sample
+  bool full_range = false;  // full-range (JPEG) YUV, e.g. yuvj420p from phones
   // Clockwise rotation (0, 90, 180, 270) a player applies to show the frames upright (the
   // display matrix / "rotate" tag of phone clips). dvs keeps it: the output carries the same tag.
   int rotation_deg = 0;

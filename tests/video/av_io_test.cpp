@@ -1,0 +1,230 @@
+// Video I/O through FFmpeg's libraries: timestamps (variable frame rate), audio and metadata
+// copy, the rotation tag, 10-bit, HEVC, image sequences. Clips are made here (av_test_clip.hpp).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "av_test_clip.hpp"
+#include "dvs/video/video_io.hpp"
+#include "dvs/video/video_timestamps.hpp"
+#include "test_util.hpp"
+
+namespace dvs::video {
+namespace {
+
+namespace fs = std::filesystem;
+
+testing::TestClip vfr_clip(int n = 12) {
+  testing::TestClip c;
+  std::int64_t t = 0;
+  for (int i = 0; i < n; ++i) {
+    c.frames.push_back(testing::textured_image({96, 64}, 10 + i));
+    c.t_ms.push_back(t);
+    t += i == 5 ? 450 : (i % 2 ? 33 : 17);  // one 450 ms gap, alternating 17 / 33 ms
+  }
+  return c;
+}
+
+TEST(FrameTimes, VariableFrameRateIsReadFromThePacketTimestamps) {
+  const auto dir = testing::scratch("av_vfr");
+  const testing::TestClip c = vfr_clip();
+  write_test_clip(dir / "vfr.mp4", c);
+  const std::vector<std::int64_t> ns = read_frame_times_ns(dir / "vfr.mp4");
+  ASSERT_EQ(ns.size(), c.t_ms.size());
+  for (std::size_t i = 0; i < ns.size(); ++i) {
+    EXPECT_EQ(ns[i], c.t_ms[i] * 1000000) << i;
+  }
+  // The decoder reports the same times.
+  VideoReader r(dir / "vfr.mp4");
+  cv::Mat f;
+  std::size_t i = 0;
+  while (r.read(f)) {
+    ASSERT_LT(i, ns.size());
+    EXPECT_EQ(r.pts_ns(), ns[i]) << i;
+    ++i;
+  }
+  EXPECT_EQ(i, ns.size());
+  fs::remove_all(dir);
+}
+
+TEST(FrameTimes, MissingFileNamesIt) {
+  try {
+    read_frame_times_ns("/nonexistent/v.mp4");
+    FAIL();
+  } catch (const VideoError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/v.mp4"), std::string::npos) << e.what();
+  }
+}
+
+TEST(VideoWriter, KeepsTimestampsAudioMetadataAndRotationOfTheSource) {
+  const auto dir = testing::scratch("av_copy");
+  testing::TestClip c = vfr_clip();
+  c.audio_s = 1.0;
+  c.rotation_deg = 90;
+  write_test_clip(dir / "in.mp4", c);
+  const VideoInfo in_info = probe_video(dir / "in.mp4");
+  EXPECT_EQ(in_info.rotation_deg, 90);
+  EXPECT_EQ(in_info.audio_streams, 1);
+  EXPECT_EQ(in_info.width, 96);  // as stored, not turned
+  EXPECT_EQ(in_info.height, 64);
+
+  EncodeOptions eo;
+  eo.copy_from = dir / "in.mp4";
+  eo.layout = PixelLayout::kI420;
+  {
+    ReadOptions ro;
+    ro.layout = PixelLayout::kI420;
+    VideoReader r(dir / "in.mp4", ro);
+    VideoWriter w(dir / "out.mp4", {96, 64}, r.info().fps, eo);
+    EXPECT_EQ(w.copied_streams(), 1);
+    cv::Mat f;
+    while (r.read(f)) {
+      ASSERT_EQ(f.type(), CV_8UC1);
+      ASSERT_EQ(f.rows, 96);
+      w.write(f, r.pts_ns());
+    }
+    w.close();
+  }
+  const VideoInfo out_info = probe_video(dir / "out.mp4");
+  EXPECT_EQ(out_info.codec_name, "h264");
+  EXPECT_EQ(out_info.rotation_deg, 90);
+  EXPECT_EQ(out_info.audio_streams, 1);
+  EXPECT_EQ(read_frame_times_ns(dir / "out.mp4"), read_frame_times_ns(dir / "in.mp4"));
+  const auto a = testing::stream_spans(dir / "in.mp4");
+  const auto b = testing::stream_spans(dir / "out.mp4");
+  ASSERT_EQ(a.size(), 2u);
+  ASSERT_EQ(b.size(), 2u);
+  EXPECT_EQ(b[1].type, AVMEDIA_TYPE_AUDIO);
+  EXPECT_EQ(b[1].packets, a[1].packets);  // every audio packet, untouched
+  EXPECT_NEAR(b[1].end_s - b[1].start_s, a[1].end_s - a[1].start_s, 1e-3);
+  fs::remove_all(dir);
+}
+
+TEST(VideoWriter, TenBitInGivesTenBitOut) {
+  const auto dir = testing::scratch("av_10bit");
+  {
+    EncodeOptions eo;
+    eo.pix_fmt = "yuv420p10le";
+    VideoWriter w(dir / "deep.mkv", {64, 48}, 25.0, eo);
+    for (int i = 0; i < 5; ++i)
+      w.write(testing::textured_image({64, 48}, 3 + i));
+    w.close();
+  }
+  const VideoInfo info = probe_video(dir / "deep.mkv");
+  EXPECT_EQ(info.bit_depth, 10);
+  ReadOptions ro;
+  ro.layout = PixelLayout::kI420;
+  ro.keep_depth = true;
+  VideoReader r(dir / "deep.mkv", ro);
+  EXPECT_EQ(r.sample_bits(), 10);
+  EncodeOptions eo;
+  eo.layout = PixelLayout::kI420;
+  eo.pix_fmt = "yuv420p10le";
+  eo.copy_from = dir / "deep.mkv";
+  VideoWriter w(dir / "copy.mkv", {64, 48}, 25.0, eo);
+  cv::Mat f;
+  double max_value = 0;
+  while (r.read(f)) {
+    ASSERT_EQ(f.type(), CV_16UC1);
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(f, &lo, &hi);
+    max_value = std::max(max_value, hi);
+    w.write(f, r.pts_ns());
+  }
+  w.close();
+  EXPECT_GT(max_value, 255.0);  // the samples are 10-bit, not 8-bit scaled
+  EXPECT_LE(max_value, 1023.0);
+  EXPECT_EQ(probe_video(dir / "copy.mkv").bit_depth, 10);
+  EXPECT_EQ(probe_video(dir / "copy.mkv").pix_fmt, "yuv420p10le");
+  fs::remove_all(dir);
+}
+
+TEST(VideoWriter, HevcAndBitrateAndPresetsWork) {
+  const auto dir = testing::scratch("av_hevc");
+  EncodeOptions eo;
+  eo.codec = Codec::kHevc;
+  eo.preset = "ultrafast";
+  eo.bitrate = 200000;
+  {
+    VideoWriter w(dir / "h.mp4", {64, 48}, 30.0, eo);
+    for (int i = 0; i < 4; ++i)
+      w.write(testing::textured_image({64, 48}, i));
+    w.close();
+    EXPECT_EQ(w.fourcc(), "libx265");
+  }
+  const VideoInfo info = probe_video(dir / "h.mp4");
+  EXPECT_EQ(info.codec_name, "hevc");
+  EXPECT_EQ(info.codec, "hvc1");
+  EXPECT_EQ(info.frame_count, 4);
+  eo.codec = Codec::kH264;
+  eo.preset = "no-such-preset";
+  EXPECT_THROW(VideoWriter(dir / "bad.mp4", {64, 48}, 30.0, eo), VideoError);
+  EXPECT_FALSE(fs::exists(dir / "bad.mp4"));
+  fs::remove_all(dir);
+}
+
+TEST(VideoWriter, ErrorsNameTheCause) {
+  const auto dir = testing::scratch("av_errors");
+  auto message = [&](const fs::path& p) {
+    try {
+      VideoWriter w(p, {32, 32}, 30.0, Codec::kH264);
+    } catch (const VideoError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(dir / "nofolder" / "a.mp4").find("no such folder"), std::string::npos);
+  EXPECT_NE(message(dir / "a.xyz").find("unknown video container"), std::string::npos);
+  EXPECT_NE(message(dir / "noext").find("no extension"), std::string::npos);
+  fs::create_directories(dir / "d.mp4");
+  EXPECT_NE(message(dir / "d.mp4").find("is a folder"), std::string::npos);
+  std::ofstream(dir / "file") << "x";
+  EXPECT_NE(message(dir / "file" / "a.mp4").find("not a folder"), std::string::npos);
+  // Nothing left behind by any of them.
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    files += e.path().filename().string().rfind(".", 0) == 0 ? 1 : 0;
+  }
+  EXPECT_EQ(files, 0);
+  fs::remove_all(dir);
+}
+
+TEST(VideoReader, ImageSequenceAtItsNominalRate) {
+  const auto dir = testing::scratch("av_images");
+  std::vector<fs::path> files;
+  for (int i = 0; i < 4; ++i) {
+    files.push_back(dir / ("f" + std::to_string(i) + ".png"));
+    cv::imwrite(files.back().string(), testing::textured_image({40, 30}, 50 + i));
+  }
+  const VideoSource src = VideoSource::image_sequence(files, 25.0);
+  EXPECT_NE(src.describe().find("4 images"), std::string::npos);
+  ReadOptions ro;
+  ro.layout = PixelLayout::kI420;
+  VideoReader r(src, ro);
+  EXPECT_EQ(r.info().width, 40);
+  EXPECT_EQ(r.info().frame_count, 4);
+  cv::Mat f;
+  int n = 0;
+  while (r.read(f)) {
+    EXPECT_EQ(f.rows, 45);
+    EXPECT_EQ(r.pts_ns(), n * 40000000LL);
+    ++n;
+  }
+  EXPECT_EQ(n, 4);
+  fs::remove(files[2]);
+  VideoReader r2(src);
+  EXPECT_TRUE(r2.read(f));
+  EXPECT_TRUE(r2.read(f));
+  try {
+    r2.read(f);
+    FAIL();
+  } catch (const VideoError& e) {
+    EXPECT_NE(std::string(e.what()).find("f2.png"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace dvs::video
