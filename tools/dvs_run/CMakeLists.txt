@@ -1,4 +1,4 @@
-add_executable(dvs_run main.cpp sensor_input.cpp)
+add_executable(dvs_run main.cpp)
 target_link_libraries(dvs_run PRIVATE dvs_video dvs_warnings)
 # The bundled weights: weights/dvs_default.dvsw (or the only .dvsw there) when it exists.
 target_compile_definitions(dvs_run PRIVATE DVS_WEIGHTS_DIR="${PROJECT_SOURCE_DIR}/weights")

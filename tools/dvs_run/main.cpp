@@ -12,19 +12,24 @@
 #include <vector>
 
 #include "dvs/core/online/online_stabilizer.hpp"
+#include "dvs/core/sensors/axis_map.hpp"
 #include "dvs/engine/io/weights_file.hpp"
 #include "dvs/video/output_file.hpp"
 #include "dvs/video/run_pipeline.hpp"
 #include "dvs/video/run_time_sync.hpp"
 #include "dvs/video/video_probe.hpp"
-#include "sensor_input.hpp"
+#include "dvs/video/video_recording.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using dvs::core::TimeNs;
 
-const char* kUsage = R"(usage: dvs_run VIDEO -o OUTPUT.mp4 [options]
+const char* kUsage = R"(usage: dvs_run INPUT -o OUTPUT.mp4 [options]
+
+INPUT is a video (its sensor log found beside it), a .gcsv or dvs sensor file with the video
+beside it, or a recording folder (the paper's layout with its .mp4; a phone capture with
+gyro.txt, framestamp.txt and frames/).
 
 Stabilizes VIDEO with its gyro (and OIS) log: decode -> flow (DIS, fwd+bwd, OIS removed) ->
 model -> virtual pose -> rolling-shutter mesh -> remap + crop -> encode. The output keeps the
@@ -33,17 +38,25 @@ metadata and rotation tag; 10-bit input gives 10-bit output. Every output is wri
 unique temporary name in its folder and renamed only when complete; an interrupted or failed run
 (Ctrl-C, full disk) leaves existing files as they were.
 
-Sensor data (first match wins when no flag is given, looked for beside VIDEO):
-  --sensors-csv FILE    dvs plain sensor CSV (dvs-sensors,1); auto: STEM.sensors.csv, STEM.csv
-  --gcsv FILE           Gyroflow .gcsv (frames from the video's rate); auto: STEM.gcsv
-  --paper DIR           the paper's dataset layout (*frame*.txt, *gyro*, *ois*.txt)
-  --phone DIR           phone-capture layout (gyro.txt + framestamp.txt, sync of SYNC.md applied)
-  --time-offset-ms MS   added to every sensor time (sensor clock -> frame clock) (0);
-                        "auto" estimates it with the core's time sync on KLT tracks of the
-                        first 90 frames (offsets within +-200 ms)
-  --readout-ms MS       rolling-shutter readout, overriding the log
-  --focal PX            focal length in video pixels for logs without intrinsics (W / 1.27)
-  --orientation STR     axis map for gcsv / phone logs, e.g. YXZ
+Sensor data (first match wins when no flag is given, looked for beside the video:
+STEM.sensors.csv, STEM.csv, STEM.gcsv, a paper-layout folder, a phone capture):
+  --sensors PATH        the sensor log: a .gcsv, a dvs-sensors CSV or a recording folder
+  --sensors-csv FILE, --gcsv FILE, --paper DIR, --phone DIR
+                        the same, with the format named
+  --calibration FILE    time offset, readout, axis map, intrinsics and frame rows as dvs_sync
+                        writes them (default: STEM.calib.txt beside the video or log, or
+                        dvs.calib.txt in the recording's folder)
+  --no-calibration      do not look for one
+  --time-offset-ms MS   added to every sensor time (sensor clock -> frame clock), overriding the
+                        calibration (0); "auto" estimates it with the core's time sync on KLT
+                        tracks of the first 90 frames (offsets within +-200 ms)
+  --readout-ms MS       rolling-shutter readout, overriding the log and the calibration
+  --focal PX            the camera's focal length in video pixels (default: the log's or the
+                        calibration's intrinsics, else width / 1.27 with a warning)
+  --camera-fov-deg D    alternatively: the camera's horizontal field of view
+  --orientation STR     the log's axes as a Gyroflow orientation string (letter i = the column
+                        feeding Gyroflow's axis i: x up, y left, z back; lowercase negated):
+                        yxz = physical camera-frame rates, XYZ = a landscape phone's axes
   --allow-partial       when the sensor data does not cover the whole video, stabilize and write
                         only the frames it covers (default: refuse, saying how much is missing)
 
@@ -90,7 +103,7 @@ struct Args {
   int crf = -1;
   long long bitrate = 0;
   dvs::video::Overwrite overwrite = dvs::video::Overwrite::kRefuse;
-  dvs_run::SensorInputOptions sensors;
+  dvs::core::RecordingHints hints;
   bool allow_partial = false, sensor_only = false, fixed = false, profile = false, quiet = false;
   bool crop_limit = true;
   bool auto_sync = false;
@@ -136,13 +149,14 @@ long long parse_bitrate(const std::string& v) {
 Args parse(int argc, char** argv) {
   Args a;
   const std::map<std::string, int> takes_value{
-      {"-o", 1},           {"--output", 1},      {"--sensors-csv", 1},    {"--gcsv", 1},
-      {"--paper", 1},      {"--phone", 1},       {"--time-offset-ms", 1}, {"--readout-ms", 1},
-      {"--focal", 1},      {"--orientation", 1}, {"--predictor", 1},      {"--weights", 1},
-      {"--zoom", 1},       {"--fov-deg", 1},     {"--mesh", 1},           {"--flow-preset", 1},
-      {"--flow-width", 1}, {"--codec", 1},       {"--path-csv", 1},       {"--side-by-side", 1},
-      {"--plot", 1},       {"--threads", 1},     {"--max-frames", 1},     {"--soft-threshold", 1},
-      {"--crf", 1},        {"--preset", 1},      {"--bitrate", 1},        {"--pix-fmt", 1}};
+      {"-o", 1},        {"--output", 1},      {"--sensors-csv", 1},    {"--gcsv", 1},
+      {"--paper", 1},   {"--phone", 1},       {"--time-offset-ms", 1}, {"--readout-ms", 1},
+      {"--focal", 1},   {"--orientation", 1}, {"--predictor", 1},      {"--weights", 1},
+      {"--sensors", 1}, {"--calibration", 1}, {"--camera-fov-deg", 1}, {"--zoom", 1},
+      {"--fov-deg", 1}, {"--mesh", 1},        {"--flow-preset", 1},    {"--flow-width", 1},
+      {"--codec", 1},   {"--path-csv", 1},    {"--side-by-side", 1},   {"--plot", 1},
+      {"--threads", 1}, {"--max-frames", 1},  {"--soft-threshold", 1}, {"--crf", 1},
+      {"--preset", 1},  {"--bitrate", 1},     {"--pix-fmt", 1}};
   for (int i = 1; i < argc; ++i) {
     const std::string key = argv[i];
     if (key == "-h" || key == "--help") {
@@ -163,25 +177,48 @@ Args parse(int argc, char** argv) {
     }
     if (key == "-o" || key == "--output")
       a.output = v;
-    else if (key == "--sensors-csv")
-      a.sensors.csv = v;
-    else if (key == "--gcsv")
-      a.sensors.gcsv = v;
-    else if (key == "--paper")
-      a.sensors.paper = v;
-    else if (key == "--phone")
-      a.sensors.phone = v;
+    else if (key == "--sensors" || key == "--sensors-csv" || key == "--gcsv" || key == "--paper" ||
+             key == "--phone") {
+      if (!a.hints.sensors.empty())
+        throw std::invalid_argument(key + ": the sensor log is already " + a.hints.sensors);
+      a.hints.sensors = v;
+      using F = dvs::core::RecordingFormat;
+      a.hints.format = key == "--sensors-csv" ? F::kPlainCsv
+                       : key == "--gcsv"      ? F::kGcsv
+                       : key == "--paper"     ? F::kPaperDataset
+                       : key == "--phone"     ? F::kPhoneCapture
+                                              : F::kAuto;
+    } else if (key == "--calibration")
+      a.hints.calibration = v;
+    else if (key == "--no-calibration")
+      a.hints.find_calibration = false;
     else if (key == "--time-offset-ms" && v == "auto")
       a.auto_sync = true;
-    else if (key == "--time-offset-ms")
-      a.sensors.time_offset_ns = static_cast<TimeNs>(std::llround(to_double(key, v) * 1e6));
-    else if (key == "--readout-ms")
-      a.sensors.readout_ms = to_double(key, v);
-    else if (key == "--focal")
-      a.sensors.focal_px = to_double(key, v);
-    else if (key == "--orientation")
-      a.sensors.orient = v;
-    else if (key == "--allow-partial")
+    else if (key == "--time-offset-ms") {
+      const double offset = to_double(key, v);
+      if (!(std::abs(offset) <= 1e7))
+        throw std::invalid_argument("--time-offset-ms must be within +-1e7 ms, got " + v);
+      a.hints.time_offset_ns = static_cast<TimeNs>(std::llround(offset * 1e6));
+    } else if (key == "--readout-ms") {
+      const double r = to_double(key, v);
+      if (!(r >= 0.0 && r <= 1000.0))
+        throw std::invalid_argument("--readout-ms must be in [0, 1000], got " + v);
+      a.hints.readout_ns = static_cast<TimeNs>(std::llround(r * 1e6));
+    } else if (key == "--focal") {
+      a.hints.focal_px = to_double(key, v);
+      if (!(*a.hints.focal_px >= 1.0 && *a.hints.focal_px <= 1e6))
+        throw std::invalid_argument("--focal must be in [1, 1e6] px, got " + v);
+    } else if (key == "--camera-fov-deg") {
+      a.hints.fov_deg = to_double(key, v);
+      if (!(*a.hints.fov_deg > 1.0 && *a.hints.fov_deg < 179.0))
+        throw std::invalid_argument("--camera-fov-deg must be in (1, 179), got " + v);
+    } else if (key == "--orientation") {
+      try {
+        a.hints.axis_map = dvs::core::camera_map_from_orientation(v);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(std::string("--orientation: ") + e.what());
+      }
+    } else if (key == "--allow-partial")
       a.allow_partial = true;
     else if (key == "--predictor")
       a.predictor = v;
@@ -365,19 +402,27 @@ int main(int argc, char** argv) {
                                                      {"--side-by-side output", a.side_by_side},
                                                      {"--path-csv output", a.path_csv},
                                                      {"--plot output", a.plot}};
-    std::vector<dvs::video::NamedPath> inputs{{"input video", a.input},
-                                              {"--sensors-csv input", a.sensors.csv},
-                                              {"--gcsv input", a.sensors.gcsv},
+    std::vector<dvs::video::NamedPath> inputs{{"input", a.input},
+                                              {"sensor log", a.hints.sensors},
+                                              {"--calibration input", a.hints.calibration},
                                               {"--weights input", a.weights}};
     dvs::video::check_distinct_files(inputs, outputs);
     for (const auto& o : outputs) {
       if (!o.path.empty())
         dvs::video::check_output_target(o.path, a.overwrite);
     }
-    const dvs::video::VideoInfo info = dvs::video::probe_video(a.input);
-    dvs_run::SensorInput sensors = dvs_run::load_sensor_input(a.input, info, a.sensors);
+    dvs::video::VideoRecording vr = dvs::video::open_video_recording(a.input, a.hints);
+    if (!vr.has_frames()) {
+      throw std::runtime_error(a.input + ": the recording has no video or frame images (" +
+                               vr.recording.sensor_path + " names none beside it)");
+    }
+    const dvs::video::VideoInfo& info = vr.info;
+    dvs::core::Recording& sensors = vr.recording;
+    for (const std::string& w : sensors.warnings)
+      std::cerr << "dvs_run: warning: " << w << "\n";
     if (a.auto_sync) {
-      const dvs::core::SyncResult sr = dvs::video::estimate_video_time_offset(a.input, sensors.log);
+      const dvs::core::SyncResult sr =
+          dvs::video::estimate_video_time_offset(vr.source, sensors.log);
       for (auto& g : sensors.log.gyro)
         g.t_ns -= sr.offset_ns;
       for (auto& o : sensors.log.ois)
@@ -388,8 +433,11 @@ int main(int argc, char** argv) {
                    -static_cast<double>(sr.offset_ns) / 1e6, sr.median_px, sr.median_px_initial,
                    sr.points_used);
     }
-    // The sensor file found beside the video is an input too.
-    inputs.push_back({"sensor log", sensors.log.source});
+    // The sensor file and calibration found beside the video are inputs too.
+    inputs.push_back({"sensor log", sensors.sensor_path});
+    inputs.push_back({"calibration", sensors.calibration_path});
+    for (const auto& f : vr.source.files())
+      inputs.push_back({"input frames", f.string()});
     dvs::video::check_distinct_files(inputs, outputs);
     auto predictor = make_predictor(a);
 
@@ -430,15 +478,25 @@ int main(int argc, char** argv) {
                      fps > 0 ? (total - done) / fps : 0.0);
       };
     }
-    std::cerr << "dvs_run: " << a.input << " (" << info.width << "x" << info.height << ", "
-              << sensors.kind << " sensors from " << sensors.log.source << "), predictor "
-              << predictor->name() << (predictor->uses_flow() ? " with flow" : " sensor-only");
+    const auto& k = *sensors.log.intrinsics;
+    std::cerr << "dvs_run: " << vr.source.describe() << " (" << info.width << "x" << info.height
+              << "), " << dvs::core::format_name(sensors.format) << " sensors from "
+              << sensors.sensor_path << " (axes: " << sensors.axis_source << ")";
+    if (!sensors.calibration_path.empty())
+      std::cerr << ", calibration " << sensors.calibration_path;
+    std::fprintf(stderr, ", focal %.1f px (%s), readout %.2f ms", k.fx,
+                 sensors.intrinsics_source.c_str(),
+                 static_cast<double>(sensors.log.frames.front().readout_ns) / 1e6);
+    if (!sensors.lens_profile.empty())
+      std::cerr << ", lens profile " << sensors.lens_profile << " (not applied: pinhole model)";
+    std::cerr << "\n  predictor " << predictor->name()
+              << (predictor->uses_flow() ? " with flow" : " sensor-only");
     if (const auto* learned =
             dynamic_cast<const dvs::core::online::LearnedPredictor*>(predictor.get()))
       std::cerr << ", soft threshold " << learned->model().options().output.soft_threshold;
     std::cerr << (a.fixed ? ", fixed point" : "") << "\n";
     const auto r =
-        dvs::video::run_stabilizer(a.input, sensors.log, a.output, std::move(predictor), ro);
+        dvs::video::run_stabilizer(vr.source, sensors.log, a.output, std::move(predictor), ro);
     if (!a.quiet)
       std::fputs("\n", stderr);
     std::fprintf(stderr,

@@ -11,8 +11,7 @@
 
 namespace dvs::video {
 
-core::SyncResult estimate_video_time_offset(const std::filesystem::path& video,
-                                            const core::SensorLog& log,
+core::SyncResult estimate_video_time_offset(const VideoSource& video, const core::SensorLog& log,
                                             const AutoSyncOptions& options) {
   if (!log.intrinsics) {
     throw std::runtime_error(log.source + ": time sync needs intrinsics");
@@ -55,7 +54,7 @@ core::SyncResult estimate_video_time_offset(const std::filesystem::path& video,
     std::swap(prev, gray);
   }
   if (points < 50) {
-    throw std::runtime_error(video.string() + ": only " + std::to_string(points) +
+    throw std::runtime_error(video.describe() + ": only " + std::to_string(points) +
                              " points could be tracked for the time sync (need 50)");
   }
   core::SyncOptions so;

@@ -12,6 +12,10 @@
 
 namespace dvs::core::online {
 
+namespace {
+constexpr TimeNs kMaxReadoutNs = 1'000'000'000;
+}  // namespace
+
 double crop_margin_angle(const Intrinsics& k, double zoom) {
   if (zoom <= 1.0) {
     return 0.0;
@@ -209,8 +213,10 @@ void OnlineStabilizer::push_frame(const FrameTiming& timing, std::span<const flo
     throw std::invalid_argument("OnlineStabilizer: frame start " +
                                 std::to_string(timing.t_start_ns) + " ns does not increase");
   }
-  if (timing.readout_ns < 0) {
-    throw std::invalid_argument("OnlineStabilizer: negative readout time");
+  if (timing.readout_ns < -kMaxReadoutNs || timing.readout_ns > kMaxReadoutNs) {
+    // Negative is a bottom-to-top readout (FrameTiming); beyond a second is a units mistake.
+    throw std::invalid_argument("OnlineStabilizer: readout time " +
+                                std::to_string(timing.readout_ns) + " ns outside +-1 s");
   }
   if (predictor_->uses_flow() && !flow.empty() && flow.size() != zero_flow_.size()) {
     throw std::invalid_argument("OnlineStabilizer: flow input of " + std::to_string(flow.size()) +

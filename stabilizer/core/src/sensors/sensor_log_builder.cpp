@@ -99,8 +99,9 @@ bool SensorLogBuilder::add_ois(const OisSample& s, const LineRef& at) {
 }
 
 bool SensorLogBuilder::add_frame(const FrameTiming& f, const LineRef& at) {
-  if (f.exposure_ns < 0 || f.readout_ns < 0) {
-    throw_format_error(at, "non-negative exposure and readout times",
+  // A negative readout is a bottom-to-top sensor (FrameTiming).
+  if (f.exposure_ns < 0 || f.readout_ns < -1'000'000'000 || f.readout_ns > 1'000'000'000) {
+    throw_format_error(at, "a non-negative exposure and a readout within +-1 s",
                        ns_text(f.exposure_ns) + " / " + ns_text(f.readout_ns));
   }
   if (!check_time(n_frame_ > 0, last_frame_.t_start_ns, f.t_start_ns,

@@ -4,6 +4,7 @@
 
 #include "dvs/core/sensors/sensor_log.hpp"
 #include "dvs/core/sync/time_sync.hpp"
+#include "dvs/video/video_io.hpp"
 
 namespace dvs::video {
 
@@ -17,8 +18,7 @@ struct AutoSyncOptions {
 // Estimates the gyro-to-video time offset of `log` (gyro already in the image frame) with the
 // core's time sync on KLT tracks of the first frames of `video`: gyro time = frame time +
 // result.offset_ns. Throws std::runtime_error when too few points can be tracked.
-core::SyncResult estimate_video_time_offset(const std::filesystem::path& video,
-                                            const core::SensorLog& log,
+core::SyncResult estimate_video_time_offset(const VideoSource& video, const core::SensorLog& log,
                                             const AutoSyncOptions& options = {});
 
 }  // namespace dvs::video

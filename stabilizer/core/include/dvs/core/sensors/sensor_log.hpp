@@ -11,7 +11,8 @@ namespace dvs::core {
 // Times are int64 nanoseconds on one clock (the gyro's), everywhere in dvs.
 using TimeNs = std::int64_t;
 
-// Angular rate in rad/s, already mapped into the image frame (x right, y down, z forward).
+// Physical, right-handed body rate in rad/s in the camera frame (x right, y down, z forward):
+// +y pans right. Every reader converts its device axes to this (gyro_integration.hpp).
 struct GyroSample {
   TimeNs t_ns = 0;
   Eigen::Vector3d omega = Eigen::Vector3d::Zero();
@@ -24,8 +25,9 @@ struct OisSample {
   double oy = 0.0;
 };
 
-// One video frame's timing. Row y of an H-row frame is read at t_start_ns + readout_ns * y / H
-// (for a bottom-to-top readout the reader flips rows so that this stays true of the image).
+// One video frame's timing. Row y of an H-row frame is read at t_start_ns + readout_ns * y / H.
+// The readout is signed: a bottom-to-top sensor has readout_ns < 0 and t_start_ns at row 0, the
+// last row it reads (so the same formula, the mesh and every lookup need no special case).
 struct FrameTiming {
   TimeNs t_start_ns = 0;
   TimeNs exposure_ns = 0;

@@ -1,0 +1,491 @@
+#include "dvs/core/recording/recording.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <stdexcept>
+
+#include "dvs/core/sensors/gcsv.hpp"
+#include "dvs/core/sensors/paper_dataset.hpp"
+#include "dvs/core/sensors/phone_capture.hpp"
+#include "dvs/core/sensors/plain_csv.hpp"
+
+namespace dvs::core {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string first_line(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::string line;
+  std::getline(f, line);
+  if (line.size() >= 3 && static_cast<unsigned char>(line[0]) == 0xEF) {
+    line.erase(0, 3);  // UTF-8 byte order mark
+  }
+  while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) {
+    line.pop_back();
+  }
+  return line;
+}
+
+bool has_entry_matching(const fs::path& dir, const std::string& part, const std::string& ext) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (e.is_regular_file() && name.find(part) != std::string::npos &&
+        (ext.empty() || e.path().extension() == ext)) {
+      return true;
+    }
+  }
+  return false;
+}
+
+bool is_paper_folder(const fs::path& dir) {
+  return has_entry_matching(dir, "frame", ".txt") && has_entry_matching(dir, "gyro", "");
+}
+
+bool is_phone_folder(const fs::path& dir) {
+  return fs::is_regular_file(dir / "gyro.txt") && fs::is_regular_file(dir / "framestamp.txt");
+}
+
+// The format of a sensor file or folder from its content; kAuto when it is none of them.
+RecordingFormat sniff(const fs::path& p) {
+  std::error_code ec;
+  if (fs::is_directory(p, ec)) {
+    if (is_paper_folder(p)) {
+      return RecordingFormat::kPaperDataset;
+    }
+    if (is_phone_folder(p)) {
+      return RecordingFormat::kPhoneCapture;
+    }
+    return RecordingFormat::kAuto;
+  }
+  const std::string line = first_line(p);
+  if (line.rfind("dvs-sensors", 0) == 0) {
+    return RecordingFormat::kPlainCsv;
+  }
+  if (line == "GYROFLOW IMU LOG" || line == "CAMERA IMU LOG") {
+    return RecordingFormat::kGcsv;
+  }
+  return RecordingFormat::kAuto;
+}
+
+// The sensor log beside a video, in the documented order.
+std::string find_log_beside(const fs::path& video) {
+  const fs::path dir = video.parent_path().empty() ? fs::path(".") : video.parent_path();
+  const std::string stem = video.stem().string();
+  for (const fs::path& c : {dir / (stem + ".sensors.csv"), dir / (stem + ".csv")}) {
+    if (fs::is_regular_file(c) && sniff(c) == RecordingFormat::kPlainCsv) {
+      return c.string();
+    }
+  }
+  if (fs::is_regular_file(dir / (stem + ".gcsv"))) {
+    return (dir / (stem + ".gcsv")).string();
+  }
+  if (is_paper_folder(dir) || is_phone_folder(dir)) {
+    return dir.string();
+  }
+  throw std::runtime_error(
+      video.string() + ": no sensor data found beside the video (looked for " + stem +
+      ".sensors.csv, " + stem + ".csv, " + stem +
+      ".gcsv, a paper-layout folder with *frame*.txt and *gyro*, a phone capture with gyro.txt "
+      "and framestamp.txt)");
+}
+
+// Trailing number of a file name's stem ("RE_frame-99.jpg" -> 99); nullopt when it has none.
+std::optional<long> trailing_number(const fs::path& p) {
+  const std::string s = p.stem().string();
+  std::size_t i = s.size();
+  while (i > 0 && std::isdigit(static_cast<unsigned char>(s[i - 1]))) {
+    --i;
+  }
+  if (i == s.size() || s.size() - i > 9) {
+    return std::nullopt;
+  }
+  return std::stol(s.substr(i));
+}
+
+bool is_image(const fs::path& p) {
+  std::string e = p.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
+  return e == ".jpg" || e == ".jpeg" || e == ".png" || e == ".bmp" || e == ".tif" || e == ".tiff";
+}
+
+Intrinsics scaled(const Intrinsics& k, int w, int h) {
+  if (w <= 0 || h <= 0 || (k.width == w && k.height == h)) {
+    return k;
+  }
+  const double sx = static_cast<double>(w) / k.width;
+  const double sy = static_cast<double>(h) / k.height;
+  return {k.fx * sx, k.fy * sy, k.cx * sx, k.cy * sy, w, h};
+}
+
+void add_warnings(Recording& r, const SensorWarnings& w) {
+  for (const auto& s : w) {
+    r.warnings.push_back(s.to_string());
+  }
+}
+
+void read_gcsv_into(Recording& r, const RecordingHints& h,
+                    const std::optional<Eigen::Matrix3d>& map, const std::optional<TimeNs>& readout,
+                    const std::optional<int>& direction) {
+  GcsvOptions o;
+  o.axis_map = map;
+  o.limits = h.limits;
+  SensorWarnings w;
+  GcsvLog g = read_gcsv(r.sensor_path, o, &w);
+  add_warnings(r, w);
+  r.log = std::move(g.log);
+  r.accel = std::move(g.accel);
+  r.metadata = g.meta.other;
+  r.metadata["id"] = g.meta.id;
+  r.metadata["orientation"] = g.meta.orientation;
+  for (const char* key : {"lensprofile", "lens_profile", "lens_info"}) {
+    if (auto it = g.meta.other.find(key); it != g.meta.other.end() && !it->second.empty()) {
+      r.lens_profile = it->second;
+      break;
+    }
+  }
+  if (!map) {
+    r.axis_source = "file orientation " + g.meta.orientation;
+    if (!g.meta.orientation_given) {
+      r.warnings.push_back(r.sensor_path + ": no orientation line; Gyroflow's default " +
+                           g.meta.orientation + " assumed");
+    }
+  }
+  if (h.video_frame_times_ns.empty()) {
+    throw std::runtime_error(r.sensor_path +
+                             ": a .gcsv has no frame times; they come from the video's timestamps, "
+                             "and no video was given or found beside it");
+  }
+  const TimeNs rs =
+      readout.value_or(std::llround(g.meta.frame_readout_time_ms.value_or(0.0) * 1e6));
+  if (!readout && !g.meta.frame_readout_time_ms) {
+    r.warnings.push_back(r.sensor_path +
+                         ": no frame_readout_time; rolling shutter ignored (give --readout-ms or "
+                         "estimate it with dvs_sync)");
+  }
+  const int dir = direction.value_or(g.meta.frame_readout_direction);
+  for (const TimeNs t : h.video_frame_times_ns) {
+    FrameTiming f;
+    f.t_start_ns = t;
+    f.readout_ns = rs;
+    if (dir == 1) {
+      // Bottom to top: row 0 is read last (FrameTiming's signed readout).
+      f.t_start_ns += rs;
+      f.readout_ns = -rs;
+    }
+    r.log.frames.push_back(f);
+  }
+}
+
+void read_phone_into(Recording& r, const RecordingHints& h,
+                     const std::optional<Eigen::Matrix3d>& map,
+                     const std::optional<long>& frame_offset) {
+  PhoneCaptureOptions o;
+  o.limits = h.limits;
+  if (map) {
+    o.axis_map = *map;
+  } else {
+    r.warnings.push_back(r.sensor_path +
+                         ": a phone capture does not say how its gyro axes sit in the camera; "
+                         "identity assumed (give --calibration FILE, which dvs_sync writes, or "
+                         "--orientation)");
+    r.axis_source = "identity (assumed)";
+  }
+  SensorWarnings w;
+  SensorLog all = read_phone_capture(r.sensor_path, o, &w);
+  add_warnings(r, w);
+  // Frames: the numbered images in frames/ (file N is row N + frame_index_offset), else all rows.
+  const fs::path frames_dir = fs::path(r.sensor_path) / "frames";
+  std::vector<std::pair<long, fs::path>> images;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(frames_dir, ec)) {
+    if (e.is_regular_file() && is_image(e.path())) {
+      if (const auto n = trailing_number(e.path())) {
+        images.emplace_back(*n, e.path());
+      }
+    }
+  }
+  std::sort(images.begin(), images.end());
+  if (images.empty()) {
+    r.log = std::move(all);
+    return;
+  }
+  const long offset = frame_offset.value_or(0);
+  if (!frame_offset) {
+    r.warnings.push_back(r.sensor_path +
+                         ": which framestamp row is which image is not known; file N taken as "
+                         "0-based row N (a calibration's frame_index_offset says otherwise)");
+  }
+  r.log.gyro = std::move(all.gyro);
+  r.log.ois = std::move(all.ois);
+  r.log.intrinsics = all.intrinsics;
+  r.log.source = all.source;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const long row = images[i].first + offset;
+    if (row < 0 || row >= static_cast<long>(all.frames.size())) {
+      throw std::runtime_error(
+          images[i].second.string() + ": image " + std::to_string(images[i].first) +
+          " is framestamp row " + std::to_string(row) + " (0-based), outside the " +
+          std::to_string(all.frames.size()) + " rows of " + r.sensor_path + "/framestamp.txt");
+    }
+    if (i > 0 && images[i].first != images[i - 1].first + 1) {
+      throw std::runtime_error(frames_dir.string() + ": image numbers jump from " +
+                               std::to_string(images[i - 1].first) + " to " +
+                               std::to_string(images[i].first) + "; frames must be consecutive");
+    }
+    r.log.frames.push_back(all.frames[static_cast<std::size_t>(row)]);
+    r.frame_images.push_back(images[i].second.string());
+  }
+}
+
+}  // namespace
+
+const char* format_name(RecordingFormat f) {
+  switch (f) {
+    case RecordingFormat::kPlainCsv:
+      return "dvs-sensors csv";
+    case RecordingFormat::kGcsv:
+      return "gcsv";
+    case RecordingFormat::kPaperDataset:
+      return "paper";
+    case RecordingFormat::kPhoneCapture:
+      return "phone";
+    case RecordingFormat::kAuto:
+      break;
+  }
+  return "auto";
+}
+
+RecordingFormat detect_format(const std::string& path) {
+  std::error_code ec;
+  return fs::exists(path, ec) ? sniff(path) : RecordingFormat::kAuto;
+}
+
+std::string video_beside(const std::string& sensor_file) {
+  const fs::path p(sensor_file);
+  for (const char* ext : {".mp4", ".MP4", ".mov", ".MOV", ".mkv", ".MKV", ".avi", ".AVI"}) {
+    fs::path v = p;
+    v.replace_extension(ext);
+    if (fs::is_regular_file(v)) {
+      return v.string();
+    }
+  }
+  return {};
+}
+
+std::vector<std::string> calibration_candidates(const std::string& path) {
+  const fs::path p(path);
+  std::error_code ec;
+  if (fs::is_directory(p, ec)) {
+    return {(p / "dvs.calib.txt").string()};
+  }
+  fs::path c = p;
+  c.replace_extension(".calib.txt");
+  const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+  return {c.string(), (dir / "dvs.calib.txt").string()};
+}
+
+Recording open_recording(const std::string& path, const RecordingHints& h) {
+  Recording r;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) {
+    throw std::runtime_error(path + ": no such file or folder");
+  }
+  const RecordingFormat path_format = sniff(path);
+  std::string sensors = h.sensors;
+  if (sensors.empty()) {
+    if (path_format != RecordingFormat::kAuto) {
+      sensors = path;
+    } else if (fs::is_directory(path, ec)) {
+      throw std::runtime_error(path +
+                               ": not a recording folder (expected a paper-layout folder with "
+                               "*frame*.txt and *gyro*, or a phone capture with gyro.txt and "
+                               "framestamp.txt)");
+    } else {
+      r.video_path = path;
+      sensors = find_log_beside(path);
+    }
+  } else if (path_format == RecordingFormat::kAuto && !fs::is_directory(path, ec)) {
+    r.video_path = path;
+  }
+  if (!fs::exists(sensors, ec)) {
+    throw std::runtime_error(sensors + ": no such file or folder");
+  }
+  r.sensor_path = sensors;
+  r.format = h.format != RecordingFormat::kAuto ? h.format : sniff(sensors);
+  if (r.format == RecordingFormat::kAuto) {
+    throw std::runtime_error(
+        sensors +
+        ": not a sensor log dvs knows (a .gcsv starts with 'GYROFLOW IMU LOG', "
+        "a dvs plain log with 'dvs-sensors,1'; folders hold the paper layout "
+        "or a phone capture)");
+  }
+
+  // The calibration: named, or the first candidate beside the video or the log.
+  if (!h.calibration.empty()) {
+    r.calibration_path = h.calibration;
+  } else if (h.find_calibration) {
+    std::vector<std::string> candidates;
+    for (const std::string& base : {r.video_path, sensors}) {
+      if (!base.empty()) {
+        for (auto& c : calibration_candidates(base)) {
+          candidates.push_back(std::move(c));
+        }
+      }
+    }
+    for (const auto& c : candidates) {
+      if (fs::is_regular_file(c, ec)) {
+        r.calibration_path = c;
+        break;
+      }
+    }
+  }
+  if (!r.calibration_path.empty()) {
+    r.calibration = read_calibration(r.calibration_path);
+  }
+  const Calibration cal = r.calibration.value_or(Calibration{});
+
+  std::optional<Eigen::Matrix3d> map = h.axis_map;
+  r.axis_source = "option";
+  if (!map && cal.axis_map) {
+    map = cal.axis_map;
+    r.axis_source = "calibration";
+  }
+  if (!map) {
+    r.axis_source = "format";
+  }
+  const std::optional<TimeNs> readout = h.readout_ns ? h.readout_ns : cal.readout_ns;
+
+  switch (r.format) {
+    case RecordingFormat::kPlainCsv: {
+      SensorWarnings w;
+      r.log = read_plain_csv(sensors, h.limits, &w);
+      add_warnings(r, w);
+      if (map) {
+        for (auto& g : r.log.gyro) {
+          g.omega = *map * g.omega;
+        }
+      }
+      break;
+    }
+    case RecordingFormat::kGcsv:
+      if (r.video_path.empty()) {
+        r.video_path = video_beside(sensors);
+      }
+      read_gcsv_into(r, h, map, readout, cal.readout_direction);
+      break;
+    case RecordingFormat::kPaperDataset: {
+      PaperDatasetOptions o;
+      if (map) {
+        o.axis_map = *map;
+      }
+      o.limits = h.limits;
+      SensorWarnings w;
+      PaperDataset d = read_paper_dataset(sensors, o, &w);
+      add_warnings(r, w);
+      r.log = std::move(d.log);
+      r.flow_forward = std::move(d.flow_forward);
+      r.flow_backward = std::move(d.flow_backward);
+      if (r.video_path.empty()) {
+        r.video_path = d.video_path;
+      }
+      break;
+    }
+    case RecordingFormat::kPhoneCapture:
+      read_phone_into(r, h, map, cal.frame_index_offset);
+      break;
+    case RecordingFormat::kAuto:
+      break;
+  }
+  if (r.format != RecordingFormat::kGcsv) {
+    if (readout) {
+      for (auto& f : r.log.frames) {
+        f.readout_ns = *readout;
+      }
+    }
+    if (cal.readout_direction.value_or(0) == 1) {
+      for (auto& f : r.log.frames) {
+        f.t_start_ns += f.readout_ns;
+        f.readout_ns = -f.readout_ns;
+      }
+    }
+  }
+
+  const TimeNs shift = h.time_offset_ns.value_or(cal.time_offset_ns.value_or(0));
+  for (auto& g : r.log.gyro) {
+    if (__builtin_add_overflow(g.t_ns, shift, &g.t_ns)) {
+      throw std::runtime_error(sensors + ": the time offset moves a gyro time outside int64 ns");
+    }
+  }
+  for (auto& s : r.log.ois) {
+    if (__builtin_add_overflow(s.t_ns, shift, &s.t_ns)) {
+      throw std::runtime_error(sensors + ": the time offset moves an OIS time outside int64 ns");
+    }
+  }
+
+  // Intrinsics, for the video's size when it is known.
+  int w = h.video_width;
+  int hh = h.video_height;
+  if (w <= 0 || hh <= 0) {
+    const std::optional<Intrinsics>& k = cal.intrinsics ? cal.intrinsics : r.log.intrinsics;
+    if (k) {
+      w = k->width;
+      hh = k->height;
+    }
+  }
+  if (h.focal_px || h.fov_deg) {
+    if (w <= 0 || hh <= 0) {
+      throw std::runtime_error(sensors +
+                               ": a focal length or field of view needs the frame size, "
+                               "and neither the video nor the log gives it");
+    }
+    double f = 0.0;
+    if (h.focal_px) {
+      f = *h.focal_px;
+      r.intrinsics_source = "--focal";
+    } else {
+      f = 0.5 * w / std::tan(0.5 * *h.fov_deg * std::numbers::pi / 180.0);
+      r.intrinsics_source = "--fov-deg";
+    }
+    r.log.intrinsics = Intrinsics{f, f, w / 2.0, hh / 2.0, w, hh};
+  } else if (cal.intrinsics) {
+    r.log.intrinsics = scaled(*cal.intrinsics, w, hh);
+    r.intrinsics_source = "calibration";
+  } else if (r.log.intrinsics) {
+    r.log.intrinsics = scaled(*r.log.intrinsics, w, hh);
+    r.intrinsics_source = "log";
+  } else {
+    if (w <= 0 || hh <= 0) {
+      throw std::runtime_error(sensors +
+                               ": no intrinsics in the log and no frame size to assume "
+                               "them from; give the video or --focal");
+    }
+    const double f = w / h.default_width_over_focal;
+    r.log.intrinsics = Intrinsics{f, f, w / 2.0, hh / 2.0, w, hh};
+    r.intrinsics_source = "default (width / 1.27)";
+    r.warnings.push_back(sensors + ": no focal length in the log; assumed width / 1.27 = " +
+                         std::to_string(f) + " px (give --focal, --fov-deg or a calibration)");
+  }
+
+  if (r.log.gyro.empty()) {
+    throw std::runtime_error(sensors + ": the sensor log has no gyro samples");
+  }
+  if (r.log.frames.empty()) {
+    throw std::runtime_error(sensors + ": the sensor log has no frame timing");
+  }
+  if (!h.video_frame_times_ns.empty() && r.format != RecordingFormat::kGcsv &&
+      h.video_frame_times_ns.size() != r.log.frames.size()) {
+    r.warnings.push_back(sensors + ": " + std::to_string(r.log.frames.size()) +
+                         " frames in the log, " + std::to_string(h.video_frame_times_ns.size()) +
+                         " in the video");
+  }
+  r.log.source = sensors;
+  return r;
+}
+
+}  // namespace dvs::core

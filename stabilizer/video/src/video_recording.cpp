@@ -1,0 +1,91 @@
+#include "dvs/video/video_recording.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "dvs/video/video_timestamps.hpp"
+
+namespace dvs::video {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The video a recording's frames come from, before the log is read (a .gcsv needs its times).
+std::string find_video(const std::string& path, const core::RecordingHints& hints) {
+  const core::RecordingFormat f = core::detect_format(path);
+  if (f == core::RecordingFormat::kAuto) {
+    return fs::is_directory(path) ? std::string() : path;  // the path is the video
+  }
+  if (f == core::RecordingFormat::kGcsv || f == core::RecordingFormat::kPlainCsv) {
+    return core::video_beside(path);
+  }
+  if (f == core::RecordingFormat::kPaperDataset) {
+    std::vector<fs::path> mp4;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(path, ec)) {
+      if (e.is_regular_file() && e.path().extension() == ".mp4") {
+        mp4.push_back(e.path());
+      }
+    }
+    std::sort(mp4.begin(), mp4.end());
+    return mp4.empty() ? std::string() : mp4.front().string();
+  }
+  (void)hints;
+  return {};
+}
+
+}  // namespace
+
+VideoRecording open_video_recording(const std::string& path, core::RecordingHints hints) {
+  VideoRecording out;
+  const std::string video = find_video(path, hints);
+  if (!video.empty()) {
+    out.info = probe_video(video);
+    hints.video_width = out.info.width;
+    hints.video_height = out.info.height;
+    if (hints.video_frame_times_ns.empty()) {
+      hints.video_frame_times_ns = read_frame_times_ns(video);
+    }
+    out.source = VideoSource(fs::path(video));
+  }
+  out.recording = core::open_recording(path, hints);
+  const core::Recording& r = out.recording;
+  if (video.empty() && !r.video_path.empty()) {
+    // A log that names its own video (found only by reading it).
+    hints.video_frame_times_ns.clear();
+    return open_video_recording(r.video_path, [&] {
+      core::RecordingHints h = hints;
+      h.sensors = r.sensor_path;
+      h.format = r.format;
+      return h;
+    }());
+  }
+  if (!r.frame_images.empty()) {
+    std::vector<fs::path> files(r.frame_images.begin(), r.frame_images.end());
+    const auto& fr = r.log.frames;
+    double fps = 30.0;
+    if (fr.size() > 1) {
+      fps = 1e9 * static_cast<double>(fr.size() - 1) /
+            static_cast<double>(fr.back().t_start_ns - fr.front().t_start_ns);
+    }
+    out.source = VideoSource::image_sequence(std::move(files), fps);
+    const cv::Mat first = cv::imread(r.frame_images.front(), cv::IMREAD_COLOR);
+    if (first.empty()) {
+      throw VideoError(r.frame_images.front() + ": cannot be read as an image");
+    }
+    out.info.width = first.cols;
+    out.info.height = first.rows;
+    out.info.fps = fps;
+    out.info.frame_count = static_cast<long>(r.frame_images.size());
+    if (r.log.intrinsics &&
+        (r.log.intrinsics->width != first.cols || r.log.intrinsics->height != first.rows)) {
+      hints.video_width = first.cols;
+      hints.video_height = first.rows;
+      out.recording = core::open_recording(path, hints);
+    }
+  }
+  return out;
+}
+
+}  // namespace dvs::video
