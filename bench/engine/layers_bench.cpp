@@ -413,7 +413,8 @@ void register_steps(Bench& b) {
           }
           tape.backward();
         };
-        run();
+        run();  // grows the arena
+        run();  // the arena's consolidated block is touched the first time
         double seconds = 0;
         for (auto _ : st) {
           const double t0 = thread_seconds();
@@ -518,7 +519,8 @@ void register_training(const nn::NetworkConfig& paper) {
                 th.join();
               }
             };
-            update();  // warm: the tapes grow to the clip's size
+            update();  // warm: the tapes grow to the clip's size,
+            update();  // then their consolidated blocks are touched once
             double wall = 0, cpu = 0;
             for (auto _ : st) {
               const auto t0 = Clock::now();
