@@ -550,7 +550,16 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
     }
     if (decoder)
       decoder->join();  // rethrows a decode error
-    feed_sensors_until(log.gyro.back().t_ns + 1);
+    // The rest of the look-ahead, in steps so that frames leave before the bounded gyro ring
+    // would drop their samples (a long log past the last frame would otherwise push them out).
+    if (k > options.first_frame) {
+      const core::TimeNs end = log.frames[static_cast<std::size_t>(k - 1)].t_start_ns;
+      for (core::TimeNs t = end; gyro_next < log.gyro.size() && t <= end + 2'000'000'000;
+           t += 20'000'000) {
+        feed_sensors_until(t);
+        drain();
+      }
+    }
     stab.finish();
     drain();
   } catch (...) {

@@ -55,11 +55,12 @@ bool is_phone_folder(const fs::path& dir) {
 RecordingFormat sniff(const fs::path& p) {
   std::error_code ec;
   if (fs::is_directory(p, ec)) {
-    if (is_paper_folder(p)) {
-      return RecordingFormat::kPaperDataset;
-    }
+    // The phone layout's exact names first: framestamp.txt also matches the paper's *frame*.txt.
     if (is_phone_folder(p)) {
       return RecordingFormat::kPhoneCapture;
+    }
+    if (is_paper_folder(p)) {
+      return RecordingFormat::kPaperDataset;
     }
     return RecordingFormat::kAuto;
   }
@@ -85,7 +86,7 @@ std::string find_log_beside(const fs::path& video) {
   if (fs::is_regular_file(dir / (stem + ".gcsv"))) {
     return (dir / (stem + ".gcsv")).string();
   }
-  if (is_paper_folder(dir) || is_phone_folder(dir)) {
+  if (is_phone_folder(dir) || is_paper_folder(dir)) {
     return dir.string();
   }
   throw std::runtime_error(
@@ -240,7 +241,9 @@ void read_phone_into(Recording& r, const RecordingHints& h,
     }
     r.log.frames.push_back(all.frames[static_cast<std::size_t>(row)]);
     r.frame_images.push_back(images[i].second.string());
+    r.frame_numbers.push_back(images[i].first);
   }
+  r.frame_table = std::move(all.frames);
 }
 
 }  // namespace
@@ -403,15 +406,15 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
       break;
   }
   if (r.format != RecordingFormat::kGcsv) {
-    if (readout) {
-      for (auto& f : r.log.frames) {
-        f.readout_ns = *readout;
-      }
-    }
-    if (cal.readout_direction.value_or(0) == 1) {
-      for (auto& f : r.log.frames) {
-        f.t_start_ns += f.readout_ns;
-        f.readout_ns = -f.readout_ns;
+    for (auto* frames : {&r.log.frames, &r.frame_table}) {
+      for (auto& f : *frames) {
+        if (readout) {
+          f.readout_ns = *readout;
+        }
+        if (cal.readout_direction.value_or(0) == 1) {
+          f.t_start_ns += f.readout_ns;
+          f.readout_ns = -f.readout_ns;
+        }
       }
     }
   }

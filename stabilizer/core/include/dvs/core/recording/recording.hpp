@@ -58,6 +58,10 @@ struct Recording {
   // The recording's frames: a video file, or (phone capture) image files, one per log.frames.
   std::string video_path;
   std::vector<std::string> frame_images;
+  // Image sequences: each image's file number, and the whole frame log they were picked from
+  // (file N is frame_table[N + frame_index_offset]), so a time sync can test other pairings.
+  std::vector<long> frame_numbers;
+  std::vector<FrameTiming> frame_table;
   std::string calibration_path;  // empty when none was applied
   std::optional<Calibration> calibration;
   std::string axis_source;        // "format", "calibration", "option", "file orientation XYZ"

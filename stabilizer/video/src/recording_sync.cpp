@@ -1,0 +1,214 @@
+#include "dvs/video/recording_sync.hpp"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+#include <stdexcept>
+
+namespace dvs::video {
+namespace {
+
+cv::Mat to_gray(const cv::Mat& bgr) {
+  cv::Mat g;
+  cv::cvtColor(bgr, g, cv::COLOR_BGR2GRAY);
+  return g;
+}
+
+core::SyncProblem with_focal_scale(core::SyncProblem p, double s) {
+  p.intrinsics.fx *= s;
+  p.intrinsics.fy *= s;
+  return p;
+}
+
+}  // namespace
+
+std::vector<core::MatchRow> track_features(const VideoSource& source, long first, long last,
+                                           const std::vector<long>& numbers,
+                                           const TrackOptions& o) {
+  VideoReader reader(source);
+  std::vector<core::MatchRow> rows;
+  cv::Mat frame, prev, next;
+  long k = 0;
+  const auto number = [&](long i) {
+    return numbers.empty() ? i : numbers.at(static_cast<std::size_t>(i));
+  };
+  while (k <= last && reader.read(frame)) {
+    if (k < first) {
+      ++k;
+      continue;
+    }
+    next = to_gray(frame);
+    if (!prev.empty()) {
+      std::vector<cv::Point2f> a;
+      cv::goodFeaturesToTrack(prev, a, o.max_corners, o.quality, o.min_distance_px);
+      if (!a.empty()) {
+        std::vector<cv::Point2f> b, back;
+        std::vector<unsigned char> ok_f, ok_b;
+        std::vector<float> err;
+        const cv::Size win(o.window_px, o.window_px);
+        cv::calcOpticalFlowPyrLK(prev, next, a, b, ok_f, err, win, o.pyramid_levels);
+        cv::calcOpticalFlowPyrLK(next, prev, b, back, ok_b, err, win, o.pyramid_levels);
+        const auto inside = [&](const cv::Point2f& p) {
+          return p.x >= o.border_px && p.y >= o.border_px && p.x < prev.cols - o.border_px &&
+                 p.y < prev.rows - o.border_px;
+        };
+        for (std::size_t i = 0; i < a.size(); ++i) {
+          const cv::Point2f d = back[i] - a[i];
+          if (ok_f[i] && ok_b[i] && inside(b[i]) &&
+              std::hypot(d.x, d.y) <= o.max_forward_backward_px) {
+            rows.push_back({number(k - 1), number(k), a[i].x, a[i].y, b[i].x, b[i].y});
+          }
+        }
+      }
+    }
+    std::swap(prev, next);
+    ++k;
+  }
+  return rows;
+}
+
+core::Calibration RecordingSyncResult::calibration(const std::string& source) const {
+  core::Calibration c;
+  c.source = source;
+  c.axis_map = sync.axis_map;
+  c.time_offset_ns = -sync.offset_ns;
+  if (sync.readout_ns >= 0) {
+    c.readout_ns = sync.readout_ns;
+  }
+  if (image_sequence) {
+    c.frame_index_offset = shift;
+  }
+  if (focal_estimated) {
+    c.intrinsics = intrinsics;
+  }
+  c.residual_px = sync.median_px;
+  return c;
+}
+
+RecordingSyncResult sync_recording(const VideoRecording& vr, const RecordingSyncOptions& o) {
+  const core::Recording& rec = vr.recording;
+  RecordingSyncResult out;
+  out.image_sequence = !rec.frame_numbers.empty() && !rec.frame_table.empty();
+  const long frames = static_cast<long>(rec.log.frames.size());
+  const long first = std::clamp<long>(o.first, 0, std::max<long>(0, frames - 1));
+  const long last = o.last < 0 ? std::min(frames - 1, first + 150) : std::min(o.last, frames - 1);
+  if (last <= first) {
+    throw std::runtime_error(rec.sensor_path + ": need at least two frames to sync (frames " +
+                             std::to_string(first) + ".." + std::to_string(last) + ")");
+  }
+  if (o.progress) {
+    o.progress("tracking features");
+  }
+  out.matches =
+      !o.matches.empty()
+          ? o.matches
+          : track_features(vr.source, first, last,
+                           out.image_sequence ? rec.frame_numbers : std::vector<long>{}, o.tracks);
+  if (out.matches.empty()) {
+    throw std::runtime_error(vr.source.describe() + ": no features could be tracked");
+  }
+  // The frames the match numbers refer to, and the pairings to try.
+  core::SensorLog table = rec.log;
+  std::vector<long> shifts{0};
+  if (out.image_sequence) {
+    table.frames = rec.frame_table;
+    shifts.clear();
+    for (long s = o.shift_lo; s <= o.shift_hi; ++s) {
+      shifts.push_back(s);
+    }
+  }
+  const core::TimeNs gyro_end = rec.log.gyro.back().t_ns;
+  const core::TimeNs gyro_begin = rec.log.gyro.front().t_ns;
+  bool set = false;
+  core::SyncProblem best_problem;
+  for (const long s : shifts) {
+    core::SyncProblem p = core::make_sync_problem(table, out.matches, s);
+    if (p.pairs.empty()) {
+      continue;
+    }
+    // Frames the gyro does not reach give meaningless fits: a pairing with fewer than half of its
+    // pairs inside the log is skipped.
+    std::size_t inside = 0;
+    for (const auto& pair : p.pairs) {
+      const auto& fa = p.frames[pair.frame_a];
+      const auto& fb = p.frames[pair.frame_b];
+      inside += fa.t_start_ns >= gyro_begin && fb.t_start_ns + std::abs(fb.readout_ns) <= gyro_end;
+    }
+    if (2 * inside < p.pairs.size()) {
+      continue;
+    }
+    if (o.progress) {
+      o.progress("fitting offset, readout and axes");
+    }
+    const core::SyncResult r = core::estimate_time_sync(p, o.sync);
+    out.per_shift.push_back({s, r});
+    // Shared clock (the usual case): the pairing needing the smallest offset.
+    if (!set || std::llabs(r.offset_ns) < std::llabs(out.sync.offset_ns)) {
+      out.sync = r;
+      out.shift = s;
+      best_problem = p;
+      set = true;
+    }
+  }
+  if (!set) {
+    throw std::runtime_error(
+        rec.sensor_path + ": no tracked frame pair falls inside the sensor log (the gyro covers " +
+        std::to_string(gyro_begin / 1e9) + " .. " + std::to_string(gyro_end / 1e9) + " s)");
+  }
+  out.intrinsics = best_problem.intrinsics;
+  out.focal_px_initial = best_problem.intrinsics.fx;
+  out.median_px_initial_focal = out.sync.median_px;
+  if (o.estimate_focal) {
+    if (o.progress) {
+      o.progress("fitting the focal length");
+    }
+    // Golden section on log(scale) of the median residual, at the fitted offset, readout and map;
+    // then the offset and readout are fitted again at that focal length.
+    core::SyncOptions fixed = o.sync;
+    fixed.axis_search = core::AxisSearch::kFixed;
+    fixed.axis_map = out.sync.axis_map;
+    double lo = std::log(o.focal_min_scale);
+    double hi = std::log(o.focal_max_scale);
+    const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+    const auto cost = [&](double ls) {
+      return core::median_of(core::sync_residuals(with_focal_scale(best_problem, std::exp(ls)),
+                                                  out.sync.offset_ns, out.sync.readout_ns,
+                                                  out.sync.axis_map));
+    };
+    double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
+    double f1 = cost(x1), f2 = cost(x2);
+    while (hi - lo > 1e-4) {
+      if (f1 < f2) {
+        hi = x2;
+        x2 = x1;
+        f2 = f1;
+        x1 = hi - g * (hi - lo);
+        f1 = cost(x1);
+      } else {
+        lo = x1;
+        x1 = x2;
+        f1 = f2;
+        x2 = lo + g * (hi - lo);
+        f2 = cost(x2);
+      }
+    }
+    const double scale = std::exp(0.5 * (lo + hi));
+    const core::SyncProblem scaled = with_focal_scale(best_problem, scale);
+    fixed.readout_ns = out.sync.readout_ns;
+    const core::SyncResult again = core::estimate_time_sync(scaled, fixed);
+    const double initial = out.sync.median_px_initial;
+    out.sync.offset_ns = again.offset_ns;
+    out.sync.readout_ns = again.readout_ns;
+    out.sync.median_px = again.median_px;
+    out.sync.cost = again.cost;
+    out.sync.median_px_initial = initial;
+    out.intrinsics = scaled.intrinsics;
+    out.focal_estimated = true;
+  }
+  out.reflection = out.sync.axis_map.determinant() < 0;
+  return out;
+}
+
+}  // namespace dvs::video
