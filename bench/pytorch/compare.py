@@ -244,10 +244,10 @@ def main(work):
                 layer = {"encoder_fc128to64_relu": (net.fc, True),
                          "head_fc512to256_relu": (net.fc1, True),
                          "head_fc256to4": (net.fc2, False)}[parts[1]]
-                (w, b), relu = layer
-                xin = torch.full((1, w.shape[1]), 0.5).requires_grad_(True)
-                fwd = (lambda w=w, b=b, relu=relu, xin=xin:
-                       F.relu(F.linear(xin, w, b)) if relu else F.linear(xin, w, b))
+                (wt, bs), relu = layer
+                xin = torch.full((1, wt.shape[1]), 0.5).requires_grad_(True)
+                fwd = (lambda wt=wt, bs=bs, relu=relu, xin=xin:
+                       F.relu(F.linear(xin, wt, bs)) if relu else F.linear(xin, wt, bs))
             torch_ms[name] = backward_ms(fwd, seed)
 
             def once(fwd=fwd):
