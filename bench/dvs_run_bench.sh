@@ -13,7 +13,8 @@
 #   RUNS        runs per tool and preset, the median is reported (default 3)
 #   DURATION_S  length of the dvs_synth clip (default 10)
 #   PRESETS     x264 presets to measure (default "ultrafast superfast veryfast faster medium")
-# Environment: CRF (20), VIDSTAB=0 skips vidstab, TASKSET="taskset -c 0,1" pins every command
+# Environment: CRF (20), VIDSTAB_PRESETS ("veryfast", dvs_run's default; "" skips vidstab),
+# TASKSET="taskset -c 0,1" pins every command
 # (e.g. to measure 2 cores on a bigger machine), DVS_BENCH_DIR (/tmp/dvs_run_bench).
 # Targets (issue 15): dvs_run with the flow model >= 0.75x the floor at every preset, >= 60 fps
 # with superfast, >= 4x vidstab's two passes.
@@ -55,7 +56,7 @@ for p in $presets; do
       --preset "$p" --crf "$crf" --profile 2>"$work/dvs_$p.log") "
     T[sensor,$p]+="$(timed "$build/tools/dvs_run" "$clip" -o "$work/dvs_sensor_$p.mp4" -y --quiet \
       --sensor-only --preset "$p" --crf "$crf") "
-    if [ "${VIDSTAB:-1}" != 0 ]; then
+    if [[ " ${VIDSTAB_PRESETS-veryfast} " == *" $p "* ]]; then
       T[vidstab,$p]+="$(timed bash -c "ffmpeg -v error -y -i '$clip' \
         -vf vidstabdetect=result='$work/transforms.trf' -f null - && ffmpeg -v error -y \
         -i '$clip' -vf vidstabtransform=input='$work/transforms.trf' -c:v libx264 -preset $p \

@@ -56,6 +56,7 @@ VideoInfo probe_video(const std::filesystem::path& path) {
   }
   info.full_range = par->color_range == AVCOL_RANGE_JPEG || fmt == AV_PIX_FMT_YUVJ420P ||
                     fmt == AV_PIX_FMT_YUVJ422P || fmt == AV_PIX_FMT_YUVJ444P;
+  info.color_space = static_cast<int>(par->color_space);
   info.rotation_deg = av::rotation_deg(s);
   for (unsigned i = 0; i < f->nb_streams; ++i) {
     if (static_cast<int>(i) == vi) {

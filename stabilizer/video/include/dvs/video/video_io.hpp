@@ -85,6 +85,23 @@ class VideoReader {
   int sample_bits_ = 8;
 };
 
+// Converts the kI420 frames of one stream to the 8-bit BGR that VideoReader with kBgr returns for
+// the same stream, bit for bit (the same libswscale conversion from the same samples), for code
+// that must see exactly what a BGR reader sees (dvs_train's flow loader reads BGR).
+class BgrConverter {
+ public:
+  explicit BgrConverter(const VideoInfo& info);
+  ~BgrConverter();
+  BgrConverter(const BgrConverter&) = delete;
+  BgrConverter& operator=(const BgrConverter&) = delete;
+  void convert(const cv::Mat& i420, cv::Mat& bgr);
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
 enum class Codec {
   kMp4v,  // MPEG-4 part 2 (FFmpeg's mpeg4 encoder)
   kH264,  // libx264

@@ -19,6 +19,7 @@ struct VideoInfo {
   std::string pix_fmt;      // decoder pixel format ("yuv420p", "yuv420p10le")
   int bit_depth = 8;        // bits per luma sample
   bool full_range = false;  // full-range (JPEG) YUV, e.g. yuvj420p from phones
+  int color_space = 2;      // FFmpeg's AVColorSpace of the stream (2: unspecified)
   // Clockwise rotation (0, 90, 180, 270) a player applies to show the frames upright (the
   // display matrix / "rotate" tag of phone clips). dvs keeps it: the output carries the same tag.
   int rotation_deg = 0;
