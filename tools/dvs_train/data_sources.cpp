@@ -1,14 +1,15 @@
 #include "data_sources.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <stdexcept>
 
 #include "dvs/core/model/stab_model.hpp"
+#include "dvs/core/recording/recording.hpp"
 #include "dvs/core/sensors/flo.hpp"
-#include "dvs/core/sensors/gcsv.hpp"
-#include "dvs/core/sensors/paper_dataset.hpp"
-#include "dvs/core/sensors/phone_capture.hpp"
-#include "dvs/video/video_probe.hpp"
+#include "dvs/video/video_recording.hpp"
 #include "flow_cache.hpp"
 #include "video_flows.hpp"
 
@@ -24,6 +25,12 @@ std::vector<core::TimeNs> centres(const std::vector<core::FrameTiming>& frames) 
     out.push_back(f.centre_ns());
   }
   return out;
+}
+
+void report_warnings(const core::Recording& r) {
+  for (const auto& w : r.warnings) {
+    std::cerr << "dvs_train: warning: " << w << "\n";
+  }
 }
 
 std::string file_stamp(const std::string& path) {
@@ -59,21 +66,23 @@ std::vector<std::vector<float>> flows_from_video(const std::string& video,
 
 }  // namespace
 
-TrainSequence load_paper_folder(const std::string& folder, const FlowSettings& flow) {
-  const core::PaperDataset ds = core::read_paper_dataset(folder);
+TrainSequence load_paper_folder(const std::string& folder, const FlowSettings& flow,
+                                const RecordingSettings& settings) {
+  core::RecordingHints hints = settings.hints;
+  hints.format = core::RecordingFormat::kPaperDataset;
+  const core::Recording ds = core::open_recording(folder, hints);
+  report_warnings(ds);
   TrainSequence seq;
   seq.name = folder;
   seq.real = core::OrientationTrack::from_gyro(ds.log.gyro);
   seq.frame_times = centres(ds.log.frames);
-  seq.camera = core::losses::LossCamera::from(
-      ds.log.intrinsics.value_or(core::PaperDatasetOptions{}.intrinsics));
+  seq.camera = core::losses::LossCamera::from(*ds.log.intrinsics);
   if (flow.w <= 0) {
     return seq;
   }
   if (ds.flow_forward.empty()) {
     if (flow.from_video && !ds.video_path.empty()) {
       core::SensorLog log = ds.log;
-      log.intrinsics = log.intrinsics.value_or(core::PaperDatasetOptions{}.intrinsics);
       log.source = folder;
       seq.flows = flows_from_video(ds.video_path, log, flow);
       seq.flow_w = flow.w;
@@ -122,14 +131,20 @@ TrainSequence load_paper_folder(const std::string& folder, const FlowSettings& f
   return seq;
 }
 
-TrainSequence load_phone_capture(const std::string& folder) {
-  core::PhoneCaptureOptions o;
-  o.axis_map << 0, -1, 0, -1, 0, 0, 0, 0, -1;
-  o.gyro_time_offset_ns = 3'140'000;  // gyro time = frame start − 3.14 ms
-  // The capture's gyro has gaps (one of 235 ms near its end): read it whole, then train on the
-  // longest stretch without a gap over 100 ms, so no clip integrates across a hole.
-  o.limits.max_gyro_gap_ns = 10'000'000'000;
-  const core::SensorLog log = core::read_phone_capture(folder, o);
+TrainSequence load_phone_capture(const std::string& folder, const RecordingSettings& settings) {
+  // The capture's axes, clock offset and readout come from its calibration file (dvs_sync
+  // writes it); nothing about this capture is written here.
+  core::RecordingHints hints = settings.hints;
+  hints.format = core::RecordingFormat::kPhoneCapture;
+  const core::Recording rec = core::open_recording(folder, hints);
+  report_warnings(rec);
+  core::SensorLog log = rec.log;
+  if (!rec.frame_table.empty()) {
+    log.frames = rec.frame_table;  // sensor-only: every logged frame, not just the images kept
+  }
+  // The capture's gyro has gaps (one of 235 ms near its end): train on the longest stretch
+  // without a gap over 100 ms, so no clip integrates across a hole.
+  const core::Intrinsics camera = *rec.log.intrinsics;
   std::size_t best_begin = 0, best_end = 0, begin = 0;
   for (std::size_t i = 1; i <= log.gyro.size(); ++i) {
     if (i == log.gyro.size() || log.gyro[i].t_ns - log.gyro[i - 1].t_ns > 100'000'000) {
@@ -150,58 +165,62 @@ TrainSequence load_phone_capture(const std::string& folder) {
       seq.frame_times.push_back(t);
     }
   }
-  seq.camera = core::losses::LossCamera::from(o.intrinsics);
-  return seq;
-}
-
-TrainSequence load_gcsv(const std::string& path, double fps, const core::Intrinsics& camera) {
-  const core::GcsvLog g = core::read_gcsv(path);
-  TrainSequence seq;
-  seq.name = path;
-  seq.real = core::OrientationTrack::from_gyro(g.log.gyro);
-  if (seq.real.empty()) {
-    throw std::runtime_error(path + ": no gyro samples");
-  }
-  seq.frame_times =
-      core::training::uniform_frame_times(seq.real.front_time(), seq.real.back_time(), fps, 0);
   seq.camera = core::losses::LossCamera::from(camera);
   return seq;
 }
 
-std::string video_beside_gcsv(const std::string& gcsv) {
-  const std::filesystem::path p(gcsv);
-  for (const char* ext : {".mp4", ".MP4", ".mov", ".MOV", ".mkv", ".MKV", ".avi", ".AVI"}) {
-    std::filesystem::path v = p;
-    v.replace_extension(ext);
-    if (std::filesystem::is_regular_file(v)) {
-      return v.string();
+TrainSequence load_gcsv(const std::string& path, double fps, const core::Intrinsics& camera,
+                        const RecordingSettings& settings) {
+  // No video: frames at a fixed rate over the gyro's span, the given camera.
+  core::RecordingHints probe = settings.hints;
+  probe.video_frame_times_ns = {0};
+  probe.video_width = camera.width;
+  probe.video_height = camera.height;
+  const core::Recording first = core::open_recording(path, probe);
+  const core::TimeNs begin = std::max<core::TimeNs>(0, first.log.gyro.front().t_ns);
+  const core::TimeNs end = first.log.gyro.back().t_ns;
+  core::RecordingHints hints = probe;
+  hints.video_frame_times_ns.clear();
+  for (core::TimeNs t = begin; t <= end;
+       t = begin +
+           static_cast<core::TimeNs>(std::llround(hints.video_frame_times_ns.size() * 1e9 / fps))) {
+    hints.video_frame_times_ns.push_back(t);
+  }
+  if (!settings.hints.focal_px && !settings.hints.fov_deg) {
+    hints.focal_px = camera.fx;
+  }
+  const core::Recording rec = core::open_recording(path, hints);
+  report_warnings(rec);
+  TrainSequence seq;
+  seq.name = path;
+  seq.real = core::OrientationTrack::from_gyro(rec.log.gyro);
+  if (seq.real.empty()) {
+    throw std::runtime_error(path + ": no gyro samples");
+  }
+  for (const core::TimeNs t : centres(rec.log.frames)) {
+    if (t >= seq.real.front_time() && t <= seq.real.back_time()) {
+      seq.frame_times.push_back(t);
     }
   }
-  return {};
+  seq.camera = core::losses::LossCamera::from(*rec.log.intrinsics);
+  return seq;
+}
+
+std::string video_beside_gcsv(const std::string& gcsv) {
+  return core::video_beside(gcsv);
 }
 
 TrainSequence load_gcsv_video(const std::string& gcsv, const std::string& video,
-                              const FlowSettings& flow) {
-  const core::GcsvLog g = core::read_gcsv(gcsv);
-  const video::VideoInfo info = video::probe_video(video);
-  if (!(info.fps > 0.0) || info.frame_count <= 0) {
-    throw std::runtime_error(video + ": reports no frame rate or frame count, which a .gcsv (" +
-                             gcsv + ") needs to time its frames");
-  }
-  core::SensorLog log = g.log;
+                              const FlowSettings& flow, const RecordingSettings& settings) {
+  // Read exactly as dvs_run reads it: frames from the video's own timestamps, intrinsics from
+  // the options, the calibration or the reference's width / 1.27.
+  core::RecordingHints hints = settings.hints;
+  hints.sensors = gcsv;
+  hints.format = core::RecordingFormat::kGcsv;
+  const video::VideoRecording vr = video::open_video_recording(video, hints);
+  report_warnings(vr.recording);
+  core::SensorLog log = vr.recording.log;
   log.source = gcsv;
-  const auto readout =
-      static_cast<core::TimeNs>(std::llround(g.meta.frame_readout_time_ms.value_or(0.0) * 1e6));
-  for (long k = 0; k < info.frame_count; ++k) {
-    core::FrameTiming f;
-    f.t_start_ns = static_cast<core::TimeNs>(std::llround(static_cast<double>(k) * 1e9 / info.fps));
-    f.readout_ns = readout;
-    log.frames.push_back(f);
-  }
-  const double focal = info.width / 1.27;
-  log.intrinsics =
-      core::Intrinsics{focal, focal, info.width / 2.0, info.height / 2.0, info.width, info.height};
-
   TrainSequence seq;
   seq.name = gcsv;
   seq.real = core::OrientationTrack::from_gyro(log.gyro);

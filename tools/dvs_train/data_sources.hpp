@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "dvs/core/recording/recording.hpp"
 #include "dvs/core/training/sequence.hpp"
 
 // Loading training recordings into TrainSequence for dvs_train.
@@ -26,28 +27,37 @@ struct FlowSettings {
   FlowLoadStats* stats = nullptr;  // accumulated when set
 };
 
+// How a recording is read (calibration file, focal length): core::open_recording's hints.
+struct RecordingSettings {
+  core::RecordingHints hints;
+};
+
 // A folder in the paper's dataset layout (dvs_synth writes it too). Flows come from its flo/
 // and flo_back/ folders (pair k uses the k-th file of each, k >= 1 ↔ frames k−1, k), or, when it
 // has none, from its video (the folder's .mp4), whose frame count must match the frame log.
-core::training::TrainSequence load_paper_folder(const std::string& folder,
-                                                const FlowSettings& flow);
+core::training::TrainSequence load_paper_folder(const std::string& folder, const FlowSettings& flow,
+                                                const RecordingSettings& settings = {});
 
-// The real phone capture (gyro.txt + framestamp.txt) with the time sync of
-// tests/data/phone/SYNC.md (axis map YXZ, gyro = frame start − 3.14 ms). Sensor-only.
-core::training::TrainSequence load_phone_capture(const std::string& folder);
+// A phone capture (gyro.txt + framestamp.txt), read through core::open_recording: its axes, time
+// offset and readout come from its calibration file (settings.hints.calibration, or dvs.calib.txt
+// in the folder). Every logged frame, sensor-only, on the longest stretch without a gyro gap.
+core::training::TrainSequence load_phone_capture(const std::string& folder,
+                                                 const RecordingSettings& settings = {});
 
-// A Gyroflow .gcsv with frames at a fixed rate and no video. Sensor-only.
+// A Gyroflow .gcsv with frames at a fixed rate over the gyro's span and no video. Sensor-only.
 core::training::TrainSequence load_gcsv(const std::string& path, double fps,
-                                        const core::Intrinsics& camera);
+                                        const core::Intrinsics& camera,
+                                        const RecordingSettings& settings = {});
 
 // The video beside a .gcsv: STEM.mp4, .mov, .mkv or .avi (either case); empty when none.
 std::string video_beside_gcsv(const std::string& gcsv);
 
-// A .gcsv with its video, read as dvs_run reads them: time 0 is the first frame, frames at the
-// video's rate (readout from the file's frame_readout_time), focal length width / 1.27, the
-// principal point at the centre. Frames outside the gyro are dropped; flows (when flow.w > 0 and
-// flow.from_video) are decoded from the video.
+// A .gcsv with its video, read as dvs_run reads them (video::open_video_recording): time 0 is
+// the first frame, frames at the video's own timestamps (readout from the file's
+// frame_readout_time), intrinsics from the hints, a calibration or width / 1.27. Frames outside
+// the gyro are dropped; flows (when flow.w > 0 and flow.from_video) are decoded from the video.
 core::training::TrainSequence load_gcsv_video(const std::string& gcsv, const std::string& video,
-                                              const FlowSettings& flow);
+                                              const FlowSettings& flow,
+                                              const RecordingSettings& settings = {});
 
 }  // namespace dvs::train_tool

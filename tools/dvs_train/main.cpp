@@ -38,7 +38,12 @@ Data (any mix, each may repeat):
                        its flo/ and flo_back/ when present, else computed from its video
                        (DIR/*.mp4) as dvs_run computes them; the video's frame count must match
                        the frame log
-  --phone DIR          the phone capture (gyro.txt + framestamp.txt), sensor-only
+  --phone DIR          a phone capture (gyro.txt + framestamp.txt), sensor-only, every logged
+                       frame; its axes and clock offset come from its calibration
+  --calibration FILE   the calibration (dvs_sync writes it) of the --phone, --gcsv or --paper
+                       just before it (default: STEM.calib.txt / dvs.calib.txt beside it)
+  --focal PX           focal length (video pixels) of --gcsv recordings whose log has none
+                       (default: width / 1.27, with a warning)
   --gcsv FILE          a Gyroflow .gcsv with its video beside it (STEM.mp4/.mov/.mkv/.avi):
                        frames at the video's rate, flows computed from it; without a video,
                        frames at --gcsv-fps (default 30) and sensor-only
@@ -91,6 +96,9 @@ Output:
 struct Args {
   std::vector<std::string> paper, phone, gcsv;
   std::vector<std::string> gcsv_video;  // one per --gcsv; empty: the video beside it, if any
+  std::map<std::string, std::string> calibration;  // data path -> its --calibration
+  std::string last_data;
+  std::optional<double> focal_px;
   std::string flow_preset = "ultrafast";
   int flow_width = 480;
   double gcsv_fps = 30.0;
@@ -171,11 +179,29 @@ Args parse(int argc, char** argv) {
     const std::string v = argv[++i];
     if (opt == "--paper") {
       a.paper.push_back(v);
+      a.last_data = v;
     } else if (opt == "--phone") {
       a.phone.push_back(v);
+      a.last_data = v;
     } else if (opt == "--gcsv") {
       a.gcsv.push_back(v);
       a.gcsv_video.emplace_back();
+      a.last_data = v;
+    } else if (opt == "--calibration") {
+      if (a.last_data.empty() || a.calibration.count(a.last_data)) {
+        usage_error("--calibration " + v +
+                    ": pairs with the --paper, --phone or --gcsv just before it, and there is "
+                    "none without one");
+      }
+      if (!std::filesystem::is_regular_file(v)) {
+        usage_error("--calibration " + v + ": no such file");
+      }
+      a.calibration[a.last_data] = v;
+    } else if (opt == "--focal") {
+      a.focal_px = number(opt, v);
+      if (!(*a.focal_px >= 1.0 && *a.focal_px <= 1e6)) {
+        usage_error("--focal must be in [1, 1e6] px, got " + v);
+      }
     } else if (opt == "--video") {
       if (a.gcsv.empty() || !a.gcsv_video.back().empty()) {
         usage_error("--video " + v + ": pairs with the --gcsv just before it, and there is none " +
@@ -344,20 +370,29 @@ int run(int argc, char** argv) {
   fs.preset = a.flow_preset;
   train_tool::FlowLoadStats flow_stats;
   fs.stats = &flow_stats;
+  const auto settings_of = [&](const std::string& d) {
+    train_tool::RecordingSettings s;
+    if (auto it = a.calibration.find(d); it != a.calibration.end()) {
+      s.hints.calibration = it->second;
+    }
+    s.hints.focal_px = a.focal_px;
+    return s;
+  };
   for (const auto& d : a.paper) {
-    data.push_back(train_tool::load_paper_folder(d, fs));
+    data.push_back(train_tool::load_paper_folder(d, fs, settings_of(d)));
   }
   for (const auto& d : a.phone) {
-    data.push_back(train_tool::load_phone_capture(d));
+    data.push_back(train_tool::load_phone_capture(d, settings_of(d)));
   }
   for (std::size_t i = 0; i < a.gcsv.size(); ++i) {
     const std::string video =
         a.gcsv_video[i].empty() ? train_tool::video_beside_gcsv(a.gcsv[i]) : a.gcsv_video[i];
     if (!video.empty()) {
-      data.push_back(train_tool::load_gcsv_video(a.gcsv[i], video, fs));
+      data.push_back(train_tool::load_gcsv_video(a.gcsv[i], video, fs, settings_of(a.gcsv[i])));
     } else {
       data.push_back(train_tool::load_gcsv(
-          a.gcsv[i], a.gcsv_fps, core::Intrinsics{1511.8, 1511.8, 960.0, 540.0, 1920, 1080}));
+          a.gcsv[i], a.gcsv_fps, core::Intrinsics{1511.8, 1511.8, 960.0, 540.0, 1920, 1080},
+          settings_of(a.gcsv[i])));
     }
   }
   if (flow_stats.cache_hits + flow_stats.cache_misses > 0) {
