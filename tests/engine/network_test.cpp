@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "dvs/engine/autodiff/tape.hpp"
@@ -216,6 +218,48 @@ TEST(Network, SameSeedSingleThreadIsBitIdentical) {
       ASSERT_EQ(all.size(), first.size());
       EXPECT_EQ(std::memcmp(all.data(), first.data(), all.size() * sizeof(float)), 0);
     }
+  }
+}
+
+// Training's workers: each thread has its own copy of the network and its own tape. Run at
+// once on two threads, each part gives bit-for-bit the loss and gradients it gives alone, so an
+// update at a fixed thread count is deterministic (nothing is shared between tapes or networks).
+TEST(Network, WorkerThreadsOnTheirOwnNetworksAreBitIdenticalToSequentialRuns) {
+  const NetworkConfig c = small_config();
+  const std::vector<Clip> clips = {make_clip(c, 2, 3, 61), make_clip(c, 3, 3, 62)};
+  auto gradients = [](Network& net, double loss) {
+    std::vector<float> all{static_cast<float>(loss)};
+    for (Parameter* p : net.parameters()) {
+      all.insert(all.end(), p->grad.data(), p->grad.data() + p->grad.numel());
+    }
+    return all;
+  };
+  std::vector<std::vector<float>> alone(clips.size()), together(clips.size());
+  for (std::size_t i = 0; i < clips.size(); ++i) {
+    Network net(c);
+    net.init(77);
+    Tape tape;
+    alone[i] = gradients(net, run_clip(net, tape, clips[i], true));
+  }
+  std::vector<std::unique_ptr<Network>> nets;
+  for (std::size_t i = 0; i < clips.size(); ++i) {
+    nets.push_back(std::make_unique<Network>(c));
+    nets.back()->init(77);
+  }
+  std::vector<std::thread> threads;
+  for (std::size_t i = 0; i < clips.size(); ++i) {
+    threads.emplace_back([&, i] {
+      Tape tape;
+      together[i] = gradients(*nets[i], run_clip(*nets[i], tape, clips[i], true));
+    });
+  }
+  for (auto& t : threads) {
+    t.join();
+  }
+  for (std::size_t i = 0; i < clips.size(); ++i) {
+    ASSERT_EQ(together[i].size(), alone[i].size());
+    EXPECT_EQ(std::memcmp(together[i].data(), alone[i].data(), alone[i].size() * sizeof(float)), 0)
+        << "worker " << i;
   }
 }
 
