@@ -104,18 +104,16 @@ for p in $profiles; do
     evaluate_one vidstab "$dir" "$res/vidstab.mp4" "$(echo "$t1 - $t0" | bc -l)"
   fi
 
-  # dvs_run: the same pipeline and crop limit for EIS and the learned model. Its path CSV holds
-  # the real and the virtual pose; the residual wants t_ns + the virtual quaternion.
+  # dvs_run: the same pipeline and crop limit for EIS and the learned model. dvs_eval reads its
+  # path CSV (frame, t_ns, real and virtual poses) as written and takes the virtual poses.
   run_one() {
     local label=$1
     shift
     t0=$(now)
-    "$run" "$input" -o "$res/$label.mp4" --paper "$dir" --zoom "$run_zoom" --quiet \
+    "$run" "$input" -o "$res/$label.mp4" -y --paper "$dir" --zoom "$run_zoom" --quiet \
       --path-csv "$res/$label.run.csv" "$@" >&2
     t1=$(now)
-    awk -F, 'NR == 1 { print "t_ns,qx,qy,qz,qw"; next } { print $1 "," $6 "," $7 "," $8 "," $9 }' \
-      "$res/$label.run.csv" >"$res/$label.path.csv"
-    evaluate_one "$label" "$dir" "$res/$label.mp4" "$(echo "$t1 - $t0" | bc -l)" "$res/$label.path.csv"
+    evaluate_one "$label" "$dir" "$res/$label.mp4" "$(echo "$t1 - $t0" | bc -l)" "$res/$label.run.csv"
   }
   if [[ -x $run && $models != none ]]; then
     run_one eis-run --predictor exponential

@@ -58,13 +58,11 @@ one_clip() {
   for label in "${methods[@]}"; do
     local o=$dir/$label predictor=(--predictor exponential)
     [[ $label == eis ]] || predictor=(--weights "${weights_of[$label]}")
-    "$run" "$clip/$p.mp4" -o "$o.mp4" --paper "$clip" --quiet --path-csv "$o.run.csv" \
+    "$run" "$clip/$p.mp4" -o "$o.mp4" -y --paper "$clip" --quiet --path-csv "$o.run.csv" \
       "${predictor[@]}" >"$o.run.log" 2>&1 || { cat "$o.run.log" >&2; return 1; }
-    # dvs_run's path CSV has real and virtual poses; dvs_eval wants the virtual one.
-    awk -F, 'NR == 1 { print "t_ns,qx,qy,qz,qw"; next } { print $1 "," $6 "," $7 "," $8 "," $9 }' \
-      "$o.run.csv" >"$o.path.csv"
+    # dvs_eval reads dvs_run's path CSV as written (its virtual poses).
     "$evaluate" --input "$clip/$p.mp4" --output "$o.mp4" --width "$width" --json "$o.json" \
-      --truth "$clip/intended.csv" --path "$o.path.csv" --focal "$fx" >/dev/null
+      --truth "$clip/intended.csv" --path "$o.run.csv" --focal "$fx" >/dev/null
   done
   echo "  done: $p seed $seed" >&2
 }

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "dvs/core/sensors/paper_dataset.hpp"
+#include "dvs/core/smoothing/camera_path_csv.hpp"
 #include "dvs/core/smoothing/pose_path.hpp"
 #include "dvs/video/gyro_stabilize.hpp"
 #include "dvs/video/path_metrics.hpp"
@@ -37,12 +38,13 @@ fails are counted, never filled in.
   --width PX            working width (640)
   --max-frames N        evaluate the first N frames only
   --truth FILE          true intended path CSV (t_ns,qx,qy,qz,qw), e.g. dvs_synth's intended.csv
-  --path FILE           the stabilized output's camera path CSV (one pose per frame)
+  --path FILE           the stabilized output's camera path: dvs_run's --path-csv as written
+                        (its virtual poses) or a pose CSV (t_ns,qx,qy,qz,qw)
   --focal PX            focal length in the video's pixels (1511.8), for the residual and for the
                         path stability: the stability score of --path's ideal pinhole views, free
                         of the matcher's error (reported beside the measured one)
   --plot FILE.png       plot the paths per axis (--path, --truth, and --real when given)
-  --real FILE           the real camera path CSV, for the plot
+  --real FILE           the real camera path, for the plot (dvs_run's --path-csv: its real poses)
   --side-by-side FILE   write input | output side by side as a video
 
 stabilize:
@@ -156,9 +158,9 @@ int run_metrics(std::map<std::string, std::string>& opt) {
   if (opt.count("--truth"))
     truth = core::smoothing::read_pose_csv(opt["--truth"]);
   if (opt.count("--path"))
-    path = core::smoothing::read_pose_csv(opt["--path"]);
+    path = core::smoothing::read_path_any(opt["--path"]);
   if (opt.count("--real"))
-    real = core::smoothing::read_pose_csv(opt["--real"]);
+    real = core::smoothing::read_path_any(opt["--real"], /*real=*/true);
   if (truth && path) {
     video::PathResidualOptions po;
     if (opt.count("--focal"))

@@ -1,5 +1,7 @@
 #include "dvs/video/run_pipeline.hpp"
 
+#include "dvs/core/smoothing/camera_path_csv.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -56,20 +58,6 @@ class TimedPredictor final : public core::online::VirtualPosePredictor {
   std::unique_ptr<VirtualPosePredictor> inner_;
   double& seconds_;
 };
-
-std::string path_csv_text(const core::smoothing::PosePath& real,
-                          const core::smoothing::PosePath& virt) {
-  std::ostringstream f;
-  f << "t_ns,real_qx,real_qy,real_qz,real_qw,virtual_qx,virtual_qy,virtual_qz,virtual_qw\n";
-  f << std::setprecision(17);
-  for (std::size_t i = 0; i < real.size(); ++i) {
-    const core::Quat r = core::canonical(real.q[i]);
-    const core::Quat v = core::canonical(virt.q[i]);
-    f << real.t_ns[i] << ',' << r.x << ',' << r.y << ',' << r.z << ',' << r.w << ',' << v.x << ','
-      << v.y << ',' << v.z << ',' << v.w << '\n';
-  }
-  return f.str();
-}
 
 std::string plot_bytes(const std::filesystem::path& path, const core::smoothing::PosePath& real,
                        const core::smoothing::PosePath& virt) {
@@ -607,7 +595,8 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
   std::string csv_text;
   std::string plot_png;
   if (csv_file) {
-    csv_text = path_csv_text(result.real_path, result.virtual_path);
+    csv_text = core::smoothing::format_camera_path_csv(result.real_path, result.virtual_path,
+                                                       options.first_frame);
     csv_file->write_all(csv_text.data(), csv_text.size());
   }
   if (plot_file) {

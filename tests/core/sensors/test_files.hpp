@@ -1,6 +1,7 @@
 #pragma once
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -8,13 +9,15 @@
 
 namespace dvs::core::testing {
 
-// A fresh folder under the system temp dir, named after the running test, removed afterwards.
+// A fresh folder under the system temp dir, named after the running test and the process (two
+// runs at once do not collide), removed afterwards.
 class TempDir {
  public:
   TempDir() {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     path_ = std::filesystem::temp_directory_path() /
-            ("dvs_sensors_" + std::string(info->test_suite_name()) + "_" + info->name());
+            ("dvs_sensors_" + std::string(info->test_suite_name()) + "_" + info->name() + "_" +
+             std::to_string(::getpid()));
     std::filesystem::remove_all(path_);
     std::filesystem::create_directories(path_);
   }
