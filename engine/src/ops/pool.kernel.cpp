@@ -73,59 +73,32 @@ void Pool<kLevel>::forward(int planes, int h, int w, int k, const float* x, floa
   }
 }
 
-// The windows are disjoint, so the scatter is a masked add over the input rows: per row chunk,
-// each column learns which window row (if any) receives its window's gradient, then every input
-// row adds the gradient where it is that row. One addition per argmax element and none elsewhere
-// (a select, not a +0, so a -0 in dx stays -0), hence bit-identical to the reference scatter.
+// The windows are disjoint and each sends its gradient to one pixel: a scatter, one addition per
+// window at its winner, with the winner's row offset and column taken from tables (no division
+// per window). It touches only the winners' cache lines, where a masked add over the window
+// rows (the earlier form of this kernel) reads and writes all of dx: at the first stage's shape
+// that was 0.4x to 1x the reference scatter's speed (bench_engine_pool). One addition per
+// window, as in the reference, so the result is bit-identical (a -0 in dx stays -0).
 template <>
 void Pool<kLevel>::backward(int planes, int h, int w, int k, const float* dy,
                             const std::uint8_t* argmax, float* dx) {
   const int oh = h / k, ow = w / k;
-  // Each argmax column: its window's dy; the other columns hold stale finite values, masked off.
-  alignas(64) float grad[kChunk] = {};
-  alignas(64) float grad_row[kChunk];  // each column: the window row of its argmax, or -1
-  // Window index -> row and column, so the per-output work is two table reads, no division.
-  std::uint8_t row_of[256], col_of[256];
-  for (int i = 0; i < k * k; ++i) {
-    row_of[i] = static_cast<std::uint8_t>(i / k);
-    col_of[i] = static_cast<std::uint8_t>(i % k);
+  std::size_t row_off[256];
+  int col_of[256];
+  bool valid[256];
+  for (int i = 0; i < 256; ++i) {
+    valid[i] = i < k * k;  // other values are not window positions (the reference's is UB)
+    row_off[i] = valid[i] ? std::size_t(i / k) * std::size_t(w) : 0;
+    col_of[i] = valid[i] ? i % k : 0;
   }
-  for (int i = k * k; i < 256; ++i) {
-    row_of[i] = 255;  // not a window position: no row receives it (the reference's is UB)
-    col_of[i] = 0;
-  }
-  const int chunk = (kChunk / k) * k;
-  const FloatBatch none(-1.0f);
   for (int p = 0; p < planes; ++p) {
     for (int py = 0; py < oh; ++py) {
       const std::size_t out_row = (std::size_t(p) * oh + py) * ow;
       float* rows = dx + (std::size_t(p) * h + std::size_t(py) * k) * w;
-      for (int c0 = 0; c0 < ow * k; c0 += chunk) {
-        const int cols = (ow * k - c0) < chunk ? (ow * k - c0) : chunk;
-        for (int x0 = 0; x0 < cols; x0 += V) {  // kChunk is a multiple of V: stays inside
-          none.store_aligned(grad_row + x0);
-        }
-        for (int ox = 0; ox < cols / k; ++ox) {
-          const std::size_t o = out_row + c0 / k + ox;
-          const int col = ox * k + col_of[argmax[o]];
-          grad[col] = dy[o];
-          grad_row[col] = static_cast<float>(row_of[argmax[o]]);
-        }
-        for (int r = 0; r < k; ++r) {
-          float* d = rows + std::size_t(r) * w + c0;
-          const FloatBatch row(static_cast<float>(r));
-          int x0 = 0;
-          for (; x0 + V <= cols; x0 += V) {
-            const auto hit = FloatBatch::load_aligned(grad_row + x0) == row;
-            const FloatBatch cur = FloatBatch::load_unaligned(d + x0);
-            xsimd::select(hit, cur + FloatBatch::load_aligned(grad + x0), cur)
-                .store_unaligned(d + x0);
-          }
-          for (; x0 < cols; ++x0) {
-            if (grad_row[x0] == static_cast<float>(r)) {
-              d[x0] += grad[x0];
-            }
-          }
+      for (int ox = 0; ox < ow; ++ox) {
+        const int a = argmax[out_row + ox];
+        if (valid[a]) {
+          rows[row_off[a] + std::size_t(ox * k + col_of[a])] += dy[out_row + ox];
         }
       }
     }
