@@ -55,7 +55,7 @@ for p in $presets; do
     T[dvs,$p]+="$(timed "$build/tools/dvs_run" "$clip" -o "$work/dvs_$p.mp4" -y --quiet \
       --preset "$p" --crf "$crf" --profile 2>"$work/dvs_$p.log") "
     T[sensor,$p]+="$(timed "$build/tools/dvs_run" "$clip" -o "$work/dvs_sensor_$p.mp4" -y --quiet \
-      --sensor-only --preset "$p" --crf "$crf") "
+      --sensor-only --preset "$p" --crf "$crf" 2>"$work/dvs_sensor_$p.log") "
     if [[ " ${VIDSTAB_PRESETS-veryfast} " == *" $p "* ]]; then
       T[vidstab,$p]+="$(timed bash -c "ffmpeg -v error -y -i '$clip' \
         -vf vidstabdetect=result='$work/transforms.trf' -f null - && ffmpeg -v error -y \

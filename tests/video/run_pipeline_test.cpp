@@ -237,6 +237,27 @@ TEST(RunPipeline, VariableFrameRateTimestampsAndAudioSurvive) {
   fs::remove_all(dir);
 }
 
+TEST(RunPipeline, APartialRunTrimsTheCopiedAudioToItsFrames) {
+  const Clip& c = walking_clip();
+  const auto dir = testing::scratch("run_partial");
+  const fs::path in = remux_with(dir, c, false, 2.0);
+  RunOptions o = quiet_options();
+  o.first_frame = 10;
+  o.frame_count = 30;
+  const RunResult r = run_stabilizer(in, c.log, dir / "out.mp4",
+                                     std::make_unique<core::online::RealPosePredictor>(), o);
+  EXPECT_EQ(r.frames, 30);
+  const auto t = read_frame_times_ns(dir / "out.mp4");
+  ASSERT_EQ(t.size(), 30u);
+  EXPECT_EQ(t.back(), 29 * 33000000LL);  // the input's spacing, starting at 0
+  const auto b = testing::stream_spans(dir / "out.mp4");
+  ASSERT_EQ(b.size(), 2u);
+  // Audio from the first frame's time to the end of the last frame (within an AAC packet).
+  EXPECT_NEAR(b[1].start_s, 0.0, 0.03);
+  EXPECT_NEAR(b[1].end_s, 30 * 0.033, 0.03);
+  fs::remove_all(dir);
+}
+
 TEST(RunPipeline, AnImageSequenceIsAVideoSource) {
   const Clip& c = walking_clip();
   const auto dir = testing::scratch("run_images");

@@ -650,6 +650,14 @@ VideoWriter::VideoWriter(const fs::path& path, cv::Size size, double fps,
     c->gop_size = 12;
   } else {
     const std::string preset = options.preset.empty() ? std::string("veryfast") : options.preset;
+    static const char* const kPresets[] = {"ultrafast", "superfast", "veryfast", "faster",
+                                           "fast",      "medium",    "slow",     "slower",
+                                           "veryslow",  "placebo"};
+    if (std::find(std::begin(kPresets), std::end(kPresets), preset) == std::end(kPresets)) {
+      throw VideoError(path.string() + ": unknown " + enc_name + " preset '" + preset +
+                       "' (ultrafast, superfast, veryfast, faster, fast, medium, slow, slower, "
+                       "veryslow, placebo)");
+    }
     if (av_opt_set(c->priv_data, "preset", preset.c_str(), 0) < 0) {
       throw VideoError(path.string() + ": " + enc_name + " has no preset '" + preset + "'");
     }
