@@ -93,11 +93,23 @@ TEST(DvsRunOutputs, RefusalsExitTwoAndLeaveTheInputUnchanged) {
     EXPECT_EQ(slurp(dir / "old.mp4"), "old output") << line;
     EXPECT_FALSE(fs::exists(dir / "out.mp4")) << line;
   }
-  // Unwritable places name the cause.
-  const RunOutcome r = dvs_run({i, "-o", d + "/missing/out.mp4"}, dir);
-  EXPECT_NE(r.status, 0);
-  EXPECT_NE(r.err.find("no such folder"), std::string::npos) << r.err;
-  EXPECT_EQ(slurp(in), bytes);
+  // Bad outputs name the cause, before the input is opened (it is not even a video here).
+  const std::vector<std::pair<std::vector<std::string>, std::string>> bad{
+      {{i, "-o", d + "/missing/out.mp4"}, "no such folder"},
+      {{i, "-o", d + "/sub"}, "is a folder"},
+      {{i, "-o", d + "/out.xyz"}, "unknown video container"},
+      {{i, "-o", d + "/out.mp4", "--side-by-side", d + "/sbs.xyz"}, "unknown video container"},
+      {{i, "-o", d + "/out.mp4", "--preset", "fastest"}, "unknown libx264 preset 'fastest'"},
+      {{i, "-o", d + "/out.mp4", "--codec", "vp9"}, "unknown codec 'vp9'"},
+      {{i, "-o", d + "/out.mp4", "--codec", "mp4v", "--pix-fmt", "yuv420p10le"}, "cannot encode"},
+  };
+  for (const auto& [args, cause] : bad) {
+    const RunOutcome r = dvs_run(args, dir);
+    EXPECT_NE(r.status, 0) << cause;
+    EXPECT_NE(r.err.find(cause), std::string::npos) << r.err;
+    EXPECT_EQ(slurp(in), bytes);
+    EXPECT_FALSE(fs::exists(dir / "out.mp4"));
+  }
   fs::remove_all(dir);
 }
 

@@ -411,6 +411,17 @@ int main(int argc, char** argv) {
       if (!o.path.empty())
         dvs::video::check_output_target(o.path, a.overwrite);
     }
+    // The encoder settings too (container for the extension, encoder, preset, pixel format).
+    dvs::video::EncodeOptions encode;
+    encode.codec = dvs::video::parse_codec(a.codec);
+    encode.crf = a.crf;
+    encode.preset = a.preset;
+    encode.bitrate = a.bitrate;
+    encode.pix_fmt = a.pix_fmt;
+    encode.overwrite = a.overwrite;
+    dvs::video::check_video_output(a.output, encode);
+    if (!a.side_by_side.empty())
+      dvs::video::check_video_output(a.side_by_side, encode);
     dvs::video::VideoRecording vr = dvs::video::open_video_recording(a.input, a.hints);
     if (!vr.has_frames()) {
       throw std::runtime_error(a.input + ": the recording has no video or frame images (" +
@@ -455,12 +466,7 @@ int main(int argc, char** argv) {
     ro.pipeline = a.fixed ? dvs::core::online::RotationPipeline::kFixed
                           : dvs::core::online::RotationPipeline::kFloat;
     ro.limit_to_crop = a.crop_limit;
-    ro.encode.codec = dvs::video::parse_codec(a.codec);
-    ro.encode.crf = a.crf;
-    ro.encode.preset = a.preset;
-    ro.encode.bitrate = a.bitrate;
-    ro.encode.pix_fmt = a.pix_fmt;
-    ro.encode.overwrite = a.overwrite;
+    ro.encode = encode;
     ro.flow_preset = dvs::video::parse_flow_preset(a.flow_preset);
     ro.flow_width = a.flow_width;
     ro.threaded = a.threads != 1;

@@ -7,6 +7,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cstring>
+#include <iterator>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -425,7 +426,76 @@ const char* encoder_for(Codec c) {
   return "";
 }
 
+// Everything about an output that can be checked without creating it: the folder and the
+// overwrite policy, the container from the extension, the encoder, the pixel format, the preset
+// and the CRF. Throws VideoError (OutputRefused for an existing file) naming the cause.
+struct EncoderChoice {
+  const AVOutputFormat* ofmt = nullptr;
+  const AVCodec* codec = nullptr;
+  AVPixelFormat pix_fmt = AV_PIX_FMT_YUV420P;
+};
+
+const char* const kPresets[] = {"ultrafast", "superfast", "veryfast", "faster",   "fast",
+                                "medium",    "slow",      "slower",   "veryslow", "placebo"};
+
+EncoderChoice choose_encoder(const fs::path& path, const EncodeOptions& options) {
+  av::quiet_logs();
+  check_output_target(path, options.overwrite);
+  EncoderChoice c;
+  if (path.extension().empty()) {
+    throw VideoError(path.string() +
+                     ": no extension to choose the container by (e.g. .mp4, .mov, .mkv)");
+  }
+  c.ofmt = av_guess_format(nullptr, path.filename().c_str(), nullptr);
+  if (!c.ofmt || c.ofmt->video_codec == AV_CODEC_ID_NONE) {
+    throw VideoError(path.string() + ": unknown video container for the extension '" +
+                     path.extension().string() + "' (use .mp4, .mov, .mkv)");
+  }
+  const char* enc_name = encoder_for(options.codec);
+  c.codec = avcodec_find_encoder_by_name(enc_name);
+  if (!c.codec) {
+    throw VideoError(path.string() + ": encoder " + std::string(enc_name) +
+                     " is missing from this FFmpeg build (codec " + codec_name(options.codec) +
+                     ")");
+  }
+  if (avformat_query_codec(c.ofmt, c.codec->id, FF_COMPLIANCE_NORMAL) == 0) {
+    throw VideoError(path.string() + ": the " + c.ofmt->name + " container cannot hold " +
+                     codec_name(options.codec) + " video");
+  }
+  const std::string want = options.pix_fmt.empty() ? std::string("yuv420p") : options.pix_fmt;
+  c.pix_fmt = av_get_pix_fmt(want.c_str());
+  if (c.pix_fmt != AV_PIX_FMT_YUV420P && c.pix_fmt != AV_PIX_FMT_YUV420P10LE) {
+    throw VideoError(path.string() + ": pixel format '" + want +
+                     "' is not supported (yuv420p or yuv420p10le)");
+  }
+  bool supported = c.codec->pix_fmts == nullptr;
+  for (const AVPixelFormat* p = c.codec->pix_fmts; p && *p != AV_PIX_FMT_NONE; ++p) {
+    supported = supported || *p == c.pix_fmt;
+  }
+  if (!supported) {
+    throw VideoError(path.string() + ": encoder " + enc_name + " cannot encode " + want);
+  }
+  if (options.codec != Codec::kMp4v) {
+    const std::string preset = options.preset.empty() ? std::string("veryfast") : options.preset;
+    if (std::find(std::begin(kPresets), std::end(kPresets), preset) == std::end(kPresets)) {
+      throw VideoError(path.string() + ": unknown " + enc_name + " preset '" + preset +
+                       "' (ultrafast, superfast, veryfast, faster, fast, medium, slow, slower, "
+                       "veryslow, placebo)");
+    }
+  }
+  if (options.crf > 51) {
+    throw VideoError(path.string() + ": CRF must be 0..51, got " + std::to_string(options.crf));
+  }
+  return c;
+}
+
 }  // namespace
+
+void check_video_output(const fs::path& path, const EncodeOptions& options) {
+  choose_encoder(path, options);
+}
+
+namespace {}  // namespace
 
 struct VideoWriter::Impl {
   std::unique_ptr<OutputFile> file;
@@ -533,46 +603,13 @@ VideoWriter::VideoWriter(const fs::path& path, cv::Size size, double fps,
   if (!(fps > 0.0) || !std::isfinite(fps)) {
     throw VideoError(path.string() + ": frame rate must be positive, got " + std::to_string(fps));
   }
-  check_output_target(path, options.overwrite);
-  // The container, from the extension.
-  if (path.extension().empty()) {
-    throw VideoError(path.string() +
-                     ": no extension to choose the container by (e.g. .mp4, "
-                     ".mov, .mkv)");
-  }
-  const AVOutputFormat* ofmt = av_guess_format(nullptr, path.filename().c_str(), nullptr);
-  if (!ofmt || ofmt->video_codec == AV_CODEC_ID_NONE) {
-    throw VideoError(path.string() + ": unknown video container for the extension '" +
-                     path.extension().string() + "' (use .mp4, .mov, .mkv)");
-  }
-  // The encoder.
-  const char* enc_name = encoder_for(options.codec);
-  const AVCodec* codec = avcodec_find_encoder_by_name(enc_name);
-  if (!codec) {
-    throw VideoError(path.string() + ": encoder " + std::string(enc_name) +
-                     " is missing from this FFmpeg build (codec " + codec_name(options.codec) +
-                     ")");
-  }
-  if (avformat_query_codec(ofmt, codec->id, FF_COMPLIANCE_NORMAL) == 0) {
-    throw VideoError(path.string() + ": the " + ofmt->name + " container cannot hold " +
-                     codec_name(options.codec) + " video");
-  }
+  const EncoderChoice choice = choose_encoder(path, options);
+  const AVOutputFormat* ofmt = choice.ofmt;
+  const AVCodec* codec = choice.codec;
+  const char* enc_name = codec->name;
   encoder_name_ = enc_name;
-  // Pixel format.
-  std::string want = options.pix_fmt.empty() ? std::string("yuv420p") : options.pix_fmt;
-  m.pix_fmt = av_get_pix_fmt(want.c_str());
-  if (m.pix_fmt != AV_PIX_FMT_YUV420P && m.pix_fmt != AV_PIX_FMT_YUV420P10LE) {
-    throw VideoError(path.string() + ": pixel format '" + want +
-                     "' is not supported (yuv420p or yuv420p10le)");
-  }
-  bool supported = codec->pix_fmts == nullptr;
-  for (const AVPixelFormat* p = codec->pix_fmts; p && *p != AV_PIX_FMT_NONE; ++p) {
-    supported = supported || *p == m.pix_fmt;
-  }
-  if (!supported) {
-    throw VideoError(path.string() + ": encoder " + enc_name + " cannot encode " + want);
-  }
-  pix_fmt_ = want;
+  m.pix_fmt = choice.pix_fmt;
+  pix_fmt_ = av_get_pix_fmt_name(choice.pix_fmt);
   if (m.layout == PixelLayout::kI420 && (size.width % 2 || size.height % 2)) {
     throw VideoError(path.string() + ": 4:2:0 frames need even sizes, got " +
                      std::to_string(size.width) + "x" + std::to_string(size.height));
@@ -650,14 +687,6 @@ VideoWriter::VideoWriter(const fs::path& path, cv::Size size, double fps,
     c->gop_size = 12;
   } else {
     const std::string preset = options.preset.empty() ? std::string("veryfast") : options.preset;
-    static const char* const kPresets[] = {"ultrafast", "superfast", "veryfast", "faster",
-                                           "fast",      "medium",    "slow",     "slower",
-                                           "veryslow",  "placebo"};
-    if (std::find(std::begin(kPresets), std::end(kPresets), preset) == std::end(kPresets)) {
-      throw VideoError(path.string() + ": unknown " + enc_name + " preset '" + preset +
-                       "' (ultrafast, superfast, veryfast, faster, fast, medium, slow, slower, "
-                       "veryslow, placebo)");
-    }
     if (av_opt_set(c->priv_data, "preset", preset.c_str(), 0) < 0) {
       throw VideoError(path.string() + ": " + enc_name + " has no preset '" + preset + "'");
     }

@@ -134,6 +134,12 @@ struct EncodeOptions {
   std::int64_t time_end_ns = -1;
 };
 
+// Checks everything VideoWriter would check about `path` and `options` without creating anything
+// (folder, overwrite policy, container for the extension, encoder present, pixel format, preset,
+// CRF), so that a tool can refuse a bad output before doing any work. Throws VideoError
+// (OutputRefused for an existing file) naming the cause.
+void check_video_output(const std::filesystem::path& path, const EncodeOptions& options);
+
 // Writes a video through an OutputFile (unique temporary name beside the target, every write
 // checked, renamed only after the trailer is written): an interrupted or failed run never leaves
 // a truncated file under the final name and never touches an existing one. The container comes
