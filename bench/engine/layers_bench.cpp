@@ -381,53 +381,57 @@ void register_steps(Bench& b) {
       });
     }
   }
-  // A training clip as the design trains it: 50 steps at batch 16 on one tape, then backward.
+  // A training clip as the design trains it: 50 steps at batch 16 (and 1) on one tape, then
+  // backward.
   // Reports the tape's memory (values + saved data after the forward pass), the peak with the
   // gradients, and the largest per-op working memory. The flow inputs are the caller's memory and
   // referenced, not copied (their size is reported separately). The tape is warmed by one clip
   // first, as a training worker's is (its memory is kept from one update to the next); ms is
   // the thread CPU time of the second clip.
-  benchmark::RegisterBenchmark(
-      "tape/clip50_b16_forward_backward",
-      [&b](benchmark::State& st) {
-        const nn::NetworkConfig& c = b.config;
-        const int n = 16, steps = 50;
-        const Inputs in = make_inputs(c, n);
-        Tape tape(true);
-        auto run = [&] {
-          tape.clear();
-          auto state = b.net.zero_state(tape, n);
-          std::vector<Var> outs;
-          for (int t = 0; t < steps; ++t) {
-            outs.push_back(b.net.step(
-                tape, tape.constant(in.flow.data(), Shape::nchw(n, c.in_channels, c.in_h, c.in_w)),
-                tape.constant(in.poses.data(), Shape::nc(n, c.pose_features)), state));
-          }
-          st.counters["tape_MB"] = double(tape.arena_bytes_in_use()) / 1e6;
-          st.counters["nodes"] = double(tape.node_count());
-          for (Var q : outs) {
-            float* g = tape.grad(q);
-            for (int i = 0; i < n * 4; ++i) {
-              g[i] = 1.0f;
+  for (int n : {1, 16}) {
+    benchmark::RegisterBenchmark(
+        ("tape/clip50_b" + std::to_string(n) + "_forward_backward").c_str(),
+        [&b, n](benchmark::State& st) {
+          const nn::NetworkConfig& c = b.config;
+          const int steps = 50;
+          const Inputs in = make_inputs(c, n);
+          Tape tape(true);
+          auto run = [&] {
+            tape.clear();
+            auto state = b.net.zero_state(tape, n);
+            std::vector<Var> outs;
+            for (int t = 0; t < steps; ++t) {
+              outs.push_back(b.net.step(
+                  tape,
+                  tape.constant(in.flow.data(), Shape::nchw(n, c.in_channels, c.in_h, c.in_w)),
+                  tape.constant(in.poses.data(), Shape::nc(n, c.pose_features)), state));
             }
+            st.counters["tape_MB"] = double(tape.arena_bytes_in_use()) / 1e6;
+            st.counters["nodes"] = double(tape.node_count());
+            for (Var q : outs) {
+              float* g = tape.grad(q);
+              for (int i = 0; i < n * 4; ++i) {
+                g[i] = 1.0f;
+              }
+            }
+            tape.backward();
+          };
+          run();  // grows the arena
+          run();  // the arena's consolidated block is touched the first time
+          double seconds = 0;
+          for (auto _ : st) {
+            const double t0 = thread_seconds();
+            run();
+            seconds += thread_seconds() - t0;
+            st.counters["with_grads_MB"] = double(tape.arena_bytes_peak()) / 1e6;
+            st.counters["op_temp_MB"] = double(tape.temp_bytes_peak()) / 1e6;
+            st.counters["inputs_MB"] = double(in.flow.size() * sizeof(float)) * steps / 1e6;
           }
-          tape.backward();
-        };
-        run();  // grows the arena
-        run();  // the arena's consolidated block is touched the first time
-        double seconds = 0;
-        for (auto _ : st) {
-          const double t0 = thread_seconds();
-          run();
-          seconds += thread_seconds() - t0;
-          st.counters["with_grads_MB"] = double(tape.arena_bytes_peak()) / 1e6;
-          st.counters["op_temp_MB"] = double(tape.temp_bytes_peak()) / 1e6;
-          st.counters["inputs_MB"] = double(in.flow.size() * sizeof(float)) * steps / 1e6;
-        }
-        st.counters["ms"] = seconds / double(st.iterations()) * 1e3;
-      })
-      ->Iterations(1)
-      ->Unit(benchmark::kMillisecond);
+          st.counters["ms"] = seconds / double(st.iterations()) * 1e3;
+        })
+        ->Iterations(1)
+        ->Unit(benchmark::kMillisecond);
+  }
   // Measured again here (not just the start-up best) so that with --benchmark_repetitions the
   // peak gets a median from the same run, under the same load, as the layers.
   benchmark::RegisterBenchmark("fma_peak/12_accumulators", [peak](benchmark::State& st) {
