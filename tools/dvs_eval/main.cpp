@@ -11,14 +11,17 @@
 #include <optional>
 #include <string>
 
+#include "dvs/core/recording/recording.hpp"
 #include "dvs/core/sensors/paper_dataset.hpp"
 #include "dvs/core/smoothing/camera_path_csv.hpp"
 #include "dvs/core/smoothing/pose_path.hpp"
 #include "dvs/video/gyro_stabilize.hpp"
+#include "dvs/video/image_motion.hpp"
 #include "dvs/video/path_metrics.hpp"
 #include "dvs/video/path_plot.hpp"
 #include "dvs/video/video_io.hpp"
 #include "dvs/video/video_metrics.hpp"
+#include "dvs/video/video_recording.hpp"
 #include "report.hpp"
 
 namespace {
@@ -46,10 +49,15 @@ fails are counted, never filled in.
   --plot FILE.png       plot the paths per axis (--path, --truth, and --real when given)
   --real FILE           the real camera path, for the plot (dvs_run's --path-csv: its real poses)
   --side-by-side FILE   write input | output side by side as a video
+  --image-motion        also the high-frequency image motion of input and output, from KLT
+                        tracks (px at --width, after removing a 0.25 s low-pass); the output's
+                        divided by --zoom (default 1) so both are at the input's scale
 
 stabilize:
   --stabilize METHOD    none | exponential | gaussian
-  --dataset DIR         sensor logs in the paper's dataset layout (dvs_synth writes one)
+  --dataset PATH        the sensor log: a paper-layout folder (dvs_synth writes one), a .gcsv, a
+                        dvs-sensors CSV or a phone capture, read as dvs_run reads it
+  --calibration FILE    its calibration (default: the one beside it, if any)
   --width-over-focal R  W / f of the camera (1.27); the principal point is the frame centre
   --zoom Z              crop of the virtual camera (1.15)
   --path-out FILE       write the virtual path (one pose per frame centre)
@@ -112,12 +120,19 @@ int run_stabilize(std::map<std::string, std::string>& opt) {
   const double wf = opt.count("--width-over-focal")
                         ? to_double("--width-over-focal", opt["--width-over-focal"])
                         : 1.27;
-  core::PaperDatasetOptions po;
-  po.intrinsics = {info.width / wf,   info.width / wf, 0.5 * info.width,
-                   0.5 * info.height, info.width,      info.height};
-  const core::PaperDataset ds = core::read_paper_dataset(opt["--dataset"], po);
-  core::SensorLog log = ds.log;
-  log.intrinsics = po.intrinsics;
+  // The recording through the one loader, with the focal length the baselines assume.
+  core::RecordingHints hints;
+  hints.sensors = opt["--dataset"];
+  hints.video_width = info.width;
+  hints.video_height = info.height;
+  hints.focal_px = info.width / wf;
+  if (opt.count("--calibration"))
+    hints.calibration = opt["--calibration"];
+  const video::VideoRecording vr = video::open_video_recording(opt["--input"], hints);
+  const core::Recording& rec = vr.recording;
+  for (const auto& w : rec.warnings)
+    std::cerr << "dvs_eval: warning: " << w << "\n";
+  const core::SensorLog& log = rec.log;
   video::GyroStabilizeOptions so;
   so.method = video::parse_gyro_baseline(opt["--stabilize"]);
   if (opt.count("--zoom"))
@@ -171,6 +186,16 @@ int run_metrics(std::map<std::string, std::string>& opt) {
   } else if (truth || path) {
     usage_error("--truth and --path go together");
   }
+  if (opt.count("--image-motion")) {
+    // What a viewer sees, from the pictures alone: both videos at the same analysis width, the
+    // output's pixels divided by its zoom so both are at the input's scale.
+    video::ImageMotionOptions mo;
+    mo.analysis_width = eo.work_width;
+    mo.max_frames = eo.max_frames > 0 ? eo.max_frames : -1;
+    rep.image_motion_input = video::measure_image_motion(video::VideoSource(rep.input), mo);
+    mo.pixel_scale = opt.count("--zoom") ? to_double("--zoom", opt["--zoom"]) : 1.0;
+    rep.image_motion_output = video::measure_image_motion(video::VideoSource(rep.output), mo);
+  }
   std::cout << tools::format_table(rep);
   if (opt.count("--json"))
     write_text(opt["--json"], tools::format_json(rep));
@@ -212,13 +237,14 @@ int run_metrics(std::map<std::string, std::string>& opt) {
 
 int main(int argc, char** argv) {
   const std::map<std::string, int> keys = {
-      {"--input", 1},     {"--output", 1},   {"--label", 1},
-      {"--json", 1},      {"--width", 1},    {"--max-frames", 1},
-      {"--truth", 1},     {"--path", 1},     {"--focal", 1},
-      {"--plot", 1},      {"--real", 1},     {"--side-by-side", 1},
-      {"--stabilize", 1}, {"--dataset", 1},  {"--width-over-focal", 1},
-      {"--zoom", 1},      {"--path-out", 1}, {"--real-out", 1},
-      {"--codec", 1},     {"--help", 0}};
+      {"--input", 1},     {"--output", 1},      {"--label", 1},
+      {"--json", 1},      {"--width", 1},       {"--max-frames", 1},
+      {"--truth", 1},     {"--path", 1},        {"--focal", 1},
+      {"--plot", 1},      {"--real", 1},        {"--side-by-side", 1},
+      {"--stabilize", 1}, {"--dataset", 1},     {"--width-over-focal", 1},
+      {"--zoom", 1},      {"--path-out", 1},    {"--real-out", 1},
+      {"--codec", 1},     {"--calibration", 1}, {"--image-motion", 0},
+      {"--help", 0}};
   std::map<std::string, std::string> opt;
   for (int i = 1; i < argc; ++i) {
     const std::string key = argv[i];
@@ -228,6 +254,10 @@ int main(int argc, char** argv) {
     if (key == "--help") {
       std::cout << kUsage;
       return 0;
+    }
+    if (it->second == 0) {
+      opt[key].assign(1, '1');
+      continue;
     }
     if (i + 1 >= argc)
       usage_error(key + " needs a value");

@@ -57,6 +57,15 @@ std::string format_table(const Report& r) {
                   r.path_stability->rotation);
     s += b;
   }
+  if (r.image_motion_input && r.image_motion_output) {
+    std::snprintf(b, sizeof b,
+                  "  image motion (HF rms)  input %.3f px, output %.3f px (median per pair %.3f / "
+                  "%.3f px; %ld / %ld pairs unmeasured)\n",
+                  r.image_motion_input->hf_rms_px, r.image_motion_output->hf_rms_px,
+                  r.image_motion_input->median_px, r.image_motion_output->median_px,
+                  r.image_motion_input->failed_pairs, r.image_motion_output->failed_pairs);
+    s += b;
+  }
   return s;
 }
 
@@ -83,6 +92,12 @@ std::string format_json(const Report& r) {
     o << ",\n  \"path_stability\": " << num(r.path_stability->combined)
       << ",\n  \"path_stability_translation\": " << num(r.path_stability->translation)
       << ",\n  \"path_stability_rotation\": " << num(r.path_stability->rotation);
+  }
+  if (r.image_motion_input && r.image_motion_output) {
+    o << ",\n  \"image_motion_hf_px_input\": " << num(r.image_motion_input->hf_rms_px)
+      << ",\n  \"image_motion_hf_px_output\": " << num(r.image_motion_output->hf_rms_px)
+      << ",\n  \"image_motion_median_px_input\": " << num(r.image_motion_input->median_px)
+      << ",\n  \"image_motion_median_px_output\": " << num(r.image_motion_output->median_px);
   }
   o << ",\n  \"per_frame\": [";
   for (std::size_t k = 0; k < m.per_frame.size(); ++k) {

@@ -3,6 +3,8 @@
 #include <optional>
 #include <string>
 
+#include "dvs/video/image_motion.hpp"
+
 #include "dvs/video/path_metrics.hpp"
 #include "dvs/video/video_metrics.hpp"
 
@@ -16,6 +18,7 @@ struct Report {
   video::EvalResult metrics;
   std::optional<video::PathResidual> residual;
   std::optional<video::StabilityScore> path_stability;  // of --path's ideal views
+  std::optional<video::ImageMotion> image_motion_input, image_motion_output;
 };
 
 // One line per metric, human-readable.

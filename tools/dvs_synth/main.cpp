@@ -11,6 +11,7 @@
 #include <sstream>
 #include <string>
 
+#include "dvs/core/recording/recording.hpp"
 #include "dvs/core/sensors/gcsv.hpp"
 #include "dvs/core/sensors/paper_dataset.hpp"
 #include "dvs/core/smoothing/pose_path.hpp"
@@ -35,9 +36,11 @@ parallax profile a nearer textured board) with exact ground truth and writes, in
 
 options:
   --profile NAME        still | walking | running | panning | driving | parallax   (walking)
-  --gyro-log PATH       take the motion from a real recording instead: a .gcsv file or a folder
-                        in the paper's dataset layout; its integrated gyro is the real camera and
-                        its offline Gaussian smoothing (sigma --intended-sigma s, 0.5) the truth
+  --gyro-log PATH       take the motion from a real recording instead: anything dvs_run reads
+                        (a .gcsv, a dvs-sensors CSV, a paper-layout or phone-capture folder); its
+                        integrated physical gyro is the real camera and its offline Gaussian
+                        smoothing (sigma --intended-sigma s, 0.5) the truth
+  --gyro-calibration FILE  the recording's calibration (axes, clock), when not beside it
   --intended-sigma S    see --gyro-log (0.5)
   --name NAME           clip name (the profile name)
   --seed N              random seed: every random choice derives from it (1)
@@ -100,11 +103,38 @@ std::string json_escape(const std::string& s) {
 
 }  // namespace
 
+namespace {
+
+// The same samples on a clock `t0` earlier.
+dvs::core::SensorLog shifted(dvs::core::SensorLog log, dvs::core::TimeNs t0) {
+  for (auto& g : log.gyro) {
+    g.t_ns -= t0;
+  }
+  for (auto& s : log.ois) {
+    s.t_ns -= t0;
+  }
+  for (auto& f : log.frames) {
+    f.t_start_ns -= t0;
+  }
+  return log;
+}
+
+dvs::core::smoothing::PosePath shifted(const dvs::core::smoothing::PosePath& p,
+                                       dvs::core::TimeNs t0) {
+  dvs::core::smoothing::PosePath out;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    out.push_back(p.t_ns[k] - t0, p.q[k]);
+  }
+  return out;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using dvs::video::synth::SynthOptions;
   SynthOptions o;
   std::string out_dir, name, scene_path = DVS_DEFAULT_SCENE, codec = "mp4v", gyro_log,
-                             near_scene_path;
+                             gyro_calibration, near_scene_path;
   double intended_sigma = 0.5;
   const std::map<std::string, int> takes_value = {{"--profile", 1},
                                                   {"--name", 1},
@@ -129,6 +159,7 @@ int main(int argc, char** argv) {
                                                   {"--out", 1},
                                                   {"--help", 0},
                                                   {"--gyro-log", 1},
+                                                  {"--gyro-calibration", 1},
                                                   {"--intended-sigma", 1},
                                                   {"--translation-scale", 1},
                                                   {"--near-depth-m", 1},
@@ -190,6 +221,8 @@ int main(int argc, char** argv) {
       codec = v;
     } else if (key == "--gyro-log") {
       gyro_log = v;
+    } else if (key == "--gyro-calibration") {
+      gyro_calibration = v;
     } else if (key == "--intended-sigma") {
       intended_sigma = to_double(key, v);
     } else if (key == "--translation-scale") {
@@ -241,9 +274,20 @@ int main(int argc, char** argv) {
     if (gyro_log.empty()) {
       made.emplace(o, scene, near_scene);
     } else {
-      const bool folder = std::filesystem::is_directory(gyro_log);
-      const auto gyro = folder ? dvs::core::read_paper_dataset(gyro_log).log.gyro
-                               : dvs::core::read_gcsv(gyro_log).log.gyro;
+      // Any recording dvs reads, through the one loader (a calibration beside it, or named,
+      // gives its axes and clock); only its physical gyro rates are used.
+      dvs::core::RecordingHints hints;
+      hints.calibration = gyro_calibration;
+      if (dvs::core::detect_format(gyro_log) == dvs::core::RecordingFormat::kGcsv) {
+        hints.video_frame_times_ns = {0};  // a .gcsv needs frame times; none are used here
+      }
+      hints.video_width = o.width;
+      hints.video_height = o.height;
+      const dvs::core::Recording rec = dvs::core::open_recording(gyro_log, hints);
+      for (const auto& w : rec.warnings) {
+        std::cerr << "dvs_synth: warning: " << w << "\n";
+      }
+      const auto& gyro = rec.log.gyro;
       made.emplace(o, scene, gyro, intended_sigma, near_scene);
       o.profile = "gyro-log:" + gyro_log;
     }
@@ -263,26 +307,33 @@ int main(int argc, char** argv) {
     }
     writer.close();
 
-    const auto& log = clip.log();
+    // Every file is written on one clock whose zero is the first frame's start: the .gcsv's
+    // (Gyroflow's rule, and the video's own timestamps), the paper layout's and the truths', so a
+    // path from any of them lines up with every truth file.
+    const dvs::core::TimeNs t0 = clip.log().frames.front().t_start_ns;
+    const dvs::core::SensorLog log = shifted(clip.log(), t0);
     dvs::core::GcsvWriteOptions g;
     g.id = "dvs_synth_" + name;
     g.frame_readout_time_ms = o.readout_ms;
-    dvs::core::write_gcsv((dir / (name + ".gcsv")).string(), log, g, log.frames.front().t_start_ns);
+    dvs::core::write_gcsv((dir / (name + ".gcsv")).string(), log, g, 0);
     dvs::core::PaperWriteOptions p;
     p.frame_width = o.width;
     p.prefix = name + "_";
     dvs::core::write_paper_dataset(dir.string(), log, p);
-    dvs::core::smoothing::write_pose_csv((dir / "intended.csv").string(), clip.intended_path());
+    dvs::core::smoothing::write_pose_csv((dir / "intended.csv").string(),
+                                         shifted(clip.intended_path(), t0));
     dvs::core::smoothing::write_pose_csv((dir / "intended_per_frame.csv").string(),
-                                         clip.intended_at_frames());
-    dvs::core::smoothing::write_pose_csv((dir / "camera.csv").string(), clip.camera_path());
+                                         shifted(clip.intended_at_frames(), t0));
+    dvs::core::smoothing::write_pose_csv((dir / "camera.csv").string(),
+                                         shifted(clip.camera_path(), t0));
     {
       std::ofstream tr(dir / "translation.csv");
       tr << "t_ns,x_m,y_m,z_m\n";
       char line[160];
       for (const auto& s : clip.translation_path()) {
-        std::snprintf(line, sizeof line, "%lld,%.9f,%.9f,%.9f\n", static_cast<long long>(s.t_ns),
-                      s.centre.x(), s.centre.y(), s.centre.z());
+        std::snprintf(line, sizeof line, "%lld,%.9f,%.9f,%.9f\n",
+                      static_cast<long long>(s.t_ns - t0), s.centre.x(), s.centre.y(),
+                      s.centre.z());
         tr << line;
       }
       if (!tr) {
@@ -320,8 +371,11 @@ int main(int argc, char** argv) {
        << ",\n  \"ois_gain\": " << o.ois_gain
        << ",\n  \"translation_scale\": " << clip.translation_scale()
        << ",\n  \"near_plane\": " << near_json.str()
-       << ",\n  \"first_frame_ns\": " << log.frames.front().t_start_ns << ",\n  \"scene\": \""
-       << json_escape(scene_path) << "\",\n  \"codec\": \"" << writer.fourcc() << "\"\n}\n";
+       << ",\n  \"first_frame_ns\": " << log.frames.front().t_start_ns
+       << ",\n  \"clock\": \"every file: time 0 = the first frame's start (the .gcsv's and the "
+          "video's)\""
+       << ",\n  \"scene\": \"" << json_escape(scene_path) << "\",\n  \"codec\": \""
+       << writer.fourcc() << "\"\n}\n";
     const double total =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::printf(
