@@ -79,6 +79,74 @@ TEST(OracleClip, LoaderReadsTheGyroflowLogAsGyroflowDoes) {
   EXPECT_LT(worst, 0.05);
 }
 
+// The same clip with its log relabelled as another logger would write it: Gyroflow's own axes
+// (orientation XYZ: columns up, left, back = (-y, -x, -z) of ours), raw integers with gscale, and
+// a docs-style YxZ. The recovered path must not change.
+TEST(OracleClip, OtherOrientationStringsWithPermutedColumnsGiveTheSamePath) {
+  const VideoRecording reference = open_video_recording(kClip, hints());
+  const auto dir = testing::scratch("oracle_relabel");
+  const auto ref_track = core::OrientationTrack::from_gyro(reference.recording.log.gyro);
+  struct Label {
+    const char* orientation;
+    int column[3];  // camera axis feeding file column k, as +1-based / -1-based index
+  };
+  // XYZ: columns = Gyroflow (x up, y left, z back) = camera (-y, -x, -z).
+  // YxZ: Gyroflow x = col y, y = -col x, z = col z, so columns = (-g_y, g_x, g_z) =
+  //      camera (x, -y, -z).
+  const Label labels[] = {{"XYZ", {-2, -1, -3}}, {"YxZ", {1, -2, -3}}};
+  for (const Label& l : labels) {
+    SCOPED_TRACE(l.orientation);
+    std::ifstream in(std::string(DVS_SOURCE_DIR) + "/tests/data/oracle-clip/steady26_walk.gcsv");
+    std::ofstream out(dir / "relabelled.gcsv");
+    std::string line;
+    bool data = false;
+    while (std::getline(in, line)) {
+      if (line.rfind("orientation,", 0) == 0) {
+        out << "orientation," << l.orientation << "\ngscale,0.000001\n";
+        continue;
+      }
+      if (line.rfind("gscale,", 0) == 0) {
+        continue;
+      }
+      if (line.rfind("t,", 0) == 0) {
+        out << "t,gx,gy,gz\n";  // accelerometer columns dropped: another logger
+        data = true;
+        continue;
+      }
+      if (!data) {
+        out << line << "\n";
+        continue;
+      }
+      std::stringstream ss(line);
+      std::vector<std::string> f;
+      std::string x;
+      while (std::getline(ss, x, ',')) {
+        f.push_back(x);
+      }
+      out << f[0];
+      for (int c = 0; c < 3; ++c) {
+        const int axis = std::abs(l.column[c]) - 1;
+        const double v =
+            (l.column[c] > 0 ? 1 : -1) * std::stod(f[static_cast<std::size_t>(1 + axis)]);
+        out << "," << std::llround(v * 1e6);  // raw integers, as IMUs log them
+      }
+      out << "\n";
+    }
+    out.close();
+    core::RecordingHints h = hints();
+    h.sensors = (dir / "relabelled.gcsv").string();
+    const VideoRecording other = open_video_recording(kClip, h);
+    const auto track = core::OrientationTrack::from_gyro(other.recording.log.gyro);
+    double worst = 0.0;
+    for (const auto& f : other.recording.log.frames) {
+      worst = std::max(
+          worst, core::angle_between(track.at(f.centre_ns()).q, ref_track.at(f.centre_ns()).q));
+    }
+    // Rates rounded to 1e-6 rad/s: over 6 s that is at most a few 1e-6 rad.
+    EXPECT_LT(worst * 180.0 / M_PI, 1e-3);
+  }
+}
+
 struct Stabilized {
   RunResult run;
   ImageMotion motion;
