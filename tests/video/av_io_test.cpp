@@ -11,6 +11,12 @@
 #include "dvs/video/video_timestamps.hpp"
 #include "test_util.hpp"
 
+// libx265 3.5 leaks a few small blocks per encoder (x265::FrameFilter::init, freed by nothing in
+// x265_encoder_close): not ours to fix; LeakSanitizer is told to skip that library only.
+extern "C" const char* __lsan_default_suppressions() {
+  return "leak:libx265.so\n";
+}
+
 namespace dvs::video {
 namespace {
 
