@@ -56,7 +56,7 @@ struct GcsvOptions {
 
 struct GcsvLog {
   GcsvMetadata meta;
-  SensorLog log;  // gyro in the image frame; no frames (they come from the video)
+  SensorLog log;  // physical camera-frame gyro rates; no frames (they come from the video)
   std::vector<Eigen::Vector3d>
       accel;  // one per gyro sample when the file has accelerometer columns
 };

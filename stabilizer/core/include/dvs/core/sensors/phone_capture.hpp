@@ -13,7 +13,8 @@ namespace dvs::core {
 //   framestamp.txt  one frame start time in seconds per row, same clock as the gyro.
 // Times become ns by exact decimal scaling (see parse_decimal_scaled).
 struct PhoneCaptureOptions {
-  // Device -> image frame. Identity by default; tests/data/phone/SYNC.md gives the map the
+  // Device -> camera frame (physical rates). Identity by default: the format does not say;
+  // tests/data/phone/phone-capture-20200109.calib.txt (see SYNC.md) gives the map the
   // time sync found for this capture.
   Eigen::Matrix3d axis_map = Eigen::Matrix3d::Identity();
   // Added to every gyro time (ns): the gyro-to-video offset, once known.

@@ -8,7 +8,8 @@
 namespace dvs::core {
 
 // dvs's own plain layout (stabilizer/core/src/sensors/FORMATS.md): one file, one record a line,
-// the record's kind first; all times integer ns on the gyro clock, values in the image frame.
+// the record's kind first; all times integer ns on the gyro clock, values in the camera frame
+// (gyro: physical rates).
 //   dvs-sensors,1
 //   intrinsics,fx,fy,cx,cy,width,height
 //   gyro,t_ns,wx,wy,wz
