@@ -258,6 +258,43 @@ TEST(RunPipeline, APartialRunTrimsTheCopiedAudioToItsFrames) {
   fs::remove_all(dir);
 }
 
+TEST(RunPipeline, TenBitInputGivesTenBitOutput) {
+  const Clip& c = walking_clip();
+  const auto dir = testing::scratch("run_10bit");
+  {
+    EncodeOptions eo;
+    eo.pix_fmt = "yuv420p10le";
+    eo.crf = 0;
+    eo.preset = "ultrafast";
+    VideoWriter w(dir / "deep.mkv", {320, 180}, 30.0, eo);
+    VideoReader r(c.video);
+    cv::Mat f;
+    while (r.read(f))
+      w.write(f);
+    w.close();
+  }
+  ASSERT_EQ(probe_video(dir / "deep.mkv").bit_depth, 10);
+  const RunResult r =
+      run_stabilizer(dir / "deep.mkv", c.log, dir / "out.mkv",
+                     std::make_unique<core::online::ExponentialPredictor>(), quiet_options());
+  EXPECT_EQ(r.pix_fmt, "yuv420p10le");
+  EXPECT_EQ(r.frames, static_cast<long>(c.log.frames.size()));
+  const VideoInfo out = probe_video(dir / "out.mkv");
+  EXPECT_EQ(out.bit_depth, 10);
+  // The picture is the 8-bit run's, up to the extra precision.
+  const RunResult r8 =
+      run_stabilizer(c.video, c.log, dir / "out8.mkv",
+                     std::make_unique<core::online::ExponentialPredictor>(), quiet_options());
+  const auto a = read_all(dir / "out.mkv");
+  const auto b = read_all(dir / "out8.mkv");
+  ASSERT_EQ(a.size(), b.size());
+  cv::Mat diff;
+  cv::absdiff(a[a.size() / 2], b[b.size() / 2], diff);
+  EXPECT_LT(cv::mean(diff)[0], 2.0);
+  EXPECT_EQ(r8.pix_fmt, "yuv420p");
+  fs::remove_all(dir);
+}
+
 TEST(RunPipeline, AnImageSequenceIsAVideoSource) {
   const Clip& c = walking_clip();
   const auto dir = testing::scratch("run_images");

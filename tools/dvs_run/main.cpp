@@ -88,8 +88,8 @@ Output (no output may be an input or another output: refused with exit status 2)
   --path-csv FILE       camera path: t_ns, real and virtual quaternions per frame
   --side-by-side FILE   input | output video at half size (same encoder settings)
   --plot FILE.png       real vs virtual rotation per axis
-  --threads N           OpenCV worker threads (0 = OpenCV's default); 1 also runs decode and
-                        encode on the main thread
+  --threads N           OpenCV worker threads (0 = OpenCV's default); 1 also runs decode,
+                        render and encode on the main thread
   --max-frames N        stop after N frames
   --profile             per-stage time breakdown at the end
   --quiet               no progress line
@@ -520,12 +520,13 @@ int main(int argc, char** argv) {
     if (a.profile) {
       const double n = std::max<double>(1.0, static_cast<double>(r.frames));
       const auto& s = r.stages;
-      std::fprintf(stderr,
-                   "dvs_run: profile (ms per frame; decode and encode on their own threads)\n"
-                   "  decode %.2f  flow %.2f  model %.2f  mesh %.2f  render %.2f  encode %.2f  "
-                   "| wall %.2f\n",
-                   1e3 * s.decode / n, 1e3 * s.flow / n, 1e3 * s.model / n, 1e3 * s.mesh / n,
-                   1e3 * s.render / n, 1e3 * s.encode / n, 1e3 * r.seconds / n);
+      std::fprintf(
+          stderr,
+          "dvs_run: profile (ms per frame; decode, render and encode on their own threads)\n"
+          "  decode %.2f  flow %.2f  model %.2f  mesh %.2f  render %.2f  encode %.2f  "
+          "| wall %.2f\n",
+          1e3 * s.decode / n, 1e3 * s.flow / n, 1e3 * s.model / n, 1e3 * s.mesh / n,
+          1e3 * s.render / n, 1e3 * s.encode / n, 1e3 * r.seconds / n);
     }
   } catch (const dvs::video::OutputRefused& e) {
     std::cerr << "dvs_run: error: " << e.what() << "\n";
