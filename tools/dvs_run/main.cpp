@@ -26,6 +26,7 @@ namespace fs = std::filesystem;
 using dvs::core::TimeNs;
 
 const char* kUsage = R"(usage: dvs_run INPUT -o OUTPUT.mp4 [options]
+       dvs_run --phone DIR -o OUTPUT.mp4 [options]    (also --paper DIR)
 
 INPUT is a video (its sensor log found beside it), a .gcsv or dvs sensor file with the video
 beside it, or a recording folder (the paper's layout with its .mp4; a phone capture with
@@ -285,6 +286,8 @@ Args parse(int argc, char** argv) {
     else
       throw std::invalid_argument("unknown option " + key + " (see --help)");
   }
+  if (a.input.empty() && !a.hints.sensors.empty() && std::filesystem::is_directory(a.hints.sensors))
+    a.input = a.hints.sensors;  // --phone DIR / --paper DIR: the folder is the recording
   if (a.input.empty())
     throw std::invalid_argument("no input video (see --help)");
   if (a.output.empty())
