@@ -47,11 +47,13 @@ TEST(Calibration, RoundTripsAndRefusesWhatIsNotARotation) {
   bad("dvs-sensors,1\n", 1, "dvs-calibration,1");
   bad(m + "orientation,YXZ\n", 2, "proper rotation");  // a reflection: a sign is wrong
   bad(m + "axis_map,1,0,0,0,1,0,0,0,2\n", 2, "proper rotation");
+  bad(m + "axis_map,1e200,-1e200,0,0,1,0,0,0,1\n", 2, "proper rotation");  // overflows to NaN
   bad(m + "orientation,XYZ\norientation,XYZ\n", 3, "each key once");
   bad(m + "orientation,XYZ\naxis_map,1,0,0,0,1,0,0,0,1\n", 3, "not both");
   bad(m + "readout_ns,-5\n", 2, "0..1e9");
   bad(m + "readout_direction,2\n", 2, "top to bottom");
-  bad(m + "intrinsics,0,1,2,3,4,5\n", 2, "positive focal");
+  bad(m + "intrinsics,0,1,2,3,4,5\n", 2, "focal lengths within");
+  bad(m + "intrinsics,1e300,1,2,3,4,5\n", 2, "focal lengths within");
   bad(m + "focal,500\n", 2, "a key");
   bad("", 0, "dvs-calibration,1");
 }

@@ -72,7 +72,7 @@ class CalibrationParser {
         }
       }
       const double orthogonality = (m * m.transpose() - Eigen::Matrix3d::Identity()).norm();
-      if (orthogonality > 1e-6 || m.determinant() < 0.0) {
+      if (!(orthogonality <= 1e-6) || !(m.determinant() > 0.0)) {  // NaN fails too
         throw_format_error(at,
                            "a proper rotation (orthonormal, determinant +1; a reflection means the "
                            "rates have the wrong sign convention)",
@@ -106,8 +106,9 @@ class CalibrationParser {
       k.cy = parse_finite_double(f[4], at, "cy");
       const auto w = parse_int64(f[5], at, "width");
       const auto h = parse_int64(f[6], at, "height");
-      if (!(k.fx > 0 && k.fy > 0) || w <= 0 || h <= 0 || w > 65536 || h > 65536) {
-        throw_format_error(at, "positive focal lengths and a size within 1..65536",
+      if (!(k.fx > 0 && k.fy > 0 && k.fx <= 1e7 && k.fy <= 1e7) || w <= 0 || h <= 0 || w > 65536 ||
+          h > 65536) {
+        throw_format_error(at, "focal lengths within (0, 1e7] px and a size within 1..65536",
                            quote_field(line));
       }
       k.width = static_cast<int>(w);
