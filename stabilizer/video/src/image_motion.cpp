@@ -1,11 +1,12 @@
 #include "dvs/video/image_motion.hpp"
 
+#include "dvs/video/recording_sync.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/video/tracking.hpp>
 
 namespace dvs::video {
 namespace {
@@ -42,6 +43,9 @@ ImageMotion measure_image_motion(const VideoSource& video, const ImageMotionOpti
   std::vector<bool> ok;
   double scale = 1.0;
   std::vector<cv::Point2f> refs;
+  TrackOptions tracks;  // OpenCV's default 21x21 window and 3 levels, no border check
+  tracks.border_px = -1;
+  tracks.min_distance_px = 8.0;
   long frames = 0;
   while (reader.read(frame)) {
     if (o.max_frames >= 0 && frames >= o.max_frames) {
@@ -58,22 +62,13 @@ ImageMotion measure_image_motion(const VideoSource& video, const ImageMotionOpti
       refs = {{0.5f * w, 0.5f * h}, {0, 0}, {w, 0}, {0, h}, {w, h}};
     }
     if (!prev.empty()) {
-      std::vector<cv::Point2f> a, b, back;
-      cv::goodFeaturesToTrack(prev, a, o.max_corners, 0.01, 8);
+      std::vector<cv::Point2f> a;
+      cv::goodFeaturesToTrack(prev, a, o.max_corners, tracks.quality, tracks.min_distance_px);
       std::array<double, 10> m{};
       bool fitted = false;
       if (a.size() >= 8) {
-        std::vector<unsigned char> st, st_back;
-        std::vector<float> err;
-        cv::calcOpticalFlowPyrLK(prev, gray, a, b, st, err);
-        cv::calcOpticalFlowPyrLK(gray, prev, b, back, st_back, err);
         std::vector<cv::Point2f> pa, pb;
-        for (std::size_t i = 0; i < a.size(); ++i) {
-          if (st[i] && st_back[i] && cv::norm(back[i] - a[i]) < 0.5) {
-            pa.push_back(a[i]);
-            pb.push_back(b[i]);
-          }
-        }
+        track_corners(prev, gray, a, tracks, pa, pb);
         if (pa.size() >= 6) {
           const cv::Mat s = cv::estimateAffinePartial2D(pa, pb, cv::noArray(), cv::RANSAC, 1.0);
           if (!s.empty()) {

@@ -24,6 +24,33 @@ core::SyncProblem with_focal_scale(core::SyncProblem p, double s) {
 
 }  // namespace
 
+void track_corners(const cv::Mat& prev, const cv::Mat& next, const std::vector<cv::Point2f>& a,
+                   const TrackOptions& o, std::vector<cv::Point2f>& from,
+                   std::vector<cv::Point2f>& to) {
+  from.clear();
+  to.clear();
+  if (a.empty()) {
+    return;
+  }
+  std::vector<cv::Point2f> b, back;
+  std::vector<unsigned char> ok_f, ok_b;
+  std::vector<float> err;
+  const cv::Size win(o.window_px, o.window_px);
+  cv::calcOpticalFlowPyrLK(prev, next, a, b, ok_f, err, win, o.pyramid_levels);
+  cv::calcOpticalFlowPyrLK(next, prev, b, back, ok_b, err, win, o.pyramid_levels);
+  const auto inside = [&](const cv::Point2f& p) {
+    return o.border_px < 0 || (p.x >= o.border_px && p.y >= o.border_px &&
+                               p.x < prev.cols - o.border_px && p.y < prev.rows - o.border_px);
+  };
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const cv::Point2f d = back[i] - a[i];
+    if (ok_f[i] && ok_b[i] && inside(b[i]) && std::hypot(d.x, d.y) <= o.max_forward_backward_px) {
+      from.push_back(a[i]);
+      to.push_back(b[i]);
+    }
+  }
+}
+
 std::vector<core::MatchRow> track_features(const VideoSource& source, long first, long last,
                                            const std::vector<long>& numbers,
                                            const TrackOptions& o) {
@@ -43,24 +70,10 @@ std::vector<core::MatchRow> track_features(const VideoSource& source, long first
     if (!prev.empty()) {
       std::vector<cv::Point2f> a;
       cv::goodFeaturesToTrack(prev, a, o.max_corners, o.quality, o.min_distance_px);
-      if (!a.empty()) {
-        std::vector<cv::Point2f> b, back;
-        std::vector<unsigned char> ok_f, ok_b;
-        std::vector<float> err;
-        const cv::Size win(o.window_px, o.window_px);
-        cv::calcOpticalFlowPyrLK(prev, next, a, b, ok_f, err, win, o.pyramid_levels);
-        cv::calcOpticalFlowPyrLK(next, prev, b, back, ok_b, err, win, o.pyramid_levels);
-        const auto inside = [&](const cv::Point2f& p) {
-          return p.x >= o.border_px && p.y >= o.border_px && p.x < prev.cols - o.border_px &&
-                 p.y < prev.rows - o.border_px;
-        };
-        for (std::size_t i = 0; i < a.size(); ++i) {
-          const cv::Point2f d = back[i] - a[i];
-          if (ok_f[i] && ok_b[i] && inside(b[i]) &&
-              std::hypot(d.x, d.y) <= o.max_forward_backward_px) {
-            rows.push_back({number(k - 1), number(k), a[i].x, a[i].y, b[i].x, b[i].y});
-          }
-        }
+      std::vector<cv::Point2f> from, to;
+      track_corners(prev, next, a, o, from, to);
+      for (std::size_t i = 0; i < from.size(); ++i) {
+        rows.push_back({number(k - 1), number(k), from[i].x, from[i].y, to[i].x, to[i].y});
       }
     }
     std::swap(prev, next);

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
+#include "dvs/core/sensors/paper_dataset.hpp"
 #include "dvs/video/video_timestamps.hpp"
 
 namespace dvs::video {
@@ -11,27 +12,20 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The video a recording's frames come from, before the log is read (a .gcsv needs its times).
-std::string find_video(const std::string& path, const core::RecordingHints& hints) {
-  const core::RecordingFormat f = core::detect_format(path);
-  if (f == core::RecordingFormat::kAuto) {
-    return fs::is_directory(path) ? std::string() : path;  // the path is the video
+// The video a recording's frames come from, before the log is read (a .gcsv needs its times):
+// found the way core::open_recording finds it.
+std::string find_video(const std::string& path) {
+  switch (core::detect_format(path)) {
+    case core::RecordingFormat::kAuto:
+      return fs::is_directory(path) ? std::string() : path;  // the path is the video
+    case core::RecordingFormat::kGcsv:
+    case core::RecordingFormat::kPlainCsv:
+      return core::video_beside(path);
+    case core::RecordingFormat::kPaperDataset:
+      return core::paper_dataset_video(path);
+    case core::RecordingFormat::kPhoneCapture:
+      break;  // image files, listed by the loader
   }
-  if (f == core::RecordingFormat::kGcsv || f == core::RecordingFormat::kPlainCsv) {
-    return core::video_beside(path);
-  }
-  if (f == core::RecordingFormat::kPaperDataset) {
-    std::vector<fs::path> mp4;
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(path, ec)) {
-      if (e.is_regular_file() && e.path().extension() == ".mp4") {
-        mp4.push_back(e.path());
-      }
-    }
-    std::sort(mp4.begin(), mp4.end());
-    return mp4.empty() ? std::string() : mp4.front().string();
-  }
-  (void)hints;
   return {};
 }
 
@@ -39,7 +33,7 @@ std::string find_video(const std::string& path, const core::RecordingHints& hint
 
 VideoRecording open_video_recording(const std::string& path, core::RecordingHints hints) {
   VideoRecording out;
-  const std::string video = find_video(path, hints);
+  const std::string video = find_video(path);
   if (!video.empty()) {
     out.info = probe_video(video);
     hints.video_width = out.info.width;
@@ -51,16 +45,6 @@ VideoRecording open_video_recording(const std::string& path, core::RecordingHint
   }
   out.recording = core::open_recording(path, hints);
   const core::Recording& r = out.recording;
-  if (video.empty() && !r.video_path.empty()) {
-    // A log that names its own video (found only by reading it).
-    hints.video_frame_times_ns.clear();
-    return open_video_recording(r.video_path, [&] {
-      core::RecordingHints h = hints;
-      h.sensors = r.sensor_path;
-      h.format = r.format;
-      return h;
-    }());
-  }
   if (!r.frame_images.empty()) {
     std::vector<fs::path> files(r.frame_images.begin(), r.frame_images.end());
     const auto& fr = r.log.frames;

@@ -143,6 +143,10 @@ OisSample paper_ois_to_log(const PaperOisRow& row, const std::vector<PaperFrameR
   return s;
 }
 
+std::string paper_dataset_video(const std::string& folder) {
+  return find_one(folder, "", ".mp4", false);
+}
+
 PaperDataset read_paper_dataset(const std::string& folder, const PaperDatasetOptions& options,
                                 SensorWarnings* warnings) {
   if (!(options.active_array_width > 0.0) || options.intrinsics.width <= 0) {
@@ -193,7 +197,7 @@ PaperDataset read_paper_dataset(const std::string& folder, const PaperDatasetOpt
   }
   builder.set_intrinsics(options.intrinsics);
   out.log = builder.take();
-  out.video_path = find_one(folder, "", ".mp4", false);
+  out.video_path = paper_dataset_video(folder);
   out.flow_forward = list_flo(folder + "/flo");
   out.flow_backward = list_flo(folder + "/flo_back");
   return out;

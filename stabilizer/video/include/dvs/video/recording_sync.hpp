@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <opencv2/core.hpp>
 #include <vector>
 
 #include "dvs/core/recording/calibration.hpp"
@@ -21,8 +22,15 @@ struct TrackOptions {
   int window_px = 21;
   int pyramid_levels = 3;
   double max_forward_backward_px = 0.5;  // a track must come back within this
-  int border_px = 8;
+  int border_px = 8;                     // negative: no border check
 };
+
+// The corners of `prev` tracked into `next` (pyramidal Lucas-Kanade), kept when tracking back
+// lands within max_forward_backward_px and, with border_px >= 0, at least that far inside `next`.
+// Gives the kept pairs in `from` and `to`.
+void track_corners(const cv::Mat& prev_gray, const cv::Mat& next_gray,
+                   const std::vector<cv::Point2f>& corners, const TrackOptions& options,
+                   std::vector<cv::Point2f>& from, std::vector<cv::Point2f>& to);
 
 // KLT correspondences between consecutive frames first..last (indices into the source): corners
 // of frame k (goodFeaturesToTrack) tracked into k+1 (pyramidal Lucas-Kanade), kept when tracking

@@ -63,6 +63,10 @@ PaperOisRow parse_paper_ois_line(std::string_view line, const LineRef& at);
 OisSample paper_ois_to_log(const PaperOisRow& row, const std::vector<PaperFrameRow>& frames,
                            const PaperDatasetOptions& options, const LineRef& at);
 
+// The folder's video (its one .mp4), empty when there is none; throws SensorFormatError when
+// there are several.
+std::string paper_dataset_video(const std::string& folder);
+
 // Reads a folder. Throws SensorFormatError when a required file is missing or ambiguous.
 PaperDataset read_paper_dataset(const std::string& folder, const PaperDatasetOptions& options = {},
                                 SensorWarnings* warnings = nullptr);
