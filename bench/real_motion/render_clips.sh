@@ -47,8 +47,8 @@ clip() {
   fi
 }
 
-secs() {  # min(log length - 1 s, max_s)
-  awk -F, -v m="$max_s" 'BEGIN{last=0} /^[0-9.]+,/{last=$1} END{s=int(last/1000)-1; if (s>m) s=m; print s}' "$1"
+secs() {  # min(log length - 3 s, max_s): dvs_synth needs a second of log beyond each end
+  awk -F, -v m="$max_s" 'BEGIN{last=0} /^[0-9.]+,/{last=$1} END{s=int(last/1000)-3; if (s>m) s=m; print s}' "$1"
 }
 
 # Train split: six steady takes, the waving take and the driving capture, two scenes each.

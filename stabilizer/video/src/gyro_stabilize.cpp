@@ -68,6 +68,16 @@ core::smoothing::PosePath baseline_virtual_path(const core::SensorLog& log,
   }
   const double limit =
       options.limit_to_crop ? crop_margin_angle(*log.intrinsics, options.zoom) : 0.0;
+  if (options.given_path) {
+    if (options.given_path->empty()) {
+      throw std::invalid_argument("the given virtual path is empty");
+    }
+    core::smoothing::PosePath p;
+    for (const auto t : times) {
+      p.push_back(t, core::smoothing::limit_deviation(options.given_path->at(t), real(t), limit));
+    }
+    return p;
+  }
   switch (options.method) {
     case GyroBaseline::kNone: {
       core::smoothing::PosePath p;

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "dvs/core/sensors/sensor_log.hpp"
@@ -33,6 +34,9 @@ struct GyroStabilizeOptions {
   bool limit_to_crop = true;
   Codec codec = Codec::kMp4v;
   long max_frames = 0;  // 0 = all
+  // A virtual path computed elsewhere (e.g. dvs_run's --path-csv), read at each frame centre;
+  // it replaces `method`. The crop limit still applies when limit_to_crop is set.
+  std::optional<core::smoothing::PosePath> given_path;
 };
 
 struct GyroStabilizeResult {

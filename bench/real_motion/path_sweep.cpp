@@ -1,0 +1,382 @@
+// dvs_path_sweep: the path-level half of the real-motion evaluation (issue 13). Loads rendered
+// recordings (dvs_synth's paper-layout folders), tunes the causal EIS on the train split, runs
+// every method on the val split over a sweep of zooms with dvs_run's crop limit, and writes
+// jitter-against-kept-FOV tables and plots. Paths only: no rendering, no feature matching, so
+// the scores have no measurement noise (the image half lives in real_motion_eval.sh).
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "curve_plot.hpp"
+#include "data_sources.hpp"
+#include "dvs/core/model/stab_model.hpp"
+#include "dvs/core/smoothing/pose_path.hpp"
+#include "sweep_methods.hpp"
+
+namespace fs = std::filesystem;
+using namespace dvs;
+using bench_rm::Clip;
+using bench_rm::MethodSpec;
+using bench_rm::Score;
+
+namespace {
+
+std::vector<double> number_list(const std::string& s, const std::string& what, double lo,
+                                double hi) {
+  std::vector<double> out;
+  std::stringstream in(s);
+  std::string part;
+  while (std::getline(in, part, ',')) {
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(part, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != part.size() || !std::isfinite(v) || v < lo || v > hi) {
+      throw CLI::ValidationError(what, "'" + part + "' is not a number in [" + std::to_string(lo) +
+                                           ", " + std::to_string(hi) + "]");
+    }
+    out.push_back(v);
+  }
+  if (out.empty()) {
+    throw CLI::ValidationError(what, "empty list");
+  }
+  return out;
+}
+
+Clip load_clip(const std::string& spec, const train_tool::FlowSettings& flow) {
+  const std::size_t a = spec.find(':'), b = spec.find(':', a + 1);
+  if (a == std::string::npos || b == std::string::npos) {
+    throw std::invalid_argument("--clip '" + spec + "': expected SPLIT:KIND:FOLDER");
+  }
+  Clip c;
+  c.split = spec.substr(0, a);
+  c.kind = spec.substr(a + 1, b - a - 1);
+  c.folder = spec.substr(b + 1);
+  if (c.split != "train" && c.split != "val") {
+    throw std::invalid_argument("--clip '" + spec + "': split must be train or val");
+  }
+  if (c.kind != "real" && c.kind != "synthetic" && c.kind != "parallax") {
+    throw std::invalid_argument("--clip '" + spec + "': kind must be real, synthetic or parallax");
+  }
+  c.name = fs::path(c.folder).filename().string();
+  c.seq = train_tool::load_paper_folder(c.folder, flow);
+  const core::losses::LossCamera& k = c.seq.camera;
+  c.camera = {k.fx, k.fy, k.cx, k.cy, static_cast<int>(k.width), static_cast<int>(k.height)};
+  const core::HistoryParams h;
+  for (std::size_t f = 0; f < c.seq.frame_times.size(); ++f) {
+    const core::TimeNs t = c.seq.frame_times[f];
+    if (t - (h.past_real + 1) * h.step_ns >= c.seq.real.front_time() &&
+        t + h.future_real * h.step_ns <= c.seq.real.back_time()) {
+      c.times.push_back(t);
+      c.frame_index.push_back(static_cast<int>(f));
+      c.real.push_back(c.seq.real.at(t).q);
+    }
+  }
+  if (c.times.size() < 60) {
+    throw std::runtime_error(c.folder + ": fewer than 60 frames with a whole pose window");
+  }
+  const fs::path truth = fs::path(c.folder) / "intended_per_frame.csv";
+  if (fs::exists(truth)) {
+    const core::smoothing::PosePath p = core::smoothing::read_pose_csv(truth.string());
+    std::vector<core::Quat> q;
+    for (const core::TimeNs t : c.times) {
+      q.push_back(p.at(t));
+    }
+    c.truth = std::move(q);
+  }
+  return c;
+}
+
+struct Row {
+  const Clip* clip;
+  std::string method;
+  Score s;
+};
+
+void write_rows(const fs::path& path, const std::vector<Row>& rows) {
+  std::ofstream out(path);
+  out << "split,kind,clip,method,zoom,frames,hf_deg,hf_roll_deg,hf_px,hf_max_px,fov_kept,"
+         "crop_max,crop_p99,max_dev_deg,at_limit,residual_deg\n";
+  for (const Row& r : rows) {
+    const Score& s = r.s;
+    char buf[512];
+    std::snprintf(
+        buf, sizeof buf, "%s,%s,%s,%s,%.3f,%ld,%.5f,%.5f,%.4f,%.4f,%.5f,%.5f,%.5f,%.4f,%.4f,%.5f\n",
+        r.clip->split.c_str(), r.clip->kind.c_str(), r.clip->name.c_str(), r.method.c_str(), s.zoom,
+        s.jitter.frames, s.jitter.rms_deg, s.jitter.roll_rms_deg, s.jitter.rms_px, s.jitter.max_px,
+        s.crop.fov_kept, s.crop.max_zoom, s.crop.p99_zoom, s.crop.max_deviation_deg, s.at_limit,
+        s.residual_deg);
+    out << buf;
+  }
+  if (!out) {
+    throw std::runtime_error(path.string() + ": cannot write");
+  }
+}
+
+// Mean over the clips of one (split, kind) for each (method, zoom).
+struct Mean {
+  double hf_px = 0, hf_deg = 0, fov = 0, at_limit = 0, residual = 0;
+  int n = 0;
+};
+using MeanTable = std::map<std::string, std::map<double, Mean>>;  // method -> zoom -> mean
+
+MeanTable means(const std::vector<Row>& rows, const std::string& split, const std::string& kind) {
+  MeanTable t;
+  for (const Row& r : rows) {
+    if (r.clip->split != split || (kind != "*" && r.clip->kind != kind)) {
+      continue;
+    }
+    Mean& m = t[r.method][r.s.zoom];
+    m.hf_px += r.s.jitter.rms_px;
+    m.hf_deg += r.s.jitter.rms_deg;
+    m.fov += r.s.crop.fov_kept;
+    m.at_limit += r.s.at_limit;
+    m.residual += r.s.residual_deg;
+    ++m.n;
+  }
+  for (auto& [method, zooms] : t) {
+    for (auto& [z, m] : zooms) {
+      m.hf_px /= m.n;
+      m.hf_deg /= m.n;
+      m.fov /= m.n;
+      m.at_limit /= m.n;
+      m.residual /= m.n;
+    }
+  }
+  return t;
+}
+
+// The method's mean jitter at a kept FOV, interpolated along its zoom curve. Below the curve's
+// smallest FOV the path already fits (a larger zoom changes nothing but the crop), so the curve
+// extends flat; above its largest FOV it is NaN: the method cannot keep that much.
+double jitter_at_fov(const std::map<double, Mean>& curve, double fov) {
+  std::vector<std::pair<double, double>> pts;
+  for (const auto& [z, m] : curve) {
+    pts.emplace_back(m.fov, m.hf_px);
+  }
+  std::sort(pts.begin(), pts.end());
+  if (!pts.empty() && fov <= pts.front().first) {
+    return pts.front().second;
+  }
+  for (std::size_t i = 1; i < pts.size(); ++i) {
+    if (pts[i - 1].first <= fov && fov <= pts[i].first && pts[i].first > pts[i - 1].first) {
+      const double a = (fov - pts[i - 1].first) / (pts[i].first - pts[i - 1].first);
+      return pts[i - 1].second + a * (pts[i].second - pts[i - 1].second);
+    }
+  }
+  return std::nan("");
+}
+
+cv::Scalar color_for(std::size_t i) {
+  static const cv::Scalar palette[] = {{40, 40, 200},  {200, 120, 0}, {40, 160, 40},
+                                       {160, 40, 160}, {0, 140, 220}, {120, 120, 120},
+                                       {200, 200, 0},  {20, 20, 20}};
+  return palette[i % 8];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "dvs_path_sweep: path-level comparison of stabilizers at equal crop on rendered recordings "
+      "(dvs_synth folders). Tunes the causal EIS on the train split's real-motion clips, then runs "
+      "every method on the val split at each zoom with dvs_run's crop limit and writes "
+      "OUT/sweep.csv, OUT/tuning.csv, OUT/summary.md and OUT/jitter_vs_fov_<kind>.png."};
+  std::vector<std::string> clip_specs, method_specs;
+  std::string out_dir, flow_cache, taus = "0.1,0.2,0.3,0.4,0.6,0.8,1.2,1.6",
+                                   lookaheads = "0,0.1,0.2,0.3,0.4",
+                                   zooms_text = "1.01,1.02,1.03,1.05,1.075,1.1,1.15,1.2,1.3";
+  double target_fov = 0.87;
+  app.add_option("--clip", clip_specs,
+                 "SPLIT:KIND:FOLDER, split train|val, kind real|synthetic|parallax")
+      ->required();
+  app.add_option(
+      "--method", method_specs,
+      "none | eis:TAU:LOOKAHEAD | gaussian:SIGMA | learned:LABEL:FILE[:full|sensor|zeroflow] "
+      "(seconds); the tuned EIS is added as eis-tuned");
+  app.add_option("--eis-taus", taus, "EIS time constants to tune over (s)");
+  app.add_option("--eis-lookaheads", lookaheads,
+                 "EIS look-aheads to tune over (s, <= 0.4: the model's)");
+  app.add_option("--zooms", zooms_text, "zooms of the sweep");
+  app.add_option("--target-fov", target_fov,
+                 "kept FOV at which methods are compared and the EIS is tuned")
+      ->check(CLI::Range(0.5, 1.0));
+  app.add_option("--flow-cache", flow_cache, "folder for the flow caches (dvs_train's format)");
+  app.add_option("-o,--out", out_dir, "output folder (created)")->required();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    const std::vector<double> zooms = number_list(zooms_text, "--zooms", 1.0, 2.0);
+    const std::vector<double> tau_list = number_list(taus, "--eis-taus", 0.01, 10.0);
+    const std::vector<double> la_list = number_list(lookaheads, "--eis-lookaheads", 0.0, 0.4);
+    std::vector<MethodSpec> methods;
+    for (const std::string& m : method_specs) {
+      methods.push_back(bench_rm::parse_method(m));
+    }
+    fs::create_directories(out_dir);
+    train_tool::FlowSettings flow;
+    flow.cache_dir = flow_cache;
+    flow.verbose = false;
+    for (const MethodSpec& m : methods) {
+      if (m.kind == MethodSpec::Kind::kLearned && m.flow_mode == "full") {
+        const core::model::OnlineModel model = core::model::OnlineModel::load(m.weights);
+        if (model.options().use_flow) {
+          flow.w = model.network().config().in_w;
+          flow.h = model.network().config().in_h;
+        }
+      }
+    }
+    std::vector<Clip> clips;
+    for (const std::string& spec : clip_specs) {
+      train_tool::FlowSettings f = flow;
+      if (spec.rfind("train:", 0) == 0) {
+        f.w = f.h = 0;  // the train split only tunes the EIS: no flow needed
+      }
+      std::fprintf(stderr, "\rloading %zu/%zu: %s            ", clips.size() + 1, clip_specs.size(),
+                   spec.c_str());
+      clips.push_back(load_clip(spec, f));
+    }
+    std::fprintf(stderr, "\n");
+
+    // 1. Tune the EIS on the train split's real-motion clips: least jitter at the target kept FOV.
+    std::vector<Row> tuning;
+    for (const double tau : tau_list) {
+      for (const double la : la_list) {
+        char spec[64];
+        std::snprintf(spec, sizeof spec, "eis:%g:%g", tau, la);
+        const MethodSpec m = bench_rm::parse_method(spec);
+        for (const Clip& c : clips) {
+          if (c.split == "train" && c.kind == "real") {
+            const std::vector<core::Quat> path = bench_rm::run_method(m, c);
+            for (const double z : zooms) {
+              tuning.push_back({&c, spec, bench_rm::score_path(path, c, z)});
+            }
+          }
+        }
+        std::fprintf(stderr, "\rtuning the EIS: %s   ", spec);
+      }
+    }
+    std::fprintf(stderr, "\n");
+    if (tuning.empty()) {
+      throw std::invalid_argument("no train:real clip to tune the EIS on");
+    }
+    write_rows(fs::path(out_dir) / "tuning.csv", tuning);
+    const MeanTable tuned = means(tuning, "train", "real");
+    std::string best;
+    double best_px = 1e300;
+    for (const auto& [name, curve] : tuned) {
+      const double j = jitter_at_fov(curve, target_fov);
+      if (std::isfinite(j) && j < best_px) {
+        best_px = j;
+        best = name;
+      }
+    }
+    if (best.empty()) {
+      throw std::runtime_error("no EIS setting keeps the target FOV on the train split");
+    }
+    MethodSpec eis_tuned = bench_rm::parse_method(best);
+    eis_tuned.label = "eis-tuned(" + best.substr(4) + ")";
+    methods.insert(methods.begin(), eis_tuned);
+    std::fprintf(stderr, "EIS tuned on %d train clips at kept FOV %.3f: %s (%.4f px)\n",
+                 tuned.begin()->second.begin()->second.n, target_fov, best.c_str(), best_px);
+
+    // 2. Every method on the val split, every zoom.
+    std::vector<Row> rows;
+    std::size_t done = 0;
+    for (const Clip& c : clips) {
+      if (c.split != "val") {
+        continue;
+      }
+      for (const MethodSpec& m : methods) {
+        const std::vector<core::Quat> path = bench_rm::run_method(m, c);
+        for (const double z : zooms) {
+          rows.push_back({&c, m.label, bench_rm::score_path(path, c, z)});
+        }
+        std::fprintf(stderr, "\rval: %zu paths", ++done);
+      }
+    }
+    std::fprintf(stderr, "\n");
+    write_rows(fs::path(out_dir) / "sweep.csv", rows);
+
+    // 3. Summary and plots per val kind.
+    std::ofstream md(fs::path(out_dir) / "summary.md");
+    md << "# Path sweep (dvs_path_sweep)\n\nEIS tuned on the train split's real-motion clips at "
+          "kept FOV "
+       << target_fov << ": **" << best << "** (time constant : look-ahead, s), mean HF " << best_px
+       << " px.\n\nScores: mean over clips of the high-frequency residual of the virtual camera's "
+          "frame-to-frame rotation (0.25 s Gaussian low-pass removed), in input pixels at the "
+          "centre and corners; kept FOV = 1 / the crop the path needs. Paths are noise-free.\n";
+    std::set<std::string> kinds;
+    for (const Clip& c : clips) {
+      if (c.split == "val") {
+        kinds.insert(c.kind);
+      }
+    }
+    for (const std::string& kind : kinds) {
+      const MeanTable t = means(rows, "val", kind);
+      md << "\n## val, " << kind << " (" << t.begin()->second.begin()->second.n << " clips)\n\n"
+         << "| method | zoom | HF px | HF deg | kept FOV | at limit | residual vs truth deg |\n"
+            "|---|---|---|---|---|---|---|\n";
+      std::vector<bench_rm::Curve> curves;
+      for (const MethodSpec& m : methods) {
+        const auto it = t.find(m.label);
+        if (it == t.end()) {
+          continue;
+        }
+        bench_rm::Curve cv{m.label, color_for(curves.size()), {}, {}};
+        for (const auto& [z, mean] : it->second) {
+          char buf[256];
+          std::snprintf(buf, sizeof buf, "| %s | %.2f | %.4f | %.5f | %.4f | %.3f | %.5f |\n",
+                        m.label.c_str(), z, mean.hf_px, mean.hf_deg, mean.fov, mean.at_limit,
+                        mean.residual);
+          md << buf;
+          cv.x.push_back(mean.fov);
+          cv.y.push_back(mean.hf_px);
+        }
+        curves.push_back(std::move(cv));
+      }
+      md << "\nAt kept FOV " << target_fov << " (interpolated along each zoom curve):\n\n";
+      const double eis = jitter_at_fov(t.at(eis_tuned.label), target_fov);
+      double gauss = std::nan("");
+      for (const MethodSpec& m : methods) {
+        if (m.kind == MethodSpec::Kind::kGaussian && t.count(m.label)) {
+          gauss = jitter_at_fov(t.at(m.label), target_fov);
+        }
+      }
+      for (const MethodSpec& m : methods) {
+        if (!t.count(m.label)) {
+          continue;
+        }
+        const double j = jitter_at_fov(t.at(m.label), target_fov);
+        char buf[256];
+        std::snprintf(buf, sizeof buf,
+                      "- %s: %.4f px (%.3f x tuned EIS, %.3f x offline Gaussian)\n",
+                      m.label.c_str(), j, j / eis, j / gauss);
+        md << buf;
+      }
+      bench_rm::write_curve_plot(
+          (fs::path(out_dir) / ("jitter_vs_fov_" + kind + ".png")).string(),
+          "val " + kind + ": HF jitter vs kept FOV (zoom sweep, crop limit on)",
+          "kept FOV (1 / crop needed)", "HF jitter, px", curves);
+    }
+    std::cout << "dvs_path_sweep: wrote " << out_dir
+              << "/{sweep.csv,tuning.csv,summary.md,*.png}\n";
+  } catch (const std::exception& e) {
+    std::cerr << "dvs_path_sweep: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

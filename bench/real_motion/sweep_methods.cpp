@@ -1,0 +1,166 @@
+#include "sweep_methods.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "dvs/core/model/stab_model.hpp"
+#include "dvs/core/online/online_stabilizer.hpp"
+#include "dvs/core/online/virtual_pose_predictor.hpp"
+#include "dvs/core/smoothing/baselines.hpp"
+
+namespace dvs::bench_rm {
+namespace {
+
+constexpr double kDeg = 180.0 / 3.14159265358979323846;
+
+std::vector<std::string> split_colon(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  std::string part;
+  while (std::getline(in, part, ':')) {
+    out.push_back(part);
+  }
+  return out;
+}
+
+double positive_seconds(const std::string& v, const std::string& what, bool allow_zero) {
+  std::size_t used = 0;
+  double x = 0.0;
+  try {
+    x = std::stod(v, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != v.size() || !std::isfinite(x) || x < 0.0 || (!allow_zero && x == 0.0) || x > 10.0) {
+    throw std::invalid_argument(what + ": expected seconds in " + (allow_zero ? "[0" : "(0") +
+                                ", 10], got '" + v + "'");
+  }
+  return x;
+}
+
+core::TimeNs ns(double s) {
+  return static_cast<core::TimeNs>(std::llround(s * 1e9));
+}
+
+}  // namespace
+
+MethodSpec parse_method(const std::string& text) {
+  const std::vector<std::string> p = split_colon(text);
+  MethodSpec m;
+  m.label = text;
+  if (p.size() == 1 && p[0] == "none") {
+    m.kind = MethodSpec::Kind::kNone;
+  } else if (p.size() == 3 && p[0] == "eis") {
+    m.kind = MethodSpec::Kind::kEis;
+    m.tau_s = positive_seconds(p[1], text + ": time constant", false);
+    m.lookahead_s = positive_seconds(p[2], text + ": look-ahead", true);
+  } else if (p.size() == 2 && p[0] == "gaussian") {
+    m.kind = MethodSpec::Kind::kGaussian;
+    m.sigma_s = positive_seconds(p[1], text + ": sigma", false);
+  } else if ((p.size() == 3 || p.size() == 4) && p[0] == "learned") {
+    m.kind = MethodSpec::Kind::kLearned;
+    m.label = p[1];
+    m.weights = p[2];
+    if (p.size() == 4) {
+      m.flow_mode = p[3];
+    }
+    if (m.flow_mode != "full" && m.flow_mode != "sensor" && m.flow_mode != "zeroflow") {
+      throw std::invalid_argument(text + ": flow mode must be full, sensor or zeroflow");
+    }
+  } else {
+    throw std::invalid_argument("method '" + text +
+                                "': expected none, eis:TAU:LOOKAHEAD, gaussian:SIGMA or "
+                                "learned:LABEL:FILE[:full|sensor|zeroflow]");
+  }
+  return m;
+}
+
+std::vector<core::Quat> run_method(const MethodSpec& m, const Clip& clip) {
+  const core::PoseSource& real = clip.seq.real;
+  const core::smoothing::OrientationFn fn = [&real](core::TimeNs t) { return real.at(t).q; };
+  std::vector<core::Quat> out;
+  switch (m.kind) {
+    case MethodSpec::Kind::kNone:
+      return clip.real;
+    case MethodSpec::Kind::kEis: {
+      core::smoothing::ExponentialOptions o;
+      o.time_constant_ns = ns(m.tau_s);
+      o.lookahead_ns = ns(m.lookahead_s);
+      return core::smoothing::causal_exponential_path(fn, clip.times, o).q;
+    }
+    case MethodSpec::Kind::kGaussian: {
+      core::smoothing::GaussianOptions o;
+      o.sigma_ns = ns(m.sigma_s);
+      return core::smoothing::offline_gaussian_path(fn, clip.times, o).q;
+    }
+    case MethodSpec::Kind::kLearned: {
+      auto predictor = core::online::LearnedPredictor::load(m.weights, m.flow_mode == "sensor");
+      std::vector<float> zeros;
+      if (predictor->uses_flow()) {
+        zeros.assign(
+            static_cast<std::size_t>(4) * predictor->flow_width() * predictor->flow_height(), 0.0f);
+      }
+      for (std::size_t k = 0; k < clip.times.size(); ++k) {
+        std::span<const float> flow = zeros;
+        const int f = clip.frame_index[k];
+        if (predictor->uses_flow() && m.flow_mode == "full") {
+          if (!clip.seq.has_flow(static_cast<std::size_t>(f))) {
+            if (k == 0) {
+              flow = zeros;  // the first frame has no pair; dvs_run feeds zeros too
+            } else {
+              throw std::runtime_error(clip.name + ": no flow for frame " + std::to_string(f));
+            }
+          } else {
+            flow = clip.seq.flows[static_cast<std::size_t>(f)];
+            if (flow.size() != zeros.size()) {
+              throw std::runtime_error(clip.name + ": flow size differs from the model's (" +
+                                       m.weights + ")");
+            }
+          }
+        }
+        out.push_back(predictor->predict(real, clip.times[k], flow));
+      }
+      return out;
+    }
+  }
+  return out;
+}
+
+Score score_path(const std::vector<core::Quat>& unlimited, const Clip& clip, double zoom) {
+  Score s;
+  s.zoom = zoom;
+  const double max_rad = core::online::crop_margin_angle(clip.camera, zoom);
+  core::smoothing::PosePath path;
+  std::vector<core::Quat> limited;
+  long held = 0;
+  for (std::size_t k = 0; k < unlimited.size(); ++k) {
+    core::Quat v = core::canonical(unlimited[k]);
+    if (max_rad > 0.0) {
+      const core::Quat lim = core::smoothing::limit_deviation(v, clip.real[k], max_rad);
+      if (core::angle_between(lim, v) > 1e-12) {
+        ++held;
+      }
+      v = lim;
+    }
+    limited.push_back(v);
+    path.push_back(clip.times[k], v);
+  }
+  s.at_limit = static_cast<double>(held) / static_cast<double>(unlimited.size());
+  s.jitter = core::smoothing::high_frequency_jitter(path, clip.camera);
+  s.crop = core::smoothing::crop_needed(clip.real, limited, clip.camera);
+  if (clip.truth) {
+    const std::vector<core::Quat>& t = *clip.truth;
+    double r2 = 0.0;
+    for (std::size_t k = 1; k < limited.size(); ++k) {
+      const double a = core::angle_between(limited[k] * core::conjugate(limited[k - 1]),
+                                           t[k] * core::conjugate(t[k - 1])) *
+                       kDeg;
+      r2 += a * a;
+    }
+    s.residual_deg = std::sqrt(r2 / static_cast<double>(limited.size() - 1));
+  }
+  return s;
+}
+
+}  // namespace dvs::bench_rm
