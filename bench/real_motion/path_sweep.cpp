@@ -123,7 +123,9 @@ void write_rows(const fs::path& path, const std::vector<Row>& rows) {
   }
 }
 
-// Mean over the clips of one (split, kind) for each (method, zoom).
+// Mean over the clips of one (split, kind) for each (method, zoom). Jitter is averaged
+// geometrically, so that every clip counts the same whatever its amount of motion (one waving
+// take would otherwise outweigh every steady one).
 struct Mean {
   double hf_px = 0, hf_deg = 0, fov = 0, at_limit = 0, residual = 0;
   int n = 0;
@@ -137,8 +139,8 @@ MeanTable means(const std::vector<Row>& rows, const std::string& split, const st
       continue;
     }
     Mean& m = t[r.method][r.s.zoom];
-    m.hf_px += r.s.jitter.rms_px;
-    m.hf_deg += r.s.jitter.rms_deg;
+    m.hf_px += std::log(std::max(1e-12, r.s.jitter.rms_px));
+    m.hf_deg += std::log(std::max(1e-12, r.s.jitter.rms_deg));
     m.fov += r.s.crop.fov_kept;
     m.at_limit += r.s.at_limit;
     m.residual += r.s.residual_deg;
@@ -146,8 +148,8 @@ MeanTable means(const std::vector<Row>& rows, const std::string& split, const st
   }
   for (auto& [method, zooms] : t) {
     for (auto& [z, m] : zooms) {
-      m.hf_px /= m.n;
-      m.hf_deg /= m.n;
+      m.hf_px = std::exp(m.hf_px / m.n);
+      m.hf_deg = std::exp(m.hf_deg / m.n);
       m.fov /= m.n;
       m.at_limit /= m.n;
       m.residual /= m.n;
@@ -195,7 +197,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> clip_specs, method_specs;
   std::string out_dir, flow_cache, taus = "0.1,0.2,0.3,0.4,0.6,0.8,1.2,1.6",
                                    lookaheads = "0,0.1,0.2,0.3,0.4",
-                                   zooms_text = "1.01,1.02,1.03,1.05,1.075,1.1,1.15,1.2,1.3";
+                                   zooms_text = "1.01,1.02,1.03,1.05,1.075,1.1,1.15,1.2,1.3,1.4,1.5";
   double target_fov = 0.87;
   app.add_option("--clip", clip_specs,
                  "SPLIT:KIND:FOLDER, split train|val, kind real|synthetic|parallax")
@@ -311,12 +313,42 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "\n");
     write_rows(fs::path(out_dir) / "sweep.csv", rows);
 
+    // 2b. The EIS oracle: on each val clip, the best setting of the grid at the target FOV, chosen
+    // on that clip itself. No tuning can beat it, so it bounds what any EIS setting could claim.
+    std::map<std::string, double> oracle;  // clip name -> jitter
+    std::map<std::string, std::string> oracle_setting;
+    for (const Clip& c : clips) {
+      if (c.split != "val") {
+        continue;
+      }
+      double best_clip = 1e300;
+      for (const double tau : tau_list) {
+        for (const double la : la_list) {
+          char spec[64];
+          std::snprintf(spec, sizeof spec, "eis:%g:%g", tau, la);
+          const std::vector<core::Quat> path = bench_rm::run_method(bench_rm::parse_method(spec), c);
+          std::map<double, Mean> curve;
+          for (const double z : zooms) {
+            const Score sc = bench_rm::score_path(path, c, z);
+            curve[z] = Mean{sc.jitter.rms_px, sc.jitter.rms_deg, sc.crop.fov_kept, sc.at_limit,
+                            sc.residual_deg, 1};
+          }
+          const double j = jitter_at_fov(curve, target_fov);
+          if (std::isfinite(j) && j < best_clip) {
+            best_clip = j;
+            oracle_setting[c.name] = spec;
+          }
+        }
+      }
+      oracle[c.name] = best_clip;
+    }
+
     // 3. Summary and plots per val kind.
     std::ofstream md(fs::path(out_dir) / "summary.md");
     md << "# Path sweep (dvs_path_sweep)\n\nEIS tuned on the train split's real-motion clips at "
           "kept FOV "
        << target_fov << ": **" << best << "** (time constant : look-ahead, s), mean HF " << best_px
-       << " px.\n\nScores: mean over clips of the high-frequency residual of the virtual camera's "
+       << " px.\n\nScores: geometric mean over clips of the high-frequency residual of the virtual camera's "
           "frame-to-frame rotation (0.25 s Gaussian low-pass removed), in input pixels at the "
           "centre and corners; kept FOV = 1 / the crop the path needs. Paths are noise-free.\n";
     std::set<std::string> kinds;
@@ -356,6 +388,17 @@ int main(int argc, char** argv) {
           gauss = jitter_at_fov(t.at(m.label), target_fov);
         }
       }
+      double log_oracle = 0.0;
+      int n_oracle = 0;
+      std::string settings;
+      for (const Clip& c : clips) {
+        if (c.split == "val" && c.kind == kind && oracle.count(c.name)) {
+          log_oracle += std::log(std::max(1e-12, oracle[c.name]));
+          ++n_oracle;
+          settings += (settings.empty() ? "" : ", ") + c.name + " " + oracle_setting[c.name];
+        }
+      }
+      const double eis_oracle = std::exp(log_oracle / std::max(1, n_oracle));
       for (const MethodSpec& m : methods) {
         if (!t.count(m.label)) {
           continue;
