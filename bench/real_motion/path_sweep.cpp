@@ -195,9 +195,9 @@ int main(int argc, char** argv) {
       "every method on the val split at each zoom with dvs_run's crop limit and writes "
       "OUT/sweep.csv, OUT/tuning.csv, OUT/summary.md and OUT/jitter_vs_fov_<kind>.png."};
   std::vector<std::string> clip_specs, method_specs;
-  std::string out_dir, flow_cache, taus = "0.1,0.2,0.3,0.4,0.6,0.8,1.2,1.6",
-                                   lookaheads = "0,0.1,0.2,0.3,0.4",
-                                   zooms_text = "1.01,1.02,1.03,1.05,1.075,1.1,1.15,1.2,1.3,1.4,1.5";
+  std::string out_dir, flow_cache,
+      taus = "0.1,0.2,0.3,0.4,0.6,0.8,1.2,1.6", lookaheads = "0,0.1,0.2,0.3,0.4",
+      zooms_text = "1.01,1.02,1.03,1.05,1.075,1.1,1.15,1.2,1.3,1.4,1.5";
   double target_fov = 0.87;
   app.add_option("--clip", clip_specs,
                  "SPLIT:KIND:FOLDER, split train|val, kind real|synthetic|parallax")
@@ -326,12 +326,13 @@ int main(int argc, char** argv) {
         for (const double la : la_list) {
           char spec[64];
           std::snprintf(spec, sizeof spec, "eis:%g:%g", tau, la);
-          const std::vector<core::Quat> path = bench_rm::run_method(bench_rm::parse_method(spec), c);
+          const std::vector<core::Quat> path =
+              bench_rm::run_method(bench_rm::parse_method(spec), c);
           std::map<double, Mean> curve;
           for (const double z : zooms) {
             const Score sc = bench_rm::score_path(path, c, z);
-            curve[z] = Mean{sc.jitter.rms_px, sc.jitter.rms_deg, sc.crop.fov_kept, sc.at_limit,
-                            sc.residual_deg, 1};
+            curve[z] = Mean{sc.jitter.rms_px, sc.jitter.rms_deg, sc.crop.fov_kept,
+                            sc.at_limit,      sc.residual_deg,   1};
           }
           const double j = jitter_at_fov(curve, target_fov);
           if (std::isfinite(j) && j < best_clip) {
@@ -348,7 +349,8 @@ int main(int argc, char** argv) {
     md << "# Path sweep (dvs_path_sweep)\n\nEIS tuned on the train split's real-motion clips at "
           "kept FOV "
        << target_fov << ": **" << best << "** (time constant : look-ahead, s), mean HF " << best_px
-       << " px.\n\nScores: geometric mean over clips of the high-frequency residual of the virtual camera's "
+       << " px.\n\nScores: geometric mean over clips of the high-frequency residual of the virtual "
+          "camera's "
           "frame-to-frame rotation (0.25 s Gaussian low-pass removed), in input pixels at the "
           "centre and corners; kept FOV = 1 / the crop the path needs. Paths are noise-free.\n";
     std::set<std::string> kinds;

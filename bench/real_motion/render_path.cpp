@@ -38,9 +38,10 @@ int main(int argc, char** argv) {
   app.add_option("--perturb-axis", axis, "axis of the perturbation: x, y or z")
       ->check(CLI::IsMember({"x", "y", "z"}));
   app.add_option("--zoom", zoom, "crop of the virtual camera")->check(CLI::Range(1.0, 3.0));
-  app.add_option("--width-over-focal", width_over_focal,
-                 "W / f when the log has no focal length (dvs_synth's 1.27)")
-      ->check(CLI::Range(0.1, 10.0));
+  CLI::Option* wf = app.add_option("--width-over-focal", width_over_focal,
+                                   "W / f, overriding the log's focal length (default: the log's, "
+                                   "else 1.27 as dvs_run assumes)")
+                        ->check(CLI::Range(0.1, 10.0));
   app.add_option("-o,--output", output, "the rendered video")->required();
   app.add_flag("-y,--overwrite", overwrite, "replace an existing output");
   try {
@@ -62,7 +63,9 @@ int main(int argc, char** argv) {
     hints.sensors = dataset;
     hints.video_width = info.width;
     hints.video_height = info.height;
-    hints.focal_px = info.width / width_over_focal;
+    if (wf->count() > 0) {
+      hints.focal_px = info.width / width_over_focal;
+    }
     const video::VideoRecording vr = video::open_video_recording(input, hints);
     video::GyroStabilizeOptions so;
     so.zoom = zoom;
