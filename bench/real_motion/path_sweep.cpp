@@ -408,10 +408,13 @@ int main(int argc, char** argv) {
         const double j = jitter_at_fov(t.at(m.label), target_fov);
         char buf[256];
         std::snprintf(buf, sizeof buf,
-                      "- %s: %.4f px (%.3f x tuned EIS, %.3f x offline Gaussian)\n",
-                      m.label.c_str(), j, j / eis, j / gauss);
+                      "- %s: %.4f px (%.3f x tuned EIS, %.3f x EIS oracle, %.3f x offline "
+                      "Gaussian)\n",
+                      m.label.c_str(), j, j / eis, j / eis_oracle, j / gauss);
         md << buf;
       }
+      md << "- EIS oracle (best grid setting per clip, picked on the val clip itself): "
+         << eis_oracle << " px (" << settings << ")\n";
       bench_rm::write_curve_plot(
           (fs::path(out_dir) / ("jitter_vs_fov_" + kind + ".png")).string(),
           "val " + kind + ": HF jitter vs kept FOV (zoom sweep, crop limit on)",
