@@ -24,6 +24,7 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(DvsFlags)
 include(DvsDependencies)
 include(DvsSimd)
+include(DvsVersion)
 
 if(DVS_BUILD_TESTS)
   enable_testing()

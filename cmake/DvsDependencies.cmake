@@ -22,6 +22,26 @@ endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
+# The tools' command lines: CLI11 (Debian's libcli11-dev), header-only. As with xsimd, a cross
+# build sees its headers through a folder that holds nothing else.
+add_library(dvs_cli11 INTERFACE)
+add_library(dvs::cli11 ALIAS dvs_cli11)
+if(CMAKE_CROSSCOMPILING)
+  find_path(DVS_CLI11_HEADER_ROOT CLI/CLI.hpp PATHS /usr/include NO_CMAKE_FIND_ROOT_PATH REQUIRED)
+  set(_dvs_cli11_shim ${CMAKE_BINARY_DIR}/third_party_include_cli11)
+  file(MAKE_DIRECTORY ${_dvs_cli11_shim})
+  file(CREATE_LINK ${DVS_CLI11_HEADER_ROOT}/CLI ${_dvs_cli11_shim}/CLI SYMBOLIC)
+  target_include_directories(dvs_cli11 SYSTEM INTERFACE ${_dvs_cli11_shim})
+else()
+  find_package(CLI11 2 CONFIG QUIET)
+  if(TARGET CLI11::CLI11)
+    target_link_libraries(dvs_cli11 INTERFACE CLI11::CLI11)
+  else()
+    find_path(DVS_CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
+    target_include_directories(dvs_cli11 SYSTEM INTERFACE ${DVS_CLI11_INCLUDE_DIR})
+  endif()
+endif()
+
 if(DVS_WITH_OPENCV)
   find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video calib3d features2d)
   # Video decode/encode/mux (dvs_video): FFmpeg's libraries through pkg-config (Debian's
@@ -29,6 +49,8 @@ if(DVS_WITH_OPENCV)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(DVS_LIBAV REQUIRED IMPORTED_TARGET libavformat>=59 libavcodec>=59 libswscale>=6
                     libavutil>=57)
+  # JSON reports of the video tools (dvs_eval, dvs_synth): nlohmann-json3-dev, header-only.
+  find_package(nlohmann_json 3 REQUIRED)
 endif()
 
 if(DVS_BUILD_TESTS)

@@ -43,4 +43,5 @@ if(DVS_FAULT_INJECTION)
   target_compile_definitions(dvs_engine PRIVATE DVS_FAULT_INJECTION=1)
 endif()
 target_include_directories(dvs_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+dvs_version_header(dvs_engine)  # dvs/version.hpp
 target_link_libraries(dvs_engine PUBLIC dvs::xsimd PRIVATE dvs_warnings)

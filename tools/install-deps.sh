@@ -10,7 +10,8 @@ set -euo pipefail
 
 base=(build-essential g++ cmake ninja-build pkg-config git
       libeigen3-dev libxsimd-dev xtl-dev libopencv-dev ffmpeg
-      libavformat-dev libavcodec-dev libswscale-dev libavutil-dev)
+      libavformat-dev libavcodec-dev libswscale-dev libavutil-dev
+      libcli11-dev nlohmann-json3-dev)
 testing=(libgtest-dev libgmock-dev libbenchmark-dev qemu-user-static)
 ci=(g++-aarch64-linux-gnu clang clang-format libclang-rt-14-dev)
 

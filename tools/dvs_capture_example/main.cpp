@@ -10,16 +10,21 @@
 
 #include "dvs/core/online/online_stabilizer.hpp"
 #include "dvs/core/sensors/plain_csv.hpp"
+#include "dvs/tools/cli.hpp"
 
 namespace {
 
-const char* kUsage = R"(usage: dvs_capture_example SENSORS.csv [--weights FILE] [--fixed-point]
+constexpr const char* kHelp =
+    R"(usage: dvs_capture_example SENSORS.csv [--weights FILE] [--fixed-point]
 
 Replays a dvs plain sensor log (dvs-sensors,1, e.g. tests/data/phone-sample/sample.sensors.csv)
 into the online stabilizer in arrival order and prints, per frame: index, centre time, when it
 was released (the gyro time at release, i.e. the latency), the real and virtual quaternions and
 the mesh's centre vertex. --weights runs the learned model sensor-only; otherwise the
 exponential (EIS) baseline.
+
+  --weights FILE        a dvs_train weight file (sensor-only use)
+  --fixed-point         the integer Q2.30 / Q20.12 rotation pipeline (default: double)
 )";
 
 void print_quat(const dvs::core::Quat& q) {
@@ -31,27 +36,14 @@ void print_quat(const dvs::core::Quat& q) {
 int main(int argc, char** argv) {
   std::string path, weights;
   bool fixed = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    } else if (a == "--weights" && i + 1 < argc) {
-      weights = argv[++i];
-    } else if (a == "--fixed-point") {
-      fixed = true;
-    } else if (path.empty() && a.rfind("-", 0) != 0) {
-      path = a;
-    } else {
-      std::cerr << "dvs_capture_example: unexpected argument " << a << "\n" << kUsage;
-      return 2;
-    }
-  }
-  if (path.empty()) {
-    std::cerr << kUsage;
-    return 2;
-  }
-  try {
+  CLI::App app;
+  dvs::tools::configure(app, "dvs_capture_example", kHelp);
+  app.add_option("SENSORS.csv", path)->required();
+  app.add_option("--weights", weights);
+  app.add_flag("--fixed-point", fixed);
+  if (const auto status = dvs::tools::parse(app, argc, argv))
+    return *status;
+  return dvs::tools::run_tool("dvs_capture_example", [&] {
     const dvs::core::SensorLog log = dvs::core::read_plain_csv(path);
     if (!log.intrinsics)
       throw std::runtime_error(path + ": no intrinsics record");
@@ -103,9 +95,6 @@ int main(int argc, char** argv) {
     }
     stab.finish();
     take_ready();
-  } catch (const std::exception& e) {
-    std::cerr << "dvs_capture_example: " << e.what() << "\n";
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

@@ -1,2 +1,2 @@
-add_executable(dvs_eval main.cpp report.cpp)
-target_link_libraries(dvs_eval PRIVATE dvs_video dvs_warnings)
+add_executable(dvs_eval main.cpp options.cpp report.cpp)
+target_link_libraries(dvs_eval PRIVATE dvs_video dvs_tool_cli nlohmann_json::nlohmann_json dvs_warnings)

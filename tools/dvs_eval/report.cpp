@@ -2,26 +2,19 @@
 
 #include <cmath>
 #include <cstdio>
-#include <sstream>
+#include <cstdlib>
+#include <nlohmann/json.hpp>
 
 namespace dvs::tools {
 
 namespace {
-std::string num(double v) {
+// A finite value rounded to 6 significant digits (as the table prints them), null otherwise.
+nlohmann::ordered_json num(double v) {
   if (!std::isfinite(v))
-    return "null";
+    return nullptr;
   char b[40];
   std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
-std::string esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '"' || c == '\\')
-      o += '\\';
-    o += c;
-  }
-  return o;
+  return std::strtod(b, nullptr);
 }
 }  // namespace
 
@@ -70,55 +63,60 @@ std::string format_table(const Report& r) {
 }
 
 std::string format_json(const Report& r) {
+  using json = nlohmann::ordered_json;  // the keys in the order written
   const auto& m = r.metrics;
-  std::ostringstream o;
-  o << "{\n  \"label\": \"" << esc(r.label) << "\",\n  \"input\": \"" << esc(r.input)
-    << "\",\n  \"output\": \"" << esc(r.output) << "\",\n  \"frames\": " << m.frames
-    << ",\n  \"frames_failed\": " << m.frames_failed << ",\n  \"pairs_failed\": " << m.pairs_failed
-    << ",\n  \"stability\": " << num(m.stability.combined)
-    << ",\n  \"stability_translation\": " << num(m.stability.translation)
-    << ",\n  \"stability_rotation\": " << num(m.stability.rotation)
-    << ",\n  \"distortion\": " << num(m.distortion_min)
-    << ",\n  \"distortion_mean\": " << num(m.distortion_mean)
-    << ",\n  \"fov_ratio\": " << num(m.fov_ratio) << ",\n  \"correlation\": " << num(m.correlation)
-    << ",\n  \"seconds\": " << num(m.seconds);
+  json o;
+  o["label"] = r.label;
+  o["input"] = r.input;
+  o["output"] = r.output;
+  o["frames"] = m.frames;
+  o["frames_failed"] = m.frames_failed;
+  o["pairs_failed"] = m.pairs_failed;
+  o["stability"] = num(m.stability.combined);
+  o["stability_translation"] = num(m.stability.translation);
+  o["stability_rotation"] = num(m.stability.rotation);
+  o["distortion"] = num(m.distortion_min);
+  o["distortion_mean"] = num(m.distortion_mean);
+  o["fov_ratio"] = num(m.fov_ratio);
+  o["correlation"] = num(m.correlation);
+  o["seconds"] = num(m.seconds);
   if (r.residual) {
-    o << ",\n  \"residual_hf_rms_deg\": " << num(r.residual->hf_rms_deg)
-      << ",\n  \"residual_hf_rms_px\": " << num(r.residual->hf_rms_px)
-      << ",\n  \"residual_hf_max_deg\": " << num(r.residual->hf_max_deg)
-      << ",\n  \"residual_rms_deg\": " << num(r.residual->rms_deg);
+    o["residual_hf_rms_deg"] = num(r.residual->hf_rms_deg);
+    o["residual_hf_rms_px"] = num(r.residual->hf_rms_px);
+    o["residual_hf_max_deg"] = num(r.residual->hf_max_deg);
+    o["residual_rms_deg"] = num(r.residual->rms_deg);
   }
   if (r.path_stability) {
-    o << ",\n  \"path_stability\": " << num(r.path_stability->combined)
-      << ",\n  \"path_stability_translation\": " << num(r.path_stability->translation)
-      << ",\n  \"path_stability_rotation\": " << num(r.path_stability->rotation);
+    o["path_stability"] = num(r.path_stability->combined);
+    o["path_stability_translation"] = num(r.path_stability->translation);
+    o["path_stability_rotation"] = num(r.path_stability->rotation);
   }
   if (r.image_motion_input && r.image_motion_output) {
-    o << ",\n  \"image_motion_hf_px_input\": " << num(r.image_motion_input->hf_rms_px)
-      << ",\n  \"image_motion_hf_px_output\": " << num(r.image_motion_output->hf_rms_px)
-      << ",\n  \"image_motion_median_px_input\": " << num(r.image_motion_input->median_px)
-      << ",\n  \"image_motion_median_px_output\": " << num(r.image_motion_output->median_px);
+    o["image_motion_hf_px_input"] = num(r.image_motion_input->hf_rms_px);
+    o["image_motion_hf_px_output"] = num(r.image_motion_output->hf_rms_px);
+    o["image_motion_median_px_input"] = num(r.image_motion_input->median_px);
+    o["image_motion_median_px_output"] = num(r.image_motion_output->median_px);
   }
-  o << ",\n  \"per_frame\": [";
-  for (std::size_t k = 0; k < m.per_frame.size(); ++k) {
-    const auto& f = m.per_frame[k];
-    o << (k ? ",\n    " : "\n    ") << "{\"matched\": " << (f.matched ? "true" : "false")
-      << ", \"inliers\": " << f.inliers
-      << ", \"distortion\": " << (f.matched ? num(f.distortion) : "null")
-      << ", \"scale\": " << (f.matched ? num(f.scale) : "null")
-      << ", \"correlation\": " << (f.matched ? num(f.correlation) : "null")
-      << ", \"pair_matched\": " << (f.pair_matched ? "true" : "false");
+  json frames = json::array();
+  for (const auto& f : m.per_frame) {
+    json e;
+    e["matched"] = f.matched;
+    e["inliers"] = f.inliers;
+    e["distortion"] = f.matched ? num(f.distortion) : json();
+    e["scale"] = f.matched ? num(f.scale) : json();
+    e["correlation"] = f.matched ? num(f.correlation) : json();
+    e["pair_matched"] = f.pair_matched;
     if (f.pair_matched) {  // the homography the stability chains, so a reader can redo it
-      o << ", \"to_next\": [";
+      json h = json::array();
       for (int i = 0; i < 9; ++i) {
-        o << (i ? ", " : "") << num(f.to_next(i / 3, i % 3));
+        h.push_back(num(f.to_next(i / 3, i % 3)));
       }
-      o << "]";
+      e["to_next"] = std::move(h);
     }
-    o << "}";
+    frames.push_back(std::move(e));
   }
-  o << "\n  ]\n}\n";
-  return o.str();
+  o["per_frame"] = std::move(frames);
+  return o.dump(2) + "\n";
 }
 
 }  // namespace dvs::tools

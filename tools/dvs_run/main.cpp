@@ -14,288 +14,20 @@
 #include "dvs/core/online/online_stabilizer.hpp"
 #include "dvs/core/sensors/axis_map.hpp"
 #include "dvs/engine/io/weights_file.hpp"
+#include "dvs/tools/cli.hpp"
 #include "dvs/video/output_file.hpp"
 #include "dvs/video/run_pipeline.hpp"
 #include "dvs/video/run_time_sync.hpp"
 #include "dvs/video/video_probe.hpp"
 #include "dvs/video/video_recording.hpp"
+#include "options.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using dvs::core::TimeNs;
 
-const char* kUsage = R"(usage: dvs_run INPUT -o OUTPUT.mp4 [options]
-       dvs_run --phone DIR -o OUTPUT.mp4 [options]    (also --paper DIR)
-
-INPUT is a video (its sensor log found beside it), a .gcsv or dvs sensor file with the video
-beside it, or a recording folder (the paper's layout with its .mp4; a phone capture with
-gyro.txt, framestamp.txt and frames/).
-
-Stabilizes VIDEO with its gyro (and OIS) log: decode -> flow (DIS, fwd+bwd, OIS removed) ->
-model -> virtual pose -> rolling-shutter mesh -> remap + crop -> encode. The output keeps the
-input's frame count, timestamps (variable frame rate included), audio and other streams,
-metadata and rotation tag; 10-bit input gives 10-bit output. Every output is written under a
-unique temporary name in its folder and renamed only when complete; an interrupted or failed run
-(Ctrl-C, full disk) leaves existing files as they were.
-
-Sensor data (first match wins when no flag is given, looked for beside the video:
-STEM.sensors.csv, STEM.csv, STEM.gcsv, a paper-layout folder, a phone capture):
-  --sensors PATH        the sensor log: a .gcsv, a dvs-sensors CSV or a recording folder
-  --sensors-csv FILE, --gcsv FILE, --paper DIR, --phone DIR
-                        the same, with the format named
-  --calibration FILE    time offset, readout, axis map, intrinsics and frame rows as dvs_sync
-                        writes them (default: STEM.calib.txt beside the video or log, or
-                        dvs.calib.txt in the recording's folder)
-  --no-calibration      do not look for one
-  --time-offset-ms MS   added to every sensor time (sensor clock -> frame clock), overriding the
-                        calibration (0); "auto" estimates it with the core's time sync on KLT
-                        tracks of the first 90 frames (offsets within +-200 ms)
-  --readout-ms MS       rolling-shutter readout, overriding the log and the calibration
-  --focal PX            the camera's focal length in video pixels (default: the log's or the
-                        calibration's intrinsics, else width / 1.27 with a warning)
-  --camera-fov-deg D    alternatively: the camera's horizontal field of view
-  --orientation STR     the log's axes as a Gyroflow orientation string (letter i = the column
-                        feeding Gyroflow's axis i: x up, y left, z back; lowercase negated):
-                        yxz = physical camera-frame rates, XYZ = a landscape phone's axes
-  --allow-partial       when the sensor data does not cover the whole video, stabilize and write
-                        only the frames it covers (default: refuse, saying how much is missing)
-
-Stabilizer:
-  --predictor NAME      learned | exponential | none (learned when weights exist, else
-                        exponential with a note)
-  --weights FILE        weight file (default: the bundled weights/dvs_default.dvsw)
-  --sensor-only         run the model without flow (zero flow code; no DIS)
-  --soft-threshold X    shrink each step's |dq.xyz| by X (design 4.7); default: the value stored
-                        in the weights by dvs_train (0.0006, the reference's, if none)
-  --zoom Z              crop factor of the virtual camera, >= 1 (1.15)
-  --fov-deg D           alternatively: the output's horizontal field of view in degrees
-  --no-crop-limit       let the virtual camera leave the crop margin
-  --mesh RxC            warp mesh vertices (12x12)
-  --fixed-point         integer Q2.30 / Q20.12 rotation pipeline (default: double)
-  --flow-preset NAME    ultrafast | fast | medium (ultrafast)
-  --flow-width W        DIS working width (480)
-
-Output (no output may be an input or another output: refused with exit status 2):
-  -o, --output FILE     stabilized video (required); the container follows the extension
-                        (.mp4, .mov, .mkv)
-  -y, --overwrite       replace outputs that exist (default: refuse, exit status 2)
-  -n                    never replace an existing file (exit status 2 when one exists)
-  --codec NAME          h264 (libx264, default) | hevc (libx265) | mp4v (MPEG-4 part 2)
-  --crf N               constant rate factor, 0..51 (h264 20, hevc 24)
-  --preset NAME         x264 / x265 preset, ultrafast .. veryslow (veryfast)
-  --bitrate RATE        average bit rate instead of CRF, e.g. 8M or 2500k
-  --pix-fmt NAME        yuv420p | yuv420p10le (default: 10-bit for 10-bit input, else 8-bit)
-  --path-csv FILE       camera path: t_ns, real and virtual quaternions per frame
-  --side-by-side FILE   input | output video at half size (same encoder settings)
-  --plot FILE.png       real vs virtual rotation per axis
-  --threads N           OpenCV worker threads (0 = OpenCV's default); 1 also runs decode,
-                        render and encode on the main thread
-  --max-frames N        stop after N frames
-  --profile             per-stage time breakdown at the end
-  --quiet               no progress line
-  -h, --help            this text
-)";
-
-struct Args {
-  std::string input, output, predictor, weights, codec = "h264", flow_preset = "ultrafast";
-  std::string path_csv, side_by_side, plot;
-  std::string preset, pix_fmt;
-  int crf = -1;
-  long long bitrate = 0;
-  dvs::video::Overwrite overwrite = dvs::video::Overwrite::kRefuse;
-  dvs::core::RecordingHints hints;
-  bool allow_partial = false, sensor_only = false, fixed = false, profile = false, quiet = false;
-  bool crop_limit = true;
-  bool auto_sync = false;
-  double zoom = 1.15;
-  std::optional<double> fov_deg;
-  std::optional<double> soft_threshold;
-  int mesh_rows = 12, mesh_cols = 12, threads = -1, flow_width = 480;
-  long max_frames = -1;
-};
-
-double to_double(const std::string& key, const std::string& v) {
-  try {
-    std::size_t pos = 0;
-    const double d = std::stod(v, &pos);
-    if (pos == v.size() && std::isfinite(d))
-      return d;
-  } catch (const std::exception&) {
-  }
-  throw std::invalid_argument(key + ": expected a number, got '" + v + "'");
-}
-
-long to_long(const std::string& key, const std::string& v) {
-  const double d = to_double(key, v);
-  if (d != std::floor(d))
-    throw std::invalid_argument(key + ": expected an integer, got " + v);
-  return static_cast<long>(d);
-}
-
-// "8M", "2500k", "800000" -> bit/s.
-long long parse_bitrate(const std::string& v) {
-  std::string num = v;
-  double mult = 1.0;
-  if (!num.empty() && (num.back() == 'k' || num.back() == 'K' || num.back() == 'M')) {
-    mult = num.back() == 'M' ? 1e6 : 1e3;
-    num.pop_back();
-  }
-  const double d = to_double("--bitrate", num) * mult;
-  if (!(d >= 1e4 && d <= 1e10))
-    throw std::invalid_argument("--bitrate: expected 10k .. 10000M, got " + v);
-  return static_cast<long long>(std::llround(d));
-}
-
-Args parse(int argc, char** argv) {
-  Args a;
-  const std::map<std::string, int> takes_value{
-      {"-o", 1},        {"--output", 1},      {"--sensors-csv", 1},    {"--gcsv", 1},
-      {"--paper", 1},   {"--phone", 1},       {"--time-offset-ms", 1}, {"--readout-ms", 1},
-      {"--focal", 1},   {"--orientation", 1}, {"--predictor", 1},      {"--weights", 1},
-      {"--sensors", 1}, {"--calibration", 1}, {"--camera-fov-deg", 1}, {"--zoom", 1},
-      {"--fov-deg", 1}, {"--mesh", 1},        {"--flow-preset", 1},    {"--flow-width", 1},
-      {"--codec", 1},   {"--path-csv", 1},    {"--side-by-side", 1},   {"--plot", 1},
-      {"--threads", 1}, {"--max-frames", 1},  {"--soft-threshold", 1}, {"--crf", 1},
-      {"--preset", 1},  {"--bitrate", 1},     {"--pix-fmt", 1}};
-  for (int i = 1; i < argc; ++i) {
-    const std::string key = argv[i];
-    if (key == "-h" || key == "--help") {
-      std::fputs(kUsage, stdout);
-      std::exit(0);
-    }
-    if (key.rfind("-", 0) != 0) {
-      if (!a.input.empty())
-        throw std::invalid_argument("more than one input video: " + key);
-      a.input = key;
-      continue;
-    }
-    std::string v;
-    if (takes_value.count(key)) {
-      if (i + 1 >= argc)
-        throw std::invalid_argument(key + " needs a value");
-      v = argv[++i];
-    }
-    if (key == "-o" || key == "--output")
-      a.output = v;
-    else if (key == "--sensors" || key == "--sensors-csv" || key == "--gcsv" || key == "--paper" ||
-             key == "--phone") {
-      if (!a.hints.sensors.empty())
-        throw std::invalid_argument(key + ": the sensor log is already " + a.hints.sensors);
-      a.hints.sensors = v;
-      using F = dvs::core::RecordingFormat;
-      a.hints.format = key == "--sensors-csv" ? F::kPlainCsv
-                       : key == "--gcsv"      ? F::kGcsv
-                       : key == "--paper"     ? F::kPaperDataset
-                       : key == "--phone"     ? F::kPhoneCapture
-                                              : F::kAuto;
-    } else if (key == "--calibration")
-      a.hints.calibration = v;
-    else if (key == "--no-calibration")
-      a.hints.find_calibration = false;
-    else if (key == "--time-offset-ms" && v == "auto")
-      a.auto_sync = true;
-    else if (key == "--time-offset-ms") {
-      const double offset = to_double(key, v);
-      if (!(std::abs(offset) <= 1e7))
-        throw std::invalid_argument("--time-offset-ms must be within +-1e7 ms, got " + v);
-      a.hints.time_offset_ns = static_cast<TimeNs>(std::llround(offset * 1e6));
-    } else if (key == "--readout-ms") {
-      const double r = to_double(key, v);
-      if (!(r >= 0.0 && r <= 1000.0))
-        throw std::invalid_argument("--readout-ms must be in [0, 1000], got " + v);
-      a.hints.readout_ns = static_cast<TimeNs>(std::llround(r * 1e6));
-    } else if (key == "--focal") {
-      a.hints.focal_px = to_double(key, v);
-      if (!(*a.hints.focal_px >= 1.0 && *a.hints.focal_px <= 1e6))
-        throw std::invalid_argument("--focal must be in [1, 1e6] px, got " + v);
-    } else if (key == "--camera-fov-deg") {
-      a.hints.fov_deg = to_double(key, v);
-      if (!(*a.hints.fov_deg > 1.0 && *a.hints.fov_deg < 179.0))
-        throw std::invalid_argument("--camera-fov-deg must be in (1, 179), got " + v);
-    } else if (key == "--orientation") {
-      try {
-        a.hints.axis_map = dvs::core::camera_map_from_orientation(v);
-      } catch (const std::invalid_argument& e) {
-        throw std::invalid_argument(std::string("--orientation: ") + e.what());
-      }
-    } else if (key == "--allow-partial")
-      a.allow_partial = true;
-    else if (key == "--predictor")
-      a.predictor = v;
-    else if (key == "--weights")
-      a.weights = v;
-    else if (key == "--sensor-only")
-      a.sensor_only = true;
-    else if (key == "--soft-threshold") {
-      a.soft_threshold = to_double(key, v);
-      if (!(*a.soft_threshold >= 0.0 && *a.soft_threshold <= 0.1))
-        throw std::invalid_argument("--soft-threshold must be in [0, 0.1], got " + v);
-    } else if (key == "--zoom")
-      a.zoom = to_double(key, v);
-    else if (key == "--fov-deg")
-      a.fov_deg = to_double(key, v);
-    else if (key == "--no-crop-limit")
-      a.crop_limit = false;
-    else if (key == "--mesh") {
-      const auto x = v.find('x');
-      if (x == std::string::npos)
-        throw std::invalid_argument("--mesh: expected RxC, got " + v);
-      a.mesh_rows = static_cast<int>(to_long(key, v.substr(0, x)));
-      a.mesh_cols = static_cast<int>(to_long(key, v.substr(x + 1)));
-      if (a.mesh_rows < 2 || a.mesh_cols < 2 || a.mesh_rows > 256 || a.mesh_cols > 256)
-        throw std::invalid_argument("--mesh: rows and columns must be 2..256, got " + v);
-    } else if (key == "--fixed-point")
-      a.fixed = true;
-    else if (key == "--flow-preset")
-      a.flow_preset = v;
-    else if (key == "--flow-width")
-      a.flow_width = static_cast<int>(to_long(key, v));
-    else if (key == "--codec")
-      a.codec = v;
-    else if (key == "--crf") {
-      a.crf = static_cast<int>(to_long(key, v));
-      if (a.crf < 0 || a.crf > 51)
-        throw std::invalid_argument("--crf must be 0..51, got " + v);
-    } else if (key == "--preset")
-      a.preset = v;
-    else if (key == "--bitrate")
-      a.bitrate = parse_bitrate(v);
-    else if (key == "--pix-fmt") {
-      if (v != "yuv420p" && v != "yuv420p10le")
-        throw std::invalid_argument("--pix-fmt: expected yuv420p or yuv420p10le, got " + v);
-      a.pix_fmt = v;
-    } else if (key == "-y" || key == "--overwrite")
-      a.overwrite = dvs::video::Overwrite::kYes;
-    else if (key == "-n")
-      a.overwrite = dvs::video::Overwrite::kNever;
-    else if (key == "--path-csv")
-      a.path_csv = v;
-    else if (key == "--side-by-side")
-      a.side_by_side = v;
-    else if (key == "--plot")
-      a.plot = v;
-    else if (key == "--threads")
-      a.threads = static_cast<int>(to_long(key, v));
-    else if (key == "--max-frames")
-      a.max_frames = to_long(key, v);
-    else if (key == "--profile")
-      a.profile = true;
-    else if (key == "--quiet")
-      a.quiet = true;
-    else
-      throw std::invalid_argument("unknown option " + key + " (see --help)");
-  }
-  if (a.input.empty() && !a.hints.sensors.empty() && std::filesystem::is_directory(a.hints.sensors))
-    a.input = a.hints.sensors;  // --phone DIR / --paper DIR: the folder is the recording
-  if (a.input.empty())
-    throw std::invalid_argument("no input video (see --help)");
-  if (a.output.empty())
-    throw std::invalid_argument("no output: give -o FILE (see --help)");
-  if (!(a.zoom >= 1.0 && a.zoom <= 4.0))
-    throw std::invalid_argument("--zoom must be in [1, 4]");
-  return a;
-}
+using dvs::run_tool::Args;
 
 // weights/dvs_default.dvsw (or default.dvsw), or the only .dvsw in weights/; empty when there is
 // none.
@@ -395,8 +127,10 @@ void check_coverage(const dvs::core::SensorLog& log, TimeNs lookahead, long vide
 }  // namespace
 
 int main(int argc, char** argv) {
+  Args a;
+  if (const auto status = dvs::run_tool::parse_args(argc, argv, a))
+    return *status;
   try {
-    const Args a = parse(argc, argv);
     if (a.threads >= 0)
       cv::setNumThreads(a.threads);
     // Outputs are checked before anything is read or computed: none may be an input or another

@@ -13,189 +13,14 @@
 #include "dvs/core/recording/calibration.hpp"
 #include "dvs/core/sensors/axis_map.hpp"
 #include "dvs/core/sync/match_file.hpp"
+#include "dvs/tools/cli.hpp"
 #include "dvs/video/recording_sync.hpp"
+#include "options.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-
-constexpr const char* kHelp =
-    R"(dvs_sync - estimate a recording's gyro-to-video clock offset, rolling-shutter readout,
-gyro axis map (and, on request, focal length) from KLT features tracked between consecutive
-frames, and write them as a calibration file that dvs_run, dvs_train and dvs_eval read.
-
-usage: dvs_sync INPUT [options]
-
-INPUT is what dvs_run takes: a video (its log beside it), a .gcsv or dvs sensor file with the
-video beside it, or a recording folder (paper layout; phone capture with frames/). Existing
-calibration files are ignored: the fit starts from the log as it is.
-
-  --sensors PATH       the sensor log, when it is not found beside INPUT
-  --first N --last M   frames to track (indices into the recording; default 0 .. 150)
-  --shifts A:B         image sequences: file N <-> 0-based frame-log row N+s, s in A..B (-2:2)
-  --offset-range-ms R  coarse offset search within +-R ms (200)
-  --step-ms S          coarse step (1)
-  --readout-ms T       readout to start from / to use (default: the log's, else 20)
-  --fixed-readout      do not estimate the readout
-  --axes WHICH         proper (the 24 rotations, default), all (also the 24 reflections: one
-                       winning means a sign convention is wrong) or a Gyroflow orientation
-                       string (fixed), e.g. XYZ
-  --estimate-focal     fit the focal length too (needs rotation in the clip; panning is best)
-  --focal PX           the focal length to start from (default: the log's, else width / 1.27)
-  --camera-fov-deg D   alternatively: the camera's horizontal field of view
-  --trim F             fraction of smallest residuals in the cost (0.9)
-  --huber PX           Huber threshold in px (2)
-  --max-corners N      corners per frame (300)
-  --matches-in FILE    read correspondences (dvs-matches,1) instead of tracking
-  --matches-out FILE   write the tracked correspondences
-  -w, --write-calibration [FILE]
-                       write the result (default: STEM.calib.txt beside the video or log, or
-                       dvs.calib.txt in a recording folder); an existing file needs -y
-  -y, --overwrite      replace an existing calibration file
-  -h, --help           this text
-
-Output: median |gyro-predicted - tracked| in px before and after, the estimates, and one line
-per pairing hypothesis (image sequences). Exit status 2 on usage errors, 1 on failures.
-)";
-
-struct Args {
-  std::string input, sensors, matches_in, matches_out, axes = "proper", calibration_out;
-  bool write_calibration = false, overwrite = false, fixed_readout = false, estimate_focal = false;
-  long first = 0, last = -1;
-  int shift_lo = -2, shift_hi = 2;
-  double range_ms = 200, step_ms = 1, trim = 0.9, huber = 2;
-  std::optional<double> readout_ms, focal_px, fov_deg;
-  int max_corners = 300;
-};
-
-[[noreturn]] void usage_error(const std::string& msg) {
-  std::fprintf(stderr, "dvs_sync: %s (see --help)\n", msg.c_str());
-  std::exit(2);
-}
-
-double number(const std::string& flag, const std::string& v, double lo, double hi) {
-  char* end = nullptr;
-  const double d = std::strtod(v.c_str(), &end);
-  if (v.empty() || *end != '\0' || !std::isfinite(d)) {
-    usage_error(flag + " expects a number, got '" + v + "'");
-  }
-  if (d < lo || d > hi) {
-    usage_error(flag + " must be within [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                "], got " + v);
-  }
-  return d;
-}
-
-Args parse(int argc, char** argv) {
-  Args a;
-  for (int i = 1; i < argc; ++i) {
-    std::string f = argv[i];
-    std::string inline_value;
-    bool has_inline = false;
-    if (f.rfind("--", 0) == 0 && f.find('=') != std::string::npos) {
-      inline_value = f.substr(f.find('=') + 1);
-      f = f.substr(0, f.find('='));
-      has_inline = true;
-    }
-    if (f == "--help" || f == "-h") {
-      std::fputs(kHelp, stdout);
-      std::exit(0);
-    }
-    if (f == "--fixed-readout") {
-      a.fixed_readout = true;
-      continue;
-    }
-    if (f == "--estimate-focal") {
-      a.estimate_focal = true;
-      continue;
-    }
-    if (f == "-y" || f == "--overwrite") {
-      a.overwrite = true;
-      continue;
-    }
-    if (f == "-w" || f == "--write-calibration") {
-      a.write_calibration = true;
-      if (has_inline) {
-        a.calibration_out = inline_value;
-      } else if (i + 1 < argc && argv[i + 1][0] != '-' && !a.input.empty()) {
-        a.calibration_out = argv[++i];
-      }
-      continue;
-    }
-    if (f.empty() || f[0] != '-') {
-      if (!a.input.empty()) {
-        usage_error("more than one input: " + a.input + " and " + f);
-      }
-      a.input = f;
-      continue;
-    }
-    static const char* kKnown[] = {
-        "--sensors",     "--first",      "--last",           "--shifts",     "--offset-range-ms",
-        "--step-ms",     "--readout-ms", "--axes",           "--trim",       "--huber",
-        "--max-corners", "--focal",      "--camera-fov-deg", "--matches-in", "--matches-out"};
-    if (std::find_if(std::begin(kKnown), std::end(kKnown), [&](const char* k) { return f == k; }) ==
-        std::end(kKnown)) {
-      usage_error("unknown option " + f);
-    }
-    if (!has_inline && i + 1 >= argc) {
-      usage_error(f + " needs a value");
-    }
-    const std::string v = has_inline ? inline_value : argv[++i];
-    if (f == "--sensors") {
-      a.sensors = v;
-    } else if (f == "--first") {
-      a.first = std::lround(number(f, v, 0, 1e9));
-    } else if (f == "--last") {
-      a.last = std::lround(number(f, v, 1, 1e9));
-    } else if (f == "--shifts") {
-      const auto colon = v.find(':');
-      if (colon == std::string::npos) {
-        usage_error("--shifts expects A:B");
-      }
-      a.shift_lo = static_cast<int>(number(f, v.substr(0, colon), -1000, 1000));
-      a.shift_hi = static_cast<int>(number(f, v.substr(colon + 1), -1000, 1000));
-    } else if (f == "--offset-range-ms") {
-      a.range_ms = number(f, v, 0, 10000);
-    } else if (f == "--step-ms") {
-      a.step_ms = number(f, v, 0.01, 1000);
-    } else if (f == "--readout-ms") {
-      a.readout_ms = number(f, v, 0, 1000);
-    } else if (f == "--axes") {
-      a.axes = v;
-    } else if (f == "--trim") {
-      a.trim = number(f, v, 0.05, 1);
-    } else if (f == "--huber") {
-      a.huber = number(f, v, 0.01, 1000);
-    } else if (f == "--max-corners") {
-      a.max_corners = static_cast<int>(number(f, v, 4, 100000));
-    } else if (f == "--focal") {
-      a.focal_px = number(f, v, 1, 1e6);
-    } else if (f == "--camera-fov-deg") {
-      a.fov_deg = number(f, v, 1, 179);
-    } else if (f == "--matches-in") {
-      a.matches_in = v;
-    } else if (f == "--matches-out") {
-      a.matches_out = v;
-    }
-  }
-  if (a.input.empty()) {
-    usage_error("no input recording");
-  }
-  if (a.last >= 0 && a.last <= a.first) {
-    usage_error("--last must be greater than --first");
-  }
-  if (a.shift_hi < a.shift_lo) {
-    usage_error("--shifts A:B needs A <= B");
-  }
-  if (a.axes != "proper" && a.axes != "all") {
-    try {
-      dvs::core::camera_map_from_orientation(a.axes);
-    } catch (const std::invalid_argument& e) {
-      usage_error(std::string("--axes: ") + e.what());
-    }
-  }
-  return a;
-}
+using dvs::sync_tool::Args;
 
 dvs::core::TimeNs ms_to_ns(double ms) {
   return std::llround(ms * 1e6);
@@ -336,10 +161,8 @@ int run(const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
-    return run(parse(argc, argv));
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "dvs_sync: error: %s\n", e.what());
-    return 1;
-  }
+  Args a;
+  if (const auto status = dvs::sync_tool::parse_args(argc, argv, a))
+    return *status;
+  return dvs::tools::run_tool("dvs_sync", [&] { return run(a); });
 }

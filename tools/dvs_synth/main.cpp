@@ -1,15 +1,14 @@
 // dvs_synth: renders a shaky clip with exact ground truth (see PROFILES.md beside this file).
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <map>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <optional>
-#include <sstream>
 #include <string>
+#include <vector>
 
 #include "dvs/core/recording/recording.hpp"
 #include "dvs/core/sensors/gcsv.hpp"
@@ -17,91 +16,7 @@
 #include "dvs/core/smoothing/pose_path.hpp"
 #include "dvs/video/synth/synth_clip.hpp"
 #include "dvs/video/video_io.hpp"
-
-namespace {
-
-const char* kUsage = R"(usage: dvs_synth --out DIR [options]
-
-Renders a shaky clip of a photograph (a plane at infinity, and with --near-depth-m or the
-parallax profile a nearer textured board) with exact ground truth and writes, into DIR/NAME/:
-  NAME.mp4                  the video
-  NAME.gcsv                 gyro log, Gyroflow .gcsv v1.3 (time 0 = first frame)
-  NAME_frame.txt, NAME_gyro.txt, NAME_ois.txt   the paper's dataset layout (ois only with --ois)
-  intended.csv              true intended path, t_ns,qx,qy,qz,qw at every gyro sample time
-  intended_per_frame.csv    the same at each frame's centre time (a perfect stabilizer's output)
-  camera.csv                true real camera orientation at every gyro sample time
-  translation.csv           true camera centre, t_ns,x_m,y_m,z_m in the world frame of
-                            intended.csv (origin: the centre at the first gyro sample)
-  synth.json                every parameter, the intrinsics and the frame count
-
-options:
-  --profile NAME        still | walking | running | panning | driving | parallax   (walking)
-  --gyro-log PATH       take the motion from a real recording instead: anything dvs_run reads
-                        (a .gcsv, a dvs-sensors CSV, a paper-layout or phone-capture folder); its
-                        integrated physical gyro is the real camera and its offline Gaussian
-                        smoothing (sigma --intended-sigma s, 0.5) the truth
-  --gyro-calibration FILE  the recording's calibration (axes, clock), when not beside it
-  --intended-sigma S    see --gyro-log (0.5)
-  --name NAME           clip name (the profile name)
-  --seed N              random seed: every random choice derives from it (1)
-  --width W --height H  frame size (1920x1080)
-  --fps F               frame rate (30)
-  --duration S          seconds (10)
-  --width-over-focal R  W / f (1.27)
-  --readout-ms MS       rolling-shutter readout, top to bottom; 0 = global (25)
-  --exposure-ms MS      logged exposure (10)
-  --gyro-hz HZ          gyro rate (400)
-  --gyro-noise R        gyro white noise, rad/s standard deviation per sample (0.003)
-  --gyro-bias X,Y,Z     gyro bias, rad/s (0,0,0)
-  --ois                 simulate OIS (lens shift cancelling part of the shake) and log it
-  --ois-gain G          fraction of the shake's image motion cancelled (0.7)
-  --ois-max-px P        lens travel limit in pixels (2% of the width)
-  --ois-hz HZ           OIS log rate (200)
-  --scene PATH          photograph to use (the project's fixture)
-  --scene-fov-scale S   the photo spans S times the output's horizontal FOV (1.0)
-  --translation-scale S multiplies the profile's camera translation (1 for parallax, 0 for the
-                        other profiles; must be 0 with --gyro-log)
-  --near-depth-m D      depth in metres of a near textured board, 0 = none (2.5 for parallax,
-                        0 for the other profiles)
-  --near-extent E       the board covers E of the first view's width and height (0.75)
-  --near-scene PATH     the board's texture (the --scene photo mirrored and cropped)
-  --codec C             mp4v | h264 (mp4v)
-  --help
-)";
-
-[[noreturn]] void usage_error(const std::string& msg) {
-  std::cerr << "dvs_synth: " << msg << "\n(run dvs_synth --help for the options)\n";
-  std::exit(2);
-}
-
-double to_double(const std::string& key, const std::string& v) {
-  char* end = nullptr;
-  const double d = std::strtod(v.c_str(), &end);
-  if (v.empty() || *end != '\0')
-    usage_error(key + " expects a number, got '" + v + "'");
-  return d;
-}
-
-Eigen::Vector3d to_vec3(const std::string& key, const std::string& v) {
-  std::stringstream ss(v);
-  std::string a, b, c;
-  if (!std::getline(ss, a, ',') || !std::getline(ss, b, ',') || !std::getline(ss, c)) {
-    usage_error(key + " expects X,Y,Z, got '" + v + "'");
-  }
-  return {to_double(key, a), to_double(key, b), to_double(key, c)};
-}
-
-std::string json_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '"' || c == '\\')
-      o += '\\';
-    o += c;
-  }
-  return o;
-}
-
-}  // namespace
+#include "options.hpp"
 
 namespace {
 
@@ -128,135 +43,32 @@ dvs::core::smoothing::PosePath shifted(const dvs::core::smoothing::PosePath& p,
   return out;
 }
 
+// Every file a run writes into DIR/NAME, removed first so that a rerun leaves none from an
+// earlier one (NAME_ois.txt of an --ois run would otherwise be read as this clip's OIS).
+std::vector<std::filesystem::path> owned_files(const std::filesystem::path& dir,
+                                               const std::string& name) {
+  std::vector<std::filesystem::path> files;
+  for (const std::string& f :
+       {name + ".mp4", name + ".gcsv", name + "_frame.txt", name + "_gyro.txt", name + "_ois.txt",
+        std::string("intended.csv"), std::string("intended_per_frame.csv"),
+        std::string("camera.csv"), std::string("translation.csv"), std::string("synth.json")}) {
+    files.push_back(dir / f);
+  }
+  return files;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  using dvs::video::synth::SynthOptions;
-  SynthOptions o;
-  std::string out_dir, name, scene_path = DVS_DEFAULT_SCENE, codec = "mp4v", gyro_log,
-                             gyro_calibration, near_scene_path;
-  double intended_sigma = 0.5;
-  const std::map<std::string, int> takes_value = {{"--profile", 1},
-                                                  {"--name", 1},
-                                                  {"--seed", 1},
-                                                  {"--width", 1},
-                                                  {"--height", 1},
-                                                  {"--fps", 1},
-                                                  {"--duration", 1},
-                                                  {"--width-over-focal", 1},
-                                                  {"--readout-ms", 1},
-                                                  {"--exposure-ms", 1},
-                                                  {"--gyro-hz", 1},
-                                                  {"--gyro-noise", 1},
-                                                  {"--gyro-bias", 1},
-                                                  {"--ois", 0},
-                                                  {"--ois-gain", 1},
-                                                  {"--ois-max-px", 1},
-                                                  {"--ois-hz", 1},
-                                                  {"--scene", 1},
-                                                  {"--scene-fov-scale", 1},
-                                                  {"--codec", 1},
-                                                  {"--out", 1},
-                                                  {"--help", 0},
-                                                  {"--gyro-log", 1},
-                                                  {"--gyro-calibration", 1},
-                                                  {"--intended-sigma", 1},
-                                                  {"--translation-scale", 1},
-                                                  {"--near-depth-m", 1},
-                                                  {"--near-extent", 1},
-                                                  {"--near-scene", 1}};
-  for (int i = 1; i < argc; ++i) {
-    const std::string key = argv[i];
-    const auto it = takes_value.find(key);
-    if (it == takes_value.end())
-      usage_error("unknown option '" + key + "'");
-    std::string v;
-    if (it->second) {
-      if (i + 1 >= argc)
-        usage_error(key + " needs a value");
-      v = argv[++i];
-    }
-    if (key == "--help") {
-      std::cout << kUsage;
-      return 0;
-    } else if (key == "--profile") {
-      o.profile = v;
-    } else if (key == "--name") {
-      name = v;
-    } else if (key == "--seed") {
-      o.seed = static_cast<std::uint64_t>(to_double(key, v));
-    } else if (key == "--width") {
-      o.width = static_cast<int>(to_double(key, v));
-    } else if (key == "--height") {
-      o.height = static_cast<int>(to_double(key, v));
-    } else if (key == "--fps") {
-      o.fps = to_double(key, v);
-    } else if (key == "--duration") {
-      o.duration_s = to_double(key, v);
-    } else if (key == "--width-over-focal") {
-      o.width_over_focal = to_double(key, v);
-    } else if (key == "--readout-ms") {
-      o.readout_ms = to_double(key, v);
-    } else if (key == "--exposure-ms") {
-      o.exposure_ms = to_double(key, v);
-    } else if (key == "--gyro-hz") {
-      o.gyro_hz = to_double(key, v);
-    } else if (key == "--gyro-noise") {
-      o.gyro_noise_rad_s = to_double(key, v);
-    } else if (key == "--gyro-bias") {
-      o.gyro_bias_rad_s = to_vec3(key, v);
-    } else if (key == "--ois") {
-      o.ois = true;
-    } else if (key == "--ois-gain") {
-      o.ois_gain = to_double(key, v);
-    } else if (key == "--ois-max-px") {
-      o.ois_max_px = to_double(key, v);
-    } else if (key == "--ois-hz") {
-      o.ois_hz = to_double(key, v);
-    } else if (key == "--scene") {
-      scene_path = v;
-    } else if (key == "--scene-fov-scale") {
-      o.scene_fov_scale = to_double(key, v);
-    } else if (key == "--codec") {
-      codec = v;
-    } else if (key == "--gyro-log") {
-      gyro_log = v;
-    } else if (key == "--gyro-calibration") {
-      gyro_calibration = v;
-    } else if (key == "--intended-sigma") {
-      intended_sigma = to_double(key, v);
-    } else if (key == "--translation-scale") {
-      o.translation_scale = to_double(key, v);
-      if (!(*o.translation_scale >= 0.0))
-        usage_error("--translation-scale must be >= 0, got '" + v + "'");
-    } else if (key == "--near-depth-m") {
-      o.near_depth_m = to_double(key, v);
-      if (!(*o.near_depth_m >= 0.0))
-        usage_error("--near-depth-m must be >= 0 metres (0 = no near plane), got '" + v + "'");
-    } else if (key == "--near-extent") {
-      o.near_extent = to_double(key, v);
-      if (!(o.near_extent > 0.0 && o.near_extent <= 3.0))
-        usage_error("--near-extent must be in (0, 3], got '" + v + "'");
-    } else if (key == "--near-scene") {
-      near_scene_path = v;
-    } else if (key == "--out") {
-      out_dir = v;
-    }
-  }
-  if (out_dir.empty())
-    usage_error("--out DIR is required");
-  if (!gyro_log.empty() && o.translation_scale.value_or(0.0) != 0.0)
-    usage_error("--translation-scale must be 0 with --gyro-log (a gyro log holds no translation)");
-  if (name.empty()) {
-    name = gyro_log.empty() ? o.profile : "recorded";
-  }
-  for (const char* word : {"frame", "gyro", "ois"}) {
-    // The paper layout's reader finds its files by these words.
-    if (name.find(word) != std::string::npos) {
-      usage_error("--name must not contain '" + std::string(word) +
-                  "': the dataset reader finds its files by that word");
-    }
-  }
+  dvs::synth_tool::Args args;
+  if (const auto status = dvs::synth_tool::parse_args(argc, argv, args))
+    return *status;
+  dvs::video::synth::SynthOptions& o = args.synth;
+  const std::string& name = args.name;
+  const std::string& scene_path = args.scene_path;
+  const std::string& near_scene_path = args.near_scene_path;
+  const std::string& gyro_log = args.gyro_log;
+  const double intended_sigma = args.intended_sigma;
   try {
     const auto start = std::chrono::steady_clock::now();
     const cv::Mat scene = cv::imread(scene_path, cv::IMREAD_COLOR);
@@ -277,7 +89,7 @@ int main(int argc, char** argv) {
       // Any recording dvs reads, through the one loader (a calibration beside it, or named,
       // gives its axes and clock); only its physical gyro rates are used.
       dvs::core::RecordingHints hints;
-      hints.calibration = gyro_calibration;
+      hints.calibration = args.gyro_calibration;
       if (dvs::core::detect_format(gyro_log) == dvs::core::RecordingFormat::kGcsv) {
         hints.video_frame_times_ns = {0};  // a .gcsv needs frame times; none are used here
       }
@@ -292,11 +104,14 @@ int main(int argc, char** argv) {
       o.profile = "gyro-log:" + gyro_log;
     }
     dvs::video::synth::SynthClip& clip = *made;
-    const std::filesystem::path dir = std::filesystem::path(out_dir) / name;
+    const std::filesystem::path dir = std::filesystem::path(args.out_dir) / name;
     std::filesystem::create_directories(dir);
+    for (const auto& f : owned_files(dir, name)) {
+      std::filesystem::remove(f);
+    }
 
     dvs::video::VideoWriter writer(dir / (name + ".mp4"), {o.width, o.height}, o.fps,
-                                   dvs::video::parse_codec(codec));
+                                   dvs::video::parse_codec(args.codec));
     cv::Mat frame;
     double render_s = 0.0;
     for (int k = 0; k < clip.frame_count(); ++k) {
@@ -340,42 +155,52 @@ int main(int argc, char** argv) {
         throw std::runtime_error((dir / "translation.csv").string() + ": write failed");
       }
     }
-    std::ostringstream near_json;
+    using json = nlohmann::ordered_json;
+    json near = nullptr;
     if (const auto& np = clip.near_plane()) {
-      near_json << "{\"depth_m\": " << np->depth_m << ", \"normal\": [0, 0, 1]"
-                << ", \"half_width_m\": " << np->half_width_m
-                << ", \"half_height_m\": " << np->half_height_m << ", \"extent\": " << o.near_extent
-                << ", \"covers\": \"centred board, this fraction of the first view's width and "
-                   "height\""
-                << ", \"texture\": \""
-                << json_escape(near_scene_path.empty()
-                                   ? "the scene mirrored left-right, central 80% crop"
-                                   : near_scene_path)
-                << "\", \"texture_width\": " << np->texture_size.width
-                << ", \"texture_height\": " << np->texture_size.height << "}";
-    } else {
-      near_json << "null";
+      near = {
+          {"depth_m", np->depth_m},
+          {"normal", {0, 0, 1}},
+          {"half_width_m", np->half_width_m},
+          {"half_height_m", np->half_height_m},
+          {"extent", o.near_extent},
+          {"covers", "centred board, this fraction of the first view's width and height"},
+          {"texture", near_scene_path.empty() ? "the scene mirrored left-right, central 80% crop"
+                                              : near_scene_path},
+          {"texture_width", np->texture_size.width},
+          {"texture_height", np->texture_size.height}};
     }
-
     const auto& k = clip.intrinsics();
+    const json meta = {
+        {"profile", o.profile},
+        {"seed", o.seed},
+        {"width", o.width},
+        {"height", o.height},
+        {"fps", o.fps},
+        {"frames", clip.frame_count()},
+        {"duration_s", o.duration_s},
+        {"fx", k.fx},
+        {"fy", k.fy},
+        {"cx", k.cx},
+        {"cy", k.cy},
+        {"readout_ms", o.readout_ms},
+        {"exposure_ms", o.exposure_ms},
+        {"gyro_hz", o.gyro_hz},
+        {"gyro_noise_rad_s", o.gyro_noise_rad_s},
+        {"gyro_bias_rad_s", {o.gyro_bias_rad_s.x(), o.gyro_bias_rad_s.y(), o.gyro_bias_rad_s.z()}},
+        {"ois", o.ois},
+        {"ois_gain", o.ois_gain},
+        {"translation_scale", clip.translation_scale()},
+        {"near_plane", near},
+        {"first_frame_ns", log.frames.front().t_start_ns},
+        {"clock", "every file: time 0 = the first frame's start (the .gcsv's and the video's)"},
+        {"scene", scene_path},
+        {"codec", writer.fourcc()}};
     std::ofstream js(dir / "synth.json");
-    js << "{\n  \"profile\": \"" << json_escape(o.profile) << "\",\n  \"seed\": " << o.seed
-       << ",\n  \"width\": " << o.width << ",\n  \"height\": " << o.height
-       << ",\n  \"fps\": " << o.fps << ",\n  \"frames\": " << clip.frame_count()
-       << ",\n  \"duration_s\": " << o.duration_s << ",\n  \"fx\": " << k.fx
-       << ",\n  \"fy\": " << k.fy << ",\n  \"cx\": " << k.cx << ",\n  \"cy\": " << k.cy
-       << ",\n  \"readout_ms\": " << o.readout_ms << ",\n  \"exposure_ms\": " << o.exposure_ms
-       << ",\n  \"gyro_hz\": " << o.gyro_hz << ",\n  \"gyro_noise_rad_s\": " << o.gyro_noise_rad_s
-       << ",\n  \"gyro_bias_rad_s\": [" << o.gyro_bias_rad_s.x() << ", " << o.gyro_bias_rad_s.y()
-       << ", " << o.gyro_bias_rad_s.z() << "],\n  \"ois\": " << (o.ois ? "true" : "false")
-       << ",\n  \"ois_gain\": " << o.ois_gain
-       << ",\n  \"translation_scale\": " << clip.translation_scale()
-       << ",\n  \"near_plane\": " << near_json.str()
-       << ",\n  \"first_frame_ns\": " << log.frames.front().t_start_ns
-       << ",\n  \"clock\": \"every file: time 0 = the first frame's start (the .gcsv's and the "
-          "video's)\""
-       << ",\n  \"scene\": \"" << json_escape(scene_path) << "\",\n  \"codec\": \""
-       << writer.fourcc() << "\"\n}\n";
+    js << meta.dump(2) << "\n";
+    if (!js) {
+      throw std::runtime_error((dir / "synth.json").string() + ": write failed");
+    }
     const double total =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::printf(

@@ -33,15 +33,6 @@ void report_warnings(const core::Recording& r) {
   }
 }
 
-std::string file_stamp(const std::string& path) {
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(path, ec);
-  const auto time = std::filesystem::last_write_time(path, ec).time_since_epoch().count();
-  std::string s = path;
-  s.append(":").append(std::to_string(size)).append(":").append(std::to_string(time));
-  return s;
-}
-
 VideoFlowOptions video_options(const FlowSettings& flow) {
   VideoFlowOptions o;
   o.w = flow.w;
@@ -96,17 +87,21 @@ TrainSequence load_paper_folder(const std::string& folder, const FlowSettings& f
   }
   std::string key = "paper|" + std::to_string(flow.w) + "x" + std::to_string(flow.h);
   for (std::size_t i = 0; i < ds.flow_forward.size(); ++i) {
-    key.append("|").append(file_stamp(ds.flow_forward[i]));
-    key.append("|").append(file_stamp(ds.flow_backward[i]));
+    key.append("|").append(input_identity(ds.flow_forward[i]));
+    key.append("|").append(input_identity(ds.flow_backward[i]));
   }
   const std::string cache =
       flow.cache_dir.empty() ? std::string() : flow_cache_path(flow.cache_dir, key);
   if (!cache.empty()) {
-    if (auto cached = read_flow_cache(cache, key)) {
+    std::string problem;
+    if (auto cached = read_flow_cache(cache, key, &problem)) {
       seq.flows = std::move(*cached);
       seq.flow_w = flow.w;
       seq.flow_h = flow.h;
       return seq;
+    }
+    if (!problem.empty()) {
+      std::cerr << "dvs_train: warning: flow cache " << problem << "; recomputing it\n";
     }
   }
   // flo file i is the pair (frame i, frame i+1): it belongs to step k = i + 1.

@@ -6,12 +6,15 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "data_sources.hpp"
@@ -20,9 +23,10 @@
 #include "dvs/core/training/trainer.hpp"
 #include "dvs/engine/io/weights_file.hpp"
 #include "dvs/engine/nn/init.hpp"
-#include "dvs/video/optical_flow.hpp"
+#include "dvs/tools/cli.hpp"
 #include "evaluate.hpp"
 #include "loss_plot.hpp"
+#include "options.hpp"
 
 namespace {
 
@@ -30,297 +34,8 @@ using namespace dvs;
 using core::training::ClipRef;
 using core::training::TrainSequence;
 
-constexpr const char* kHelp =
-    R"(dvs_train - train the dvs stabilization network from scratch (unsupervised)
-
-Data (any mix, each may repeat):
-  --paper DIR          a folder in the paper's dataset layout (dvs_synth writes it); flows from
-                       its flo/ and flo_back/ when present, else computed from its video
-                       (DIR/*.mp4) as dvs_run computes them; the video's frame count must match
-                       the frame log
-  --phone DIR          a phone capture (gyro.txt + framestamp.txt), sensor-only, every logged
-                       frame; its axes and clock offset come from its calibration
-  --calibration FILE   the calibration (dvs_sync writes it) of the --phone, --gcsv or --paper
-                       just before it (default: STEM.calib.txt / dvs.calib.txt beside it)
-  --focal PX           focal length (video pixels) of --gcsv recordings whose log has none
-                       (default: width / 1.27, with a warning)
-  --gcsv FILE          a Gyroflow .gcsv with its video beside it (STEM.mp4/.mov/.mkv/.avi):
-                       frames at the video's rate, flows computed from it; without a video,
-                       frames at --gcsv-fps (default 30) and sensor-only
-  --video FILE         the video of the --gcsv just before it (instead of the one beside it)
-  --synthetic N        N built-in synthetic sequences with exact rotation flows (smoke runs)
-
-Model:
-  --flow-size WxH      flow input of the network (default 120x68; the reference is 480x270)
-  --sensor-only        no flow input (the stage-2 model: zero flow code)
-  --lstm-hidden A,B    LSTM sizes (default 512,512)   --fc-hidden N (default 256)
-  --code N             flow code width (default 64)
-
-Training:
-  --stages A,B,C       updates in stages 1, 2, 3 (default 300,150,0); stage 3 needs flows
-  --batch N (16)  --clip N (50)  --threads N (2)  --lr X (1e-4, halved half-way)
-  --wd X (1e-4, Adam L2)  --perturb-deg X (6)  --clip-grad X (0 = off)  --seed N (1)
-  --centring X         weight of the centring loss (pull toward the Gaussian-weighted mean of
-                       the real poses in the window) added in stages 2 and 3 (0: the reference,
-                       which is blind there to a constant offset from the real camera)
-  --centring-sigma S   its Gaussian sigma in steps (2.5)
-  --flow-weight X      weight of the optical-flow loss in stage 3 (0.1, the reference's)
-  --c1-weight X        weight of the C1 smoothness loss in every stage (10, the reference's)
-  --c2-weight X        weight of the C2 smoothness loss in every stage (200, the reference's)
-  --protrusion-inset X  the protrusion loss's corners sit at X and 1 - X of the frame (0.08)
-  --protrusion-margin X  and must stay in [X, 1 - X] after the warp (0.04): the reference's pair
-                       allows about 4 % of the frame; a crop of zoom Z allows 0.5 - 0.5/Z
-  --stride N           clip start stride in frames (default 5)
-
-Output:
-  --out FILE           final weights (default dvs_weights.dvsw)
-  --log FILE           CSV log, one row per update (default <out>.csv)
-  --plot FILE          PNG of the loss curves (default <out>.png)
-  --checkpoint FILE    checkpoint path (default <out>.ckpt); written every --checkpoint-every
-                       N updates (default 50) and at the end
-  --max-updates N      stop after N updates in this run (checkpointed; --resume continues)
-  --resume FILE        continue from a checkpoint (weights, Adam moments from FILE.adam,
-                       schedule)
-  --flow-cache DIR     cache of shrunk flows (default .dvs_flow_cache); video flows are keyed by
-                       the video's stamp, --flow-size, --flow-preset, --flow-width and the OIS
-  --flow-preset P      DIS preset for flows from videos: ultrafast, fast, medium (default
-                       ultrafast, as dvs_run)
-  --flow-width N       DIS working width for flows from videos (default 480, as dvs_run)
-  --evaluate FILE       no training: path quality of weights FILE on the data (truth from a
-                       paper folder's intended_per_frame.csv, as dvs_synth writes)
-  --soft-threshold X   inference soft threshold: stored in the trained weights for dvs_run
-                       (default 0.0006, the reference's); with --evaluate it overrides the file's
-  --help
-)";
-
-struct Args {
-  std::vector<std::string> paper, phone, gcsv;
-  std::vector<std::string> gcsv_video;  // one per --gcsv; empty: the video beside it, if any
-  std::map<std::string, std::string> calibration;  // data path -> its --calibration
-  std::string last_data;
-  std::optional<double> focal_px;
-  std::string flow_preset = "ultrafast";
-  int flow_width = 480;
-  double gcsv_fps = 30.0;
-  int synthetic = 0;
-  int flow_w = 120, flow_h = 68;
-  bool sensor_only = false;
-  std::vector<int> lstm_hidden{512, 512};
-  int fc_hidden = 256, code = 64;
-  std::vector<int> stages{300, 150, 0};
-  int batch = 16, clip = 50, threads = 2, stride = 5;
-  double lr = 1e-4, wd = 1e-4, perturb = 6.0, clip_grad = 0.0, centring = 0.0, centring_sigma = 2.5,
-         flow_weight = core::training::TrainerOptions{}.flow_weight,
-         c1_weight = core::training::TrainerOptions{}.c1_weight,
-         c2_weight = core::training::TrainerOptions{}.c2_weight,
-         protrusion_inset = core::losses::ProtrusionOptions{}.inset,
-         protrusion_margin = core::losses::ProtrusionOptions{}.margin;
-  std::uint64_t seed = 1;
-  std::string out = "dvs_weights.dvsw", log, plot, checkpoint, resume,
-              flow_cache = ".dvs_flow_cache";
-  int checkpoint_every = 50;
-  std::string evaluate;
-  std::optional<double> soft_threshold;
-  long max_updates = -1;
-};
-
-[[noreturn]] void usage_error(const std::string& msg) {
-  throw std::invalid_argument(msg + " (see dvs_train --help)");
-}
-
-std::vector<int> int_list(const std::string& opt, const std::string& text) {
-  std::vector<int> out;
-  std::stringstream ss(text);
-  std::string part;
-  while (std::getline(ss, part, ',')) {
-    char* end = nullptr;
-    const long v = std::strtol(part.c_str(), &end, 10);
-    if (part.empty() || *end != '\0' || v < 0 || v > 100'000'000) {
-      usage_error(opt + ": expected a comma-separated list of non-negative integers, got '" + text +
-                  "'");
-    }
-    out.push_back(static_cast<int>(v));
-  }
-  return out;
-}
-
-double number(const std::string& opt, const std::string& text) {
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || !std::isfinite(v)) {
-    usage_error(opt + ": expected a number, got '" + text + "'");
-  }
-  return v;
-}
-
-int positive(const std::string& opt, const std::string& text) {
-  const double v = number(opt, text);
-  if (v < 1 || v > 1e8 || v != std::floor(v)) {
-    usage_error(opt + ": expected a positive integer, got '" + text + "'");
-  }
-  return static_cast<int>(v);
-}
-
-Args parse(int argc, char** argv) {
-  Args a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string opt = argv[i];
-    if (opt == "--help" || opt == "-h") {
-      std::cout << kHelp;
-      std::exit(0);
-    }
-    if (opt == "--sensor-only") {
-      a.sensor_only = true;
-      continue;
-    }
-    if (i + 1 >= argc) {
-      usage_error("unknown option or missing value: " + opt);
-    }
-    const std::string v = argv[++i];
-    if (opt == "--paper") {
-      a.paper.push_back(v);
-      a.last_data = v;
-    } else if (opt == "--phone") {
-      a.phone.push_back(v);
-      a.last_data = v;
-    } else if (opt == "--gcsv") {
-      a.gcsv.push_back(v);
-      a.gcsv_video.emplace_back();
-      a.last_data = v;
-    } else if (opt == "--calibration") {
-      if (a.last_data.empty() || a.calibration.count(a.last_data)) {
-        usage_error("--calibration " + v +
-                    ": pairs with the --paper, --phone or --gcsv just before it, and there is "
-                    "none without one");
-      }
-      if (!std::filesystem::is_regular_file(v)) {
-        usage_error("--calibration " + v + ": no such file");
-      }
-      a.calibration[a.last_data] = v;
-    } else if (opt == "--focal") {
-      a.focal_px = number(opt, v);
-      if (!(*a.focal_px >= 1.0 && *a.focal_px <= 1e6)) {
-        usage_error("--focal must be in [1, 1e6] px, got " + v);
-      }
-    } else if (opt == "--video") {
-      if (a.gcsv.empty() || !a.gcsv_video.back().empty()) {
-        usage_error("--video " + v + ": pairs with the --gcsv just before it, and there is none " +
-                    "without a video");
-      }
-      if (!std::filesystem::is_regular_file(v)) {
-        usage_error("--video " + v + ": no such file");
-      }
-      a.gcsv_video.back() = v;
-    } else if (opt == "--flow-preset") {
-      dvs::video::parse_flow_preset(v);  // rejects an unknown name here
-      a.flow_preset = v;
-    } else if (opt == "--flow-width") {
-      a.flow_width = positive(opt, v);
-    } else if (opt == "--gcsv-fps") {
-      a.gcsv_fps = number(opt, v);
-    } else if (opt == "--synthetic") {
-      a.synthetic = positive(opt, v);
-    } else if (opt == "--flow-size") {
-      const auto x = v.find('x');
-      if (x == std::string::npos) {
-        usage_error("--flow-size: expected WxH, got '" + v + "'");
-      }
-      a.flow_w = positive(opt, v.substr(0, x));
-      a.flow_h = positive(opt, v.substr(x + 1));
-    } else if (opt == "--lstm-hidden") {
-      a.lstm_hidden = int_list(opt, v);
-    } else if (opt == "--fc-hidden") {
-      a.fc_hidden = positive(opt, v);
-    } else if (opt == "--code") {
-      a.code = positive(opt, v);
-    } else if (opt == "--stages") {
-      a.stages = int_list(opt, v);
-      if (a.stages.size() != 3) {
-        usage_error("--stages: expected three counts A,B,C");
-      }
-    } else if (opt == "--batch") {
-      a.batch = positive(opt, v);
-    } else if (opt == "--clip") {
-      a.clip = positive(opt, v);
-    } else if (opt == "--threads") {
-      a.threads = positive(opt, v);
-    } else if (opt == "--stride") {
-      a.stride = positive(opt, v);
-    } else if (opt == "--lr") {
-      a.lr = number(opt, v);
-    } else if (opt == "--wd") {
-      a.wd = number(opt, v);
-    } else if (opt == "--centring") {
-      a.centring = number(opt, v);
-      if (a.centring < 0.0) {
-        usage_error("--centring: expected a weight >= 0, got '" + v + "'");
-      }
-    } else if (opt == "--flow-weight") {
-      a.flow_weight = number(opt, v);
-      if (a.flow_weight < 0.0) {
-        usage_error("--flow-weight: expected a weight >= 0, got '" + v + "'");
-      }
-    } else if (opt == "--c1-weight" || opt == "--c2-weight") {
-      const double w = number(opt, v);
-      if (w < 0.0) {
-        usage_error(opt + ": expected a weight >= 0, got '" + v + "'");
-      }
-      (opt == "--c1-weight" ? a.c1_weight : a.c2_weight) = w;
-    } else if (opt == "--protrusion-inset" || opt == "--protrusion-margin") {
-      const double x = number(opt, v);
-      if (!(x >= 0.0 && x < 0.5)) {
-        usage_error(opt + ": expected a fraction of the frame in [0, 0.5), got '" + v + "'");
-      }
-      (opt == "--protrusion-inset" ? a.protrusion_inset : a.protrusion_margin) = x;
-    } else if (opt == "--centring-sigma") {
-      a.centring_sigma = number(opt, v);
-      if (!(a.centring_sigma > 0.0)) {
-        usage_error("--centring-sigma: expected a positive number of steps, got '" + v + "'");
-      }
-    } else if (opt == "--perturb-deg") {
-      a.perturb = number(opt, v);
-    } else if (opt == "--clip-grad") {
-      a.clip_grad = number(opt, v);
-    } else if (opt == "--seed") {
-      a.seed = static_cast<std::uint64_t>(number(opt, v));
-    } else if (opt == "--out") {
-      a.out = v;
-    } else if (opt == "--log") {
-      a.log = v;
-    } else if (opt == "--plot") {
-      a.plot = v;
-    } else if (opt == "--checkpoint") {
-      a.checkpoint = v;
-    } else if (opt == "--checkpoint-every") {
-      a.checkpoint_every = positive(opt, v);
-    } else if (opt == "--resume") {
-      a.resume = v;
-    } else if (opt == "--max-updates") {
-      a.max_updates = positive(opt, v);
-    } else if (opt == "--evaluate") {
-      a.evaluate = v;
-    } else if (opt == "--soft-threshold") {
-      a.soft_threshold = number(opt, v);
-      if (*a.soft_threshold < 0.0 || *a.soft_threshold > 0.1) {
-        usage_error("--soft-threshold: expected a number in [0, 0.1], got '" + v + "'");
-      }
-    } else if (opt == "--flow-cache") {
-      a.flow_cache = v;
-    } else {
-      usage_error("unknown option " + opt);
-    }
-  }
-  if (a.log.empty())
-    a.log = a.out + ".csv";
-  if (a.plot.empty())
-    a.plot = a.out + ".png";
-  if (a.checkpoint.empty())
-    a.checkpoint = a.out + ".ckpt";
-  if (a.paper.empty() && a.phone.empty() && a.gcsv.empty() && a.synthetic == 0) {
-    usage_error("no training data: give --paper, --phone, --gcsv or --synthetic");
-  }
-  return a;
-}
+using tools::UsageError;
+using train_tool::Args;
 
 std::string fmt(double v) {
   char b[32];
@@ -328,8 +43,67 @@ std::string fmt(double v) {
   return b;
 }
 
-int run(int argc, char** argv) {
-  const Args a = parse(argc, argv);
+// A resumed run continues the checkpoint's schedule: each train.* value it stored replaces the
+// option's default; an option given with another value is refused (it would change the run
+// half-way: the learning-rate halving, the stage boundaries, the batches drawn).
+void adopt_schedule(const engine::io::WeightFile& checkpoint, const std::string& path, Args& a) {
+  const auto& h = checkpoint.header;
+  const auto adopt = [&](const char* key, const char* option, const std::string& current,
+                         const std::function<void(const std::string&)>& set) {
+    const auto it = h.find(key);
+    if (it == h.end()) {
+      return;
+    }
+    if (a.given.count(option) && current != it->second) {
+      throw UsageError(std::string(option) + " " + current + " differs from the checkpoint's " +
+                       it->second + " (" + path +
+                       "): a resumed run continues the checkpoint's schedule; drop " + option);
+    }
+    try {
+      set(it->second);
+    } catch (const std::exception&) {
+      throw std::runtime_error(path + ": bad " + key + " '" + it->second + "'");
+    }
+  };
+  const auto whole = [](auto& field) {
+    return [&field](const std::string& v) {
+      field = static_cast<std::remove_reference_t<decltype(field)>>(std::stoull(v));
+    };
+  };
+  const auto real = [](double& field) {
+    return [&field](const std::string& v) { field = std::stod(v); };
+  };
+  const std::string stages = std::to_string(a.stages[0]) + "," + std::to_string(a.stages[1]) + "," +
+                             std::to_string(a.stages[2]);
+  adopt("train.stages", "--stages", stages, [&](const std::string& v) {
+    std::vector<int> parsed;
+    std::stringstream ss(v);
+    std::string part;
+    while (std::getline(ss, part, ',')) {
+      parsed.push_back(std::stoi(part));
+    }
+    if (parsed.size() != 3 || parsed[0] < 0 || parsed[1] < 0 || parsed[2] < 0) {
+      throw std::invalid_argument(v);
+    }
+    a.stages = parsed;
+  });
+  adopt("train.batch", "--batch", std::to_string(a.batch), whole(a.batch));
+  adopt("train.clip", "--clip", std::to_string(a.clip), whole(a.clip));
+  adopt("train.seed", "--seed", std::to_string(a.seed), whole(a.seed));
+  adopt("train.lr", "--lr", fmt(a.lr), real(a.lr));
+  adopt("train.wd", "--wd", fmt(a.wd), real(a.wd));
+  adopt("train.centring", "--centring", fmt(a.centring), real(a.centring));
+  adopt("train.centring_sigma", "--centring-sigma", fmt(a.centring_sigma), real(a.centring_sigma));
+  adopt("train.flow_weight", "--flow-weight", fmt(a.flow_weight), real(a.flow_weight));
+  adopt("train.c1_weight", "--c1-weight", fmt(a.c1_weight), real(a.c1_weight));
+  adopt("train.c2_weight", "--c2-weight", fmt(a.c2_weight), real(a.c2_weight));
+  adopt("train.protrusion_inset", "--protrusion-inset", fmt(a.protrusion_inset),
+        real(a.protrusion_inset));
+  adopt("train.protrusion_margin", "--protrusion-margin", fmt(a.protrusion_margin),
+        real(a.protrusion_margin));
+}
+
+int run(Args a) {
   const auto t_start = std::chrono::steady_clock::now();
 
   // Model shape: from the checkpoint when resuming, else from the options.
@@ -344,6 +118,7 @@ int run(int argc, char** argv) {
   std::optional<engine::io::WeightFile> resumed;
   if (!a.resume.empty()) {
     resumed = engine::io::load_weights(a.resume);
+    adopt_schedule(*resumed, a.resume, a);
     config = engine::nn::NetworkConfig::from_map(resumed->header);
     to.model = core::model::model_options_from_header(resumed->header);
     if (a.soft_threshold) {
@@ -586,10 +361,8 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {
-    std::cerr << "dvs_train: " << e.what() << "\n";
-    return 1;
-  }
+  Args a;
+  if (const auto status = train_tool::parse_args(argc, argv, a))
+    return *status;
+  return tools::run_tool("dvs_train", [&] { return run(std::move(a)); });
 }

@@ -22,13 +22,6 @@ double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-std::string file_stamp(const std::string& path) {
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(path, ec);
-  const auto time = std::filesystem::last_write_time(path, ec).time_since_epoch().count();
-  return path + ":" + std::to_string(size) + ":" + std::to_string(time);
-}
-
 // FNV-1a over the values that shape the flows besides the video: frame row times and OIS.
 class Hasher {
  public:
@@ -81,12 +74,13 @@ VideoFlowResult video_flow_inputs(const std::string& video, const core::SensorLo
   const auto t0 = Clock::now();
   const std::string key = "video|" + std::to_string(options.w) + "x" + std::to_string(options.h) +
                           "|dis:" + options.preset + ":" + std::to_string(options.dis_width) + "|" +
-                          file_stamp(video) + "|" + timing_and_ois_key(log);
+                          input_identity(video) + "|" + timing_and_ois_key(log);
   const std::string cache =
       options.cache_dir.empty() ? std::string() : flow_cache_path(options.cache_dir, key);
   VideoFlowResult r;
   if (!cache.empty()) {
-    if (auto cached = read_flow_cache(cache, key)) {
+    std::string problem;
+    if (auto cached = read_flow_cache(cache, key, &problem)) {
       r.flows = std::move(*cached);
       r.cache_hit = true;
       r.seconds = since(t0);
@@ -95,6 +89,9 @@ VideoFlowResult video_flow_inputs(const std::string& video, const core::SensorLo
                   << " frames read in " << r.seconds << " s\n";
       }
       return r;
+    }
+    if (!problem.empty()) {
+      std::cerr << "dvs_train: warning: flow cache " << problem << "; recomputing it\n";
     }
   }
   video::VideoReader reader(video);

@@ -26,7 +26,7 @@ struct VideoFlowResult {
 
 // `log` times the video's frames (its frame count must equal the video's: a clear error names
 // both otherwise) and gives the OIS that is removed from the flows (scaled by its intrinsics to
-// the video's size). The cache key holds the video's path, size and time stamp, the flow size,
+// the video's size). The cache key holds the video's identity (input_identity), the flow size,
 // the DIS preset and width, and a hash of the frame timings and OIS samples.
 VideoFlowResult video_flow_inputs(const std::string& video, const core::SensorLog& log,
                                   const VideoFlowOptions& options);

@@ -3,6 +3,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 #include <stdexcept>
@@ -100,17 +101,63 @@ core::Calibration RecordingSyncResult::calibration(const std::string& source) co
   return c;
 }
 
+namespace {
+
+// Frames the gyro does not reach give a meaningless fit: the frames to track must lie inside
+// the log (as logged, before any offset), else the error names the frames it does cover.
+void check_gyro_covers(const core::Recording& rec, long first, long last) {
+  const auto& f = rec.log.frames;
+  const core::TimeNs g0 = rec.log.gyro.front().t_ns, g1 = rec.log.gyro.back().t_ns;
+  const auto inside = [&](long k) {
+    const auto& t = f[static_cast<std::size_t>(k)];
+    return t.t_start_ns >= g0 && t.t_start_ns + std::abs(t.readout_ns) <= g1;
+  };
+  if (inside(first) && inside(last)) {
+    return;
+  }
+  long lo = 0;
+  while (lo < static_cast<long>(f.size()) && !inside(lo)) {
+    ++lo;
+  }
+  long hi = static_cast<long>(f.size()) - 1;
+  while (hi >= lo && !inside(hi)) {
+    --hi;
+  }
+  char span[160];
+  std::snprintf(span, sizeof span,
+                "frames %ld..%ld (%.3f .. %.3f s) reach outside the gyro log "
+                "(%.3f .. %.3f s)",
+                first, last,
+                static_cast<double>(f[static_cast<std::size_t>(first)].t_start_ns) / 1e9,
+                static_cast<double>(f[static_cast<std::size_t>(last)].t_start_ns) / 1e9,
+                static_cast<double>(g0) / 1e9, static_cast<double>(g1) / 1e9);
+  throw std::invalid_argument(rec.sensor_path + ": " + span +
+                              (hi > lo
+                                   ? "; it covers frames " + std::to_string(lo) + ".." +
+                                         std::to_string(hi) + ": choose --first/--last inside them"
+                                   : std::string("; it covers no two frames")));
+}
+
+}  // namespace
+
 RecordingSyncResult sync_recording(const VideoRecording& vr, const RecordingSyncOptions& o) {
   const core::Recording& rec = vr.recording;
   RecordingSyncResult out;
   out.image_sequence = !rec.frame_numbers.empty() && !rec.frame_table.empty();
   const long frames = static_cast<long>(rec.log.frames.size());
-  const long first = std::clamp<long>(o.first, 0, std::max<long>(0, frames - 1));
-  const long last = o.last < 0 ? std::min(frames - 1, first + 150) : std::min(o.last, frames - 1);
+  if (o.first < 0 || o.first >= frames || o.last >= frames) {
+    throw std::invalid_argument(rec.sensor_path + ": frames " + std::to_string(o.first) + ".." +
+                                (o.last < 0 ? std::string("") : std::to_string(o.last)) +
+                                " asked for; the recording has " + std::to_string(frames) +
+                                " frames (0.." + std::to_string(frames - 1) + ")");
+  }
+  const long first = o.first;
+  const long last = o.last < 0 ? std::min(frames - 1, first + 150) : o.last;
   if (last <= first) {
     throw std::runtime_error(rec.sensor_path + ": need at least two frames to sync (frames " +
                              std::to_string(first) + ".." + std::to_string(last) + ")");
   }
+  check_gyro_covers(rec, first, last);
   if (o.progress) {
     o.progress("tracking features");
   }

@@ -63,6 +63,14 @@ bool SensorLogBuilder::add_gyro(const GyroSample& s, const LineRef& at) {
   if (!s.omega.allFinite()) {
     throw_format_error(at, "finite angular rates", "NaN or Inf");
   }
+  if (s.omega.cwiseAbs().maxCoeff() > limits_.max_gyro_rad_s) {
+    std::ostringstream found;
+    found << "(" << s.omega.x() << ", " << s.omega.y() << ", " << s.omega.z() << ") rad/s";
+    std::ostringstream what;
+    what << "angular rates within +-" << limits_.max_gyro_rad_s
+         << " rad/s after the file's scale (a gyro log in deg/s needs its scale)";
+    throw_format_error(at, what.str(), found.str());
+  }
   if (!check_time(n_gyro_ > 0, last_gyro_.t_ns, s.t_ns, n_gyro_ > 0 && s.omega == last_gyro_.omega,
                   limits_.max_gyro_gap_ns, "gyro", at)) {
     return false;

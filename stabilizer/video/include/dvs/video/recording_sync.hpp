@@ -48,6 +48,8 @@ struct RecordingSyncOptions {
     return o;
   }();
   long first = 0;
+  // Frames to track: within the recording and inside the gyro log (std::invalid_argument otherwise,
+  // naming the frames the gyro covers).
   long last = -1;  // -1: first + 150, or the last frame
   // Image sequences with a frame table: file N <-> 0-based row N + s for s in shift_lo..shift_hi.
   int shift_lo = -2;

@@ -21,6 +21,9 @@ struct SensorLimits {
   TimeNs max_gyro_gap_ns = 100'000'000;     // 100 ms
   TimeNs max_ois_gap_ns = 200'000'000;      // 200 ms
   TimeNs max_frame_gap_ns = 2'000'000'000;  // 2 s
+  // Angular rates beyond this are refused: no camera gyro measures them (phone gyros saturate
+  // near 35 rad/s), so they are a wrong scale or a damaged file, never a real motion.
+  double max_gyro_rad_s = 1000.0;
   GapPolicy gap_policy = GapPolicy::kError;
 };
 
@@ -28,7 +31,8 @@ struct SensorLimits {
 // line they came from. Times must strictly increase per stream. A sample that repeats the previous
 // one exactly (same time, same values) is dropped with a warning; a repeated time with different
 // values, a time going back, or a gap over the limit (under GapPolicy::kError) throws.
-// Non-finite values throw (parsers refuse them already; this guards programmatic feeds).
+// Non-finite values throw (parsers refuse them already; this guards programmatic feeds), and so
+// do angular rates beyond SensorLimits::max_gyro_rad_s.
 class SensorLogBuilder {
  public:
   explicit SensorLogBuilder(std::string source, SensorLimits limits = {},

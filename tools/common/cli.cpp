@@ -1,0 +1,139 @@
+#include "dvs/tools/cli.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <sstream>
+
+#include "dvs/engine/simd/level.hpp"
+#include "dvs/version.hpp"
+
+namespace dvs::tools {
+namespace {
+
+constexpr const char* kCommonHelp = R"(
+Common options:
+  --config FILE         read options from FILE: one "name = value" a line, the name being the
+                        long option without its dashes (focal = 1200); flags take true or false;
+                        a repeatable option takes a list, paper = ["a", "b"]; # starts a
+                        comment; an option also given on the command line keeps that value
+  --version             print the version, git revision and SIMD level, then exit
+  -h, --help            print this text, then exit
+Values may be given as "--opt value" or "--opt=value". Exit status: 0 on success, 2 on a
+usage error (the option is named), 1 when the work itself fails.
+)";
+
+std::string shown(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+void usage_message(const std::string& tool, const std::string& what) {
+  std::cerr << tool << ": error: " << what << " (see " << tool << " --help)\n";
+}
+
+}  // namespace
+
+std::string version_line(const std::string& tool) {
+  return tool + " " + kVersion + " (git " + kGitRevision + ", SIMD " +
+         std::string(simd::level_name(simd::best_level())) + ")";
+}
+
+CLI::Validator number_in(double lo, double hi) {
+  const std::string range = "[" + shown(lo) + ", " + shown(hi) + "]";
+  return CLI::Validator(
+      [lo, hi, range](std::string& text) -> std::string {
+        const char* begin = text.c_str();
+        char* end = nullptr;
+        errno = 0;
+        const double v = std::strtod(begin, &end);
+        if (text.empty() || *end != '\0' || !std::isfinite(v) || errno == ERANGE) {
+          return "expected a number in " + range + ", got '" + text + "'";
+        }
+        if (!(v >= lo && v <= hi)) {
+          return "expected a number in " + range + ", got " + text;
+        }
+        return {};
+      },
+      "NUMBER in " + range);
+}
+
+CLI::Validator integer_in(long long lo, long long hi) {
+  const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  return CLI::Validator(
+      [lo, hi, range](std::string& text) -> std::string {
+        const char* begin = text.c_str();
+        char* end = nullptr;
+        errno = 0;
+        const long long v = std::strtoll(begin, &end, 10);
+        if (text.empty() || *end != '\0' || errno == ERANGE) {
+          return "expected a whole number in " + range + ", got '" + text + "'";
+        }
+        if (v < lo || v > hi) {
+          return "expected a whole number in " + range + ", got " + text;
+        }
+        return {};
+      },
+      "INTEGER in " + range);
+}
+
+void configure(CLI::App& app, const std::string& tool, const std::string& help) {
+  app.name(tool);
+  const std::string text = help + kCommonHelp;
+  app.formatter_fn([text](const CLI::App*, std::string, CLI::AppFormatMode) { return text; });
+  app.set_version_flag("--version", version_line(tool));
+  app.set_config("--config", "", "read options from FILE");
+  // Scripts append options to override earlier ones: the last of a repeated one wins.
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+}
+
+std::optional<int> parse(CLI::App& app, int argc, char** argv, const std::function<void()>& check) {
+  try {
+    app.parse(argc, argv);
+    if (check) {
+      check();
+    }
+    return std::nullopt;
+  } catch (const UsageError& e) {
+    usage_message(app.get_name(), e.what());
+    return 2;
+  } catch (const CLI::CallForHelp&) {
+    std::cout << app.help();
+    return 0;
+  } catch (const CLI::CallForAllHelp&) {
+    std::cout << app.help();
+    return 0;
+  } catch (const CLI::CallForVersion& e) {
+    std::cout << e.what() << "\n";
+    return 0;
+  } catch (const CLI::ExtrasError&) {
+    std::string unknown, unexpected;
+    for (const std::string& arg : app.remaining()) {
+      std::string& list = !arg.empty() && arg[0] == '-' ? unknown : unexpected;
+      list += (list.empty() ? "" : ", ") + arg;
+    }
+    usage_message(app.get_name(), !unknown.empty() ? "unknown option " + unknown
+                                                   : "unexpected argument " + unexpected);
+    return 2;
+  } catch (const CLI::ParseError& e) {
+    usage_message(app.get_name(), e.what());
+    return 2;
+  }
+}
+
+int run_tool(const std::string& tool, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const UsageError& e) {
+    usage_message(tool, e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << tool << ": error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace dvs::tools

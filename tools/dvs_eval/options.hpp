@@ -1,0 +1,26 @@
+#pragma once
+
+#include <optional>
+#include <string>
+
+// dvs_eval's command line.
+namespace dvs::eval_tool {
+
+struct Args {
+  // Metrics: --input, --stabilized; baselines (--stabilize): --input, --dataset, --output.
+  std::string input, stabilized, output;
+  std::string label, json, truth, path, plot, real, side_by_side;
+  int width = 640;
+  long max_frames = 0;  // 0: all
+  std::optional<double> focal_px;
+  bool image_motion = false;
+  std::string stabilize, dataset, calibration, path_out, real_out, codec;
+  double width_over_focal = 1.27;
+  std::optional<double> zoom;
+};
+
+// Fills `a` from the command line; the exit status when the program must stop (--help,
+// --version: 0; a usage error: 2, printed).
+std::optional<int> parse_args(int argc, char** argv, Args& a);
+
+}  // namespace dvs::eval_tool

@@ -1,0 +1,34 @@
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "dvs/core/recording/recording.hpp"
+#include "dvs/video/output_file.hpp"
+
+// dvs_run's command line.
+namespace dvs::run_tool {
+
+struct Args {
+  std::string input, output, predictor, weights, codec = "h264", flow_preset = "ultrafast";
+  std::string path_csv, side_by_side, plot;
+  std::string preset, pix_fmt;
+  int crf = -1;
+  long long bitrate = 0;
+  video::Overwrite overwrite = video::Overwrite::kRefuse;
+  core::RecordingHints hints;
+  bool allow_partial = false, sensor_only = false, fixed = false, profile = false, quiet = false;
+  bool crop_limit = true;
+  bool auto_sync = false;
+  double zoom = 1.15;
+  std::optional<double> fov_deg;
+  std::optional<double> soft_threshold;
+  int mesh_rows = 12, mesh_cols = 12, threads = -1, flow_width = 480;
+  long max_frames = -1;
+};
+
+// Fills `a` from the command line; the exit status when the program must stop (--help,
+// --version: 0; a usage error: 2, printed).
+std::optional<int> parse_args(int argc, char** argv, Args& a);
+
+}  // namespace dvs::run_tool

@@ -1,0 +1,52 @@
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "dvs/core/losses/losses.hpp"
+#include "dvs/core/training/trainer.hpp"
+
+// dvs_train's command line.
+namespace dvs::train_tool {
+
+struct Args {
+  std::vector<std::string> paper, phone, gcsv;
+  std::vector<std::string> gcsv_video;  // one per --gcsv; empty: the video beside it, if any
+  std::map<std::string, std::string> calibration;  // data path -> its --calibration
+  std::string last_data;
+  std::optional<double> focal_px;
+  std::string flow_preset = "ultrafast";
+  int flow_width = 480;
+  double gcsv_fps = 30.0;
+  int synthetic = 0;
+  int flow_w = 120, flow_h = 68;
+  bool sensor_only = false;
+  std::vector<int> lstm_hidden{512, 512};
+  int fc_hidden = 256, code = 64;
+  std::vector<int> stages{300, 150, 0};
+  int batch = 16, clip = 50, threads = 2, stride = 5;
+  double lr = 1e-4, wd = 1e-4, perturb = 6.0, clip_grad = 0.0, centring = 0.0, centring_sigma = 2.5,
+         flow_weight = core::training::TrainerOptions{}.flow_weight,
+         c1_weight = core::training::TrainerOptions{}.c1_weight,
+         c2_weight = core::training::TrainerOptions{}.c2_weight,
+         protrusion_inset = core::losses::ProtrusionOptions{}.inset,
+         protrusion_margin = core::losses::ProtrusionOptions{}.margin;
+  std::uint64_t seed = 1;
+  std::string out = "dvs_weights.dvsw", log, plot, checkpoint, resume,
+              flow_cache = ".dvs_flow_cache";
+  int checkpoint_every = 50;
+  std::string evaluate;
+  std::optional<double> soft_threshold;
+  long max_updates = -1;
+  std::set<std::string> given;  // the options named on the command line (or the config file)
+};
+
+// Fills `a` from the command line; the exit status when the program must stop (--help,
+// --version: 0; a usage error: 2, printed).
+std::optional<int> parse_args(int argc, char** argv, Args& a);
+
+}  // namespace dvs::train_tool
