@@ -55,7 +55,7 @@ evaluate_one() {
   if [[ -n $path ]]; then
     extra=(--truth "$dir/intended.csv" --path "$path" --focal "$(grep -o '"fx": [0-9.e+-]*' "$dir/synth.json" | grep -o '[0-9.e+-]*$')")
   fi
-  "$evaluate" --input "$dir/$(basename "$dir").mp4" --output "$video" --label "$label" \
+  "$evaluate" --input "$dir/$(basename "$dir").mp4" --stabilized "$video" --label "$label" \
     --width "$eval_width" --json "$json" "${extra[@]}" >/dev/null
   local n
   n=$(frames_of "$dir/synth.json")

@@ -41,7 +41,7 @@ for method in default eis; do
     --path-csv "$work/$method/path.csv" --quiet "${args[@]}" 2>"$work/$method/run.log"
   grep -m1 'sensors from' "$work/$method/run.log"
   echo "== $method"
-  "$build/tools/dvs_eval" --input "$clip/$name.mp4" --output "$work/$method/out.mp4" --width 640 \
+  "$build/tools/dvs_eval" --input "$clip/$name.mp4" --stabilized "$work/$method/out.mp4" --width 640 \
     --truth "$clip/intended.csv" --path "$work/$method/path.csv" --focal "$fx" --zoom 1.15 \
     --image-motion --json "$work/$method/eval.json" | grep -E 'residual|image motion|stability'
   python3 - "$work/$method/path.csv" "$clip/camera.csv" <<'PY'

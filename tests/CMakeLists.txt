@@ -14,6 +14,7 @@ endfunction()
 
 add_subdirectory(engine)
 add_subdirectory(core)
+add_subdirectory(tools)
 if(DVS_WITH_OPENCV)
   add_subdirectory(video)
 endif()

@@ -51,7 +51,7 @@ endif()
 # dvs_train's flows from decoded videos against dvs_run's pipeline, the flow cache, frame counts.
 if(TARGET dvs_train_data)
   dvs_add_test(video_train_flow_tests
-    SOURCES train_flow_test.cpp
+    SOURCES train_flow_test.cpp flow_cache_test.cpp
     LIBS dvs_train_data dvs_video
     LABELS video)
 endif()

@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -11,9 +12,8 @@ namespace dvs::video {
 namespace {
 
 std::filesystem::path temp_path(const std::string& name) {
-  const auto dir =
-      std::filesystem::temp_directory_path() /
-      ("dvs_video_probe_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("dvs_video_probe_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   return dir / name;
 }

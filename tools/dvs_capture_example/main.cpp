@@ -38,10 +38,13 @@ int main(int argc, char** argv) {
   bool fixed = false;
   CLI::App app;
   dvs::tools::configure(app, "dvs_capture_example", kHelp);
-  app.add_option("SENSORS.csv", path)->required();
+  app.add_option("SENSORS.csv", path);
   app.add_option("--weights", weights);
   app.add_flag("--fixed-point", fixed);
-  if (const auto status = dvs::tools::parse(app, argc, argv))
+  if (const auto status = dvs::tools::parse(app, argc, argv, [&] {
+        if (path.empty())
+          throw dvs::tools::UsageError("no SENSORS.csv given");
+      }))
     return *status;
   return dvs::tools::run_tool("dvs_capture_example", [&] {
     const dvs::core::SensorLog log = dvs::core::read_plain_csv(path);

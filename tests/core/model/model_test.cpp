@@ -1,6 +1,7 @@
 #include "dvs/core/model/stab_model.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -136,7 +137,8 @@ TEST(OnlineModel, SensorOnlyIgnoresTheEncoderAndLoadsFromAWeightFile) {
   net->init(5);
   ModelOptions mo;
   mo.use_flow = false;
-  const auto path = std::filesystem::temp_directory_path() / "dvs_model_test.dvsw";
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("dvs_model_test_" + std::to_string(::getpid()) + ".dvsw");
   engine::io::save_weights(path.string(), engine::io::network_weights(*net, model_header(mo)));
   OnlineModel a(std::move(net), mo);
   OnlineModel b = OnlineModel::load(path.string());

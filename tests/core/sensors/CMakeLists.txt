@@ -9,5 +9,6 @@ dvs_add_test(core_sensors_tests
     plain_csv_test.cpp
     sensor_log_builder_test.cpp
     text_fields_test.cpp
+    gyro_rate_limit_test.cpp
   LIBS dvs_core
   LABELS core sensors)

@@ -1,6 +1,7 @@
 #include "dvs/core/smoothing/pose_path.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -10,8 +11,7 @@ namespace {
 
 std::string temp_file(const std::string& name) {
   return (std::filesystem::temp_directory_path() /
-          ("dvs_pose_path_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-           "_" + name))
+          ("dvs_pose_path_" + std::to_string(::getpid()) + "_" + name))
       .string();
 }
 
