@@ -13,7 +13,7 @@ function(dvs_add_fuzzer name)
                                                 ${PROJECT_BINARY_DIR}/tests/fuzz)
 endfunction()
 
-foreach(area engine core)
+foreach(area engine core tools)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

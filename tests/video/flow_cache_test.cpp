@@ -82,5 +82,17 @@ TEST(FlowCache, AnInputReplacedWithTheSameSizeAndTimeIsAnotherIdentity) {
   fs::remove_all(dir);
 }
 
+// The fuzz seed is a cache written to the format by hand (tests/fuzz/corpus): it must stay valid.
+TEST(FlowCache, TheFuzzSeedIsAValidFile) {
+  const std::string seed =
+      std::string(DVS_SOURCE_DIR) + "/tests/fuzz/corpus/train_flow_cache/three_frames.flowcache";
+  std::string problem;
+  const auto flows = read_flow_cache(seed, "fuzz|16x8", &problem);
+  ASSERT_TRUE(flows) << problem;
+  ASSERT_EQ(flows->size(), 3u);
+  EXPECT_EQ((*flows)[1], (std::vector<float>{0.5f, -1.0f, 2.0f, 0.25f}));
+  EXPECT_EQ((*flows)[2], std::vector<float>(8, 1.0f));
+}
+
 }  // namespace
 }  // namespace dvs::train_tool

@@ -74,9 +74,13 @@ std::optional<std::vector<std::vector<float>>> read_flow_cache(const std::string
                                                                const std::string& key,
                                                                std::string* problem) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  std::error_code ec;
+  const std::uintmax_t file_size = std::filesystem::file_size(path, ec);
+  if (!in || ec) {
     return std::nullopt;
   }
+  // Sizes read from the file are held to the bytes left in it before anything is allocated.
+  const auto left = [&] { return file_size - static_cast<std::uintmax_t>(in.tellg()); };
   const auto refuse =
       [&](const std::string& why) -> std::optional<std::vector<std::vector<float>>> {
     if (problem) {
@@ -102,13 +106,13 @@ std::optional<std::vector<std::vector<float>>> read_flow_cache(const std::string
   if (!read(stored.data(), key_len) || stored != key) {
     return std::nullopt;
   }
-  if (!read(&count, 8) || count > (1u << 24)) {
+  if (!read(&count, 8) || count > left() / 8) {
     return refuse("truncated or damaged (frame count)");
   }
   std::vector<std::vector<float>> flows(count);
   for (auto& f : flows) {
     std::uint64_t n = 0;
-    if (!read(&n, 8) || n > (1u << 28)) {
+    if (!read(&n, 8) || n > left() / 4) {
       return refuse("truncated or damaged (flow size)");
     }
     f.resize(n);
