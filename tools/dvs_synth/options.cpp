@@ -125,8 +125,11 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
     }
     const double period_ms = 1000.0 / o.fps;
     if (o.readout_ms > period_ms || o.exposure_ms > period_ms) {
-      throw UsageError("--readout-ms and --exposure-ms must not exceed one frame period (" +
-                       std::to_string(period_ms) + " ms at --fps " + std::to_string(o.fps) + ")");
+      throw UsageError(
+          "--readout-ms and --exposure-ms (25 and 10 when not given) must not "
+          "exceed one frame period, " +
+          std::to_string(period_ms) + " ms at --fps " + std::to_string(o.fps) + "; got " +
+          std::to_string(o.readout_ms) + " and " + std::to_string(o.exposure_ms));
     }
     if (!bias.empty()) {
       o.gyro_bias_rad_s = to_vec3("--gyro-bias", bias);
