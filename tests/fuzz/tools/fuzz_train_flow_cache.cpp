@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -18,6 +19,15 @@ const std::string& scratch_file() {
   static const std::string path = (std::filesystem::temp_directory_path() /
                                    ("dvs_fuzz_flow_cache_" + std::to_string(::getpid())))
                                       .string();
+  // Registered after `path` is built, so it runs before `path` is destroyed.
+  static const bool cleaned_at_exit = [] {
+    std::atexit([] {
+      std::error_code ec;
+      std::filesystem::remove(path, ec);
+    });
+    return true;
+  }();
+  (void)cleaned_at_exit;
   return path;
 }
 
