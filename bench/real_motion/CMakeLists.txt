@@ -1,15 +1,10 @@
 # The real-motion evaluation (issue 13): dvs_path_sweep, the path-level half; the scripts beside
 # it render the data and run the image-level half.
-find_path(DVS_CLI11_INCLUDE CLI/CLI.hpp)
-if(NOT DVS_CLI11_INCLUDE)
-  message(STATUS "CLI11 not found (libcli11-dev): dvs_path_sweep not built")
-  return()
-endif()
 add_executable(dvs_path_sweep path_sweep.cpp sweep_methods.cpp curve_plot.cpp)
-target_include_directories(dvs_path_sweep SYSTEM PRIVATE ${DVS_CLI11_INCLUDE} ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(dvs_path_sweep PRIVATE dvs_train_data dvs_core dvs_video ${OpenCV_LIBS}
+target_include_directories(dvs_path_sweep SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(dvs_path_sweep PRIVATE dvs_tool_cli dvs_train_data dvs_core dvs_video ${OpenCV_LIBS}
                                              dvs_warnings)
 add_executable(dvs_render_path render_path.cpp sweep_methods.cpp)
-target_include_directories(dvs_render_path SYSTEM PRIVATE ${DVS_CLI11_INCLUDE} ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(dvs_render_path PRIVATE dvs_train_data dvs_core dvs_video ${OpenCV_LIBS}
+target_include_directories(dvs_render_path SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(dvs_render_path PRIVATE dvs_tool_cli dvs_train_data dvs_core dvs_video ${OpenCV_LIBS}
                                               dvs_warnings)

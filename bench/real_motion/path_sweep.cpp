@@ -3,7 +3,6 @@
 // every method on the val split over a sweep of zooms with dvs_run's crop limit, and writes
 // jitter-against-kept-FOV tables and plots. Paths only: no rendering, no feature matching, so
 // the scores have no measurement noise (the image half lives in real_motion_eval.sh).
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -18,6 +17,7 @@
 #include "data_sources.hpp"
 #include "dvs/core/model/stab_model.hpp"
 #include "dvs/core/smoothing/pose_path.hpp"
+#include "dvs/tools/cli.hpp"
 #include "sweep_methods.hpp"
 
 namespace fs = std::filesystem;
@@ -188,12 +188,31 @@ cv::Scalar color_for(std::size_t i) {
 
 }  // namespace
 
+constexpr const char* kHelp =
+    R"(usage: dvs_path_sweep --clip SPLIT:KIND:FOLDER ... [--method M ...] -o OUT
+
+Path-level comparison of stabilizers at equal crop on rendered recordings (dvs_synth's folders).
+Tunes the causal EIS on the train split's real-motion clips (least jitter at --target-fov), then
+runs every method on the val split at each zoom with dvs_run's crop limit and writes
+OUT/sweep.csv, OUT/tuning.csv, OUT/summary.md and OUT/jitter_vs_fov_<kind>.png. Jitter: the
+high-frequency residual of the virtual camera's frame-to-frame rotation (0.25 s Gaussian
+low-pass removed), in input pixels; kept FOV: 1 / the crop the path needs.
+
+  --clip SPLIT:KIND:FOLDER  split train | val, kind real | synthetic | parallax (repeatable)
+  --method M            none | eis:TAU:LOOKAHEAD | gaussian:SIGMA (seconds) |
+                        learned:LABEL:FILE[:full|sensor|zeroflow] (repeatable; the tuned EIS is
+                        always added as eis-tuned)
+  --eis-taus LIST       EIS time constants to tune over, s (0.1,0.2,0.3,0.4,0.6,0.8,1.2,1.6)
+  --eis-lookaheads LIST EIS look-aheads to tune over, s, <= 0.4 (0,0.1,0.2,0.3,0.4)
+  --zooms LIST          zooms of the sweep (1.01,1.02,1.03,1.05,1.075,1.1,1.15,1.2,1.3,1.4,1.5)
+  --target-fov F        kept FOV at which methods are compared and the EIS tuned (0.87)
+  --flow-cache DIR      folder of the flow caches (dvs_train's format)
+  -o, --out DIR         output folder (created)
+)";
+
 int main(int argc, char** argv) {
-  CLI::App app{
-      "dvs_path_sweep: path-level comparison of stabilizers at equal crop on rendered recordings "
-      "(dvs_synth folders). Tunes the causal EIS on the train split's real-motion clips, then runs "
-      "every method on the val split at each zoom with dvs_run's crop limit and writes "
-      "OUT/sweep.csv, OUT/tuning.csv, OUT/summary.md and OUT/jitter_vs_fov_<kind>.png."};
+  CLI::App app;
+  dvs::tools::configure(app, "dvs_path_sweep", kHelp);
   std::vector<std::string> clip_specs, method_specs;
   std::string out_dir, flow_cache,
       taus = "0.1,0.2,0.3,0.4,0.6,0.8,1.2,1.6", lookaheads = "0,0.1,0.2,0.3,0.4",
@@ -212,13 +231,11 @@ int main(int argc, char** argv) {
   app.add_option("--zooms", zooms_text, "zooms of the sweep");
   app.add_option("--target-fov", target_fov,
                  "kept FOV at which methods are compared and the EIS is tuned")
-      ->check(CLI::Range(0.5, 1.0));
+      ->check(dvs::tools::number_in(0.5, 1.0));
   app.add_option("--flow-cache", flow_cache, "folder for the flow caches (dvs_train's format)");
   app.add_option("-o,--out", out_dir, "output folder (created)")->required();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+  if (const auto status = dvs::tools::parse(app, argc, argv)) {
+    return *status;
   }
   try {
     const std::vector<double> zooms = number_list(zooms_text, "--zooms", 1.0, 2.0);

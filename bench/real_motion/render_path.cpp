@@ -3,13 +3,13 @@
 // baseline with any setting, or a path computed elsewhere (dvs_run's --path-csv), optionally
 // rotated by a tiny constant offset. A constant offset does not change the path's jitter, so the
 // change it makes in an image metric is that metric's noise (resampling, encoding, matching).
-#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 
 #include "dvs/core/smoothing/camera_path_csv.hpp"
+#include "dvs/tools/cli.hpp"
 #include "dvs/video/gyro_stabilize.hpp"
 #include "dvs/video/video_probe.hpp"
 #include "dvs/video/video_recording.hpp"
@@ -17,10 +17,35 @@
 
 using namespace dvs;
 
+namespace {
+
+constexpr const char* kHelp =
+    R"(usage: dvs_render_path -i VIDEO --dataset LOG (--method M | --path CSV) -o OUT [options]
+
+Renders a recording's video through dvs's rotation pipeline and renderer (the mesh and remap of
+dvs_eval's gyro baselines) along a chosen virtual path, with the crop limit. A constant
+--perturb-deg rotation leaves the path's jitter unchanged, so what it changes in an image metric
+is that metric's noise.
+
+  -i, --input VIDEO     the video
+  --dataset LOG         its sensor log: a paper-layout folder, .gcsv, dvs-sensors CSV or phone
+                        capture, read as dvs_run reads it
+  --method M            none | eis:TAU:LOOKAHEAD | gaussian:SIGMA, seconds (none)
+  --path CSV            render this virtual path instead (dvs_run's --path-csv, or
+                        t_ns,qx,qy,qz,qw)
+  --perturb-deg D       rotate every virtual pose by this constant angle, 0..1 (0)
+  --perturb-axis A      its axis: x, y or z (y)
+  --zoom Z              crop of the virtual camera, 1..3 (1.15)
+  --width-over-focal R  W / f, overriding the log's focal length (default: the log's, else 1.27)
+  -o, --output FILE     the rendered video (H.264)
+  -y, --overwrite       replace an existing output
+)";
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  CLI::App app{
-      "dvs_render_path: render a recording along a virtual path (a baseline with any setting, or a "
-      "path CSV), for image-metric comparisons and noise measurements."};
+  CLI::App app;
+  dvs::tools::configure(app, "dvs_render_path", kHelp);
   std::string input, dataset, method = "none", path_csv, output, axis = "y";
   double zoom = 1.15, width_over_focal = 1.27, perturb_deg = 0.0;
   bool overwrite = false;
@@ -34,20 +59,19 @@ int main(int argc, char** argv) {
                  "render this virtual path instead (dvs_run's --path-csv or t_ns,qx,qy,qz,qw)")
       ->check(CLI::ExistingFile);
   app.add_option("--perturb-deg", perturb_deg, "rotate every virtual pose by this constant angle")
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(dvs::tools::number_in(0.0, 1.0));
   app.add_option("--perturb-axis", axis, "axis of the perturbation: x, y or z")
       ->check(CLI::IsMember({"x", "y", "z"}));
-  app.add_option("--zoom", zoom, "crop of the virtual camera")->check(CLI::Range(1.0, 3.0));
+  app.add_option("--zoom", zoom, "crop of the virtual camera")
+      ->check(dvs::tools::number_in(1.0, 3.0));
   CLI::Option* wf = app.add_option("--width-over-focal", width_over_focal,
                                    "W / f, overriding the log's focal length (default: the log's, "
                                    "else 1.27 as dvs_run assumes)")
-                        ->check(CLI::Range(0.1, 10.0));
+                        ->check(dvs::tools::number_in(0.1, 10.0));
   app.add_option("-o,--output", output, "the rendered video")->required();
   app.add_flag("-y,--overwrite", overwrite, "replace an existing output");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+  if (const auto status = dvs::tools::parse(app, argc, argv)) {
+    return *status;
   }
   try {
     if (std::filesystem::exists(output) && !overwrite) {
