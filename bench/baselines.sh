@@ -2,8 +2,8 @@
 # Side-by-side comparison of stabilizers on dvs_synth clips covering every motion profile:
 # unstabilized input, the gyro-only baselines (causal exponential = classic EIS, offline Gaussian),
 # ffmpeg's vidstab (two passes) and, once it exists, the learned model. Prints one table: the
-# design.md §7 metrics, the residual against the true intended path (where the method reports its
-# camera path) and frames per second of the stabilization step (decode + stabilize + encode).
+# docs/architecture.md §7 metrics, the residual against the true intended path (where the method
+# reports its camera path) and frames per second of the stabilization step (decode + stabilize + encode).
 #
 # usage: bench/baselines.sh [BUILD_DIR] [OUT_DIR]
 # environment: DURATION (s, 4), WIDTH (960), HEIGHT (540), FPS (30), SEED (101),

@@ -13,22 +13,29 @@ if(CMAKE_CROSSCOMPILING)
   set(_dvs_xsimd_shim ${CMAKE_BINARY_DIR}/third_party_include)
   file(MAKE_DIRECTORY ${_dvs_xsimd_shim})
   file(CREATE_LINK ${DVS_XSIMD_HEADER_ROOT}/xsimd ${_dvs_xsimd_shim}/xsimd SYMBOLIC)
-  target_include_directories(dvs_xsimd SYSTEM INTERFACE ${_dvs_xsimd_shim})
+  # The shim lives in the build tree: an installed cross build leaves xsimd to its user.
+  target_include_directories(dvs_xsimd SYSTEM INTERFACE $<BUILD_INTERFACE:${_dvs_xsimd_shim}>)
+  set(DVS_XSIMD_FROM_PACKAGE OFF)
 else()
   find_package(xtl REQUIRED)
   find_package(xsimd 8 REQUIRED)
   target_link_libraries(dvs_xsimd INTERFACE xsimd)
+  set(DVS_XSIMD_FROM_PACKAGE ON)
 endif()
+set_target_properties(dvs_xsimd PROPERTIES EXPORT_NAME xsimd)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
+# The same lists are written into dvsConfig.cmake and dvs.pc (cmake/DvsInstall.cmake), so an
+# installed dvs asks its user for exactly what it was built against.
+set(DVS_OPENCV_COMPONENTS core imgproc imgcodecs videoio video calib3d features2d)
+set(DVS_LIBAV_MODULES libavformat>=59 libavcodec>=59 libswscale>=6 libavutil>=57)
 if(DVS_WITH_OPENCV)
-  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video calib3d features2d)
+  find_package(OpenCV 4 REQUIRED COMPONENTS ${DVS_OPENCV_COMPONENTS})
   # Video decode/encode/mux (dvs_video): FFmpeg's libraries through pkg-config (Debian's
   # libavformat-dev, libavcodec-dev, libswscale-dev, libavutil-dev).
   find_package(PkgConfig REQUIRED)
-  pkg_check_modules(DVS_LIBAV REQUIRED IMPORTED_TARGET libavformat>=59 libavcodec>=59 libswscale>=6
-                    libavutil>=57)
+  pkg_check_modules(DVS_LIBAV REQUIRED IMPORTED_TARGET ${DVS_LIBAV_MODULES})
 endif()
 
 if(DVS_BUILD_TESTS)

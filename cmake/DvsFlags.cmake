@@ -1,14 +1,19 @@
-# Warning, optimisation and sanitizer flags shared by every target of the project.
+# Warning, optimisation and sanitizer flags shared by every target of the project. dvs_warnings
+# is linked privately and only in the build tree ($<BUILD_INTERFACE:...>): it is not exported.
 add_library(dvs_warnings INTERFACE)
 target_compile_options(dvs_warnings INTERFACE -Wall -Wextra -Wpedantic)
 if(DVS_WERROR)
   target_compile_options(dvs_warnings INTERFACE -Werror)
 endif()
 
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+if(PROJECT_IS_TOP_LEVEL AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # Release is -O3 -DNDEBUG with GCC already; state it so a cache from elsewhere cannot weaken it.
+  # Only in our own build: embedded with add_subdirectory, the parent's flags are left alone.
   set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG" CACHE STRING "" FORCE)
 endif()
+
+# The options below are directory-scoped (add_compile_options in dvs's own folder), so they reach
+# dvs's targets only, never a parent project's, and are not usage requirements of the package.
 
 if(DVS_NATIVE)
   add_compile_options(-march=native)

@@ -1,6 +1,6 @@
 # libdvs_engine: tensors, kernels (reference + SIMD), autodiff, optimizers, weight files.
 # Depends on xsimd and the standard library only.
-add_library(dvs_engine STATIC
+add_library(dvs_engine ${DVS_LIBRARY_TYPE}
   src/simd/level.cpp
   src/kernels/dot.cpp
   src/core/tensor.cpp
@@ -42,5 +42,7 @@ option(DVS_FAULT_INJECTION "test-only: let DVS_FAULT_KERNEL=<name> break a backw
 if(DVS_FAULT_INJECTION)
   target_compile_definitions(dvs_engine PRIVATE DVS_FAULT_INJECTION=1)
 endif()
-target_include_directories(dvs_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(dvs_engine PUBLIC dvs::xsimd PRIVATE dvs_warnings)
+dvs_library(dvs_engine engine)
+target_include_directories(dvs_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(dvs_engine PUBLIC dvs::xsimd PRIVATE $<BUILD_INTERFACE:dvs_warnings>)

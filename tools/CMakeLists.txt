@@ -14,3 +14,14 @@ foreach(tool IN LISTS tool_dirs)
   endif()
   add_subdirectory(${tool} ${CMAKE_CURRENT_BINARY_DIR}/build_${tool})
 endforeach()
+
+# Installed into <prefix>/bin; with shared libraries they find them in <prefix>/lib by a
+# relative run path, so an installed tree can be moved as a whole.
+if(DVS_INSTALL)
+  foreach(tool IN LISTS tool_dirs)
+    if(TARGET ${tool})
+      set_target_properties(${tool} PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+      install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+    endif()
+  endforeach()
+endif()

@@ -1,10 +1,13 @@
 # libdvs_core: sensors, rotation pipeline (float and fixed point), warp mesh, features, the
 # network, losses, the online stabilizer. Depends on dvs_engine and Eigen; never on OpenCV.
-add_library(dvs_core STATIC
+add_library(dvs_core ${DVS_LIBRARY_TYPE}
   src/quaternion.cpp
 )
-target_include_directories(dvs_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(dvs_core PUBLIC dvs_engine Eigen3::Eigen PRIVATE dvs_warnings)
+dvs_library(dvs_core core)
+target_include_directories(dvs_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(dvs_core PUBLIC dvs_engine Eigen3::Eigen
+                               PRIVATE $<BUILD_INTERFACE:dvs_warnings>)
 
 # Each area adds its sources with target_sources(dvs_core ...) from src/<area>/CMakeLists.txt.
 foreach(area geometry motion mesh sensors recording sync smoothing model losses training online)

@@ -1,6 +1,6 @@
 # libdvs_video: the video layer. Decode/encode/mux through FFmpeg's libraries (libavformat,
 # libavcodec, libswscale, libavutil); optical flow, rendering, metrics and plots through OpenCV.
-add_library(dvs_video STATIC
+add_library(dvs_video ${DVS_LIBRARY_TYPE}
   src/av_util.cpp
   src/output_file.cpp
   src/video_probe.cpp
@@ -23,6 +23,11 @@ add_library(dvs_video STATIC
   src/image_motion.cpp
   src/recording_sync.cpp
 )
-target_include_directories(dvs_video PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(dvs_video PUBLIC dvs_core ${OpenCV_LIBS} PRIVATE PkgConfig::DVS_LIBAV dvs_warnings)
+dvs_library(dvs_video video)
+target_include_directories(dvs_video PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# FFmpeg is private: a static dvs_video still names it (as $<LINK_ONLY:PkgConfig::DVS_LIBAV>),
+# which is why dvsConfig.cmake recreates that target.
+target_link_libraries(dvs_video PUBLIC dvs_core ${OpenCV_LIBS}
+                                PRIVATE PkgConfig::DVS_LIBAV $<BUILD_INTERFACE:dvs_warnings>)
 target_include_directories(dvs_video SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

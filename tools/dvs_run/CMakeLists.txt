@@ -1,4 +1,3 @@
 add_executable(dvs_run main.cpp)
 target_link_libraries(dvs_run PRIVATE dvs_video dvs_warnings)
-# The bundled weights: weights/dvs_default.dvsw (or the only .dvsw there) when it exists.
-target_compile_definitions(dvs_run PRIVATE DVS_WEIGHTS_DIR="${PROJECT_SOURCE_DIR}/weights")
+# The weights are found at run time (dvs::core::model::find_default_weights), not compiled in.

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "dvs/core/model/weights_search.hpp"
 #include "dvs/core/online/online_stabilizer.hpp"
 #include "dvs/core/sensors/axis_map.hpp"
 #include "dvs/engine/io/weights_file.hpp"
@@ -62,9 +63,10 @@ STEM.sensors.csv, STEM.csv, STEM.gcsv, a paper-layout folder, a phone capture):
                         only the frames it covers (default: refuse, saying how much is missing)
 
 Stabilizer:
-  --predictor NAME      learned | exponential | none (learned when weights exist, else
-                        exponential with a note)
-  --weights FILE        weight file (default: the bundled weights/dvs_default.dvsw)
+  --predictor NAME      learned | exponential | none (learned)
+  --weights FILE        weight file (default: $DVS_WEIGHTS, else dvs_default.dvsw in
+                        ../share/dvs beside the executable, the executable's folder, the
+                        installed share/dvs, or the source weights/ for a build-tree dvs_run)
   --sensor-only         run the model without flow (zero flow code; no DIS)
   --soft-threshold X    shrink each step's |dq.xyz| by X (design 4.7); default: the value stored
                         in the weights by dvs_train (0.0006, the reference's, if none)
@@ -297,41 +299,25 @@ Args parse(int argc, char** argv) {
   return a;
 }
 
-// weights/dvs_default.dvsw (or default.dvsw), or the only .dvsw in weights/; empty when there is
-// none.
-std::string bundled_weights() {
-  const fs::path dir = DVS_WEIGHTS_DIR;
-  for (const char* name : {"dvs_default.dvsw", "default.dvsw"}) {
-    if (fs::is_regular_file(dir / name))
-      return (dir / name).string();
+// The learned predictor's weight file (find_default_weights: --weights, DVS_WEIGHTS, beside the
+// executable, the installed share/dvs, the source weights/ for build-tree runs); empty for the
+// other predictors. No file for the default predictor is an error listing every place tried.
+std::string resolve_weights(const Args& a, const char* argv0) {
+  if (!a.predictor.empty() && a.predictor != "learned")
+    return {};
+  const auto lookup = dvs::core::model::find_default_weights(argv0, a.weights);
+  if (lookup.found.empty()) {
+    throw std::runtime_error(dvs::core::model::describe_search(lookup) +
+                             "\ngive --weights FILE or set DVS_WEIGHTS, or choose --predictor "
+                             "exponential for the gyro-only (EIS) baseline");
   }
-  std::vector<fs::path> found;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir, ec)) {
-    if (e.is_regular_file() && e.path().extension() == ".dvsw")
-      found.push_back(e.path());
-  }
-  return found.size() == 1 ? found.front().string() : std::string();
+  std::cerr << "dvs_run: weights " << lookup.found.string() << " (" << lookup.origin << ")\n";
+  return lookup.found.string();
 }
 
-std::unique_ptr<dvs::core::online::VirtualPosePredictor> make_predictor(const Args& a) {
-  std::string name = a.predictor;
-  std::string weights = a.weights;
-  if (name.empty() || name == "learned") {
-    if (weights.empty())
-      weights = bundled_weights();
-    if (weights.empty()) {
-      if (name == "learned") {
-        throw std::runtime_error("--predictor learned: no weight file given and none bundled in " +
-                                 std::string(DVS_WEIGHTS_DIR));
-      }
-      std::cerr << "dvs_run: no bundled weights in " << DVS_WEIGHTS_DIR
-                << "; using the exponential (EIS) baseline\n";
-      name = "exponential";
-    } else {
-      name = "learned";
-    }
-  }
+std::unique_ptr<dvs::core::online::VirtualPosePredictor> make_predictor(
+    const Args& a, const std::string& weights) {
+  std::string name = a.predictor.empty() ? "learned" : a.predictor;
   if (name == "learned") {
     try {
       std::optional<dvs::core::OutputOptions> output;
@@ -410,6 +396,7 @@ int main(int argc, char** argv) {
                                               {"--calibration input", a.hints.calibration},
                                               {"--weights input", a.weights}};
     dvs::video::check_distinct_files(inputs, outputs);
+    const std::string weights = resolve_weights(a, argv[0]);
     for (const auto& o : outputs) {
       if (!o.path.empty())
         dvs::video::check_output_target(o.path, a.overwrite);
@@ -453,7 +440,7 @@ int main(int argc, char** argv) {
     for (const auto& f : vr.source.files())
       inputs.push_back({"input frames", f.string()});
     dvs::video::check_distinct_files(inputs, outputs);
-    auto predictor = make_predictor(a);
+    auto predictor = make_predictor(a, weights);
 
     dvs::video::RunOptions ro;
     ro.zoom = a.zoom;

@@ -10,8 +10,8 @@
 
 namespace dvs::engine::nn {
 
-// The shape of the stabilization network (design §4.6). Every number is a parameter; the
-// defaults are the reference network.
+// The shape of the stabilization network (docs/architecture.md §4.6). Every number is a parameter;
+// the defaults are the reference network.
 struct NetworkConfig {
   int in_channels = 4;  // forward + backward flow
   int in_h = 270;

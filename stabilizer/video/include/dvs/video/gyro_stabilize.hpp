@@ -10,7 +10,7 @@
 
 namespace dvs::video {
 
-// The gyro-only baselines of design.md §8 on the project's own rotation pipeline (gyro
+// The gyro-only baselines of docs/architecture.md §8 on the project's own rotation pipeline (gyro
 // integration, rolling-shutter warp mesh) and renderer.
 enum class GyroBaseline {
   kNone,         // virtual = real pose at the frame centre: only the rolling shutter is corrected

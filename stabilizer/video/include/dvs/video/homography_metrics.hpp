@@ -5,7 +5,7 @@
 
 namespace dvs::video {
 
-// Metric math on 3x3 homographies (design.md §7). H is normalized by H(2,2) first.
+// Metric math on 3x3 homographies (docs/architecture.md §7). H is normalized by H(2,2) first.
 
 // Ratio of the two singular values of the upper-left 2x2 block, min/max: 1 = a similarity (no
 // distortion), smaller = more shear or anisotropic scale. Singular values, not eigenvalues:

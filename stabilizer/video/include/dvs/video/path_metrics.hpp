@@ -27,10 +27,11 @@ PathResidual path_residual(const core::smoothing::PosePath& camera,
                            const core::smoothing::PosePath& truth,
                            const PathResidualOptions& options = {});
 
-// The stability score (design §7) of a camera path's ideal output: the homographies between the
-// pinhole views of consecutive poses (focal_px, principal point at the centre of a width × height
-// frame), chained exactly as the measured ones are. It has no feature-matching error, so where
-// the measured score differs much from it, the estimator's error is of the order of the motion.
+// The stability score (docs/architecture.md §7) of a camera path's ideal output: the homographies
+// between the pinhole views of consecutive poses (focal_px, principal point at the centre of a
+// width × height frame), chained exactly as the measured ones are. It has no feature-matching
+// error, so where the measured score differs much from it, the estimator's error is of the order of
+// the motion.
 StabilityScore path_stability(const core::smoothing::PosePath& camera, double focal_px,
                               double width, double height);
 

@@ -46,8 +46,8 @@ struct EvalResult {
   std::vector<FrameEval> per_frame;
 };
 
-// The metrics of design.md §7 from an input video and its stabilized output (same frame count;
-// the shorter length is used and reported). Throws VideoError for unreadable files.
+// The metrics of docs/architecture.md §7 from an input video and its stabilized output (same frame
+// count; the shorter length is used and reported). Throws VideoError for unreadable files.
 EvalResult evaluate_videos(const std::filesystem::path& input, const std::filesystem::path& output,
                            const EvalOptions& options = {});
 

@@ -1,8 +1,8 @@
 #pragma once
 
-// Fixed-point quaternions for the integer-only path (design.md §3). This header and the sources
-// that implement it use nothing beyond <cstdint>-level facilities, so that they compile with
-// -mgeneral-regs-only (the aarch64 build does this, which proves there is no floating point).
+// Fixed-point quaternions for the integer-only path (docs/architecture.md §3). This header and the
+// sources that implement it use nothing beyond <cstdint>-level facilities, so that they compile
+// with -mgeneral-regs-only (the aarch64 build does this, which proves there is no floating point).
 
 #include <cstdint>
 

@@ -6,11 +6,11 @@
 #include "dvs/core/losses/quat4.hpp"
 #include "dvs/core/sensors/sensor_log.hpp"
 
-// The unsupervised losses of design.md §5, each a function of one step's network output Δq (the
-// unit quaternion the network emits) with its exact gradient dL/dΔq written by hand. Everything
-// else a loss reads (real poses, the previous virtual poses, flows) is a constant of the step:
-// the virtual-pose feedback is detached in training, so a step's loss depends on that step's Δq
-// only, and BPTT seeds each step's output with these gradients.
+// The unsupervised losses of docs/architecture.md §5, each a function of one step's network output
+// Δq (the unit quaternion the network emits) with its exact gradient dL/dΔq written by hand.
+// Everything else a loss reads (real poses, the previous virtual poses, flows) is a constant of the
+// step: the virtual-pose feedback is detached in training, so a step's loss depends on that step's
+// Δq only, and BPTT seeds each step's output with these gradients.
 //
 // All poses are relative to the step's anchor A = q_r(T − Δ) and have w >= 0 (the features'
 // convention); the virtual pose of the step is v = Δq ⊗ v₋₁.

@@ -12,8 +12,8 @@
 
 namespace dvs::core {
 
-// Rolling-shutter warp, design.md §4.8. Image coordinates are pixels with (0, 0) at the top-left
-// corner of the frame, x right and y down; row y is read at t0 + rs·y/H.
+// Rolling-shutter warp, docs/architecture.md §4.8. Image coordinates are pixels with (0, 0) at the
+// top-left corner of the frame, x right and y down; row y is read at t0 + rs·y/H.
 //
 // For an input row y, H(y) = K_v · R(V) · R(q_r(t(y)))⁻¹ · K(o(t(y)))⁻¹ maps the input pixel to
 // the output, with K(o) = [[fx, 0, cx + ox], [0, fy, cy + oy], [0, 0, 1]] and the virtual camera

@@ -13,8 +13,9 @@
 #include "dvs/engine/nn/network.hpp"
 
 // The stabilization model in one place, for dvs_run and dvs_train alike: the network input of
-// design.md §4.5 (pose features from the core's pose history, the flow input), the network step
-// of §4.6 on the engine, and the output handling of §4.7 with the virtual-pose feedback.
+// docs/architecture.md §4.5 (pose features from the core's pose history, the flow input), the
+// network step of §4.6 on the engine, and the output handling of §4.7 with the virtual-pose
+// feedback.
 namespace dvs::core::model {
 
 struct ModelOptions {

@@ -1,8 +1,9 @@
 #pragma once
 
-// Integer-only gyro integration and orientation lookup (design.md §3, §4.1): the same convention
-// as gyro_integration.hpp — ω_i applies over (t_{i−1}, t_i], q_i = normalize(Δq* ⊗ q_{i−1}) —
-// with Q2.30 quaternions. <cstdint>-level only; compiled with -mgeneral-regs-only on aarch64.
+// Integer-only gyro integration and orientation lookup (docs/architecture.md §3, §4.1): the same
+// convention as gyro_integration.hpp — ω_i applies over (t_{i−1}, t_i], q_i = normalize(Δq* ⊗
+// q_{i−1}) — with Q2.30 quaternions. <cstdint>-level only; compiled with -mgeneral-regs-only on
+// aarch64.
 
 #include <cstdint>
 #include <span>

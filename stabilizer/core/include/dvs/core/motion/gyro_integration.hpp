@@ -8,7 +8,7 @@
 
 namespace dvs::core {
 
-// Gyro → orientation, design.md §4.1, in double precision.
+// Gyro → orientation, docs/architecture.md §4.1, in double precision.
 //
 // Convention: ω_i is the camera's physical body rate, right-handed, in the camera frame (x right,
 // y down, z forward): +ω_y pans right and the scene moves left in the image. It applies over the

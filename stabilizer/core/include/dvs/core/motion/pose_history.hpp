@@ -7,7 +7,8 @@
 
 namespace dvs::core {
 
-// Shape of the network's pose input, design.md §4.5 (defaults: the reference implementation).
+// Shape of the network's pose input, docs/architecture.md §4.5 (defaults: the reference
+// implementation).
 struct HistoryParams {
   TimeNs step_ns = 40'000'000;  // Δ
   int past_real = 10;           // real poses at T − jΔ, j = 1..past_real
@@ -50,7 +51,7 @@ HistoryStatus virtual_history_features(const PoseSource& virtual_poses, const Po
 PoseLookup virtual_pose_at(const PoseSource& virtual_poses, const PoseSource& real, TimeNs t,
                            bool* from_real = nullptr);
 
-// Output step, design.md §4.7.
+// Output step, docs/architecture.md §4.7.
 struct OutputOptions {
   // Soft threshold on |Δq.xyz| (the reference uses 0.0006 at inference); 0 disables it.
   double soft_threshold = 0.0;

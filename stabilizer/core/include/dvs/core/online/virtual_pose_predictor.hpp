@@ -12,8 +12,9 @@
 namespace dvs::core::online {
 
 // The part of the online stabilizer that decides where the virtual camera looks: the learned
-// model (design.md §4.5-4.7) or a gyro-only baseline. The stabilizer calls predict() once per
-// frame, in frame order, when the real poses cover the frame's centre time + lookahead_ns().
+// model (docs/architecture.md §4.5-4.7) or a gyro-only baseline. The stabilizer calls predict()
+// once per frame, in frame order, when the real poses cover the frame's centre time +
+// lookahead_ns().
 class VirtualPosePredictor {
  public:
   virtual ~VirtualPosePredictor() = default;

@@ -39,11 +39,11 @@ enum class AxisSearch {
 // Model: a point of frame a at row y_a was seen at gyro time
 //   t = t_start_a + offset + readout * y_a / H,
 // likewise for frame b at its measured row y_b; it moves as x_b = K R(t_a -> t_b) K^-1 x_a with
-// R the camera rotation integrated from the mapped rates M omega (design.md §4.1 convention),
-// computed as M R_dev M^T with R_dev integrated from +omega (det M = +1) or -omega (det M = -1,
-// since M [v]x M^T = -[M v]x for a reflection), so M and -M are told apart. The cost is the mean
-// Huber loss of |predicted - measured| over the kept points; with trim_fraction < 1 only that
-// fraction of smallest residuals counts (outliers from moving objects and bad tracks).
+// R the camera rotation integrated from the mapped rates M omega (docs/architecture.md §4.1
+// convention), computed as M R_dev M^T with R_dev integrated from +omega (det M = +1) or -omega
+// (det M = -1, since M [v]x M^T = -[M v]x for a reflection), so M and -M are told apart. The cost
+// is the mean Huber loss of |predicted - measured| over the kept points; with trim_fraction < 1
+// only that fraction of smallest residuals counts (outliers from moving objects and bad tracks).
 struct SyncOptions {
   TimeNs offset_min_ns = -200'000'000;
   TimeNs offset_max_ns = 200'000'000;

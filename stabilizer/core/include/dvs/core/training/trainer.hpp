@@ -13,9 +13,9 @@
 #include "dvs/engine/nn/network.hpp"
 #include "dvs/engine/optim/optimizers.hpp"
 
-// One update of unsupervised training (design.md §5): a batch of clips rolled out step by step
-// through the model (features, network, output step, virtual-pose feedback — the same code as
-// inference), each step's loss gradient seeded on that step's output, one backward pass through
+// One update of unsupervised training (docs/architecture.md §5): a batch of clips rolled out step
+// by step through the model (features, network, output step, virtual-pose feedback — the same code
+// as inference), each step's loss gradient seeded on that step's output, one backward pass through
 // time over the whole clip (the LSTM state carries gradients, the virtual-pose feedback does
 // not), gradients summed over the workers in a fixed order, then one Adam step.
 namespace dvs::core::training {
