@@ -208,9 +208,9 @@ int run(const Args& a) {
   hints.find_calibration = false;
   hints.focal_px = a.focal_px;
   hints.fov_deg = a.fov_deg;
-  if (a.axes != "proper" && a.axes != "all") {
-    hints.axis_map = Eigen::Matrix3d::Identity();  // the fit applies the map itself
-  }
+  // The raw columns, whatever the log's own orientation says: the fit applies the map itself, so
+  // the maps it reports (and writes) are the log's columns' orientation, as dvs_run reads it.
+  hints.axis_map = Eigen::Matrix3d::Identity();
   dvs::video::VideoRecording vr = dvs::video::open_video_recording(a.input, hints);
   const Recording& rec = vr.recording;
   for (const auto& w : rec.warnings) {

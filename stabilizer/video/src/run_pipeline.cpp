@@ -448,17 +448,6 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
   std::size_t ois_next = 0;
   long done = 0;
   auto last_progress = Clock::now();
-  auto feed_sensors_until = [&](core::TimeNs t) {
-    while (gyro_next < log.gyro.size() && log.gyro[gyro_next].t_ns <= t) {
-      stab.push_gyro(log.gyro[gyro_next++]);
-    }
-    while (ois_next < log.ois.size() && log.ois[ois_next].t_ns <= t) {
-      core::OisSample o = log.ois[ois_next++];
-      o.ox *= ois_sx;
-      o.oy *= ois_sy;
-      stab.push_ois(o);
-    }
-  };
   // pop() runs the predictor (timed by TimedPredictor) and builds the mesh: the rest is mesh time.
   auto timed_pop = [&] {
     const auto t0 = Clock::now();
@@ -498,6 +487,33 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
         last_progress = Clock::now();
         options.progress(done, expected, since(start));
       }
+    }
+  };
+
+  // A fast gyro can fill the bounded queue within one frame's worth of samples while a frame is
+  // ready: the stabilizer then refuses the push (FramesNotTakenError) instead of dropping data
+  // that frame needs, and the frames are taken out before the push is repeated.
+  auto feed_sensors_until = [&](core::TimeNs t) {
+    while (gyro_next < log.gyro.size() && log.gyro[gyro_next].t_ns <= t) {
+      try {
+        stab.push_gyro(log.gyro[gyro_next]);
+      } catch (const core::online::FramesNotTakenError&) {
+        drain();
+        stab.push_gyro(log.gyro[gyro_next]);
+      }
+      ++gyro_next;
+    }
+    while (ois_next < log.ois.size() && log.ois[ois_next].t_ns <= t) {
+      core::OisSample o = log.ois[ois_next];
+      o.ox *= ois_sx;
+      o.oy *= ois_sy;
+      try {
+        stab.push_ois(o);
+      } catch (const core::online::FramesNotTakenError&) {
+        drain();
+        stab.push_ois(o);
+      }
+      ++ois_next;
     }
   };
 

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <memory>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "dvs/core/motion/orientation_track.hpp"
@@ -242,6 +244,66 @@ TEST(OnlineStabilizer, FinishReleasesFramesWithoutLookAheadAndSaysSo) {
   ASSERT_TRUE(r.has_value());
   EXPECT_FALSE(r->look_ahead_complete);
   EXPECT_EQ(r->missing_lookups, 0);  // the frame itself is covered
+}
+
+}  // namespace
+}  // namespace dvs::core::online
+
+namespace dvs::core::online {
+namespace {
+
+// A caller that never pops: the push that would overflow is refused with FramesNotTakenError
+// naming pop(), the stabilizer is unchanged, and popping then pushing again works.
+TEST(OnlineStabilizerContract, FramesNotTakenOutAreAClearErrorNotLostData) {
+  for (const auto pipeline : {RotationPipeline::kFloat, RotationPipeline::kFixed}) {
+    OnlineOptions o = small_options(pipeline);
+    o.gyro_capacity = 200;  // 200 ms at 1 kHz
+    OnlineStabilizer s(o, std::make_unique<RealPosePredictor>());
+    s.push_frame({100 * kMs, 0, 10 * kMs});  // ready once the gyro reaches 110 ms
+    TimeNs t = 0;
+    bool refused = false;
+    for (; t <= 400 * kMs && !refused; t += kMs) {
+      try {
+        s.push_gyro({t, {0.1, 0.2, 0.0}});
+      } catch (const FramesNotTakenError& e) {
+        refused = true;
+        EXPECT_NE(std::string(e.what()).find("call pop()"), std::string::npos) << e.what();
+      }
+    }
+    ASSERT_TRUE(refused);
+    t -= kMs;  // the refused sample
+    // Samples before 100 ms were dropped unneeded; 300 ms is the first push that would drop one
+    // the frame needs (the ring then holds 100..299 ms).
+    EXPECT_EQ(t, 300 * kMs);
+    const auto out = s.pop();
+    ASSERT_TRUE(out.has_value());
+    EXPECT_EQ(out->missing_lookups, 0);  // its gyro was all there
+    EXPECT_TRUE(out->look_ahead_complete);
+    EXPECT_NO_THROW(s.push_gyro({t, {0.1, 0.2, 0.0}}));  // the same push, after the pop
+  }
+}
+
+TEST(OnlineStabilizerContract, TooManyFramesSaysWhetherToPopOrToFeedGyro) {
+  OnlineOptions o = small_options(RotationPipeline::kFloat);
+  o.max_pending_frames = 2;
+  OnlineStabilizer s(o, std::make_unique<RealPosePredictor>());
+  s.push_frame({100 * kMs, 0, 10 * kMs});
+  s.push_frame({133 * kMs, 0, 10 * kMs});
+  // No gyro yet: nothing is ready, the caller must feed the gyro.
+  try {
+    s.push_frame({166 * kMs, 0, 10 * kMs});
+    ADD_FAILURE() << "a third pending frame was accepted";
+  } catch (const FramesNotTakenError&) {
+    ADD_FAILURE() << "no frame was ready, yet the error says to pop";
+  } catch (const std::length_error& e) {
+    EXPECT_NE(std::string(e.what()).find("feed the gyro"), std::string::npos) << e.what();
+  }
+  for (TimeNs t = 0; t <= 150 * kMs; t += kMs)
+    s.push_gyro({t, {0.0, 0.1, 0.0}});
+  // Both are ready now and were not taken out.
+  EXPECT_THROW(s.push_frame({166 * kMs, 0, 10 * kMs}), FramesNotTakenError);
+  EXPECT_TRUE(s.pop().has_value());
+  EXPECT_NO_THROW(s.push_frame({166 * kMs, 0, 10 * kMs}));
 }
 
 }  // namespace

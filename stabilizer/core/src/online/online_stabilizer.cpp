@@ -121,6 +121,7 @@ class OnlineStabilizer::FixedRealPoses final : public PoseSource {
   }
 
   void evict_before(TimeNs t) { ring_.evict_before(t); }
+  const TimedRing<fx::TimedQuatQ30>& ring() const { return ring_; }
 
  private:
   fx::FixedGyroIntegrator integrator_;
@@ -169,9 +170,32 @@ std::optional<TimeNs> OnlineStabilizer::gyro_until() const {
   return gyro_until_;
 }
 
+void OnlineStabilizer::check_taken(const char* stream, std::size_t size, std::size_t capacity,
+                                   TimeNs second_oldest_ns) const {
+  if (size < capacity || size < 2 || pending_.empty() || !ready(pending_.front())) {
+    return;
+  }
+  const PendingFrame& f = pending_.front();
+  const TimeNs needed_from =
+      std::min(f.timing.centre_ns() - predictor_->history_ns(), f.timing.t_start_ns);
+  if (second_oldest_ns > needed_from) {
+    throw FramesNotTakenError(
+        std::string("OnlineStabilizer: the ") + stream + " queue is full (" +
+        std::to_string(capacity) + " samples) and frame " + std::to_string(f.index) +
+        " is ready but not taken out; call pop() until it returns nothing after every push");
+  }
+}
+
 void OnlineStabilizer::push_gyro(const GyroSample& sample) {
   if (finished_) {
     throw std::logic_error("OnlineStabilizer: push_gyro after finish()");
+  }
+  if (fixed_) {
+    const auto& ring = fixed_->ring();
+    check_taken("gyro", ring.size(), ring.capacity(), ring.size() >= 2 ? ring[1].t_ns : 0);
+  } else {
+    const auto& ring = gyro_.poses().ring();
+    check_taken("gyro", ring.size(), ring.capacity(), ring.size() >= 2 ? ring[1].t_ns : 0);
   }
   if (fixed_) {
     if (!sample.omega.allFinite()) {
@@ -194,6 +218,13 @@ void OnlineStabilizer::push_ois(const OisSample& sample) {
                                 std::to_string(sample.t_ns) + " ns");
   }
   if (fixed_) {
+    check_taken("OIS", ois_fixed_.size(), ois_fixed_.capacity(),
+                ois_fixed_.size() >= 2 ? ois_fixed_[1].t_ns : 0);
+  } else {
+    const auto& ring = ois_.ring();
+    check_taken("OIS", ring.size(), ring.capacity(), ring.size() >= 2 ? ring[1].t_ns : 0);
+  }
+  if (fixed_) {
     ois_fixed_.push(fx::to_fixed(sample));
   } else {
     ois_.push(sample);
@@ -206,6 +237,12 @@ void OnlineStabilizer::push_frame(const FrameTiming& timing, std::span<const flo
     throw std::logic_error("OnlineStabilizer: push_frame after finish()");
   }
   if (pending_.size() >= options_.max_pending_frames) {
+    if (ready(pending_.front())) {
+      throw FramesNotTakenError("OnlineStabilizer: " + std::to_string(pending_.size()) +
+                                " frames wait and frame " + std::to_string(pending_.front().index) +
+                                " is ready but not taken out; call pop() until it returns "
+                                "nothing after every push");
+    }
     throw std::length_error("OnlineStabilizer: " + std::to_string(pending_.size()) +
                             " frames already wait for their look-ahead; feed the gyro first");
   }

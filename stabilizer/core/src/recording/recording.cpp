@@ -471,8 +471,9 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
     const double f = w / h.default_width_over_focal;
     r.log.intrinsics = Intrinsics{f, f, w / 2.0, hh / 2.0, w, hh};
     r.intrinsics_source = "default (width / 1.27)";
-    r.warnings.push_back(sensors + ": no focal length in the log; assumed width / 1.27 = " +
-                         std::to_string(f) + " px (give --focal, --fov-deg or a calibration)");
+    r.warnings.push_back(
+        sensors + ": no focal length in the log; assumed width / 1.27 = " + std::to_string(f) +
+        " px (give --focal, --camera-fov-deg or a calibration)");
   }
 
   if (r.log.gyro.empty()) {

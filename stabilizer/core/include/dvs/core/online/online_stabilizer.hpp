@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 #include <span>
+#include <stdexcept>
 #include <vector>
 
 #include "dvs/core/mesh/fixed_mesh.hpp"
@@ -50,12 +51,25 @@ struct FrameOutput {
   bool look_ahead_complete = true;  // false for frames released by finish() before coverage
 };
 
+// Thrown by push_frame / push_gyro / push_ois when the caller has stopped taking frames out:
+// a frame that pop() would return is waiting, and the push would exceed a bound (the
+// max_pending_frames frames, or a full sensor queue whose oldest sample that frame still needs).
+// The refused push changed nothing: pop() until it returns nothing, then push again.
+class FramesNotTakenError : public std::length_error {
+ public:
+  using std::length_error::length_error;
+};
+
 // Live stabilization: feed gyro samples, OIS samples and frame timings as they arrive (each
 // stream in increasing time; the streams may interleave in any order), plus each frame's flow
 // input (the pair previous -> this frame) when the predictor uses flow. A frame comes out of
 // pop() once the gyro reaches its centre time + the predictor's look-ahead (and, when OIS samples
 // are fed, the OIS reaches the end of its readout). Frames come out in order. Memory is bounded:
 // fixed-capacity pose queues, evicted as the frames move on, and at most max_pending_frames.
+//
+// The contract (docs/embedding.md): after every push, call pop() until it returns nothing. The
+// queues are evicted only as frames are popped, so a caller that stops popping gets
+// FramesNotTakenError from the next push that would overflow, never silently lost data.
 class OnlineStabilizer {
  public:
   OnlineStabilizer(const OnlineOptions& options, std::unique_ptr<VirtualPosePredictor> predictor);
@@ -63,12 +77,14 @@ class OnlineStabilizer {
   OnlineStabilizer(const OnlineStabilizer&) = delete;
   OnlineStabilizer& operator=(const OnlineStabilizer&) = delete;
 
-  // Throw std::invalid_argument on time going backwards or non-finite values.
+  // Throw std::invalid_argument on time going backwards or non-finite values, and
+  // FramesNotTakenError when the queue is full and a ready frame still needs its oldest sample.
   void push_gyro(const GyroSample& sample);
   void push_ois(const OisSample& sample);
   // `flow`: the predictor's flow input ([4][flow_height][flow_width]) between the previous frame
   // and this one; empty for the first frame or when the predictor uses no flow (zeros are used).
-  // Throws std::length_error when max_pending_frames frames already wait (feed more gyro).
+  // Throws std::length_error when max_pending_frames frames already wait for gyro (feed more
+  // gyro), FramesNotTakenError when one of them is ready (pop() first).
   void push_frame(const FrameTiming& timing, std::span<const float> flow = {});
   // The end of the sensor streams: every pending frame becomes ready (lookups past the data
   // clamp; see FrameOutput::look_ahead_complete).
@@ -93,6 +109,10 @@ class OnlineStabilizer {
   class FixedRealPoses;
 
   bool ready(const PendingFrame& f) const;
+  // Throws FramesNotTakenError when the front frame is ready and dropping a full queue's oldest
+  // sample (second oldest at `second_oldest_ns`) would take data it needs.
+  void check_taken(const char* stream, std::size_t size, std::size_t capacity,
+                   TimeNs second_oldest_ns) const;
   FrameOutput process(PendingFrame& f);
   void mesh_float(const FrameTiming& t, const Quat& v, FrameOutput& out);
   void mesh_fixed(const FrameTiming& t, const Quat& v, FrameOutput& out);

@@ -1,0 +1,26 @@
+# make -j recipe for many clips (docs/batch.md): one target per clip, so make runs as many
+# dvs_run at once as -j allows and, rerun, only the clips whose output is missing or older than
+# the clip.
+#
+#   make -f tools/batch/Makefile -j4 CLIPS=clips OUT=out [DVS_RUN=build/tools/dvs_run] [ARGS=...]
+#
+# CLIPS is searched for *.mp4 at any depth (each with its sensor log beside it).
+CLIPS ?= clips
+OUT ?= out
+ARGS ?=
+BATCH_DIR := $(dir $(lastword $(MAKEFILE_LIST)))
+export DVS_RUN
+
+videos := $(shell find $(CLIPS) -name '*.mp4' -type f | sort)
+# $(OUT)/STEM_stabilized.mp4 for each clip; the rule below finds the clip again from its stem.
+targets := $(foreach v,$(videos),$(OUT)/$(basename $(notdir $(v)))_stabilized.mp4)
+
+.PHONY: all
+all: $(targets)
+
+define clip_rule
+$(OUT)/$(basename $(notdir $(1)))_stabilized.mp4: $(1)
+	@rm -f $$@
+	@$(BATCH_DIR)stabilize_one.sh $(1) $(OUT) $(ARGS)
+endef
+$(foreach v,$(videos),$(eval $(call clip_rule,$(v))))
