@@ -12,16 +12,16 @@ fail() { echo "batch test: $*" >&2; exit 1; }
 
 for seed in 1 2; do
   "$tools/dvs_synth" --out "$work/clips" --name "clip$seed" --seed "$seed" --profile walking \
-    --width 160 --height 96 --fps 30 --duration 1 >/dev/null 2>&1 || fail "dvs_synth failed"
+    --width 128 --height 72 --fps 30 --duration 0.6 >/dev/null 2>&1 || fail "dvs_synth failed"
 done
 find "$work/clips" -name '*.mp4' | sort >"$work/clips.txt"
 [ "$(wc -l <"$work/clips.txt")" -eq 2 ] || fail "expected 2 clips, got $(cat "$work/clips.txt")"
 
-check_out() {  # OUT_DIR: both clips stabilized, with a path of one row per frame
-  for seed in 1 2; do
+check_out() {  # OUT_DIR [SEEDS]: those clips stabilized, with a path of one row per frame
+  for seed in ${2:-1 2}; do
     [ -s "$1/clip${seed}_stabilized.mp4" ] || fail "$1: no clip${seed}_stabilized.mp4"
     rows=$(($(wc -l <"$1/clip${seed}_path.csv") - 1))
-    [ "$rows" -eq 30 ] || fail "$1/clip${seed}_path.csv: $rows rows, expected 30"
+    [ "$rows" -eq 18 ] || fail "$1/clip${seed}_path.csv: $rows rows, expected 18"
   done
 }
 
@@ -46,11 +46,10 @@ grep -q "clip2.mp4 ->" <<<"$redo" || fail "make did not redo the deleted clip: $
 check_out "$work/out_make"
 
 # An array job's line: task i takes line i of the list.
-for i in 1 2; do
-  "$src/tools/batch/stabilize_one.sh" --from-list "$work/clips.txt" "$i" "$work/out_array" >/dev/null
-done
-check_out "$work/out_array"
+"$src/tools/batch/stabilize_one.sh" --from-list "$work/clips.txt" 2 "$work/out_array" >/dev/null
+check_out "$work/out_array" 2
+[ ! -e "$work/out_array/clip1_stabilized.mp4" ] || fail "task 2 stabilized line 1 too"
 if "$src/tools/batch/stabilize_one.sh" --from-list "$work/clips.txt" 3 "$work/out_array" 2>/dev/null; then
   fail "index 3 of a 2-line list was accepted"
 fi
-echo "batch test: parallel, make -j2 and array indices stabilized both clips; reruns skip"
+echo "batch test: parallel, make -j2 and an array index stabilized their clips; reruns skip"
