@@ -66,7 +66,12 @@ if(NOT pc_flags MATCHES "-I${moved}/")
 endif()
 run("compile with pkg-config" ${CXX} -std=c++20 -O1 ${SOURCE_DIR}/tests/package/consumer/embed_online.cpp
     -o ${tmp}/embed_online_pc ${pc_flags})
+if(SHARED)
+  # pkg-config gives no run path: a shared libdvs is found the way docs/embedding.md says.
+  set(ENV{LD_LIBRARY_PATH} "${moved}/lib:$ENV{LD_LIBRARY_PATH}")
+endif()
 run("run the pkg-config build" ${tmp}/embed_online_pc)
+unset(ENV{LD_LIBRARY_PATH})
 
 if(WITH_VIDEO)
   unset(ENV{DVS_WEIGHTS})
