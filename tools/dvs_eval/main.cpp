@@ -1,4 +1,4 @@
-// dvs_eval: the metrics of design.md §7 between an input and a stabilized video, and the
+// dvs_eval: the metrics of docs/architecture.md §7 between an input and a stabilized video, and the
 // gyro-only baselines (--stabilize) that the comparison script runs.
 #include <cstdio>
 #include <cstdlib>

@@ -14,7 +14,7 @@ constexpr const char* kHelp = R"(usage:
   dvs_eval --stabilize METHOD --input IN.mp4 --dataset DIR --output OUT.mp4 [options]
                                                           render a gyro-only baseline
 
-metrics (design.md §7): gray frames at --width px, SIFT + 0.7 ratio test + RANSAC homography
+metrics (docs/architecture.md §7): gray frames at --width px, SIFT + 0.7 ratio test + RANSAC homography
 input->output per frame: distortion (singular value ratio, worst frame), FOV ratio (1 / scale),
 correlation (patch NCC of the warped input vs the output); stability (low-frequency energy of the
 chained output->output homographies, translation and rotation averaged). Frames whose matching

@@ -52,13 +52,14 @@ STEM.sensors.csv, STEM.csv, STEM.gcsv, a paper-layout folder, a phone capture):
                         only the frames it covers (default: refuse, saying how much is missing)
 
 Stabilizer:
-  --predictor NAME      learned | exponential | none (learned when weights exist, else
-                        exponential with a note)
-  --weights FILE        weight file (default: the bundled weights/dvs_default.dvsw)
+  --predictor NAME      learned | exponential | none (learned)
+  --weights FILE        weight file (default: $DVS_WEIGHTS, else dvs_default.dvsw in
+                        ../share/dvs beside the executable, the executable's folder, the
+                        installed share/dvs, or the source weights/ for a build-tree dvs_run)
   --sensor-only         run the model without flow (zero flow code; no DIS)
-  --soft-threshold X    shrink each step's |dq.xyz| by X, in [0, 0.1] (design 4.7); default: the
-                        value stored in the weights by dvs_train (0.0006, the reference's, if
-                        none)
+  --soft-threshold X    shrink each step's |dq.xyz| by X, in [0, 0.1] (docs/architecture.md
+                        4.7); default: the value stored in the weights by dvs_train (0.0006,
+                        the reference's, if none)
   --zoom Z              crop factor of the virtual camera, >= 1 (1.15)
   --fov-deg D           alternatively: the output's horizontal field of view in degrees, above 1
                         and at most the input's

@@ -1,5 +1,5 @@
 // dvs_train: trains the stabilization network from scratch, unsupervised, in the three stages
-// of design.md §5. See --help.
+// of docs/architecture.md §5. See --help.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
