@@ -22,6 +22,22 @@ endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
+# nlohmann-json (header-only; dvs_core's lens-profile reader). As with xsimd, a cross build takes
+# the headers through a directory holding nothing else, not the host's /usr/include.
+add_library(dvs_json INTERFACE)
+add_library(dvs::json ALIAS dvs_json)
+if(CMAKE_CROSSCOMPILING)
+  find_path(DVS_JSON_HEADER_ROOT nlohmann/json.hpp PATHS /usr/include NO_CMAKE_FIND_ROOT_PATH
+            REQUIRED)
+  set(_dvs_json_shim ${CMAKE_BINARY_DIR}/third_party_include_json)
+  file(MAKE_DIRECTORY ${_dvs_json_shim})
+  file(CREATE_LINK ${DVS_JSON_HEADER_ROOT}/nlohmann ${_dvs_json_shim}/nlohmann SYMBOLIC)
+  target_include_directories(dvs_json SYSTEM INTERFACE ${_dvs_json_shim})
+else()
+  find_package(nlohmann_json 3.9 REQUIRED)
+  target_link_libraries(dvs_json INTERFACE nlohmann_json::nlohmann_json)
+endif()
+
 if(DVS_WITH_OPENCV)
   find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video calib3d features2d)
   # Video decode/encode/mux (dvs_video): FFmpeg's libraries through pkg-config (Debian's

@@ -28,7 +28,21 @@ MeshPoint apply(const Eigen::Matrix3d& h, const MeshPoint& p) {
   return {v.x() / v.z(), v.y() / v.z()};
 }
 
+// Where a ray the lens cannot image lands: far outside the frame in its own direction, so the
+// renderer shows border there instead of a wrong pixel.
+MeshPoint far_outside(const Intrinsics& k, const Eigen::Vector3d& ray) {
+  Eigen::Vector2d d(ray.x(), ray.y());
+  const double n = d.norm();
+  d = n > 0.0 ? Eigen::Vector2d(d / n) : Eigen::Vector2d(1.0, 0.0);
+  const double far = 4.0 * std::max(k.width, k.height);
+  return {k.cx + far * d.x(), k.cy + far * d.y()};
+}
+
 }  // namespace
+
+const char* to_string(LensOutput output) {
+  return output == LensOutput::kSameLens ? "same" : "pinhole";
+}
 
 void WarpMeshParams::validate() const {
   if (rows < 2 || cols < 2 || !(zoom > 0.0) || !std::isfinite(zoom) || max_inverse_iterations < 0 ||
@@ -50,6 +64,17 @@ RollingShutterWarp::RollingShutterWarp(const Intrinsics& intrinsics, const WarpM
   kv_ = camera(params_.zoom * k_.fx, params_.zoom * k_.fy, k_.cx, k_.cy);
   kv_inv_ = camera_inverse(params_.zoom * k_.fx, params_.zoom * k_.fy, k_.cx, k_.cy);
   samples_.assign(1, RowPose{});
+  lens_ = LensModel::pinhole(k_);
+  out_lens_ = lens_.zoomed(params_.zoom);
+}
+
+RollingShutterWarp::RollingShutterWarp(const LensModel& lens, const WarpMeshParams& params,
+                                       LensOutput output)
+    : RollingShutterWarp(lens.intrinsics(), params) {
+  lens_ = lens;
+  out_lens_ = output == LensOutput::kSameLens ? lens.zoomed(params_.zoom)
+                                              : LensModel::pinhole(k_).zoomed(params_.zoom);
+  lens_path_ = !(lens.is_pinhole() && output == LensOutput::kPinhole);
 }
 
 void RollingShutterWarp::set_frame(std::span<const RowPose> row_poses, const Quat& virtual_pose) {
@@ -89,16 +114,69 @@ Eigen::Matrix3d RollingShutterWarp::row_inverse_homography(double y) const {
 }
 
 MeshPoint RollingShutterWarp::forward(const MeshPoint& input) const {
+  if (lens_path_) {
+    bool ok = true;
+    return lens_forward(input, &ok);
+  }
   return apply(row_homography(input.y), input);
 }
 
+MeshPoint RollingShutterWarp::lens_forward(const MeshPoint& input, bool* ok) const {
+  const RowPose p = pose_at_row(input.y);
+  const Unprojection u = lens_.shifted(p.ox, p.oy).unproject({input.x, input.y});
+  const Eigen::Vector3d ray = to_rotation_matrix(virtual_ * conjugate(p.q)) * u.ray;
+  const auto out = out_lens_.project(ray);
+  *ok = u.converged && out.has_value();
+  if (!out) {
+    return far_outside(k_, ray);
+  }
+  return {out->x(), out->y()};
+}
+
+Eigen::Vector3d RollingShutterWarp::output_ray(const MeshPoint& output, bool* ok) const {
+  const Unprojection u = out_lens_.unproject({output.x, output.y});
+  *ok = u.converged;
+  return u.ray;
+}
+
+MeshPoint RollingShutterWarp::lens_inverse_at_row(double y, const Eigen::Vector3d& out_ray,
+                                                  bool* ok) const {
+  const RowPose p = pose_at_row(y);
+  const Eigen::Vector3d ray = to_rotation_matrix(p.q * conjugate(virtual_)) * out_ray;
+  const auto in = lens_.shifted(p.ox, p.oy).project(ray);
+  if (!in) {
+    *ok = false;
+    return far_outside(k_, ray);
+  }
+  return {in->x(), in->y()};
+}
+
 InverseResult RollingShutterWarp::inverse(const MeshPoint& output) const {
+  if (!lens_path_) {
+    return solve_row(output, [&](double y) { return apply(row_inverse_homography(y), output); });
+  }
+  bool ok = true;
+  const Eigen::Vector3d ray = output_ray(output, &ok);
+  bool imaged = true;
+  InverseResult r = solve_row(output, [&](double y) {
+    bool row_ok = true;
+    const MeshPoint p = lens_inverse_at_row(y, ray, &row_ok);
+    imaged = row_ok;  // of the last row evaluated: the one the answer comes from
+    return p;
+  });
+  r.converged = r.converged && ok && imaged;
+  return r;
+}
+
+template <typename RowInverse>
+InverseResult RollingShutterWarp::solve_row(const MeshPoint& output, RowInverse&& at_row) const {
   // Solve g(y) = y_in(y) − y = 0, where y_in(y) is the row of the input pixel that row y's own
-  // inverse homography gives. Plain fixed-point iteration contracts only by the rolling-shutter
+  // inverse map gives. Plain fixed-point iteration contracts only by the rolling-shutter
   // shear per frame (≈ 0.2 at 4 rad/s), so secant steps are used: g is nearly linear in y.
+  (void)output;
   InverseResult r;
   double y_prev = 0.5 * k_.height;
-  r.p = apply(row_inverse_homography(y_prev), output);
+  r.p = at_row(y_prev);
   if (samples_.size() == 1) {
     r.converged = true;
     return r;
@@ -106,7 +184,7 @@ InverseResult RollingShutterWarp::inverse(const MeshPoint& output) const {
   double g_prev = r.p.y - y_prev;
   double y = r.p.y;
   for (int it = 0; it < params_.max_inverse_iterations; ++it) {
-    r.p = apply(row_inverse_homography(y), output);
+    r.p = at_row(y);
     r.iterations = it + 1;
     const double g = r.p.y - y;
     if (std::abs(g) < params_.inverse_tolerance_px) {
@@ -131,6 +209,14 @@ void RollingShutterWarp::forward_mesh(std::span<MeshPoint> out) const {
   if (out.size() != vertex_count()) {
     throw std::invalid_argument("forward_mesh: output has " + std::to_string(out.size()) +
                                 " vertices, expected " + std::to_string(vertex_count()));
+  }
+  if (lens_path_) {
+    for (int i = 0; i < params_.rows; ++i) {
+      for (int j = 0; j < params_.cols; ++j) {
+        out[static_cast<std::size_t>(i * params_.cols + j)] = forward(vertex(i, j));
+      }
+    }
+    return;
   }
   for (int i = 0; i < params_.rows; ++i) {
     const MeshPoint row_start = vertex(i, 0);

@@ -14,6 +14,22 @@ namespace dvs::core::online {
 
 namespace {
 constexpr TimeNs kMaxReadoutNs = 1'000'000'000;
+// The horizon lock looks at the real poses of the look-ahead at this spacing.
+constexpr TimeNs kHorizonLookStepNs = 40'000'000;
+
+RollingShutterWarp make_warp(const OnlineOptions& o) {
+  if (!o.lens) {
+    return RollingShutterWarp(o.intrinsics, o.mesh);
+  }
+  const Intrinsics& a = o.lens->intrinsics();
+  const Intrinsics& b = o.intrinsics;
+  if (a.width != b.width || a.height != b.height || a.fx != b.fx || a.fy != b.fy || a.cx != b.cx ||
+      a.cy != b.cy) {
+    throw std::invalid_argument("OnlineStabilizer: the lens model's intrinsics (" +
+                                o.lens->describe() + ") differ from the frame's");
+  }
+  return RollingShutterWarp(*o.lens, o.mesh, o.lens_output);
+}
 }  // namespace
 
 double crop_margin_angle(const Intrinsics& k, double zoom) {
@@ -133,7 +149,7 @@ OnlineStabilizer::OnlineStabilizer(const OnlineOptions& options,
       predictor_(std::move(predictor)),
       gyro_(options.gyro_capacity),
       ois_(options.ois_capacity),
-      warp_(options.intrinsics, options.mesh),
+      warp_(make_warp(options)),
       ois_fixed_(options.ois_capacity) {
   if (!predictor_) {
     throw std::invalid_argument("OnlineStabilizer: no virtual-pose predictor");
@@ -150,6 +166,10 @@ OnlineStabilizer::OnlineStabilizer(const OnlineOptions& options,
   max_deviation_rad_ = options_.max_deviation_rad < 0.0
                            ? crop_margin_angle(options_.intrinsics, options_.mesh.zoom)
                            : options_.max_deviation_rad;
+  if (options_.horizon) {
+    gravity_ = std::make_unique<horizon::GravityEstimator>(options_.horizon->gravity);
+    horizon_ = std::make_unique<horizon::HorizonLock>(*options_.horizon);
+  }
   if (predictor_->uses_flow()) {
     zero_flow_.assign(
         static_cast<std::size_t>(4) * predictor_->flow_width() * predictor_->flow_height(), 0.0f);
@@ -199,6 +219,40 @@ void OnlineStabilizer::push_ois(const OisSample& sample) {
     ois_.push(sample);
   }
   ois_until_ = sample.t_ns;
+}
+
+void OnlineStabilizer::push_accel(const horizon::AccelSample& sample) {
+  if (finished_) {
+    throw std::logic_error("OnlineStabilizer: push_accel after finish()");
+  }
+  if (!sample.a.allFinite()) {
+    throw std::invalid_argument("OnlineStabilizer: non-finite accelerometer sample at " +
+                                std::to_string(sample.t_ns) + " ns");
+  }
+  if (accel_until_ && sample.t_ns <= *accel_until_) {
+    throw std::invalid_argument("OnlineStabilizer: accelerometer time " +
+                                std::to_string(sample.t_ns) + " ns does not increase");
+  }
+  accel_until_ = sample.t_ns;
+  if (!gravity_) {
+    return;
+  }
+  if (accel_.size() >= options_.gyro_capacity) {
+    accel_.pop_front();  // the gyro is far behind: the oldest samples are the least useful
+  }
+  accel_.push_back(sample);
+}
+
+void OnlineStabilizer::feed_gravity() {
+  // Every sample the gyro already covers turns into the world frame with the pose at its time.
+  const PoseSource& real = real_poses();
+  while (!accel_.empty() && (finished_ || (gyro_until_ && accel_.front().t_ns <= *gyro_until_))) {
+    const PoseLookup q = real.at(accel_.front().t_ns);
+    if (q.status != LookupStatus::kEmpty) {
+      gravity_->push(accel_.front(), q.q);
+    }
+    accel_.pop_front();
+  }
 }
 
 void OnlineStabilizer::push_frame(const FrameTiming& timing, std::span<const float> flow) {
@@ -274,6 +328,23 @@ FrameOutput OnlineStabilizer::process(PendingFrame& f) {
     flow = zero_flow_;
   }
   Quat v = canonical(predictor_->predict(real, centre, flow));
+  if (horizon_) {
+    feed_gravity();
+    std::vector<Quat> future;
+    std::vector<double> future_dt;
+    for (TimeNs dt = kHorizonLookStepNs; dt <= predictor_->lookahead_ns();
+         dt += kHorizonLookStepNs) {
+      future.push_back(real.at(centre + dt).q);
+      future_dt.push_back(static_cast<double>(dt) * 1e-9);
+    }
+    const horizon::HorizonLockResult h =
+        horizon_->apply(v, centre, r.q, future, future_dt, max_deviation_rad_, *gravity_);
+    v = h.virtual_pose;
+    if (h.gravity_known) {
+      out.horizon_strength = h.strength;
+      out.horizon_roll_rad = h.roll_rad;
+    }
+  }
   if (max_deviation_rad_ > 0.0) {
     v = smoothing::limit_deviation(v, r.q, max_deviation_rad_);
   }
@@ -333,6 +404,17 @@ void OnlineStabilizer::mesh_fixed(const FrameTiming& t, const Quat& v, FrameOutp
     fixed_rows_[s] = row;
   }
   out.missing_lookups = missing;
+  if (warp_.uses_lens()) {
+    // The lens step in double on the Q2.30 poses (OnlineOptions::lens).
+    for (std::size_t s = 0; s < n; ++s) {
+      row_poses_[s] = {fx::to_double(fixed_rows_[s].q),
+                       static_cast<double>(fixed_rows_[s].ox) / fx::kPixelOne,
+                       static_cast<double>(fixed_rows_[s].oy) / fx::kPixelOne};
+    }
+    warp_.set_frame(row_poses_, v);
+    out.mesh_unconverged = warp_.inverse_mesh(out.inverse_mesh);
+    return;
+  }
   const fx::FixedIntrinsics k = fx::to_fixed(options_.intrinsics);
   const fx::FixedMeshParams mp = fx::to_fixed(options_.mesh);
   const fx::FixedMeshReport rep =

@@ -8,6 +8,8 @@
 #include <span>
 #include <vector>
 
+#include "dvs/core/horizon/horizon_lock.hpp"
+#include "dvs/core/lens/lens_model.hpp"
 #include "dvs/core/mesh/fixed_mesh.hpp"
 #include "dvs/core/mesh/warp_mesh.hpp"
 #include "dvs/core/motion/fixed_gyro_integration.hpp"
@@ -27,6 +29,15 @@ struct OnlineOptions {
   Intrinsics intrinsics;  // of the frames the mesh is for (the rendered size)
   WarpMeshParams mesh;    // vertices and the crop (zoom) of the virtual camera
   RotationPipeline pipeline = RotationPipeline::kFloat;
+  // The input lens (its intrinsics must equal `intrinsics`); unset = the pinhole of
+  // `intrinsics`. A distorting lens makes the mesh go ray by ray (warp_mesh.hpp); in the fixed
+  // pipeline the integration and the pose lookups stay Q2.30 and the lens step of the mesh runs
+  // in double on the Q2.30 poses (there is no integer lens model).
+  std::optional<LensModel> lens;
+  LensOutput lens_output = LensOutput::kPinhole;
+  // Horizon lock, a post-step on the predictor's virtual pose before the crop limit (fed by
+  // push_accel; without accelerometer samples it does nothing).
+  std::optional<horizon::HorizonLockOptions> horizon;
   // Keep the virtual camera within this angle of the real one at the frame centre, so that the
   // crop stays inside the frame. < 0: the angle the zoom's margin allows; 0: no limit.
   double max_deviation_rad = -1.0;
@@ -48,6 +59,10 @@ struct FrameOutput {
   int mesh_unconverged = 0;
   int missing_lookups = 0;          // row-pose / OIS lookups outside the data (clamped)
   bool look_ahead_complete = true;  // false for frames released by finish() before coverage
+  // Horizon lock (when enabled): the fraction of the roll correction applied (0..1) and the
+  // output's roll against the estimated gravity after it; nullopt without gravity yet.
+  std::optional<double> horizon_strength;
+  std::optional<double> horizon_roll_rad;
 };
 
 // Live stabilization: feed gyro samples, OIS samples and frame timings as they arrive (each
@@ -66,6 +81,9 @@ class OnlineStabilizer {
   // Throw std::invalid_argument on time going backwards or non-finite values.
   void push_gyro(const GyroSample& sample);
   void push_ois(const OisSample& sample);
+  // Accelerometer samples (camera frame, any unit; gravity_estimator.hpp), in increasing time.
+  // Used by the horizon lock only; ignored without it.
+  void push_accel(const horizon::AccelSample& sample);
   // `flow`: the predictor's flow input ([4][flow_height][flow_width]) between the previous frame
   // and this one; empty for the first frame or when the predictor uses no flow (zeros are used).
   // Throws std::length_error when max_pending_frames frames already wait (feed more gyro).
@@ -97,6 +115,7 @@ class OnlineStabilizer {
   void mesh_float(const FrameTiming& t, const Quat& v, FrameOutput& out);
   void mesh_fixed(const FrameTiming& t, const Quat& v, FrameOutput& out);
   void evict(TimeNs keep_from);
+  void feed_gravity();
 
   OnlineOptions options_;
   std::unique_ptr<VirtualPosePredictor> predictor_;
@@ -118,6 +137,11 @@ class OnlineStabilizer {
   bool finished_ = false;
   double max_deviation_rad_ = 0.0;
   std::vector<float> zero_flow_;
+  // Horizon lock.
+  std::unique_ptr<horizon::GravityEstimator> gravity_;
+  std::unique_ptr<horizon::HorizonLock> horizon_;
+  std::deque<horizon::AccelSample> accel_;
+  std::optional<TimeNs> accel_until_;
 };
 
 // The angle the crop (K_v = zoom·f) leaves between the virtual and the real camera before the

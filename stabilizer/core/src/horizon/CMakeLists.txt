@@ -1,0 +1,4 @@
+target_sources(dvs_core PRIVATE
+  gravity_estimator.cpp
+  horizon_lock.cpp
+)
