@@ -116,8 +116,10 @@ void LensModel::validate_and_find_limit() {
           kRadTanScanLimit);
       break;
   }
-  if (!(valid_radius_ > 0.0)) {
-    throw std::invalid_argument("lens model: the distortion folds back at the centre");
+  // A fold this close to the axis (about 3 degrees) is a broken calibration, not a lens.
+  if (!(valid_radius_ > 0.05)) {
+    throw std::invalid_argument("lens model: the distortion folds back within " +
+                                std::to_string(valid_radius_) + " of the centre");
   }
 }
 
