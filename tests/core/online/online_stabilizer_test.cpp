@@ -142,6 +142,47 @@ TEST(OnlineStabilizer, FixedPipelineMatchesFloatWithinAHundredthOfAPixel) {
   EXPECT_LT(worst, 0.01);
 }
 
+// The fixed pipeline through a fisheye: Q2.30 integration and lookups, then the lens step in
+// double on those poses. Against the float pipeline the bound is the one above (the Q2.30
+// poses' rounding and the fixed integration, < 0.01 px here), not the Q20.12 mesh's.
+TEST(OnlineStabilizer, FixedPipelineThroughAFisheyeMatchesFloatWithinAHundredthOfAPixel) {
+  const auto gyro = shaky_gyro(6.0, 200.0);
+  const auto frames = frames_between(500 * kMs, 5'500 * kMs, 33'333'333, 20 * kMs);
+  auto with_lens = [](RotationPipeline p) {
+    OnlineOptions o = small_options(p);
+    o.lens = LensModel::fisheye(o.intrinsics, {0.06, -0.02, 0.01, -0.002});
+    return o;
+  };
+  OnlineStabilizer sf(with_lens(RotationPipeline::kFloat),
+                      std::make_unique<ExponentialPredictor>());
+  OnlineStabilizer sq(with_lens(RotationPipeline::kFixed),
+                      std::make_unique<ExponentialPredictor>());
+  OnlineStabilizer pinhole(small_options(RotationPipeline::kFloat),
+                           std::make_unique<ExponentialPredictor>());
+  const auto a = run(sf, gyro, frames, nullptr);
+  const auto b = run(sq, gyro, frames, nullptr);
+  const auto c = run(pinhole, gyro, frames, nullptr);
+  ASSERT_EQ(a.size(), b.size());
+  double worst = 0.0, lens_effect = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].mesh_unconverged, 0);
+    EXPECT_EQ(b[k].mesh_unconverged, 0);
+    for (std::size_t i = 0; i < a[k].inverse_mesh.size(); ++i) {
+      worst = std::max({worst, std::abs(a[k].inverse_mesh[i].x - b[k].inverse_mesh[i].x),
+                        std::abs(a[k].inverse_mesh[i].y - b[k].inverse_mesh[i].y)});
+      lens_effect =
+          std::max(lens_effect, std::abs(a[k].inverse_mesh[i].x - c[k].inverse_mesh[i].x));
+    }
+  }
+  EXPECT_LT(worst, 0.01);
+  EXPECT_GT(lens_effect, 1.0);  // the lens did change the mesh
+  // A lens whose intrinsics are not the frame's is refused.
+  OnlineOptions bad = with_lens(RotationPipeline::kFloat);
+  bad.lens = bad.lens->scaled_to(640, 360);
+  EXPECT_THROW(OnlineStabilizer(bad, std::make_unique<ExponentialPredictor>()),
+               std::invalid_argument);
+}
+
 TEST(OnlineStabilizer, OisSamplesHoldFramesUntilTheReadoutIsCovered) {
   OnlineStabilizer s(small_options(RotationPipeline::kFloat),
                      std::make_unique<RealPosePredictor>());

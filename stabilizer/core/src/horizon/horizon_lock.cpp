@@ -36,6 +36,9 @@ void HorizonLockOptions::validate() const {
   if (!std::isfinite(roll_rad) || std::abs(roll_rad) > M_PI) {
     throw std::invalid_argument("horizon lock: the roll must be within +-180 degrees");
   }
+  if (!(margin_fraction > 0.0 && margin_fraction <= 1.0)) {
+    throw std::invalid_argument("horizon lock: the margin fraction must be in (0, 1]");
+  }
   if (!(strength_rate_per_s > 0.0) || !(min_tilt_sin >= 0.0 && min_tilt_sin < 0.5)) {
     throw std::invalid_argument(
         "horizon lock: need a positive strength rate and a minimum tilt in [0, 0.5)");
@@ -70,6 +73,7 @@ HorizonLockResult HorizonLock::apply(const Quat& v, TimeNs t, const Quat& real_n
 
   double strength = 1.0;
   if (max_dev > 0.0) {
+    max_dev *= options_.margin_fraction;
     strength = fitting_strength(v, r.needed_rad, real_now, max_dev);
     for (std::size_t j = 0; j < real_future.size(); ++j) {
       const double later = fitting_strength(v, r.needed_rad, real_future[j], max_dev);

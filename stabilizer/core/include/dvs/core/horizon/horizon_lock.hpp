@@ -13,6 +13,10 @@ struct HorizonLockOptions {
   // correction, the lock yields at this rate, starting early enough (within the look-ahead) to
   // be out of the way in time, and comes back at the same rate once the margin allows.
   double strength_rate_per_s = 2.5;
+  // The lock may use this fraction of the crop margin; the rest stays for the smoothing, so a
+  // yielding lock does not pin the virtual camera to the crop's edge (where it would shake with
+  // the real one).
+  double margin_fraction = 0.85;
   // Below this tilt (sine of the optical axis' angle from the vertical) the roll is meaningless;
   // the lock fades out linearly between it and twice it.
   double min_tilt_sin = 0.15;
@@ -31,12 +35,12 @@ struct HorizonLockResult {
 
 // Horizon lock as a post-step on the virtual orientation V (any predictor's): V is turned about
 // its optical axis by strength · (target − roll(V)). The strength is the largest value in [0, 1]
-// that keeps V within `max_deviation_rad` of the real orientation (the crop limit: the same
-// angle test the stabilizer applies afterwards), at the frame centre and at the future real
-// poses of the look-ahead; a future pose that needs a weaker lock lowers the strength now by
-// `strength_rate_per_s` per second of distance, so the lock yields smoothly before the margin
-// runs out. When even that is too late (the look-ahead did not see it coming), the crop wins at
-// once. Stateful: call once per frame, in order.
+// that keeps V within margin_fraction · `max_deviation_rad` of the real orientation (the crop
+// limit: the same angle test the stabilizer applies afterwards), at the frame centre and at the
+// future real poses of the look-ahead; a future pose that needs a weaker lock lowers the strength
+// now by `strength_rate_per_s` per second of distance, so the lock yields smoothly before the
+// margin runs out. When even that is too late (the look-ahead did not see it coming), the crop wins
+// at once. Stateful: call once per frame, in order.
 class HorizonLock {
  public:
   explicit HorizonLock(const HorizonLockOptions& options = {});
