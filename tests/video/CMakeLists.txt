@@ -62,3 +62,10 @@ dvs_add_test(video_oracle_tests
   SOURCES oracle_clip_test.cpp
   LIBS dvs_video
   LABELS video)
+
+# Lens models against OpenCV's, dvs_synth through a lens, a fisheye clip stabilized through its
+# lens vs assuming a pinhole.
+dvs_add_test(video_lens_tests
+  SOURCES lens_video_test.cpp
+  LIBS dvs_video
+  LABELS video)

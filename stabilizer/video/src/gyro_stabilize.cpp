@@ -103,6 +103,11 @@ GyroStabilizeResult stabilize_with_baseline(const std::filesystem::path& input,
     const double sy = static_cast<double>(size.height) / k.height;
     k = {k.fx * sx, k.fy * sy, k.cx * sx, k.cy * sy, size.width, size.height};
   }
+  std::optional<core::LensModel> lens;
+  if (options.lens) {
+    lens = options.lens->scaled_to(size.width, size.height);
+    k = lens->intrinsics();
+  }
   core::SensorLog scaled = log;
   scaled.intrinsics = k;
   GyroStabilizeResult result;
@@ -113,7 +118,8 @@ GyroStabilizeResult stabilize_with_baseline(const std::filesystem::path& input,
   mp.rows = options.mesh_rows;
   mp.cols = options.mesh_cols;
   mp.zoom = options.zoom;
-  core::RollingShutterWarp warp(k, mp);
+  core::RollingShutterWarp warp = lens ? core::RollingShutterWarp(*lens, mp, options.lens_output)
+                                       : core::RollingShutterWarp(k, mp);
   std::vector<core::RowPose> rows(static_cast<std::size_t>(mp.rows));
   std::vector<core::MeshPoint> vertices(warp.vertex_count());
   WarpGrid grid;

@@ -195,6 +195,12 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
   result.predictor = predictor->name();
   core::online::OnlineOptions oo;
   oo.intrinsics = scale_intrinsics(*log.intrinsics, size.width, size.height);
+  if (options.lens) {
+    oo.lens = options.lens->scaled_to(size.width, size.height);
+    oo.intrinsics = oo.lens->intrinsics();
+    oo.lens_output = options.lens_output;
+  }
+  oo.horizon = options.horizon;
   oo.mesh.rows = options.mesh_rows;
   oo.mesh.cols = options.mesh_cols;
   oo.mesh.zoom = options.zoom;
@@ -446,6 +452,7 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
   std::deque<Decoded> waiting;  // decoded frames whose mesh is not out yet
   std::size_t gyro_next = 0;
   std::size_t ois_next = 0;
+  std::size_t accel_next = 0;
   long done = 0;
   auto last_progress = Clock::now();
   auto feed_sensors_until = [&](core::TimeNs t) {
@@ -457,6 +464,9 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
       o.ox *= ois_sx;
       o.oy *= ois_sy;
       stab.push_ois(o);
+    }
+    while (accel_next < options.accel.size() && options.accel[accel_next].t_ns <= t) {
+      stab.push_accel(options.accel[accel_next++]);
     }
   };
   // pop() runs the predictor (timed by TimedPredictor) and builds the mesh: the rest is mesh time.
@@ -479,6 +489,10 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
       }
       result.stages.mesh += since(t_mesh);
       result.mesh_unconverged += r->mesh_unconverged;
+      if (r->horizon_strength) {
+        ++result.horizon_frames;
+        result.horizon_min_strength = std::min(result.horizon_min_strength, *r->horizon_strength);
+      }
       result.missing_lookups += r->missing_lookups;
       result.frames_without_full_lookahead += r->look_ahead_complete ? 0 : 1;
       result.real_path.push_back(r->timing.centre_ns(), r->real_pose);

@@ -141,12 +141,35 @@ void SynthClip::build(const cv::Mat& scene, const cv::Mat& near_texture) {
   k.fx = k.fy = options.width / options.width_over_focal;
   k.cx = 0.5 * options.width;
   k.cy = 0.5 * options.height;
+  if (options.lens) {
+    lens_ = options.lens->scaled_to(options.width, options.height);
+    k = lens_.intrinsics();
+    lens_path_ = !lens_.is_pinhole();
+  } else {
+    lens_ = core::LensModel::pinhole(k);
+  }
   log_.intrinsics = k;
+  if (lens_path_) {
+    rays_.resize(static_cast<std::size_t>(options.width) * options.height);
+    for (int y = 0; y < options.height; ++y) {
+      for (int x = 0; x < options.width; ++x) {
+        rays_[static_cast<std::size_t>(y) * options.width + x] =
+            lens_.unproject({static_cast<double>(x), static_cast<double>(y)}).ray.cast<float>();
+      }
+    }
+  }
   log_.source = "dvs_synth " + options.profile + " seed " + std::to_string(options.seed);
   ois_max_px_ = options.ois_max_px > 0.0 ? options.ois_max_px : 0.02 * options.width;
 
-  // The photograph's camera: its width spans scene_fov_scale times the output's horizontal FOV.
-  const double half_fov = std::atan(0.5 * options.width_over_focal) * options.scene_fov_scale;
+  // The photograph's camera: its width spans scene_fov_scale times the output's horizontal FOV
+  // (through a lens: the angle of the frame's left and right edges).
+  double half_fov = std::atan(0.5 * options.width / k.fx);
+  if (lens_path_) {
+    const Eigen::Vector3d l = lens_.unproject({0.0, k.cy}).ray;
+    const Eigen::Vector3d r = lens_.unproject({static_cast<double>(options.width), k.cy}).ray;
+    half_fov = 0.5 * (std::atan2(-l.x(), l.z()) + std::atan2(r.x(), r.z()));
+  }
+  half_fov *= options.scene_fov_scale;
   const double fs = 0.5 * scene.cols / std::tan(std::min(half_fov, 1.45));
   scene_k_ = cv::Matx33d(fs, 0, 0.5 * scene.cols, 0, fs, 0.5 * scene.rows, 0, 0, 1);
 
@@ -195,6 +218,15 @@ void SynthClip::build(const cv::Mat& scene, const cv::Mat& near_texture) {
 
   std::mt19937_64 rng(options.seed ^ 0x9e3779b97f4a7c15ULL);
   std::normal_distribution<double> noise(0.0, 1.0);
+  // The accelerometer's noise has its own stream: adding it left every gyro draw as it was.
+  std::mt19937_64 accel_rng(options.seed ^ 0x2545f4914f6cdd1dULL);
+  // Level = up is -y of the motion's own frame (its intended path has no mean roll); the world
+  // frame is the camera's at `begin`, so up there is R(reference) · up_motion.
+  const double roll = options.gravity_roll_deg * M_PI / 180.0;
+  const Eigen::Vector3d up_motion(std::sin(roll), -std::cos(roll), 0.0);
+  up_world_ = (reference_rotation_ * up_motion).normalized();
+  constexpr double kGravity = 9.80665;
+  const double h_acc = 2e-3;  // central difference of the camera centre (s)
   const double dt = 1.0 / options.gyro_hz;
   Quat previous = real_orientation(begin - to_ns(dt));
   for (long i = 0;; ++i) {
@@ -223,6 +255,14 @@ void SynthClip::build(const cv::Mat& scene, const cv::Mat& near_texture) {
           "or move the plane further)");
     }
     translation_.push_back({t, c});
+    const Eigen::Vector3d acc =
+        (camera_centre(t + to_ns(h_acc)) - 2.0 * c + camera_centre(t - to_ns(h_acc))) /
+        (h_acc * h_acc);
+    Eigen::Vector3d f = core::to_rotation_matrix(q) * (kGravity * up_world_ + acc);
+    for (int a = 0; a < 3; ++a) {
+      f[a] += options.accel_noise_m_s2 * noise(accel_rng);
+    }
+    accel_.push_back(f);
   }
   if (options.ois) {
     const double odt = 1.0 / options.ois_hz;
@@ -277,13 +317,24 @@ TimeNs SynthClip::row_time(const core::FrameTiming& frame, double y) const {
          static_cast<TimeNs>(static_cast<double>(frame.readout_ns) * y / options_.height);
 }
 
-SynthClip::RowCameras SynthClip::row_cameras(TimeNs t) const {
+Eigen::Vector3d SynthClip::pixel_ray(double x, double y, const Eigen::Vector2d& o) const {
+  if (o.x() == 0.0 && o.y() == 0.0 && x == std::floor(x) && y == std::floor(y) && x >= 0 &&
+      y >= 0 && x < options_.width && y < options_.height) {
+    return rays_[static_cast<std::size_t>(y) * options_.width + static_cast<std::size_t>(x)]
+        .cast<double>();
+  }
+  return lens_.shifted(o.x(), o.y()).unproject({x, y}).ray;
+}
+
+SynthClip::RowCameras SynthClip::row_cameras(TimeNs t, bool rays) const {
   const core::Intrinsics& in = *log_.intrinsics;
   const Eigen::Matrix3d r = core::to_rotation_matrix(real_orientation(t));
   const Eigen::Vector2d o = ois_offset(t);
-  // Output pixel -> direction d = R^T K(o)^-1 p -> scene pixel K_s d.
-  const cv::Matx33d kinv(1.0 / in.fx, 0, -(in.cx + o.x()) / in.fx, 0, 1.0 / in.fy,
-                         -(in.cy + o.y()) / in.fy, 0, 0, 1);
+  // Output pixel -> direction d = R^T K(o)^-1 p -> scene pixel K_s d. (Through a lens, the rays
+  // are K(o)^-1 p's replacement, and the matrices below start from them.)
+  const cv::Matx33d kinv = rays ? cv::Matx33d::eye()
+                                : cv::Matx33d(1.0 / in.fx, 0, -(in.cx + o.x()) / in.fx, 0,
+                                              1.0 / in.fy, -(in.cy + o.y()) / in.fy, 0, 0, 1);
   const cv::Matx33d rt(r(0, 0), r(1, 0), r(2, 0), r(0, 1), r(1, 1), r(2, 1), r(0, 2), r(1, 2),
                        r(2, 2));
   RowCameras cams;
@@ -310,8 +361,15 @@ ScenePoint SynthClip::trace(int k, double x, double y) const {
     throw std::out_of_range("synthetic clip: frame " + std::to_string(k) + " of " +
                             std::to_string(frame_count()));
   }
-  const RowCameras cams = row_cameras(row_time(log_.frames[k], y));
-  const cv::Vec3d p(x, y, 1.0);
+  const TimeNs t = row_time(log_.frames[k], y);
+  const RowCameras cams = row_cameras(t, lens_path_);
+  cv::Vec3d p(x, y, 1.0);
+  if (lens_path_) {
+    // Exact (double) unprojection, not render()'s float cache.
+    const Eigen::Vector2d o = ois_offset(t);
+    const Eigen::Vector3d ray = lens_.shifted(o.x(), o.y()).unproject({x, y}).ray;
+    p = cv::Vec3d(ray.x(), ray.y(), ray.z());
+  }
   if (near_) {
     const double hx = near_->half_width_m / near_->depth_m;
     const double hy = near_->half_height_m / near_->depth_m;
@@ -323,6 +381,41 @@ ScenePoint SynthClip::trace(int k, double x, double y) const {
   }
   const cv::Vec3d s = cams.far * p;
   return {false, {s[0] / s[2], s[1] / s[2]}};
+}
+
+void SynthClip::render_lens_row(int y, TimeNs t, std::vector<Eigen::Vector3d>& rays) {
+  const int w = options_.width;
+  const Eigen::Vector2d o = ois_offset(t);
+  for (int x = 0; x < w; ++x) {
+    rays[static_cast<std::size_t>(x)] = pixel_ray(x, y, o);
+  }
+  const RowCameras cams = row_cameras(t, true);
+  const double lo_x = -4.0 * scene_.cols, hi_x = 5.0 * scene_.cols;
+  const double lo_y = -4.0 * scene_.rows, hi_y = 5.0 * scene_.rows;
+  auto* dst = map_.ptr<cv::Vec2f>(y);
+  for (int x = 0; x < w; ++x) {
+    const Eigen::Vector3d& d = rays[static_cast<std::size_t>(x)];
+    const cv::Vec3d v = cams.far * cv::Vec3d(d.x(), d.y(), d.z());
+    // As in render(): a direction behind the scene camera is pinned far away.
+    const double inv = v[2] > 1e-9 ? 1.0 / v[2] : 1e9;
+    dst[x][0] = static_cast<float>(std::clamp(v[0] * inv, lo_x, hi_x));
+    dst[x][1] = static_cast<float>(std::clamp(v[1] * inv, lo_y, hi_y));
+  }
+  if (!near_) {
+    return;
+  }
+  const double hx = near_->half_width_m / near_->depth_m;
+  const double hy = near_->half_height_m / near_->depth_m;
+  auto* ndst = near_map_.ptr<cv::Vec2f>(y);
+  auto* mask = near_mask_.ptr<std::uint8_t>(y);
+  for (int x = 0; x < w; ++x) {
+    const Eigen::Vector3d& d = rays[static_cast<std::size_t>(x)];
+    const cv::Vec3d u = cams.near * cv::Vec3d(d.x(), d.y(), d.z());
+    const bool hit = on_board(u[0], u[1], u[2], hx, hy);
+    mask[x] = hit ? 255 : 0;
+    ndst[x][0] = hit ? static_cast<float>(near_k_(0, 0) * u[0] / u[2] + near_k_(0, 2)) : -1.0f;
+    ndst[x][1] = hit ? static_cast<float>(near_k_(1, 1) * u[1] / u[2] + near_k_(1, 2)) : -1.0f;
+  }
 }
 
 void SynthClip::render(int k, cv::Mat& out) {
@@ -339,9 +432,15 @@ void SynthClip::render(int k, cv::Mat& out) {
   const double hx = near ? near_->half_width_m / near_->depth_m : 0.0;
   const double hy = near ? near_->half_height_m / near_->depth_m : 0.0;
   cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& range) {
+    std::vector<Eigen::Vector3d> row_rays(lens_path_ ? static_cast<std::size_t>(w) : 0);
     for (int y = range.start; y < range.end; ++y) {
-      const RowCameras cams = row_cameras(
-          frame.t_start_ns + static_cast<TimeNs>(static_cast<double>(frame.readout_ns) * y / h));
+      const TimeNs t_row =
+          frame.t_start_ns + static_cast<TimeNs>(static_cast<double>(frame.readout_ns) * y / h);
+      if (lens_path_) {
+        render_lens_row(y, t_row, row_rays);
+        continue;
+      }
+      const RowCameras cams = row_cameras(t_row);
       const cv::Matx33d& m = cams.far;
       const double yy = y;
       const double bx = m(0, 1) * yy + m(0, 2), by = m(1, 1) * yy + m(1, 2),

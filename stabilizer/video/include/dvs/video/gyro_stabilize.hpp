@@ -1,8 +1,11 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 
+#include "dvs/core/lens/lens_model.hpp"
+#include "dvs/core/mesh/warp_mesh.hpp"
 #include "dvs/core/sensors/sensor_log.hpp"
 #include "dvs/core/smoothing/baselines.hpp"
 #include "dvs/core/smoothing/pose_path.hpp"
@@ -31,6 +34,9 @@ struct GyroStabilizeOptions {
   core::smoothing::GaussianOptions gaussian;
   // Keep the virtual camera within the angle the crop margin allows (both baselines).
   bool limit_to_crop = true;
+  // The camera's lens (scaled to the video); unset = the log's pinhole. See warp_mesh.hpp.
+  std::optional<core::LensModel> lens;
+  core::LensOutput lens_output = core::LensOutput::kPinhole;
   Codec codec = Codec::kMp4v;
   long max_frames = 0;  // 0 = all
 };

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "dvs/core/horizon/horizon_lock.hpp"
+#include "dvs/core/lens/lens_model.hpp"
 #include "dvs/core/online/online_stabilizer.hpp"
 #include "dvs/core/sensors/sensor_log.hpp"
 #include "dvs/core/smoothing/pose_path.hpp"
@@ -27,6 +29,14 @@ struct RunOptions {
   core::online::RotationPipeline pipeline = core::online::RotationPipeline::kFloat;
   // Keep the virtual camera where the crop stays inside the frame (angle from the zoom).
   bool limit_to_crop = true;
+  // The camera's lens (any size of the same aspect: scaled to the video); it replaces the log's
+  // pinhole intrinsics. Unset = the log's pinhole. lens_output: the output camera (warp_mesh.hpp).
+  std::optional<core::LensModel> lens;
+  core::LensOutput lens_output = core::LensOutput::kPinhole;
+  // Horizon lock (a post-step on the virtual pose; horizon_lock.hpp), fed by `accel`
+  // (camera-frame specific force, the log's clock, increasing times; any unit).
+  std::optional<core::horizon::HorizonLockOptions> horizon;
+  std::vector<core::horizon::AccelSample> accel;
   // Encoder, quality and the overwrite policy of every output (the main video and the side
   // outputs). The default is libx264 at CRF 20, preset veryfast, replacing existing files
   // (dvs_run refuses them unless -y).
@@ -68,6 +78,9 @@ struct RunResult {
   long mesh_unconverged = 0;
   long frames_without_full_lookahead = 0;
   long missing_lookups = 0;
+  // Horizon lock: frames it ran on (gravity known), and the lowest strength it used.
+  long horizon_frames = 0;
+  double horizon_min_strength = 1.0;
   core::smoothing::PosePath real_path;     // at each frame centre
   core::smoothing::PosePath virtual_path;  // V_k
   std::string predictor;

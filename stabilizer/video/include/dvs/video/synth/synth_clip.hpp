@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "dvs/core/lens/lens_model.hpp"
 #include "dvs/core/sensors/sensor_log.hpp"
 #include "dvs/core/smoothing/pose_path.hpp"
 #include "dvs/video/synth/motion_profile.hpp"
@@ -44,6 +45,16 @@ struct SynthOptions {
   // The board is centred on the reference view (the camera at the first gyro sample) and covers
   // this fraction of its width and of its height (0.75: 56% of the frame).
   double near_extent = 0.75;
+  // The camera's lens (any size: scaled to width x height). Unset = the pinhole of
+  // width_over_focal. With a lens, every pixel's ray comes through it (a fisheye clip with exact
+  // truth) and the log's intrinsics are the lens's; width_over_focal is not used.
+  std::optional<core::LensModel> lens;
+  // The accelerometer: specific force (gravity + the camera centre's acceleration) in the camera
+  // frame, m/s^2, one sample per gyro sample (accel()). The intended path is level against
+  // gravity unless gravity_roll_deg is set: then it is held rolled by that much (camera_roll's
+  // sign, horizon/gravity_estimator.hpp), a crooked hold for the horizon lock to straighten.
+  double gravity_roll_deg = 0.0;
+  double accel_noise_m_s2 = 0.05;  // white noise, standard deviation per sample and axis
   core::TimeNs first_frame_ns = 1'000'000'000;  // gyro clock of the first frame's first row
   double sensor_margin_s = 1.0;                 // gyro / OIS logged this long before and after
 };
@@ -109,6 +120,12 @@ class SynthClip {
   // Gyro (with noise and bias), OIS (when enabled), frame timing and intrinsics.
   const core::SensorLog& log() const { return log_; }
   const core::Intrinsics& intrinsics() const { return *log_.intrinsics; }
+  // The lens every frame is rendered through (the pinhole of intrinsics() without options.lens).
+  const core::LensModel& lens() const { return lens_; }
+  // Accelerometer, one per log().gyro sample (m/s^2, camera frame; see SynthOptions).
+  const std::vector<Eigen::Vector3d>& accel() const { return accel_; }
+  // The true "up" (unit, against gravity) in the clip's world frame.
+  const Eigen::Vector3d& up_world() const { return up_world_; }
   const SynthOptions& options() const { return options_; }
 
   // True paths (world->camera), sampled at every gyro sample time.
@@ -142,8 +159,13 @@ class SynthClip {
     cv::Matx33d far;
     cv::Matx33d near;
   };
-  RowCameras row_cameras(core::TimeNs t) const;
+  // rays = false: the matrices take output pixels (pinhole); true: camera-frame rays.
+  RowCameras row_cameras(core::TimeNs t, bool rays = false) const;
+  // The camera-frame ray of output pixel (x, y) at a lens shift o (the cache when o = 0).
+  Eigen::Vector3d pixel_ray(double x, double y, const Eigen::Vector2d& o) const;
   core::TimeNs row_time(const core::FrameTiming& frame, double y) const;
+  // One row of the remap maps through the lens (options.lens), read at time t.
+  void render_lens_row(int y, core::TimeNs t, std::vector<Eigen::Vector3d>& rays);
   void build(const cv::Mat& scene, const cv::Mat& near_texture);
 
   SynthOptions options_;
@@ -169,6 +191,11 @@ class SynthClip {
   core::smoothing::PosePath camera_;
   cv::Mat map_;
   double ois_max_px_ = 0.0;
+  core::LensModel lens_;
+  bool lens_path_ = false;
+  std::vector<Eigen::Vector3f> rays_;  // per pixel, row-major, lens without OIS shift
+  std::vector<Eigen::Vector3d> accel_;
+  Eigen::Vector3d up_world_ = Eigen::Vector3d(0, -1, 0);
 };
 
 }  // namespace dvs::video::synth
