@@ -238,7 +238,21 @@ LensModel LensProfile::lens_for_frame(int w, int h) const {
   return lens().scaled_to(w, h);
 }
 
+namespace {
+LensProfile parse_document(std::string_view text, const std::string& source);
+}  // namespace
+
 LensProfile parse_lens_profile(std::string_view text, const std::string& source) {
+  try {
+    return parse_document(text, source);
+  } catch (const json::exception& e) {
+    // Anything the field checks above did not foresee still names the file.
+    throw LensProfileError(source + ": " + e.what());
+  }
+}
+
+namespace {
+LensProfile parse_document(std::string_view text, const std::string& source) {
   if (text.size() > kMaxProfileBytes) {
     throw LensProfileError(source + ": " + std::to_string(text.size()) +
                            " bytes is too large for a lens profile");
@@ -304,6 +318,7 @@ LensProfile parse_lens_profile(std::string_view text, const std::string& source)
   p.lens();  // the coefficients must make a lens (throws LensProfileError)
   return p;
 }
+}  // namespace
 
 LensProfile read_lens_profile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
