@@ -22,6 +22,7 @@ add_library(dvs_video STATIC
   src/video_recording.cpp
   src/image_motion.cpp
   src/recording_sync.cpp
+  src/lens_options.cpp
 )
 target_include_directories(dvs_video PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dvs_video PUBLIC dvs_core ${OpenCV_LIBS} PRIVATE PkgConfig::DVS_LIBAV dvs_warnings)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -14,6 +15,7 @@
 #include "dvs/core/online/online_stabilizer.hpp"
 #include "dvs/core/sensors/axis_map.hpp"
 #include "dvs/engine/io/weights_file.hpp"
+#include "dvs/video/lens_options.hpp"
 #include "dvs/video/output_file.hpp"
 #include "dvs/video/run_pipeline.hpp"
 #include "dvs/video/run_time_sync.hpp"
@@ -55,6 +57,10 @@ STEM.sensors.csv, STEM.csv, STEM.gcsv, a paper-layout folder, a phone capture):
   --focal PX            the camera's focal length in video pixels (default: the log's or the
                         calibration's intrinsics, else width / 1.27 with a warning)
   --camera-fov-deg D    alternatively: the camera's horizontal field of view
+  --lens FILE           the camera's lens: a Gyroflow lens profile (.json; opencv_fisheye or
+                        opencv_standard), scaled to the video (same aspect ratio); replaces the
+                        pinhole focal length
+  --lens-output NAME    pinhole (undistorted output, default) | same (keep the lens's look)
   --orientation STR     the log's axes as a Gyroflow orientation string (letter i = the column
                         feeding Gyroflow's axis i: x up, y left, z back; lowercase negated):
                         yxz = physical camera-frame rates, XYZ = a landscape phone's axes
@@ -71,6 +77,10 @@ Stabilizer:
   --zoom Z              crop factor of the virtual camera, >= 1 (1.15)
   --fov-deg D           alternatively: the output's horizontal field of view in degrees
   --no-crop-limit       let the virtual camera leave the crop margin
+  --horizon-lock [DEG]  keep the output's roll level (or at DEG, within +-45) against gravity
+                        from the accelerometer fused with the gyro (needs ax,ay,az in the log);
+                        within the crop margin: where the roll needed exceeds it, the lock
+                        yields smoothly and comes back when the margin allows
   --mesh RxC            warp mesh vertices (12x12)
   --fixed-point         integer Q2.30 / Q20.12 rotation pipeline (default: double)
   --flow-preset NAME    ultrafast | fast | medium (ultrafast)
@@ -101,6 +111,8 @@ struct Args {
   std::string input, output, predictor, weights, codec = "h264", flow_preset = "ultrafast";
   std::string path_csv, side_by_side, plot;
   std::string preset, pix_fmt;
+  std::string lens, lens_output = "pinhole";
+  std::optional<std::string> horizon_lock;  // the DEG value ("" = level)
   int crf = -1;
   long long bitrate = 0;
   dvs::video::Overwrite overwrite = dvs::video::Overwrite::kRefuse;
@@ -150,14 +162,15 @@ long long parse_bitrate(const std::string& v) {
 Args parse(int argc, char** argv) {
   Args a;
   const std::map<std::string, int> takes_value{
-      {"-o", 1},        {"--output", 1},      {"--sensors-csv", 1},    {"--gcsv", 1},
-      {"--paper", 1},   {"--phone", 1},       {"--time-offset-ms", 1}, {"--readout-ms", 1},
-      {"--focal", 1},   {"--orientation", 1}, {"--predictor", 1},      {"--weights", 1},
-      {"--sensors", 1}, {"--calibration", 1}, {"--camera-fov-deg", 1}, {"--zoom", 1},
-      {"--fov-deg", 1}, {"--mesh", 1},        {"--flow-preset", 1},    {"--flow-width", 1},
-      {"--codec", 1},   {"--path-csv", 1},    {"--side-by-side", 1},   {"--plot", 1},
-      {"--threads", 1}, {"--max-frames", 1},  {"--soft-threshold", 1}, {"--crf", 1},
-      {"--preset", 1},  {"--bitrate", 1},     {"--pix-fmt", 1}};
+      {"-o", 1},           {"--output", 1},      {"--sensors-csv", 1},    {"--gcsv", 1},
+      {"--paper", 1},      {"--phone", 1},       {"--time-offset-ms", 1}, {"--readout-ms", 1},
+      {"--focal", 1},      {"--orientation", 1}, {"--predictor", 1},      {"--weights", 1},
+      {"--sensors", 1},    {"--calibration", 1}, {"--camera-fov-deg", 1}, {"--zoom", 1},
+      {"--fov-deg", 1},    {"--mesh", 1},        {"--flow-preset", 1},    {"--flow-width", 1},
+      {"--codec", 1},      {"--path-csv", 1},    {"--side-by-side", 1},   {"--plot", 1},
+      {"--threads", 1},    {"--max-frames", 1},  {"--soft-threshold", 1}, {"--crf", 1},
+      {"--preset", 1},     {"--bitrate", 1},     {"--pix-fmt", 1},        {"--lens", 1},
+      {"--lens-output", 1}};
   for (int i = 1; i < argc; ++i) {
     const std::string key = argv[i];
     if (key == "-h" || key == "--help") {
@@ -176,10 +189,28 @@ Args parse(int argc, char** argv) {
         throw std::invalid_argument(key + " needs a value");
       v = argv[++i];
     }
+    if (key == "--horizon-lock") {
+      // An optional value: the next word when it is a number.
+      a.horizon_lock = "";
+      if (i + 1 < argc) {
+        const std::string next = argv[i + 1];
+        char* end = nullptr;
+        std::strtod(next.c_str(), &end);
+        if (!next.empty() && end == next.c_str() + next.size())
+          a.horizon_lock = argv[++i];
+      }
+      dvs::video::horizon_lock_option(*a.horizon_lock);  // refuses a bad value now
+      continue;
+    }
     if (key == "-o" || key == "--output")
       a.output = v;
-    else if (key == "--sensors" || key == "--sensors-csv" || key == "--gcsv" || key == "--paper" ||
-             key == "--phone") {
+    else if (key == "--lens")
+      a.lens = v;
+    else if (key == "--lens-output") {
+      dvs::video::lens_output_option(v);
+      a.lens_output = v;
+    } else if (key == "--sensors" || key == "--sensors-csv" || key == "--gcsv" ||
+               key == "--paper" || key == "--phone") {
       if (!a.hints.sensors.empty())
         throw std::invalid_argument(key + ": the sensor log is already " + a.hints.sensors);
       a.hints.sensors = v;
@@ -408,7 +439,8 @@ int main(int argc, char** argv) {
     std::vector<dvs::video::NamedPath> inputs{{"input", a.input},
                                               {"sensor log", a.hints.sensors},
                                               {"--calibration input", a.hints.calibration},
-                                              {"--weights input", a.weights}};
+                                              {"--weights input", a.weights},
+                                              {"--lens input", a.lens}};
     dvs::video::check_distinct_files(inputs, outputs);
     for (const auto& o : outputs) {
       if (!o.path.empty())
@@ -469,6 +501,17 @@ int main(int argc, char** argv) {
     ro.pipeline = a.fixed ? dvs::core::online::RotationPipeline::kFixed
                           : dvs::core::online::RotationPipeline::kFloat;
     ro.limit_to_crop = a.crop_limit;
+    if (!a.lens.empty()) {
+      ro.lens = dvs::video::lens_option(a.lens, info.width, info.height);
+      ro.lens_output = dvs::video::lens_output_option(a.lens_output);
+    }
+    if (a.horizon_lock) {
+      ro.horizon = dvs::video::horizon_lock_option(*a.horizon_lock);
+      ro.accel = dvs::video::accel_samples(sensors);
+      if (ro.accel.empty())
+        throw std::runtime_error("--horizon-lock: " + sensors.sensor_path +
+                                 " has no accelerometer data (a .gcsv with ax,ay,az columns)");
+    }
     ro.encode = encode;
     ro.flow_preset = dvs::video::parse_flow_preset(a.flow_preset);
     ro.flow_width = a.flow_width;
@@ -496,8 +539,16 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, ", focal %.1f px (%s), readout %.2f ms", k.fx,
                  sensors.intrinsics_source.c_str(),
                  static_cast<double>(sensors.log.frames.front().readout_ns) / 1e6);
+    if (ro.lens)
+      std::cerr << ", lens " << ro.lens->describe() << " (" << a.lens << ", output "
+                << dvs::core::to_string(ro.lens_output) << ")";
     if (!sensors.lens_profile.empty())
-      std::cerr << ", lens profile " << sensors.lens_profile << " (not applied: pinhole model)";
+      std::cerr << ", lens profile " << sensors.lens_profile
+                << (ro.lens ? " (named by the log; --lens applies)"
+                            : " (not applied: pinhole model; give --lens FILE)");
+    if (ro.horizon)
+      std::fprintf(stderr, ", horizon lock at %.2f deg (%zu accelerometer samples)",
+                   ro.horizon->roll_rad * 180.0 / M_PI, ro.accel.size());
     std::cerr << "\n  predictor " << predictor->name()
               << (predictor->uses_flow() ? " with flow" : " sensor-only");
     if (const auto* learned =
@@ -519,6 +570,11 @@ int main(int argc, char** argv) {
                    "dvs_run: note: %ld frames without full look-ahead, %ld clamped lookups, %ld "
                    "unconverged mesh vertices\n",
                    r.frames_without_full_lookahead, r.missing_lookups, r.mesh_unconverged);
+    }
+    if (ro.horizon) {
+      std::fprintf(stderr, "dvs_run: horizon lock on %ld frames, lowest strength %.2f%s\n",
+                   r.horizon_frames, r.horizon_min_strength,
+                   r.horizon_min_strength < 1.0 ? " (yielded to the crop margin)" : "");
     }
     if (a.profile) {
       const double n = std::max<double>(1.0, static_cast<double>(r.frames));

@@ -13,6 +13,7 @@
 #include "dvs/core/recording/calibration.hpp"
 #include "dvs/core/sensors/axis_map.hpp"
 #include "dvs/core/sync/match_file.hpp"
+#include "dvs/video/lens_options.hpp"
 #include "dvs/video/recording_sync.hpp"
 
 namespace {
@@ -43,6 +44,9 @@ calibration files are ignored: the fit starts from the log as it is.
   --estimate-focal     fit the focal length too (needs rotation in the clip; panning is best)
   --focal PX           the focal length to start from (default: the log's, else width / 1.27)
   --camera-fov-deg D   alternatively: the camera's horizontal field of view
+  --lens FILE          the camera's lens (a Gyroflow lens profile, scaled to the video): tracked
+                       points are undistorted through it before the fit (not with
+                       --estimate-focal)
   --trim F             fraction of smallest residuals in the cost (0.9)
   --huber PX           Huber threshold in px (2)
   --max-corners N      corners per frame (300)
@@ -59,7 +63,7 @@ per pairing hypothesis (image sequences). Exit status 2 on usage errors, 1 on fa
 )";
 
 struct Args {
-  std::string input, sensors, matches_in, matches_out, axes = "proper", calibration_out;
+  std::string input, sensors, matches_in, matches_out, axes = "proper", calibration_out, lens;
   bool write_calibration = false, overwrite = false, fixed_readout = false, estimate_focal = false;
   long first = 0, last = -1;
   int shift_lo = -2, shift_hi = 2;
@@ -132,7 +136,8 @@ Args parse(int argc, char** argv) {
     static const char* kKnown[] = {
         "--sensors",     "--first",      "--last",           "--shifts",     "--offset-range-ms",
         "--step-ms",     "--readout-ms", "--axes",           "--trim",       "--huber",
-        "--max-corners", "--focal",      "--camera-fov-deg", "--matches-in", "--matches-out"};
+        "--max-corners", "--focal",      "--camera-fov-deg", "--matches-in", "--matches-out",
+        "--lens"};
     if (std::find_if(std::begin(kKnown), std::end(kKnown), [&](const char* k) { return f == k; }) ==
         std::end(kKnown)) {
       usage_error("unknown option " + f);
@@ -141,7 +146,9 @@ Args parse(int argc, char** argv) {
       usage_error(f + " needs a value");
     }
     const std::string v = has_inline ? inline_value : argv[++i];
-    if (f == "--sensors") {
+    if (f == "--lens") {
+      a.lens = v;
+    } else if (f == "--sensors") {
       a.sensors = v;
     } else if (f == "--first") {
       a.first = std::lround(number(f, v, 0, 1e9));
@@ -267,6 +274,12 @@ int run(const Args& a) {
   }
   if (!a.matches_in.empty()) {
     o.matches = read_match_file(a.matches_in);
+  }
+  if (!a.lens.empty()) {
+    if (a.estimate_focal)
+      usage_error("--lens fixes the focal length: drop --estimate-focal");
+    o.lens = dvs::video::lens_option(a.lens, vr.info.width, vr.info.height);
+    std::printf("lens: %s (%s)\n", o.lens->describe().c_str(), a.lens.c_str());
   }
   o.progress = [](const char* what) { std::fprintf(stderr, "dvs_sync: %s ...\n", what); };
   const dvs::video::RecordingSyncResult r = dvs::video::sync_recording(vr, o);

@@ -1,5 +1,6 @@
 // dvs_synth: renders a shaky clip with exact ground truth (see PROFILES.md beside this file).
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -11,10 +12,12 @@
 #include <sstream>
 #include <string>
 
+#include "dvs/core/lens/lens_profile.hpp"
 #include "dvs/core/recording/recording.hpp"
 #include "dvs/core/sensors/gcsv.hpp"
 #include "dvs/core/sensors/paper_dataset.hpp"
 #include "dvs/core/smoothing/pose_path.hpp"
+#include "dvs/video/lens_options.hpp"
 #include "dvs/video/synth/synth_clip.hpp"
 #include "dvs/video/video_io.hpp"
 
@@ -32,6 +35,7 @@ parallax profile a nearer textured board) with exact ground truth and writes, in
   camera.csv                true real camera orientation at every gyro sample time
   translation.csv           true camera centre, t_ns,x_m,y_m,z_m in the world frame of
                             intended.csv (origin: the centre at the first gyro sample)
+  NAME.lens.json            with --lens: the lens profile the clip was rendered through
   synth.json                every parameter, the intrinsics and the frame count
 
 options:
@@ -65,6 +69,12 @@ options:
                         0 for the other profiles)
   --near-extent E       the board covers E of the first view's width and height (0.75)
   --near-scene PATH     the board's texture (the --scene photo mirrored and cropped)
+  --lens FILE           render through this camera lens: a Gyroflow lens profile (.json),
+                        scaled to the frame size (same aspect ratio); the log's intrinsics are
+                        the lens's and --width-over-focal is not used (default: a pinhole)
+  --gravity-roll-deg D  hold the intended path rolled by D degrees against gravity (0: level);
+                        the accelerometer (in the .gcsv, ax,ay,az in g) always follows the truth
+  --accel-noise A       accelerometer white noise, m/s^2 per sample and axis (0.05)
   --codec C             mp4v | h264 (mp4v)
   --help
 )";
@@ -134,7 +144,7 @@ int main(int argc, char** argv) {
   using dvs::video::synth::SynthOptions;
   SynthOptions o;
   std::string out_dir, name, scene_path = DVS_DEFAULT_SCENE, codec = "mp4v", gyro_log,
-                             gyro_calibration, near_scene_path;
+                             gyro_calibration, near_scene_path, lens_path;
   double intended_sigma = 0.5;
   const std::map<std::string, int> takes_value = {{"--profile", 1},
                                                   {"--name", 1},
@@ -164,7 +174,10 @@ int main(int argc, char** argv) {
                                                   {"--translation-scale", 1},
                                                   {"--near-depth-m", 1},
                                                   {"--near-extent", 1},
-                                                  {"--near-scene", 1}};
+                                                  {"--near-scene", 1},
+                                                  {"--lens", 1},
+                                                  {"--gravity-roll-deg", 1},
+                                                  {"--accel-noise", 1}};
   for (int i = 1; i < argc; ++i) {
     const std::string key = argv[i];
     const auto it = takes_value.find(key);
@@ -239,6 +252,16 @@ int main(int argc, char** argv) {
         usage_error("--near-extent must be in (0, 3], got '" + v + "'");
     } else if (key == "--near-scene") {
       near_scene_path = v;
+    } else if (key == "--lens") {
+      lens_path = v;
+    } else if (key == "--gravity-roll-deg") {
+      o.gravity_roll_deg = to_double(key, v);
+      if (!(std::abs(o.gravity_roll_deg) <= 45.0))
+        usage_error("--gravity-roll-deg must be within +-45, got '" + v + "'");
+    } else if (key == "--accel-noise") {
+      o.accel_noise_m_s2 = to_double(key, v);
+      if (!(o.accel_noise_m_s2 >= 0.0))
+        usage_error("--accel-noise must be >= 0, got '" + v + "'");
     } else if (key == "--out") {
       out_dir = v;
     }
@@ -269,6 +292,9 @@ int main(int argc, char** argv) {
       if (near_scene.empty()) {
         throw std::runtime_error(near_scene_path + ": cannot be read as an image");
       }
+    }
+    if (!lens_path.empty()) {
+      o.lens = dvs::video::lens_option(lens_path, o.width, o.height);
     }
     std::optional<dvs::video::synth::SynthClip> made;
     if (gyro_log.empty()) {
@@ -315,7 +341,16 @@ int main(int argc, char** argv) {
     dvs::core::GcsvWriteOptions g;
     g.id = "dvs_synth_" + name;
     g.frame_readout_time_ms = o.readout_ms;
-    dvs::core::write_gcsv((dir / (name + ".gcsv")).string(), log, g, 0);
+    // The accelerometer in g, as the .gcsv format has it (ascale 1).
+    std::vector<Eigen::Vector3d> accel_g;
+    for (const auto& a : clip.accel()) {
+      accel_g.push_back(a / 9.80665);
+    }
+    dvs::core::write_gcsv((dir / (name + ".gcsv")).string(), log, g, 0, accel_g);
+    if (!lens_path.empty()) {
+      dvs::core::write_lens_profile((dir / (name + ".lens.json")).string(),
+                                    dvs::core::read_lens_profile(lens_path));
+    }
     dvs::core::PaperWriteOptions p;
     p.frame_width = o.width;
     p.prefix = name + "_";
@@ -370,7 +405,11 @@ int main(int argc, char** argv) {
        << ", " << o.gyro_bias_rad_s.z() << "],\n  \"ois\": " << (o.ois ? "true" : "false")
        << ",\n  \"ois_gain\": " << o.ois_gain
        << ",\n  \"translation_scale\": " << clip.translation_scale()
-       << ",\n  \"near_plane\": " << near_json.str()
+       << ",\n  \"near_plane\": " << near_json.str() << ",\n  \"lens\": \""
+       << json_escape(clip.lens().describe()) << "\",\n  \"lens_profile\": \""
+       << json_escape(lens_path) << "\",\n  \"gravity_roll_deg\": " << o.gravity_roll_deg
+       << ",\n  \"up_world\": [" << clip.up_world().x() << ", " << clip.up_world().y() << ", "
+       << clip.up_world().z() << "],\n  \"accel_noise_m_s2\": " << o.accel_noise_m_s2
        << ",\n  \"first_frame_ns\": " << log.frames.front().t_start_ns
        << ",\n  \"clock\": \"every file: time 0 = the first frame's start (the .gcsv's and the "
           "video's)\""

@@ -1,5 +1,7 @@
 #include "dvs/video/recording_sync.hpp"
 
+#include "dvs/video/lens_options.hpp"
+
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
@@ -124,6 +126,21 @@ RecordingSyncResult sync_recording(const VideoRecording& vr, const RecordingSync
   }
   // The frames the match numbers refer to, and the pairings to try.
   core::SensorLog table = rec.log;
+  std::vector<core::MatchRow> fitted = out.matches;
+  if (o.lens) {
+    if (o.estimate_focal) {
+      throw std::invalid_argument("--lens fixes the focal length: it cannot be estimated too");
+    }
+    int lost = 0;
+    for (auto& m : fitted) {
+      lost += undistort_to_pinhole(*o.lens, m.xa, m.ya);
+      lost += undistort_to_pinhole(*o.lens, m.xb, m.yb);
+    }
+    table.intrinsics = o.lens->intrinsics();
+    if (lost > 0 && o.progress) {
+      o.progress("some tracked points lie outside the lens's field and were kept as they are");
+    }
+  }
   std::vector<long> shifts{0};
   if (out.image_sequence) {
     table.frames = rec.frame_table;
@@ -137,7 +154,7 @@ RecordingSyncResult sync_recording(const VideoRecording& vr, const RecordingSync
   bool set = false;
   core::SyncProblem best_problem;
   for (const long s : shifts) {
-    core::SyncProblem p = core::make_sync_problem(table, out.matches, s);
+    core::SyncProblem p = core::make_sync_problem(table, fitted, s);
     if (p.pairs.empty()) {
       continue;
     }
