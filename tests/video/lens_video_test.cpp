@@ -8,8 +8,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "dvs/core/horizon/gravity_estimator.hpp"
 #include "dvs/core/lens/lens_profile.hpp"
 #include "dvs/core/mesh/warp_mesh.hpp"
+#include "dvs/core/online/online_stabilizer.hpp"
 #include "dvs/video/mesh_render.hpp"
 #include "dvs/video/synth/synth_clip.hpp"
 
@@ -287,6 +289,66 @@ TEST(SynthLens, FisheyeClipStabilizedThroughItsLensBeatsThePinholeAssumption) {
     label("pinhole assumed", w, h);
     std::filesystem::create_directories(figure_dir);
     cv::imwrite(std::string(figure_dir) + "/fisheye_vs_pinhole_frame.png", all);
+  }
+}
+
+// Horizon lock on a dvs_synth walking clip held 3 degrees crooked, with the camera's walking
+// translation (the accelerometer sees its bob): the online stabilizer fed the clip's gyro and
+// accelerometer keeps the output's roll against the clip's true gravity within 0.5 degrees
+// (after the first 2 s, the filter's settling), with the EIS predictor and the crop limit on.
+// (The roll is a property of the virtual pose, so no pixels are needed.)
+TEST(SynthHorizon, WalkingClipOutputStaysLevelWithinHalfADegree) {
+  synth::SynthOptions o;
+  o.profile = "walking";
+  o.seed = 9;
+  o.width = 320;
+  o.height = 180;
+  o.duration_s = 10.0;
+  o.gravity_roll_deg = 3.0;
+  o.translation_scale = 1.0;  // walking's own camera translation: a ~1 m/s^2 bob
+  synth::SynthClip clip(o, scene());
+  core::online::OnlineOptions oo;
+  oo.intrinsics = clip.intrinsics();
+  oo.mesh.rows = 4;
+  oo.mesh.cols = 4;
+  oo.mesh.zoom = 1.35;
+  for (bool lock : {false, true}) {
+    oo.horizon.reset();
+    if (lock) {
+      oo.horizon = core::horizon::HorizonLockOptions{};
+    }
+    core::online::OnlineStabilizer stab(oo, std::make_unique<core::online::ExponentialPredictor>());
+    const auto& log = clip.log();
+    std::size_t next = 0;
+    std::vector<core::online::FrameOutput> out;
+    for (std::size_t i = 0; i < log.gyro.size(); ++i) {
+      while (next < log.frames.size() &&
+             log.frames[next].t_start_ns + log.frames[next].readout_ns <= log.gyro[i].t_ns) {
+        stab.push_frame(log.frames[next++]);
+      }
+      stab.push_gyro(log.gyro[i]);
+      stab.push_accel({log.gyro[i].t_ns, clip.accel()[i]});
+      while (auto f = stab.pop())
+        out.push_back(std::move(*f));
+    }
+    stab.finish();
+    while (auto f = stab.pop())
+      out.push_back(std::move(*f));
+    ASSERT_EQ(out.size(), log.frames.size());
+    double worst = 0.0;
+    for (const auto& f : out) {
+      if (f.timing.centre_ns() < log.frames.front().t_start_ns + 2'000'000'000)
+        continue;
+      worst =
+          std::max(worst, std::abs(core::horizon::camera_roll(f.virtual_pose, clip.up_world())));
+    }
+    std::printf("[horizon] lock %s: max |roll| %.3f deg\n", lock ? "on" : "off",
+                worst * 180 / M_PI);
+    if (lock) {
+      EXPECT_LT(worst * 180 / M_PI, 0.5);
+    } else {
+      EXPECT_GT(worst * 180 / M_PI, 2.0);
+    }
   }
 }
 

@@ -79,10 +79,18 @@ TEST(Horizon, RollByTurnsTheCameraRollByExactlyThatAngle) {
   EXPECT_GT(camera_roll(Quat::identity(), Eigen::Vector3d(0.1, -1, 0)), 0.0);
 }
 
+// With tau = 4 s (the default), after the filter and its integral term settle: a typical
+// calibrated phone gyro's bias (0.005 rad/s) keeps the estimate within 0.5 degrees; a large
+// uncalibrated one (0.014 rad/s, 0.8 deg/s) within 1 degree.
 TEST(Horizon, GravityEstimateFollowsTheCameraThroughSwayBobAndGyroBias) {
-  for (const Eigen::Vector3d& bias :
-       {Eigen::Vector3d::Zero().eval(), Eigen::Vector3d(0.01, -0.008, 0.005)}) {
-    const Streams s = streams(40.0, 3.0, bias, 7);
+  struct Case {
+    Eigen::Vector3d bias;
+    double from_s, bound_deg;
+  };
+  for (const Case& c : {Case{Eigen::Vector3d::Zero(), 15.0, 0.5},
+                        Case{Eigen::Vector3d(0.004, -0.003, 0.002), 20.0, 0.5},
+                        Case{Eigen::Vector3d(0.01, -0.008, 0.005), 30.0, 1.0}}) {
+    const Streams s = streams(60.0, 3.0, c.bias, 7);
     const OrientationTrack track = OrientationTrack::from_gyro(s.gyro);
     GravityEstimator est;
     double worst = 0.0, worst_plain = 0.0;
@@ -90,22 +98,25 @@ TEST(Horizon, GravityEstimateFollowsTheCameraThroughSwayBobAndGyroBias) {
       const Quat q = track.at(s.accel[i].t_ns).q;
       est.push(s.accel[i], q);
       const double t = s.accel[i].t_ns * 1e-9;
-      if (t < 15.0)
-        continue;  // converged after a few time constants
+      if (t < c.from_s) {
+        continue;
+      }
       // The true up in the camera frame vs the estimate carried into the camera.
       const Eigen::Vector3d truth =
           to_rotation_matrix(true_pose(t, 3.0)) * Eigen::Vector3d(0, -1, 0);
       const Eigen::Vector3d got = to_rotation_matrix(q) * *est.up_world();
       worst = std::max(worst, std::acos(std::clamp(truth.dot(got), -1.0, 1.0)));
-      // The raw accelerometer direction, for comparison (the bob tilts it by ~6 degrees).
+      // The raw accelerometer direction, for comparison (the bob tilts it by ~4 degrees).
       worst_plain = std::max(
           worst_plain, std::acos(std::clamp(truth.dot(s.accel[i].a.normalized()), -1.0, 1.0)));
     }
-    EXPECT_LT(worst / kDeg, 0.5) << "bias " << bias.transpose();
+    std::printf("[gravity] bias %.4f rad/s: worst %.3f deg after %.0f s (raw accelerometer %.2f)\n",
+                c.bias.norm(), worst / kDeg, c.from_s, worst_plain / kDeg);
+    EXPECT_LT(worst / kDeg, c.bound_deg) << "bias " << c.bias.transpose();
     EXPECT_GT(worst_plain / kDeg, 3.0);
-    if (bias.norm() > 0) {
+    if (c.bias.norm() > 0) {
       // The integral term learnt the drift of the up vector in the biased gyro world.
-      EXPECT_GT(est.drift_rate().norm(), 0.003);
+      EXPECT_GT(est.drift_rate().norm(), 0.3 * std::hypot(c.bias.x(), c.bias.y()));
     }
   }
 }

@@ -19,7 +19,7 @@ struct AccelSample {
 struct GravityFilterOptions {
   // Time constant tau of the accelerometer correction (s). Shorter follows the accelerometer's
   // walking bob and swing; longer leans on the gyro integration (and its drift) for longer.
-  double time_constant_s = 2.0;
+  double time_constant_s = 4.0;
   // Samples whose magnitude is this fraction above or below the running mean magnitude are
   // skipped (a jolt, a turn's centripetal push): they say little about where down is.
   double max_magnitude_deviation = 0.3;
