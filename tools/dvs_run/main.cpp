@@ -536,8 +536,9 @@ int main(int argc, char** argv) {
               << sensors.sensor_path << " (axes: " << sensors.axis_source << ")";
     if (!sensors.calibration_path.empty())
       std::cerr << ", calibration " << sensors.calibration_path;
-    std::fprintf(stderr, ", focal %.1f px (%s), readout %.2f ms", k.fx,
-                 sensors.intrinsics_source.c_str(),
+    std::fprintf(stderr, ", focal %.1f px (%s), readout %.2f ms",
+                 ro.lens ? ro.lens->intrinsics().fx : k.fx,
+                 ro.lens ? "--lens" : sensors.intrinsics_source.c_str(),
                  static_cast<double>(sensors.log.frames.front().readout_ns) / 1e6);
     if (ro.lens)
       std::cerr << ", lens " << ro.lens->describe() << " (" << a.lens << ", output "
