@@ -12,6 +12,7 @@
 #include "dvs/core/lens/lens_profile.hpp"
 #include "dvs/core/mesh/warp_mesh.hpp"
 #include "dvs/core/online/online_stabilizer.hpp"
+#include "dvs/video/lens_options.hpp"
 #include "dvs/video/mesh_render.hpp"
 #include "dvs/video/synth/synth_clip.hpp"
 
@@ -88,6 +89,28 @@ TEST(LensVsOpenCV, RadialTangentialProjectsAsCvProjectPointsAndUndistortsAsCv) {
   // Newton's answer is the exact inverse (against the rays themselves).
   EXPECT_LT(worst_inv, 1e-6);
   EXPECT_LT(worst_truth, 1e-11);
+}
+
+TEST(LensOptions, UndistortToPinholeAndOptionValues) {
+  const LensModel lens = LensModel::fisheye(kCam, {0.052, -0.031, 0.012, -0.0021});
+  const Eigen::Vector3d ray(0.4, -0.25, 1.0);
+  const Eigen::Vector2d px = *lens.project(ray);
+  double x = px.x(), y = px.y();
+  EXPECT_EQ(undistort_to_pinhole(lens, x, y), 0);
+  EXPECT_NEAR(x, kCam.fx * 0.4 + kCam.cx, 1e-7);
+  EXPECT_NEAR(y, kCam.fy * -0.25 + kCam.cy, 1e-7);
+  EXPECT_EQ(lens_output_option("same"), core::LensOutput::kSameLens);
+  EXPECT_THROW(lens_output_option("fisheye"), std::invalid_argument);
+  EXPECT_NEAR(horizon_lock_option("2.5").roll_rad, 2.5 * M_PI / 180, 1e-15);
+  EXPECT_EQ(horizon_lock_option("").roll_rad, 0.0);
+  EXPECT_THROW(horizon_lock_option("90"), std::invalid_argument);
+  EXPECT_THROW(horizon_lock_option("level"), std::invalid_argument);
+  try {
+    lens_option(std::string(DVS_TEST_DATA_DIR) + "/lens/action_cam_wide_4k.json", 640, 480);
+    FAIL() << "a 4:3 video accepted for a 16:9 profile";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("--lens"), std::string::npos) << e.what();
+  }
 }
 
 cv::Mat scene() {

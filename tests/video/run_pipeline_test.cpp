@@ -12,7 +12,10 @@
 #include <string>
 
 #include "av_test_clip.hpp"
+#include "dvs/core/horizon/gravity_estimator.hpp"
+#include "dvs/core/lens/lens_profile.hpp"
 #include "dvs/core/model/stab_model.hpp"
+#include "dvs/video/image_motion.hpp"
 #include "dvs/video/path_metrics.hpp"
 #include "dvs/video/synth/synth_clip.hpp"
 #include "dvs/video/video_timestamps.hpp"
@@ -346,6 +349,75 @@ TEST(RunPipeline, RefusesAnOutputThatIsTheInputBeforeDoingAnything) {
   EXPECT_EQ(before, after);
   EXPECT_FALSE(fs::exists(dir / "out.mp4"));
   fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace dvs::video
+
+namespace dvs::video {
+namespace {
+
+// A fisheye clip (the action-camera fixture profile) held 3 degrees crooked, through the whole
+// pipeline with --lens and --horizon-lock's options: every frame is locked, every vertex
+// converges, and the output's image motion is below the pinhole-assumed run's.
+TEST(RunPipeline, FisheyeClipWithLensAndHorizonLock) {
+  synth::SynthOptions o;
+  o.profile = "walking";
+  o.seed = 4;
+  o.width = 320;
+  o.height = 180;
+  o.duration_s = 2.0;
+  o.scene_fov_scale = 1.5;
+  o.gravity_roll_deg = 3.0;
+  o.lens = core::read_lens_profile(std::string(DVS_TEST_DATA_DIR) + "/lens/action_cam_wide_4k.json")
+               .lens_for_frame(o.width, o.height);
+  synth::SynthClip clip(o, scene());
+  const fs::path video = run_dir() / "dvs_run_fisheye.mp4";
+  {
+    VideoWriter w(video, {o.width, o.height}, o.fps);
+    cv::Mat f;
+    for (int i = 0; i < clip.frame_count(); ++i) {
+      clip.render(i, f);
+      w.write(f);
+    }
+    w.close();
+  }
+  RunOptions lens_run = quiet_options();
+  lens_run.zoom = 1.35;
+  lens_run.lens = clip.lens();
+  lens_run.lens_output = core::LensOutput::kSameLens;
+  lens_run.horizon = core::horizon::HorizonLockOptions{};
+  for (std::size_t i = 0; i < clip.accel().size(); ++i) {
+    lens_run.accel.push_back({clip.log().gyro[i].t_ns, clip.accel()[i]});
+  }
+  const fs::path out_lens = run_dir() / "dvs_run_fisheye_lens.mp4";
+  const RunResult r =
+      run_stabilizer(video, clip.log(), out_lens,
+                     std::make_unique<core::online::ExponentialPredictor>(), lens_run);
+  ASSERT_EQ(r.frames, clip.frame_count());
+  EXPECT_EQ(r.horizon_frames, r.frames);
+  EXPECT_EQ(r.mesh_unconverged, 0);
+  double worst_roll = 0.0;
+  for (std::size_t k = 30; k < r.virtual_path.q.size(); ++k) {
+    worst_roll = std::max(
+        worst_roll, std::abs(core::horizon::camera_roll(r.virtual_path.q[k], clip.up_world())));
+  }
+  EXPECT_LT(worst_roll * 180 / M_PI, 0.5);
+
+  RunOptions pinhole_run = quiet_options();
+  pinhole_run.zoom = 1.35;
+  const fs::path out_pin = run_dir() / "dvs_run_fisheye_pinhole.mp4";
+  run_stabilizer(video, clip.log(), out_pin, std::make_unique<core::online::ExponentialPredictor>(),
+                 pinhole_run);
+  ImageMotionOptions mo;
+  mo.pixel_scale = 1.35;
+  const ImageMotion m_lens = measure_image_motion(VideoSource(out_lens), mo);
+  const ImageMotion m_pin = measure_image_motion(VideoSource(out_pin), mo);
+  std::printf(
+      "fisheye clip, HF image motion: through the lens %.3f px, pinhole assumed %.3f px; "
+      "roll after 1 s within %.3f deg\n",
+      m_lens.hf_rms_px, m_pin.hf_rms_px, worst_roll * 180 / M_PI);
+  EXPECT_LT(m_lens.hf_rms_px, m_pin.hf_rms_px);
 }
 
 }  // namespace
