@@ -158,6 +158,17 @@ RecordingSyncResult sync_recording(const VideoRecording& vr, const RecordingSync
     if (p.pairs.empty()) {
       continue;
     }
+    if (o.lens) {
+      // The undistorted points keep their tracked rows' read times (the same pairs and points
+      // in the same order: the problem's layout depends on the frame numbers only).
+      const core::SyncProblem raw = core::make_sync_problem(table, out.matches, s);
+      for (std::size_t i = 0; i < p.pairs.size(); ++i) {
+        for (std::size_t j = 0; j < p.pairs[i].points.size(); ++j) {
+          p.pairs[i].points[j].read_row_a = raw.pairs[i].points[j].a.y();
+          p.pairs[i].points[j].read_row_b = raw.pairs[i].points[j].b.y();
+        }
+      }
+    }
     // Frames the gyro does not reach give meaningless fits: a pairing with fewer than half of its
     // pairs inside the log is skipped.
     std::size_t inside = 0;

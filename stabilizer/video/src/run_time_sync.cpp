@@ -43,7 +43,7 @@ core::SyncResult estimate_video_time_offset(const VideoSource& video, const core
         for (std::size_t i = 0; i < a.size(); ++i) {
           const cv::Point2f d = back[i] - a[i];
           if (ok_f[i] && ok_b[i] && d.dot(d) <= options.max_fb_error_px * options.max_fb_error_px) {
-            pair.points.push_back({{a[i].x, a[i].y}, {b[i].x, b[i].y}});
+            pair.points.push_back({{a[i].x, a[i].y}, {b[i].x, b[i].y}, {}, {}});
           }
         }
         points += pair.points.size();

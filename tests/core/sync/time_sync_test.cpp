@@ -59,7 +59,7 @@ SyncProblem make_problem(const Truth& truth, unsigned seed) {
           const Eigen::Vector3d q = K * R * K.inverse() * Eigen::Vector3d(a.x(), a.y(), 1);
           b = q.head<2>() / q.z();
         }
-        pair.points.push_back({a, b + Eigen::Vector2d(noise(rng), noise(rng))});
+        pair.points.push_back({a, b + Eigen::Vector2d(noise(rng), noise(rng)), {}, {}});
       }
     }
     p.pairs.push_back(pair);

@@ -103,7 +103,7 @@ SyncProblem make_sync_problem(const SensorLog& log, const std::vector<MatchRow>&
         p.pairs.back().frame_b != static_cast<std::size_t>(b)) {
       p.pairs.push_back({static_cast<std::size_t>(a), static_cast<std::size_t>(b), {}});
     }
-    p.pairs.back().points.push_back({{r.xa, r.ya}, {r.xb, r.yb}});
+    p.pairs.back().points.push_back({{r.xa, r.ya}, {r.xb, r.yb}, {}, {}});
   }
   return p;
 }

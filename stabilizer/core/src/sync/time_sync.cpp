@@ -54,8 +54,8 @@ class SyncEvaluator {
         s.start_b = fb.t_start_ns;
         s.frame_readout_a = fa.readout_ns;
         s.frame_readout_b = fb.readout_ns;
-        s.row_a = m.a.y() / k.height - 0.5;
-        s.row_b = m.b.y() / k.height - 0.5;
+        s.row_a = m.read_row_a.value_or(m.a.y()) / k.height - 0.5;
+        s.row_b = m.read_row_b.value_or(m.b.y()) / k.height - 0.5;
         s.ray_a = Kinv * Eigen::Vector3d(m.a.x(), m.a.y(), 1.0);
         s.b = m.b;
         if (i % stride == 0) {

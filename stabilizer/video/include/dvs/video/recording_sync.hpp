@@ -56,9 +56,8 @@ struct RecordingSyncOptions {
   int shift_hi = 2;
   bool estimate_focal = false;
   // The camera's lens at the video's size (lens_option): tracked points are moved to where the
-  // pinhole of the same K would see their rays before the fit, and that K is the intrinsics.
-  // (Row times are then taken at the undistorted rows: an approximation that grows towards the
-  // frame's top and bottom edges with the distortion.) Not with estimate_focal.
+  // pinhole of the same K would see their rays before the fit, and that K is the intrinsics;
+  // each point keeps its tracked row's read time. Not with estimate_focal.
   std::optional<core::LensModel> lens;
   double focal_min_scale = 0.5;  // of the recording's focal length
   double focal_max_scale = 2.0;

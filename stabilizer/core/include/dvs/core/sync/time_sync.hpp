@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "dvs/core/sensors/sensor_log.hpp"
@@ -13,6 +14,10 @@ namespace dvs::core {
 struct PointMatch {
   Eigen::Vector2d a = Eigen::Vector2d::Zero();
   Eigen::Vector2d b = Eigen::Vector2d::Zero();
+  // The sensor rows the point was read at, when they differ from a.y() and b.y(): points moved
+  // to a pinhole by a lens undistortion keep their rows' read times. Unset = a.y(), b.y().
+  std::optional<double> read_row_a;
+  std::optional<double> read_row_b;
 };
 
 struct FramePairMatches {
