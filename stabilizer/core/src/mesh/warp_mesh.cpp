@@ -153,12 +153,12 @@ MeshPoint RollingShutterWarp::lens_inverse_at_row(double y, const Eigen::Vector3
 
 InverseResult RollingShutterWarp::inverse(const MeshPoint& output) const {
   if (!lens_path_) {
-    return solve_row(output, [&](double y) { return apply(row_inverse_homography(y), output); });
+    return solve_row([&](double y) { return apply(row_inverse_homography(y), output); });
   }
   bool ok = true;
   const Eigen::Vector3d ray = output_ray(output, &ok);
   bool imaged = true;
-  InverseResult r = solve_row(output, [&](double y) {
+  InverseResult r = solve_row([&](double y) {
     bool row_ok = true;
     const MeshPoint p = lens_inverse_at_row(y, ray, &row_ok);
     imaged = row_ok;  // of the last row evaluated: the one the answer comes from
@@ -169,11 +169,10 @@ InverseResult RollingShutterWarp::inverse(const MeshPoint& output) const {
 }
 
 template <typename RowInverse>
-InverseResult RollingShutterWarp::solve_row(const MeshPoint& output, RowInverse&& at_row) const {
+InverseResult RollingShutterWarp::solve_row(RowInverse&& at_row) const {
   // Solve g(y) = y_in(y) − y = 0, where y_in(y) is the row of the input pixel that row y's own
   // inverse map gives. Plain fixed-point iteration contracts only by the rolling-shutter
   // shear per frame (≈ 0.2 at 4 rad/s), so secant steps are used: g is nearly linear in y.
-  (void)output;
   InverseResult r;
   double y_prev = 0.5 * k_.height;
   r.p = at_row(y_prev);

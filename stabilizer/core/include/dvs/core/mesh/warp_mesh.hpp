@@ -98,8 +98,9 @@ class RollingShutterWarp {
 
  private:
   RowPose pose_at_row(double y) const;
+  // The secant row search; at_row(y) is row y's own inverse map of the output point.
   template <typename RowInverse>
-  InverseResult solve_row(const MeshPoint& output, RowInverse&& at_row) const;
+  InverseResult solve_row(RowInverse&& at_row) const;
   MeshPoint lens_forward(const MeshPoint& input, bool* ok) const;
   // Output ray (camera frame of the virtual camera) of an output pixel.
   Eigen::Vector3d output_ray(const MeshPoint& output, bool* ok) const;
