@@ -16,14 +16,14 @@ if(NOT CMAKE_CROSSCOMPILING)
     DVS_SYSINFO_EXE="$<TARGET_FILE:dvs_sysinfo>"
     DVS_CAPTURE_EXAMPLE_EXE="$<TARGET_FILE:dvs_capture_example>")
   if(TARGET dvs_run)
-    target_link_libraries(tools_bad_input_tests PRIVATE nlohmann_json::nlohmann_json)
+    target_link_libraries(tools_bad_input_tests PRIVATE dvs::json)
     list(APPEND _dvs_spawned dvs_run dvs_train dvs_synth dvs_eval dvs_sync)
     list(APPEND _dvs_suites DvsRunBadInput DvsSynthBadInput DvsSynthRerun DvsTrainBadInput
-                DvsTrainResume DvsEvalBadInput DvsEvalJson DvsSyncBadInput)
+                DvsTrainResume DvsEvalBadInput DvsEvalJson DvsSyncBadInput DvsLensOptions)
     target_compile_definitions(tools_bad_input_tests PRIVATE
       DVS_RUN_EXE="$<TARGET_FILE:dvs_run>" DVS_TRAIN_EXE="$<TARGET_FILE:dvs_train>"
       DVS_SYNTH_EXE="$<TARGET_FILE:dvs_synth>" DVS_EVAL_EXE="$<TARGET_FILE:dvs_eval>"
-      DVS_SYNC_EXE="$<TARGET_FILE:dvs_sync>")
+      DVS_SYNC_EXE="$<TARGET_FILE:dvs_sync>" DVS_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
   endif()
   add_dependencies(tools_bad_input_tests ${_dvs_spawned})
   foreach(suite IN LISTS _dvs_suites)

@@ -278,6 +278,131 @@ TEST(DvsSyncBadInput, UnknownOptionsAndFramesOutsideTheGyro) {
   fs::remove_all(dir);
 }
 
+// The lens and horizon options of issue 17 (dvs_run, dvs_sync, dvs_synth).
+const std::string kLensFixture = std::string(DVS_TEST_DATA_DIR) + "/lens/action_cam_wide_4k.json";
+
+// The same .gcsv without its accelerometer columns (t,gx,gy,gz only).
+void drop_accelerometer(const fs::path& gcsv) {
+  std::ifstream in(gcsv);
+  std::string line, kept;
+  bool rows = false;
+  while (std::getline(in, line)) {
+    if (rows || line.rfind("t,", 0) == 0) {
+      std::size_t cut = 0;
+      for (int commas = 0; commas < 4 && cut != std::string::npos; ++commas) {
+        cut = line.find(',', commas == 0 ? 0 : cut + 1);
+      }
+      line = line.substr(0, cut);
+      rows = true;
+    }
+    kept += line + "\n";
+  }
+  in.close();
+  ASSERT_NE(kept.find("\nt,gx,gy,gz\n"), std::string::npos) << kept.substr(0, 400);
+  std::ofstream(gcsv) << kept;
+}
+
+TEST(DvsLensOptions, BadValuesAreUsageErrorsBeforeAnyWork) {
+  const auto dir = scratch_dir();
+  const std::string in = junk_input(dir).string(), out = (dir / "out.mp4").string();
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases{
+      {{"--horizon-lock", "99"}, "--horizon-lock: expected a number in [-45, 45], got 99"},
+      {{"--horizon-lock=-60"}, "--horizon-lock: expected a number in [-45, 45], got -60"},
+      {{"--horizon-lock=level"}, "--horizon-lock: expected a number in [-45, 45], got 'level'"},
+      {{"--lens-output", "bogus"}, "--lens-output: expected pinhole or same, got 'bogus'"},
+      {{"--lens", out}, "--lens input"},  // an input that is also the output
+  };
+  for (const auto& [extra, needle] : cases) {
+    std::vector<std::string> args{in, "-o", out};
+    args.insert(args.end(), extra.begin(), extra.end());
+    expect_usage_error(DVS_RUN_EXE, args, dir, needle);
+    EXPECT_FALSE(fs::exists(out));
+  }
+  // "--horizon-lock INPUT": the word is the video, not a bad roll (the junk input then fails to
+  // open: exit 1, no usage error).
+  const ToolRun level = run_tool(DVS_RUN_EXE, {"--horizon-lock", in, "-o", out}, dir);
+  EXPECT_EQ(level.status, 1) << level.err;
+  EXPECT_EQ(level.err.find("--horizon-lock"), std::string::npos) << level.err;
+  const std::string clips = (dir / "clips").string();
+  expect_usage_error(DVS_SYNTH_EXE, {"--out", clips, "--gravity-roll-deg", "60"}, dir,
+                     "--gravity-roll-deg");
+  expect_usage_error(DVS_SYNTH_EXE, {"--out", clips, "--accel-noise", "-1"}, dir, "--accel-noise");
+  EXPECT_FALSE(fs::exists(clips));
+  expect_usage_error(DVS_SYNC_EXE, {in, "--lens", kLensFixture, "--estimate-focal"}, dir,
+                     "--lens fixes the focal length: drop --estimate-focal");
+  fs::remove_all(dir);
+}
+
+TEST(DvsLensOptions, BadLensFilesAndLogsWithoutAccelerometerFail) {
+  const auto dir = scratch_dir();
+  const fs::path clip = synth_clip(dir, "c");
+  const std::string video = (clip / "c.mp4").string(), out = (dir / "out.mp4").string();
+  const std::string missing = (dir / "no_such_lens.json").string();
+  for (const std::string& exe : {std::string(DVS_RUN_EXE), std::string(DVS_SYNC_EXE)}) {
+    std::vector<std::string> args{video, "--lens", missing};
+    if (exe == DVS_RUN_EXE) {
+      args.insert(args.end(), {"-o", out, "--predictor", "exponential"});
+    }
+    const ToolRun r = run_tool(exe, args, dir);
+    EXPECT_EQ(r.status, 1) << joined(args) << "\n" << r.err;
+    EXPECT_NE(r.err.find("--lens: " + missing), std::string::npos) << r.err;
+  }
+  // A profile for 16:9 on a 96x64 (3:2) clip: refused, naming both sizes.
+  const ToolRun aspect = run_tool(
+      DVS_RUN_EXE, {video, "-o", out, "--predictor", "exponential", "--lens", kLensFixture}, dir);
+  EXPECT_EQ(aspect.status, 1) << aspect.err;
+  EXPECT_NE(aspect.err.find("3840x2160"), std::string::npos) << aspect.err;
+  EXPECT_NE(aspect.err.find("96x64"), std::string::npos) << aspect.err;
+  const ToolRun synth = run_tool(DVS_SYNTH_EXE, {"--out", dir.string(), "--lens", missing}, dir);
+  EXPECT_EQ(synth.status, 1) << synth.err;
+  EXPECT_NE(synth.err.find(missing), std::string::npos) << synth.err;
+  // The horizon lock needs the accelerometer: a log without one is refused by name.
+  drop_accelerometer(clip / "c.gcsv");
+  const ToolRun lock = run_tool(DVS_RUN_EXE,
+                                {video, "-o", out, "--predictor", "exponential", "--sensors",
+                                 (clip / "c.gcsv").string(), "--horizon-lock"},
+                                dir);
+  EXPECT_EQ(lock.status, 1) << lock.err;
+  EXPECT_NE(
+      lock.err.find("--horizon-lock: " + (clip / "c.gcsv").string() + " has no accelerometer data"),
+      std::string::npos)
+      << lock.err;
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove_all(dir);
+}
+
+TEST(DvsLensOptions, SynthWritesTheLensAndRunAppliesItWithTheHorizonLock) {
+  const auto dir = scratch_dir();
+  const fs::path clip = synth_clip(dir, "f",
+                                   {"--width", "128", "--height", "72", "--lens", kLensFixture,
+                                    "--gravity-roll-deg", "3", "--accel-noise", "0.02"});
+  ASSERT_TRUE(fs::exists(clip / "f.lens.json"));
+  const auto meta = nlohmann::json::parse(slurp(clip / "synth.json"));
+  EXPECT_EQ(meta["lens_profile"], kLensFixture);
+  EXPECT_NE(meta["lens"].get<std::string>().find("fisheye"), std::string::npos) << meta["lens"];
+  EXPECT_EQ(meta["gravity_roll_deg"], 3.0);
+  EXPECT_EQ(meta["accel_noise_m_s2"], 0.02);
+  EXPECT_EQ(meta["up_world"].size(), 3u);
+  const std::string out = (dir / "out.mp4").string();
+  const ToolRun r =
+      run_tool(DVS_RUN_EXE,
+               {(clip / "f.mp4").string(), "-o", out, "--predictor", "exponential", "--lens",
+                (clip / "f.lens.json").string(), "--horizon-lock", "0", "--quiet"},
+               dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("(--lens)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(", lens "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("output pinhole"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("horizon lock at 0.00 deg"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("dvs_run: horizon lock on 10 frames"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(out));
+  // A rerun without --lens removes the profile of the earlier run (dvs_run would find a clip's
+  // lens by it).
+  synth_clip(dir, "f", {"--width", "128", "--height", "72"});
+  EXPECT_FALSE(fs::exists(clip / "f.lens.json"));
+  fs::remove_all(dir);
+}
+
 #endif  // DVS_RUN_EXE
 
 }  // namespace
