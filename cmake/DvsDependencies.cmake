@@ -50,14 +50,30 @@ else()
   endif()
 endif()
 
+# nlohmann-json (header-only): dvs_core's lens-profile reader and the JSON reports of dvs_eval and
+# dvs_synth. One target for every build, the OpenCV-less cross and fuzz builds included; as with
+# xsimd, a cross build takes the headers through a folder holding nothing else, not the host's
+# /usr/include.
+add_library(dvs_json INTERFACE)
+add_library(dvs::json ALIAS dvs_json)
+if(CMAKE_CROSSCOMPILING)
+  find_path(DVS_JSON_HEADER_ROOT nlohmann/json.hpp PATHS /usr/include NO_CMAKE_FIND_ROOT_PATH
+            REQUIRED)
+  set(_dvs_json_shim ${CMAKE_BINARY_DIR}/third_party_include_json)
+  file(MAKE_DIRECTORY ${_dvs_json_shim})
+  file(CREATE_LINK ${DVS_JSON_HEADER_ROOT}/nlohmann ${_dvs_json_shim}/nlohmann SYMBOLIC)
+  target_include_directories(dvs_json SYSTEM INTERFACE ${_dvs_json_shim})
+else()
+  find_package(nlohmann_json 3.9 REQUIRED)
+  target_link_libraries(dvs_json INTERFACE nlohmann_json::nlohmann_json)
+endif()
+
 if(DVS_WITH_OPENCV)
   find_package(OpenCV 4 REQUIRED COMPONENTS ${DVS_OPENCV_COMPONENTS})
   # Video decode/encode/mux (dvs_video): FFmpeg's libraries through pkg-config (Debian's
   # libavformat-dev, libavcodec-dev, libswscale-dev, libavutil-dev).
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(DVS_LIBAV REQUIRED IMPORTED_TARGET ${DVS_LIBAV_MODULES})
-  # JSON reports of the video tools (dvs_eval, dvs_synth): nlohmann-json3-dev, header-only.
-  find_package(nlohmann_json 3 REQUIRED)
 endif()
 
 if(DVS_BUILD_TESTS)

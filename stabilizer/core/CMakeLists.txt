@@ -6,11 +6,12 @@ add_library(dvs_core ${DVS_LIBRARY_TYPE}
 dvs_library(dvs_core core)
 target_include_directories(dvs_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# nlohmann-json (the lens-profile reader) is header-only and used inside dvs_core's sources only.
 target_link_libraries(dvs_core PUBLIC dvs_engine Eigen3::Eigen
-                               PRIVATE $<BUILD_INTERFACE:dvs_warnings>)
+                               PRIVATE $<BUILD_INTERFACE:dvs_warnings> $<BUILD_INTERFACE:dvs::json>)
 
 # Each area adds its sources with target_sources(dvs_core ...) from src/<area>/CMakeLists.txt.
-foreach(area geometry motion mesh sensors recording sync smoothing model losses training online)
+foreach(area geometry lens motion mesh sensors recording sync smoothing model losses training online horizon)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${area}/CMakeLists.txt)
     add_subdirectory(src/${area})
   endif()

@@ -22,6 +22,7 @@ add_library(dvs_video ${DVS_LIBRARY_TYPE}
   src/video_recording.cpp
   src/image_motion.cpp
   src/recording_sync.cpp
+  src/lens_options.cpp
 )
 dvs_library(dvs_video video)
 target_include_directories(dvs_video PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -16,6 +16,7 @@
 #include "dvs/core/sensors/axis_map.hpp"
 #include "dvs/engine/io/weights_file.hpp"
 #include "dvs/tools/cli.hpp"
+#include "dvs/video/lens_options.hpp"
 #include "dvs/video/output_file.hpp"
 #include "dvs/video/run_pipeline.hpp"
 #include "dvs/video/run_time_sync.hpp"
@@ -127,7 +128,8 @@ int main(int argc, char** argv) {
     std::vector<dvs::video::NamedPath> inputs{{"input", a.input},
                                               {"sensor log", a.hints.sensors},
                                               {"--calibration input", a.hints.calibration},
-                                              {"--weights input", a.weights}};
+                                              {"--weights input", a.weights},
+                                              {"--lens input", a.lens}};
     dvs::video::check_distinct_files(inputs, outputs);
     const std::string weights = resolve_weights(a, argv[0]);
     for (const auto& o : outputs) {
@@ -189,6 +191,17 @@ int main(int argc, char** argv) {
     ro.pipeline = a.fixed ? dvs::core::online::RotationPipeline::kFixed
                           : dvs::core::online::RotationPipeline::kFloat;
     ro.limit_to_crop = a.crop_limit;
+    if (!a.lens.empty()) {
+      ro.lens = dvs::video::lens_option(a.lens, info.width, info.height);
+      ro.lens_output = dvs::video::lens_output_option(a.lens_output);
+    }
+    if (a.horizon_lock) {
+      ro.horizon = dvs::video::horizon_lock_option(*a.horizon_lock);
+      ro.accel = dvs::video::accel_samples(sensors);
+      if (ro.accel.empty())
+        throw std::runtime_error("--horizon-lock: " + sensors.sensor_path +
+                                 " has no accelerometer data (a .gcsv with ax,ay,az columns)");
+    }
     ro.encode = encode;
     ro.flow_preset = dvs::video::parse_flow_preset(a.flow_preset);
     ro.flow_width = a.flow_width;
@@ -213,11 +226,20 @@ int main(int argc, char** argv) {
               << sensors.sensor_path << " (axes: " << sensors.axis_source << ")";
     if (!sensors.calibration_path.empty())
       std::cerr << ", calibration " << sensors.calibration_path;
-    std::fprintf(stderr, ", focal %.1f px (%s), readout %.2f ms", k.fx,
-                 sensors.intrinsics_source.c_str(),
+    std::fprintf(stderr, ", focal %.1f px (%s), readout %.2f ms",
+                 ro.lens ? ro.lens->intrinsics().fx : k.fx,
+                 ro.lens ? "--lens" : sensors.intrinsics_source.c_str(),
                  static_cast<double>(sensors.log.frames.front().readout_ns) / 1e6);
+    if (ro.lens)
+      std::cerr << ", lens " << ro.lens->describe() << " (" << a.lens << ", output "
+                << dvs::core::to_string(ro.lens_output) << ")";
     if (!sensors.lens_profile.empty())
-      std::cerr << ", lens profile " << sensors.lens_profile << " (not applied: pinhole model)";
+      std::cerr << ", lens profile " << sensors.lens_profile
+                << (ro.lens ? " (named by the log; --lens applies)"
+                            : " (not applied: pinhole model; give --lens FILE)");
+    if (ro.horizon)
+      std::fprintf(stderr, ", horizon lock at %.2f deg (%zu accelerometer samples)",
+                   ro.horizon->roll_rad * 180.0 / M_PI, ro.accel.size());
     std::cerr << "\n  predictor " << predictor->name()
               << (predictor->uses_flow() ? " with flow" : " sensor-only");
     if (const auto* learned =
@@ -239,6 +261,11 @@ int main(int argc, char** argv) {
                    "dvs_run: note: %ld frames without full look-ahead, %ld clamped lookups, %ld "
                    "unconverged mesh vertices\n",
                    r.frames_without_full_lookahead, r.missing_lookups, r.mesh_unconverged);
+    }
+    if (ro.horizon) {
+      std::fprintf(stderr, "dvs_run: horizon lock on %ld frames, lowest strength %.2f%s\n",
+                   r.horizon_frames, r.horizon_min_strength,
+                   r.horizon_min_strength < 1.0 ? " (yielded to the crop margin)" : "");
     }
     if (a.profile) {
       const double n = std::max<double>(1.0, static_cast<double>(r.frames));

@@ -7,6 +7,7 @@
 
 #include "dvs/core/sensors/axis_map.hpp"
 #include "dvs/tools/cli.hpp"
+#include "dvs/video/lens_options.hpp"
 #include "dvs/video/optical_flow.hpp"
 
 namespace dvs::run_tool {
@@ -45,6 +46,10 @@ STEM.sensors.csv, STEM.csv, STEM.gcsv, a paper-layout folder, a phone capture):
   --focal PX            the camera's focal length in video pixels, in [1, 1e6] (default: the
                         log's or the calibration's intrinsics, else width / 1.27 with a warning)
   --camera-fov-deg D    alternatively: the camera's horizontal field of view, in [1, 179]
+  --lens FILE           the camera's lens: a Gyroflow lens profile (.json; opencv_fisheye or
+                        opencv_standard), scaled to the video (same aspect ratio); replaces the
+                        pinhole focal length
+  --lens-output NAME    pinhole (undistorted output, default) | same (keep the lens's look)
   --orientation STR     the log's axes as a Gyroflow orientation string (letter i = the column
                         feeding Gyroflow's axis i: x up, y left, z back; lowercase negated):
                         yxz = physical camera-frame rates, XYZ = a landscape phone's axes
@@ -64,6 +69,10 @@ Stabilizer:
   --fov-deg D           alternatively: the output's horizontal field of view in degrees, above 1
                         and at most the input's
   --no-crop-limit       let the virtual camera leave the crop margin
+  --horizon-lock [DEG]  keep the output's roll level (or at DEG, in [-45, 45]) against gravity
+                        from the accelerometer fused with the gyro (needs ax,ay,az in the log);
+                        within the crop margin: where the roll needed exceeds it, the lock
+                        yields smoothly and comes back when the margin allows
   --mesh RxC            warp mesh vertices, 2..256 each (12x12)
   --fixed-point         integer Q2.30 / Q20.12 rotation pipeline (default: double)
   --flow-preset NAME    ultrafast | fast | medium (ultrafast)
@@ -104,6 +113,10 @@ long long parse_bitrate(const std::string& v) {
   return std::llround(std::stod(num) * mult);
 }
 
+bool is_number(std::string text) {
+  return tools::number_in(-1e300, 1e300)(text).empty();
+}
+
 int mesh_side(const std::string& v, const std::string& part) {
   std::string text = part;
   if (!tools::integer_in(2, 256)(text).empty()) {
@@ -140,6 +153,8 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
   add_number(app, "--readout-ms", readout_ms, 0, 1000);
   add_number(app, "--focal", a.hints.focal_px, 1, 1e6);
   add_number(app, "--camera-fov-deg", a.hints.fov_deg, 1, 179);
+  app.add_option("--lens", a.lens);
+  app.add_option("--lens-output", a.lens_output);
   app.add_option("--orientation", orientation);
   app.add_flag("--allow-partial", a.allow_partial);
   app.add_option("--predictor", a.predictor);
@@ -150,6 +165,10 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
   add_number(app, "--fov-deg", a.fov_deg, 1, 179);
   bool no_crop_limit = false;
   app.add_flag("--no-crop-limit", no_crop_limit);
+  // An optional value: "--horizon-lock" alone holds the horizon level. CLI11 also takes a
+  // following INPUT as the value; the check below gives it back.
+  std::string horizon_deg;
+  CLI::Option* horizon = app.add_option("--horizon-lock", horizon_deg)->expected(0, 1);
   app.add_option("--mesh", mesh);
   app.add_flag("--fixed-point", a.fixed);
   app.add_option("--flow-preset", a.flow_preset);
@@ -181,6 +200,24 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
       a.hints.format = sensor_names[i].second;
     }
     a.hints.find_calibration = !no_calibration;
+    if (horizon->count() > 0) {
+      std::string degrees = horizon_deg;
+      if (!degrees.empty() && !is_number(degrees) && a.input.empty()) {
+        a.input = horizon_deg;  // "--horizon-lock INPUT": the word is the video, the roll level
+        degrees.clear();
+      }
+      if (!degrees.empty()) {
+        if (const std::string why = tools::number_in(-45, 45)(degrees); !why.empty()) {
+          throw UsageError("--horizon-lock: " + why + " (the roll to hold, in degrees)");
+        }
+      }
+      a.horizon_lock = degrees;
+    }
+    try {
+      video::lens_output_option(a.lens_output);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(e.what());
+    }
     a.crop_limit = !no_crop_limit;
     if (time_offset == "auto") {
       a.auto_sync = true;

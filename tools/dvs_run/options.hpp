@@ -13,6 +13,8 @@ struct Args {
   std::string input, output, predictor, weights, codec = "h264", flow_preset = "ultrafast";
   std::string path_csv, side_by_side, plot;
   std::string preset, pix_fmt;
+  std::string lens, lens_output = "pinhole";
+  std::optional<std::string> horizon_lock;  // --horizon-lock's DEG ("" = level)
   int crf = -1;
   long long bitrate = 0;
   video::Overwrite overwrite = video::Overwrite::kRefuse;

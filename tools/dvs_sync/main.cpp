@@ -14,6 +14,7 @@
 #include "dvs/core/sensors/axis_map.hpp"
 #include "dvs/core/sync/match_file.hpp"
 #include "dvs/tools/cli.hpp"
+#include "dvs/video/lens_options.hpp"
 #include "dvs/video/recording_sync.hpp"
 #include "options.hpp"
 
@@ -92,6 +93,10 @@ int run(const Args& a) {
   }
   if (!a.matches_in.empty()) {
     o.matches = read_match_file(a.matches_in);
+  }
+  if (!a.lens.empty()) {
+    o.lens = dvs::video::lens_option(a.lens, vr.info.width, vr.info.height);
+    std::printf("lens: %s (%s)\n", o.lens->describe().c_str(), a.lens.c_str());
   }
   o.progress = [](const char* what) { std::fprintf(stderr, "dvs_sync: %s ...\n", what); };
   const dvs::video::RecordingSyncResult r = dvs::video::sync_recording(vr, o);

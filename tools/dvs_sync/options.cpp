@@ -30,6 +30,9 @@ calibration files are ignored: the fit starts from the log as it is.
   --estimate-focal     fit the focal length too (needs rotation in the clip; panning is best)
   --focal PX           the focal length to start from (default: the log's, else width / 1.27)
   --camera-fov-deg D   alternatively: the camera's horizontal field of view
+  --lens FILE          the camera's lens (a Gyroflow lens profile, scaled to the video): tracked
+                       points are undistorted through it before the fit (not with
+                       --estimate-focal)
   --trim F             fraction of smallest residuals in the cost (0.9)
   --huber PX           Huber threshold in px (2)
   --max-corners N      corners per frame (300)
@@ -65,6 +68,7 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
   app.add_flag("--estimate-focal", a.estimate_focal);
   add_number(app, "--focal", a.focal_px, 1, 1e6);
   add_number(app, "--camera-fov-deg", a.fov_deg, 1, 179);
+  app.add_option("--lens", a.lens);
   add_number(app, "--trim", a.trim, 0.05, 1);
   add_number(app, "--huber", a.huber, 0.01, 1000);
   add_number(app, "--max-corners", a.max_corners, 4, 100000);
@@ -81,6 +85,9 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
     }
     if (a.input.empty()) {
       throw tools::UsageError("no input recording");
+    }
+    if (!a.lens.empty() && a.estimate_focal) {
+      throw tools::UsageError("--lens fixes the focal length: drop --estimate-focal");
     }
     if (a.last >= 0 && a.last <= a.first) {
       throw tools::UsageError("--last must be greater than --first");

@@ -7,7 +7,7 @@
 namespace dvs::sync_tool {
 
 struct Args {
-  std::string input, sensors, matches_in, matches_out, axes = "proper", calibration_out;
+  std::string input, sensors, matches_in, matches_out, axes = "proper", calibration_out, lens;
   bool write_calibration = false, overwrite = false, fixed_readout = false, estimate_focal = false;
   long first = 0, last = -1;
   int shift_lo = -2, shift_hi = 2;

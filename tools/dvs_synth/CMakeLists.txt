@@ -1,5 +1,5 @@
 add_executable(dvs_synth main.cpp options.cpp)
-target_link_libraries(dvs_synth PRIVATE dvs_video dvs_tool_cli nlohmann_json::nlohmann_json
+target_link_libraries(dvs_synth PRIVATE dvs_video dvs_tool_cli dvs::json
                                         dvs_warnings)
 # The committed fixture photograph is the default scene when --scene is not given.
 target_compile_definitions(dvs_synth PRIVATE

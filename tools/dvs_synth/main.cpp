@@ -1,5 +1,6 @@
 // dvs_synth: renders a shaky clip with exact ground truth (see PROFILES.md beside this file).
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,10 +11,12 @@
 #include <string>
 #include <vector>
 
+#include "dvs/core/lens/lens_profile.hpp"
 #include "dvs/core/recording/recording.hpp"
 #include "dvs/core/sensors/gcsv.hpp"
 #include "dvs/core/sensors/paper_dataset.hpp"
 #include "dvs/core/smoothing/pose_path.hpp"
+#include "dvs/video/lens_options.hpp"
 #include "dvs/video/synth/synth_clip.hpp"
 #include "dvs/video/video_io.hpp"
 #include "options.hpp"
@@ -50,7 +53,7 @@ std::vector<std::filesystem::path> owned_files(const std::filesystem::path& dir,
   std::vector<std::filesystem::path> files;
   for (const std::string& f :
        {name + ".mp4", name + ".gcsv", name + "_frame.txt", name + "_gyro.txt", name + "_ois.txt",
-        std::string("intended.csv"), std::string("intended_per_frame.csv"),
+        name + ".lens.json", std::string("intended.csv"), std::string("intended_per_frame.csv"),
         std::string("camera.csv"), std::string("translation.csv"), std::string("synth.json")}) {
     files.push_back(dir / f);
   }
@@ -68,6 +71,7 @@ int main(int argc, char** argv) {
   const std::string& scene_path = args.scene_path;
   const std::string& near_scene_path = args.near_scene_path;
   const std::string& gyro_log = args.gyro_log;
+  const std::string& lens_path = args.lens_path;
   const double intended_sigma = args.intended_sigma;
   try {
     const auto start = std::chrono::steady_clock::now();
@@ -81,6 +85,13 @@ int main(int argc, char** argv) {
       if (near_scene.empty()) {
         throw std::runtime_error(near_scene_path + ": cannot be read as an image");
       }
+    }
+    // Read once, before DIR/NAME's old files are removed: --lens may name the NAME.lens.json
+    // of an earlier run, which this run replaces.
+    std::optional<dvs::core::LensProfile> lens_profile;
+    if (!lens_path.empty()) {
+      o.lens = dvs::video::lens_option(lens_path, o.width, o.height);
+      lens_profile = dvs::core::read_lens_profile(lens_path);
     }
     std::optional<dvs::video::synth::SynthClip> made;
     if (gyro_log.empty()) {
@@ -130,7 +141,15 @@ int main(int argc, char** argv) {
     dvs::core::GcsvWriteOptions g;
     g.id = "dvs_synth_" + name;
     g.frame_readout_time_ms = o.readout_ms;
-    dvs::core::write_gcsv((dir / (name + ".gcsv")).string(), log, g, 0);
+    // The accelerometer in g, as the .gcsv format has it (ascale 1).
+    std::vector<Eigen::Vector3d> accel_g;
+    for (const auto& a : clip.accel()) {
+      accel_g.push_back(a / 9.80665);
+    }
+    dvs::core::write_gcsv((dir / (name + ".gcsv")).string(), log, g, 0, accel_g);
+    if (lens_profile) {
+      dvs::core::write_lens_profile((dir / (name + ".lens.json")).string(), *lens_profile);
+    }
     dvs::core::PaperWriteOptions p;
     p.frame_width = o.width;
     p.prefix = name + "_";
@@ -192,6 +211,11 @@ int main(int argc, char** argv) {
         {"ois_gain", o.ois_gain},
         {"translation_scale", clip.translation_scale()},
         {"near_plane", near},
+        {"lens", clip.lens().describe()},
+        {"lens_profile", lens_path},
+        {"gravity_roll_deg", o.gravity_roll_deg},
+        {"up_world", {clip.up_world().x(), clip.up_world().y(), clip.up_world().z()}},
+        {"accel_noise_m_s2", o.accel_noise_m_s2},
         {"first_frame_ns", log.frames.front().t_start_ns},
         {"clock", "every file: time 0 = the first frame's start (the .gcsv's and the video's)"},
         {"scene", scene_path},

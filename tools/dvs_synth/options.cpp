@@ -24,6 +24,7 @@ parallax profile a nearer textured board) with exact ground truth and writes, in
   camera.csv                true real camera orientation at every gyro sample time
   translation.csv           true camera centre, t_ns,x_m,y_m,z_m in the world frame of
                             intended.csv (origin: the centre at the first gyro sample)
+  NAME.lens.json            with --lens: the lens profile the clip was rendered through
   synth.json                every parameter, the intrinsics and the frame count
 A rerun into the same DIR/NAME first removes these files (only these), so none is left over from
 an earlier run with other options.
@@ -61,6 +62,13 @@ options:
                         parallax, 0 for the other profiles)
   --near-extent E       the board covers E of the first view's width and height, 0.01..3 (0.75)
   --near-scene PATH     the board's texture (the --scene photo mirrored and cropped)
+  --lens FILE           render through this camera lens: a Gyroflow lens profile (.json),
+                        scaled to the frame size (same aspect ratio); the log's intrinsics are
+                        the lens's and --width-over-focal is not used (default: a pinhole)
+  --gravity-roll-deg D  hold the intended path rolled by D degrees against gravity, -45..45
+                        (0: level); the accelerometer (in the .gcsv, ax,ay,az in g) always
+                        follows the truth
+  --accel-noise A       accelerometer white noise, m/s^2 per sample and axis, 0..100 (0.05)
   --codec C             mp4v | h264 (mp4v)
 )";
 
@@ -112,6 +120,9 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
   add_number(app, "--near-depth-m", o.near_depth_m, 0, 10000);
   add_number(app, "--near-extent", o.near_extent, 0.01, 3);
   app.add_option("--near-scene", a.near_scene_path);
+  app.add_option("--lens", a.lens_path);
+  add_number(app, "--gravity-roll-deg", o.gravity_roll_deg, -45, 45);
+  add_number(app, "--accel-noise", o.accel_noise_m_s2, 0, 100);
   app.add_option("--codec", a.codec);
   return tools::parse(app, argc, argv, [&] {
     if (a.out_dir.empty()) {

@@ -11,7 +11,7 @@ namespace dvs::synth_tool {
 struct Args {
   video::synth::SynthOptions synth;
   std::string out_dir, name, scene_path, codec = "mp4v", gyro_log, gyro_calibration,
-                                         near_scene_path;
+                                         near_scene_path, lens_path;
   double intended_sigma = 0.5;
 };
 

@@ -1,5 +1,7 @@
 #include "dvs/video/recording_sync.hpp"
 
+#include "dvs/video/lens_options.hpp"
+
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
@@ -171,6 +173,21 @@ RecordingSyncResult sync_recording(const VideoRecording& vr, const RecordingSync
   }
   // The frames the match numbers refer to, and the pairings to try.
   core::SensorLog table = rec.log;
+  std::vector<core::MatchRow> fitted = out.matches;
+  if (o.lens) {
+    if (o.estimate_focal) {
+      throw std::invalid_argument("--lens fixes the focal length: it cannot be estimated too");
+    }
+    int lost = 0;
+    for (auto& m : fitted) {
+      lost += undistort_to_pinhole(*o.lens, m.xa, m.ya);
+      lost += undistort_to_pinhole(*o.lens, m.xb, m.yb);
+    }
+    table.intrinsics = o.lens->intrinsics();
+    if (lost > 0 && o.progress) {
+      o.progress("some tracked points lie outside the lens's field and were kept as they are");
+    }
+  }
   std::vector<long> shifts{0};
   if (out.image_sequence) {
     table.frames = rec.frame_table;
@@ -184,9 +201,20 @@ RecordingSyncResult sync_recording(const VideoRecording& vr, const RecordingSync
   bool set = false;
   core::SyncProblem best_problem;
   for (const long s : shifts) {
-    core::SyncProblem p = core::make_sync_problem(table, out.matches, s);
+    core::SyncProblem p = core::make_sync_problem(table, fitted, s);
     if (p.pairs.empty()) {
       continue;
+    }
+    if (o.lens) {
+      // The undistorted points keep their tracked rows' read times (the same pairs and points
+      // in the same order: the problem's layout depends on the frame numbers only).
+      const core::SyncProblem raw = core::make_sync_problem(table, out.matches, s);
+      for (std::size_t i = 0; i < p.pairs.size(); ++i) {
+        for (std::size_t j = 0; j < p.pairs[i].points.size(); ++j) {
+          p.pairs[i].points[j].read_row_a = raw.pairs[i].points[j].a.y();
+          p.pairs[i].points[j].read_row_b = raw.pairs[i].points[j].b.y();
+        }
+      }
     }
     // Frames the gyro does not reach give meaningless fits: a pairing with fewer than half of its
     // pairs inside the log is skipped.
