@@ -179,6 +179,32 @@ double jitter_at_fov(const std::map<double, Mean>& curve, double fov) {
   return std::nan("");
 }
 
+// Geometric mean over the clips of (split, kind) of each clip's jitter at the kept FOV, each
+// interpolated along that clip's own zoom curve: every clip is compared at the FOV asked for.
+// NaN when some clip cannot keep that FOV.
+double clip_mean_at_fov(const std::vector<Row>& rows, const std::string& split,
+                        const std::string& kind, const std::string& method, double fov) {
+  std::map<std::string, std::map<double, Mean>> curves;
+  for (const Row& r : rows) {
+    if (r.clip->split == split && r.clip->kind == kind && r.method == method) {
+      curves[r.clip->name][r.s.zoom] =
+          Mean{r.s.jitter.rms_px, r.s.jitter.rms_deg, r.s.crop.fov_kept,
+               r.s.at_limit,      r.s.residual_deg,   1};
+    }
+  }
+  double acc = 0.0;
+  int n = 0;
+  for (const auto& [clip, curve] : curves) {
+    const double j = jitter_at_fov(curve, fov);
+    if (!std::isfinite(j)) {
+      return std::nan("");
+    }
+    acc += std::log(std::max(1e-12, j));
+    ++n;
+  }
+  return n > 0 ? std::exp(acc / n) : std::nan("");
+}
+
 cv::Scalar color_for(std::size_t i) {
   static const cv::Scalar palette[] = {{40, 40, 200},  {200, 120, 0}, {40, 160, 40},
                                        {160, 40, 160}, {0, 140, 220}, {120, 120, 120},
@@ -297,7 +323,7 @@ int main(int argc, char** argv) {
     std::string best;
     double best_px = 1e300;
     for (const auto& [name, curve] : tuned) {
-      const double j = jitter_at_fov(curve, target_fov);
+      const double j = clip_mean_at_fov(tuning, "train", "real", name, target_fov);
       if (std::isfinite(j) && j < best_px) {
         best_px = j;
         best = name;
@@ -399,12 +425,14 @@ int main(int argc, char** argv) {
         }
         curves.push_back(std::move(cv));
       }
-      md << "\nAt kept FOV " << target_fov << " (interpolated along each zoom curve):\n\n";
-      const double eis = jitter_at_fov(t.at(eis_tuned.label), target_fov);
+      md << "\nAt kept FOV " << target_fov
+         << " (each clip interpolated along its own zoom curve, flat past its largest zoom; "
+            "geometric mean over clips):\n\n";
+      const double eis = clip_mean_at_fov(rows, "val", kind, eis_tuned.label, target_fov);
       double gauss = std::nan("");
       for (const MethodSpec& m : methods) {
         if (m.kind == MethodSpec::Kind::kGaussian && t.count(m.label)) {
-          gauss = jitter_at_fov(t.at(m.label), target_fov);
+          gauss = clip_mean_at_fov(rows, "val", kind, m.label, target_fov);
         }
       }
       double log_oracle = 0.0;
@@ -422,7 +450,7 @@ int main(int argc, char** argv) {
         if (!t.count(m.label)) {
           continue;
         }
-        const double j = jitter_at_fov(t.at(m.label), target_fov);
+        const double j = clip_mean_at_fov(rows, "val", kind, m.label, target_fov);
         char buf[256];
         std::snprintf(buf, sizeof buf,
                       "- %s: %.4f px (%.3f x tuned EIS, %.3f x EIS oracle, %.3f x offline "

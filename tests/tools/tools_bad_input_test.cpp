@@ -70,6 +70,8 @@ TEST(DvsRunBadInput, NumbersOutOfRangeAreRefusedBeforeAnyWork) {
       {{"--readout-ms", "1e9"}, "--readout-ms"},
       {{"--time-offset-ms", "1e20"}, "--time-offset-ms"},
       {{"--zoom=0.5"}, "--zoom"},
+      {{"--eis-tau-ms", "0"}, "--eis-tau-ms"},
+      {{"--eis-lookahead-ms=2000"}, "--eis-lookahead-ms"},
       {{"--mesh", "1x300"}, "--mesh"},
       {{"-y", "-n"}, "-y and -n"},
       {{"--gcsv", "a.gcsv", "--paper", "b"}, "the sensor log is already a.gcsv"},

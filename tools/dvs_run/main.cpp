@@ -61,7 +61,10 @@ std::unique_ptr<dvs::core::online::VirtualPosePredictor> make_predictor(
     }
   }
   if (name == "exponential" || name == "eis") {
-    return std::make_unique<dvs::core::online::ExponentialPredictor>();
+    dvs::core::smoothing::ExponentialOptions eis;
+    eis.time_constant_ns = static_cast<dvs::core::TimeNs>(std::llround(a.eis_tau_ms * 1e6));
+    eis.lookahead_ns = static_cast<dvs::core::TimeNs>(std::llround(a.eis_lookahead_ms * 1e6));
+    return std::make_unique<dvs::core::online::ExponentialPredictor>(eis);
   }
   if (name == "none")
     return std::make_unique<dvs::core::online::RealPosePredictor>();

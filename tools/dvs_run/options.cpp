@@ -62,6 +62,9 @@ Stabilizer:
                         ../share/dvs beside the executable, the executable's folder, the
                         installed share/dvs, or the source weights/ for a build-tree dvs_run)
   --sensor-only         run the model without flow (zero flow code; no DIS)
+  --eis-tau-ms MS       time constant of the exponential (EIS) predictor, 10..10000 (400)
+  --eis-lookahead-ms MS its look-ahead, 0..1000 (400); bench/real_motion/real_motion_eval.sh
+                        tunes both for a kept FOV (1200 / 400 won on its real-motion train split)
   --soft-threshold X    shrink each step's |dq.xyz| by X, in [0, 0.1] (docs/architecture.md
                         4.7); default: the value stored in the weights by dvs_train (0.0006,
                         the reference's, if none)
@@ -161,6 +164,8 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
   app.add_option("--weights", a.weights);
   app.add_flag("--sensor-only", a.sensor_only);
   add_number(app, "--soft-threshold", a.soft_threshold, 0, 0.1);
+  add_number(app, "--eis-tau-ms", a.eis_tau_ms, 10, 10000);
+  add_number(app, "--eis-lookahead-ms", a.eis_lookahead_ms, 0, 1000);
   add_number(app, "--zoom", a.zoom, 1, 4);
   add_number(app, "--fov-deg", a.fov_deg, 1, 179);
   bool no_crop_limit = false;

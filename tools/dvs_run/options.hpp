@@ -25,6 +25,7 @@ struct Args {
   double zoom = 1.15;
   std::optional<double> fov_deg;
   std::optional<double> soft_threshold;
+  double eis_tau_ms = 400.0, eis_lookahead_ms = 400.0;  // --predictor exponential
   int mesh_rows = 12, mesh_cols = 12, threads = -1, flow_width = 480;
   long max_frames = -1;
 };
