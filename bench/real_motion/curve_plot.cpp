@@ -48,7 +48,7 @@ void write_curve_plot(const std::string& path, const std::string& title, const s
   x0 -= pad;
   x1 += pad;
   y1 = y1 > 0 ? 1.1 * y1 : 1.0;
-  const int W = 1000, H = 640, left = 90, right = 260, top = 50, bottom = 70;
+  const int W = 1100, H = 700, left = 90, right = 300, top = 50, bottom = 70;
   cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
   const auto px = [&](double x, double y) {
     return cv::Point(static_cast<int>(left + (x - x0) / (x1 - x0) * (W - left - right)),

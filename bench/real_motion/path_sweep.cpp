@@ -206,10 +206,11 @@ double clip_mean_at_fov(const std::vector<Row>& rows, const std::string& split,
 }
 
 cv::Scalar color_for(std::size_t i) {
-  static const cv::Scalar palette[] = {{40, 40, 200},  {200, 120, 0}, {40, 160, 40},
-                                       {160, 40, 160}, {0, 140, 220}, {120, 120, 120},
-                                       {200, 200, 0},  {20, 20, 20}};
-  return palette[i % 8];
+  static const cv::Scalar palette[] = {
+      {40, 40, 200},   {200, 120, 0},   {40, 160, 40},  {160, 40, 160}, {0, 140, 220},
+      {120, 120, 120}, {200, 200, 0},   {20, 20, 20},   {90, 60, 240},  {0, 90, 140},
+      {140, 200, 90},  {230, 130, 200}, {60, 200, 230}, {110, 30, 30}};
+  return palette[i % 14];
 }
 
 }  // namespace
