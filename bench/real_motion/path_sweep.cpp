@@ -130,6 +130,10 @@ struct Mean {
   double hf_px = 0, hf_deg = 0, fov = 0, at_limit = 0, residual = 0;
   int n = 0;
 };
+// One clip's score as a curve point (a mean over one clip).
+Mean single(const Score& s) {
+  return {s.jitter.rms_px, s.jitter.rms_deg, s.crop.fov_kept, s.at_limit, s.residual_deg, 1};
+}
 using MeanTable = std::map<std::string, std::map<double, Mean>>;  // method -> zoom -> mean
 
 MeanTable means(const std::vector<Row>& rows, const std::string& split, const std::string& kind) {
@@ -187,9 +191,7 @@ double clip_mean_at_fov(const std::vector<Row>& rows, const std::string& split,
   std::map<std::string, std::map<double, Mean>> curves;
   for (const Row& r : rows) {
     if (r.clip->split == split && r.clip->kind == kind && r.method == method) {
-      curves[r.clip->name][r.s.zoom] =
-          Mean{r.s.jitter.rms_px, r.s.jitter.rms_deg, r.s.crop.fov_kept,
-               r.s.at_limit,      r.s.residual_deg,   1};
+      curves[r.clip->name][r.s.zoom] = single(r.s);
     }
   }
   double acc = 0.0;
@@ -374,9 +376,7 @@ int main(int argc, char** argv) {
               bench_rm::run_method(bench_rm::parse_method(spec), c);
           std::map<double, Mean> curve;
           for (const double z : zooms) {
-            const Score sc = bench_rm::score_path(path, c, z);
-            curve[z] = Mean{sc.jitter.rms_px, sc.jitter.rms_deg, sc.crop.fov_kept,
-                            sc.at_limit,      sc.residual_deg,   1};
+            curve[z] = single(bench_rm::score_path(path, c, z));
           }
           const double j = jitter_at_fov(curve, target_fov);
           if (std::isfinite(j) && j < best_clip) {
