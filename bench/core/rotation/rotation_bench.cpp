@@ -178,6 +178,41 @@ void BM_MeshFixed(benchmark::State& state) {
 }
 BENCHMARK(BM_MeshFixed)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
+// The inverse mesh through an action-camera fisheye (output undistorted), double and integer.
+LensModel hd_fisheye() {
+  return LensModel::fisheye(kHd, {0.052, -0.031, 0.012, -0.0021});
+}
+
+void BM_MeshLensDouble(benchmark::State& state) {
+  RollingShutterWarp warp(hd_fisheye(), WarpMeshParams{}, LensOutput::kPinhole);
+  const auto poses = row_poses();
+  warp.set_frame(poses, poses[6].q);
+  std::vector<MeshPoint> out(warp.vertex_count());
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(warp.inverse_mesh(out));
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel("fisheye inverse 12x12");
+}
+BENCHMARK(BM_MeshLensDouble)->Unit(benchmark::kMicrosecond);
+
+void BM_MeshLensFixed(benchmark::State& state) {
+  std::vector<fx::FixedRowPose> poses;
+  for (const RowPose& p : row_poses()) {
+    poses.push_back(fx::to_fixed(p));
+  }
+  const fx::FixedLensSetup lens = fx::to_fixed(hd_fisheye(), LensOutput::kPinhole);
+  const fx::FixedIntrinsics k = fx::to_fixed(kHd);
+  const fx::FixedMeshParams params;
+  std::vector<fx::PointQ12> out(144);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(fx::fixed_inverse_mesh(k, params, lens, poses, poses[6].q, out));
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel("fisheye inverse 12x12");
+}
+BENCHMARK(BM_MeshLensFixed)->Unit(benchmark::kMicrosecond);
+
 }  // namespace
 }  // namespace dvs::core
 

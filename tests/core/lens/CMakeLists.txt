@@ -3,6 +3,7 @@ dvs_add_test(core_lens_tests
     lens_model_test.cpp
     lens_profile_test.cpp
     lens_mesh_test.cpp
+    fixed_lens_test.cpp
   LIBS dvs_core
   LABELS core)
 target_include_directories(core_lens_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../sensors)

@@ -1,4 +1,5 @@
 #include "dvs/core/lens/lens_model.hpp"
+#include "test_lenses.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,15 +9,10 @@
 namespace dvs::core {
 namespace {
 
-const Intrinsics kFrame{600.0, 598.0, 642.0, 357.0, 1280, 720};
+const Intrinsics kFrame = test::kActionFrame;
 
-LensModel action_fisheye() {
-  return LensModel::fisheye(kFrame, {0.052, -0.031, 0.012, -0.0021});
-}
-LensModel phone_standard() {
-  return LensModel::radial_tangential({1000.0, 1002.0, 640.0, 362.0, 1280, 720},
-                                      {0.095, -0.21, 0.0007, -0.0004, 0.12});
-}
+using test::action_fisheye;
+using test::phone_standard;
 
 // Rays over the field of a lens: angles from the optical axis up to max_theta, all azimuths.
 std::vector<Eigen::Vector3d> rays(double max_theta) {

@@ -144,9 +144,10 @@ TEST(OnlineStabilizer, FixedPipelineMatchesFloatWithinAHundredthOfAPixel) {
   EXPECT_LT(worst, 0.01);
 }
 
-// The fixed pipeline through a fisheye: Q2.30 integration and lookups, then the lens step in
-// double on those poses. Against the float pipeline the bound is the one above (the Q2.30
-// poses' rounding and the fixed integration, < 0.01 px here), not the Q20.12 mesh's.
+// The fixed pipeline through a fisheye: Q2.30 integration and lookups, then the integer mesh
+// through the Q.30 lens (fixed_lens.hpp). Against the float pipeline the bound is the one
+// above (the Q2.30 poses' rounding and the fixed integration, < 0.01 px here); the integer lens
+// itself adds a few 1e-6 px (tests/core/lens/fixed_lens_test.cpp).
 TEST(OnlineStabilizer, FixedPipelineThroughAFisheyeMatchesFloatWithinAHundredthOfAPixel) {
   const auto gyro = shaky_gyro(6.0, 200.0);
   const auto frames = frames_between(500 * kMs, 5'500 * kMs, 33'333'333, 20 * kMs);

@@ -89,6 +89,38 @@ FixedMeshParams to_fixed(const WarpMeshParams& p) {
   return f;
 }
 
+FixedLens to_fixed(const LensModel& lens) {
+  const auto q30 = [](double v, const char* what) {
+    const double scaled = std::nearbyint(std::ldexp(v, kQuatFracBits));
+    if (!(std::abs(scaled) < std::ldexp(1.0, 62))) {
+      throw std::invalid_argument(std::string("to_fixed(LensModel): ") + what + " " +
+                                  std::to_string(v) + " does not fit Q.30 in 64 bits");
+    }
+    return static_cast<std::int64_t>(scaled);
+  };
+  FixedLens f;
+  switch (lens.kind()) {
+    case LensKind::kPinhole:
+      f.kind = FixedLensKind::kPinhole;
+      return f;
+    case LensKind::kFisheye:
+      f.kind = FixedLensKind::kFisheye;
+      break;
+    case LensKind::kRadialTangential:
+      f.kind = FixedLensKind::kRadialTangential;
+      break;
+  }
+  for (std::size_t i = 0; i < f.coeffs.size(); ++i) {
+    f.coeffs[i] = q30(lens.coeffs()[i], "distortion coefficient");
+  }
+  f.valid_radius = q30(lens.valid_radius(), "valid radius");
+  return f;
+}
+
+FixedLensSetup to_fixed(const LensModel& lens, LensOutput output) {
+  return {to_fixed(lens), output == LensOutput::kSameLens};
+}
+
 PointQ12 to_fixed(const MeshPoint& p, bool* saturated) {
   return {pixels_to_q12(p.x, saturated), pixels_to_q12(p.y, saturated)};
 }

@@ -163,6 +163,9 @@ OnlineStabilizer::OnlineStabilizer(const OnlineOptions& options,
     fixed_ = std::make_unique<FixedRealPoses>(options_.gyro_capacity);
     fixed_rows_.resize(static_cast<std::size_t>(options_.mesh.rows));
     fixed_points_.resize(warp_.vertex_count());
+    if (options_.lens) {
+      fixed_lens_ = fx::to_fixed(*options_.lens, options_.lens_output);
+    }
   }
   max_deviation_rad_ = options_.max_deviation_rad < 0.0
                            ? crop_margin_angle(options_.intrinsics, options_.mesh.zoom)
@@ -441,25 +444,15 @@ void OnlineStabilizer::mesh_fixed(const FrameTiming& t, const Quat& v, FrameOutp
     fixed_rows_[s] = row;
   }
   out.missing_lookups = missing;
-  if (warp_.uses_lens()) {
-    // The lens step in double on the Q2.30 poses (OnlineOptions::lens).
-    for (std::size_t s = 0; s < n; ++s) {
-      row_poses_[s] = {fx::to_double(fixed_rows_[s].q),
-                       static_cast<double>(fixed_rows_[s].ox) / fx::kPixelOne,
-                       static_cast<double>(fixed_rows_[s].oy) / fx::kPixelOne};
-    }
-    warp_.set_frame(row_poses_, v);
-    out.mesh_unconverged = warp_.inverse_mesh(out.inverse_mesh);
-    return;
-  }
   const fx::FixedIntrinsics k = fx::to_fixed(options_.intrinsics);
   const fx::FixedMeshParams mp = fx::to_fixed(options_.mesh);
   const fx::FixedMeshReport rep =
-      fx::fixed_inverse_mesh(k, mp, fixed_rows_, fx::to_fixed(v), fixed_points_);
+      fx::fixed_inverse_mesh(k, mp, fixed_lens_, fixed_rows_, fx::to_fixed(v), fixed_points_);
   if (rep.error != fx::FixedMeshError::kOk) {
     throw std::invalid_argument("OnlineStabilizer: the fixed-point mesh refused its parameters");
   }
-  out.mesh_unconverged = rep.unconverged;
+  // As the float mesh counts them: a vertex the lens cannot image is not converged.
+  out.mesh_unconverged = rep.unconverged + rep.outside_lens;
   for (std::size_t i = 0; i < fixed_points_.size(); ++i) {
     out.inverse_mesh[i] = fx::to_double(fixed_points_[i]);
   }

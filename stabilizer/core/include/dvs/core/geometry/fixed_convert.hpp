@@ -6,6 +6,8 @@
 #include <cstdint>
 
 #include "dvs/core/geometry/fixed_quat.hpp"
+#include "dvs/core/lens/fixed_lens.hpp"
+#include "dvs/core/lens/lens_model.hpp"
 #include "dvs/core/mesh/fixed_mesh.hpp"
 #include "dvs/core/mesh/warp_mesh.hpp"
 #include "dvs/core/motion/fixed_gyro_integration.hpp"
@@ -37,6 +39,12 @@ FixedRowPose to_fixed(const RowPose& p, bool* saturated = nullptr);
 // zoom → Q4.28 (saturating at 8) with the other mesh parameters copied; tolerance px → Q20.12 (at
 // least 1 LSB).
 FixedMeshParams to_fixed(const WarpMeshParams& p);
+
+// A lens model's distortion in Q.30 (its intrinsics go through to_fixed(Intrinsics)). Throws
+// std::invalid_argument when a coefficient or the valid radius does not fit ±2^32 (in Q.30,
+// int64), or when the fisheye field is wider than pi. The Newton tolerance is Q.30's 4 LSB.
+FixedLens to_fixed(const LensModel& lens);
+FixedLensSetup to_fixed(const LensModel& lens, LensOutput output);
 
 PointQ12 to_fixed(const MeshPoint& p, bool* saturated = nullptr);
 MeshPoint to_double(const PointQ12& p);

@@ -13,6 +13,7 @@
 #include <span>
 
 #include "dvs/core/geometry/fixed_quat.hpp"
+#include "dvs/core/lens/fixed_lens.hpp"
 
 namespace dvs::core::fx {
 
@@ -63,6 +64,19 @@ struct FixedMeshReport {
   int saturated = 0;
   int behind = 0;
   int unconverged = 0;  // inverse only
+  // Through a lens (FixedLensSetup): vertices whose ray the lens cannot image, or whose pixel
+  // its inverse did not converge for. They are placed 4·max(W, H) px from the principal point
+  // in the ray's direction, as RollingShutterWarp does, so the renderer shows border there.
+  int outside_lens = 0;
+};
+
+// The mesh through a lens model, as RollingShutterWarp(LensModel, params, output): input pixel
+// -> ray through `input` (its principal point moved by the OIS offset) -> rotation -> the
+// output camera: the pinhole K_v (output_same_lens false) or `input` with its focal lengths
+// times zoom. A pinhole input with a pinhole output is the plain mesh above, bit for bit.
+struct FixedLensSetup {
+  FixedLens input;
+  bool output_same_lens = false;
 };
 
 // Grid vertex (i, j): x = W·j/(cols − 1), y = H·i/(rows − 1), rounded to Q20.12.
@@ -85,6 +99,24 @@ FixedMeshReport fixed_forward_point(const FixedIntrinsics& k, const FixedMeshPar
                                     std::span<const FixedRowPose> row_poses,
                                     const QuatQ30& virtual_pose, PointQ12 input, PointQ12& out);
 FixedMeshReport fixed_inverse_point(const FixedIntrinsics& k, const FixedMeshParams& params,
+                                    std::span<const FixedRowPose> row_poses,
+                                    const QuatQ30& virtual_pose, PointQ12 output, PointQ12& out);
+
+// The same four through a lens model.
+FixedMeshReport fixed_forward_mesh(const FixedIntrinsics& k, const FixedMeshParams& params,
+                                   const FixedLensSetup& lens,
+                                   std::span<const FixedRowPose> row_poses,
+                                   const QuatQ30& virtual_pose, std::span<PointQ12> out);
+FixedMeshReport fixed_inverse_mesh(const FixedIntrinsics& k, const FixedMeshParams& params,
+                                   const FixedLensSetup& lens,
+                                   std::span<const FixedRowPose> row_poses,
+                                   const QuatQ30& virtual_pose, std::span<PointQ12> out);
+FixedMeshReport fixed_forward_point(const FixedIntrinsics& k, const FixedMeshParams& params,
+                                    const FixedLensSetup& lens,
+                                    std::span<const FixedRowPose> row_poses,
+                                    const QuatQ30& virtual_pose, PointQ12 input, PointQ12& out);
+FixedMeshReport fixed_inverse_point(const FixedIntrinsics& k, const FixedMeshParams& params,
+                                    const FixedLensSetup& lens,
                                     std::span<const FixedRowPose> row_poses,
                                     const QuatQ30& virtual_pose, PointQ12 output, PointQ12& out);
 

@@ -31,9 +31,8 @@ struct OnlineOptions {
   WarpMeshParams mesh;    // vertices and the crop (zoom) of the virtual camera
   RotationPipeline pipeline = RotationPipeline::kFloat;
   // The input lens (its intrinsics must equal `intrinsics`); unset = the pinhole of
-  // `intrinsics`. A distorting lens makes the mesh go ray by ray (warp_mesh.hpp); in the fixed
-  // pipeline the integration and the pose lookups stay Q2.30 and the lens step of the mesh runs
-  // in double on the Q2.30 poses (there is no integer lens model).
+  // `intrinsics`. A distorting lens makes the mesh go ray by ray (warp_mesh.hpp); the fixed
+  // pipeline runs the same map in integers through its Q.30 twin (fixed_lens.hpp).
   std::optional<LensModel> lens;
   LensOutput lens_output = LensOutput::kPinhole;
   // Horizon lock, a post-step on the predictor's virtual pose before the crop limit (fed by
@@ -149,6 +148,7 @@ class OnlineStabilizer {
   TimedRing<fx::OisSampleQ> ois_fixed_;
   std::vector<fx::FixedRowPose> fixed_rows_;
   std::vector<fx::PointQ12> fixed_points_;
+  fx::FixedLensSetup fixed_lens_;  // pinhole unless OnlineOptions::lens
 
   std::optional<TimeNs> gyro_until_;
   std::optional<TimeNs> ois_until_;
