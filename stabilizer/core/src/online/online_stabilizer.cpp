@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -38,6 +39,37 @@ double crop_margin_angle(const Intrinsics& k, double zoom) {
   }
   const double margin = (1.0 - 1.0 / zoom) * 0.5 * std::min(k.width, k.height);
   return std::atan(margin / std::max(k.fx, k.fy));
+}
+
+double crop_margin_angle(const LensModel& input, const LensModel& output) {
+  const Intrinsics& k = input.intrinsics();
+  const std::array<Eigen::Vector2d, 4> edges = {
+      Eigen::Vector2d(0.0, k.cy), Eigen::Vector2d(k.width, k.cy), Eigen::Vector2d(k.cx, 0.0),
+      Eigen::Vector2d(k.cx, k.height)};
+  const auto off_axis = [](const Eigen::Vector3d& ray) {
+    return std::atan2(std::hypot(ray.x(), ray.y()), ray.z());
+  };
+  double margin = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector2d& edge : edges) {
+    const Unprojection in = input.unproject(edge);
+    const Unprojection out = output.unproject(edge);
+    if (!in.converged || !out.converged) {
+      return 0.0;  // an edge outside a lens's field: no margin can be trusted
+    }
+    margin = std::min(margin, off_axis(in.ray) - off_axis(out.ray));
+  }
+  return std::max(0.0, margin);
+}
+
+double crop_margin_angle(const OnlineOptions& o) {
+  // A pinhole's output is the same camera whichever output is asked: one formula for both.
+  if (!o.lens || o.lens->is_pinhole()) {
+    return crop_margin_angle(o.intrinsics, o.mesh.zoom);
+  }
+  const LensModel output = o.lens_output == LensOutput::kSameLens
+                               ? o.lens->zoomed(o.mesh.zoom)
+                               : LensModel::pinhole(o.intrinsics).zoomed(o.mesh.zoom);
+  return crop_margin_angle(*o.lens, output);
 }
 
 namespace {
@@ -167,9 +199,8 @@ OnlineStabilizer::OnlineStabilizer(const OnlineOptions& options,
       fixed_lens_ = fx::to_fixed(*options_.lens, options_.lens_output);
     }
   }
-  max_deviation_rad_ = options_.max_deviation_rad < 0.0
-                           ? crop_margin_angle(options_.intrinsics, options_.mesh.zoom)
-                           : options_.max_deviation_rad;
+  max_deviation_rad_ =
+      options_.max_deviation_rad < 0.0 ? crop_margin_angle(options_) : options_.max_deviation_rad;
   if (options_.horizon) {
     gravity_ = std::make_unique<horizon::GravityEstimator>(options_.horizon->gravity);
     horizon_ = std::make_unique<horizon::HorizonLock>(*options_.horizon);

@@ -39,7 +39,8 @@ struct OnlineOptions {
   // push_accel; without accelerometer samples it does nothing).
   std::optional<horizon::HorizonLockOptions> horizon;
   // Keep the virtual camera within this angle of the real one at the frame centre, so that the
-  // crop stays inside the frame. < 0: the angle the zoom's margin allows; 0: no limit.
+  // crop stays inside the frame. < 0: the angle the zoom's margin allows (crop_margin_angle(
+  // options), through the lens when one is set); 0: no limit.
   double max_deviation_rad = -1.0;
   // Bounded queues (sizes are fixed here; nothing grows with the video's length).
   std::size_t gyro_capacity = 8192;  // samples: ~8 s at 1 kHz, far above the ~1 s window needed
@@ -167,5 +168,19 @@ class OnlineStabilizer {
 // The angle the crop (K_v = zoom·f) leaves between the virtual and the real camera before the
 // crop window leaves the frame: atan(half the smaller margin / f).
 double crop_margin_angle(const Intrinsics& k, double zoom);
+
+// The same through a lens: for each edge's midpoint (through the principal point's row and
+// column), the angle from the optical axis of the input lens's ray there minus that of the
+// output camera's ray at the same pixel; the smallest of the four, or 0 when the output's edge
+// lies beyond the input's. A fisheye with an undistorted output sees far more than its pinhole
+// formula says; the same fisheye zoomed sees less.
+double crop_margin_angle(const LensModel& input, const LensModel& output);
+
+// The margin the stabilizer uses for these options: the lens formula for a distorting lens, the
+// pinhole one otherwise. (The pinhole formula measures the margin at the centre, so at the
+// frame's edge it allows more than the exact edge angle: 3.40 against 4.48 degrees for a
+// 1280x720 f 600 frame at zoom 1.15 (tests/core/lens/lens_crop_margin_test.cpp). It is kept so
+// that pinhole runs do not change.)
+double crop_margin_angle(const OnlineOptions& options);
 
 }  // namespace dvs::core::online
