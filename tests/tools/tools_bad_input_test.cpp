@@ -398,10 +398,26 @@ TEST(DvsLensOptions, SynthWritesTheLensAndRunAppliesItWithTheHorizonLock) {
   EXPECT_NE(r.err.find("horizon lock at 0.00 deg"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("dvs_run: horizon lock on 10 frames"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::exists(out));
+  // Without --lens, the profile the .gcsv names (lensprofile,f.lens.json) is read from beside it.
+  EXPECT_NE(slurp(clip / "f.gcsv").find("\nlensprofile,f.lens.json\n"), std::string::npos);
+  const ToolRun by_log = run_tool(
+      DVS_RUN_EXE,
+      {(clip / "f.mp4").string(), "-o", out, "-y", "--predictor", "exponential", "--quiet"}, dir);
+  ASSERT_EQ(by_log.status, 0) << by_log.err;
+  EXPECT_NE(by_log.err.find("(lens profile named by the log)"), std::string::npos) << by_log.err;
+  EXPECT_NE(by_log.err.find("named by the log, read from"), std::string::npos) << by_log.err;
+  // ... and is an input like any other: no output may overwrite it.
+  const ToolRun clash = run_tool(DVS_RUN_EXE,
+                                 {(clip / "f.mp4").string(), "-o", out, "-y", "--path-csv",
+                                  (clip / "f.lens.json").string(), "--quiet"},
+                                 dir);
+  EXPECT_EQ(clash.status, 2) << clash.err;
+  EXPECT_NE(clash.err.find("it is the lens profile"), std::string::npos) << clash.err;
   // A rerun without --lens removes the profile of the earlier run (dvs_run would find a clip's
-  // lens by it).
+  // lens by it) and names none.
   synth_clip(dir, "f", {"--width", "128", "--height", "72"});
   EXPECT_FALSE(fs::exists(clip / "f.lens.json"));
+  EXPECT_EQ(slurp(clip / "f.gcsv").find("lensprofile"), std::string::npos);
   fs::remove_all(dir);
 }
 

@@ -177,6 +177,12 @@ int main(int argc, char** argv) {
     inputs.push_back({"calibration", sensors.calibration_path});
     for (const auto& f : vr.source.files())
       inputs.push_back({"input frames", f.string()});
+    // A log that names a lens profile file beside it (dvs_synth's) is read through that lens
+    // unless --lens says otherwise.
+    const std::string log_lens =
+        a.lens.empty() ? dvs::video::lens_profile_named_by_log(sensors) : std::string();
+    const std::string lens_file = a.lens.empty() ? log_lens : a.lens;
+    inputs.push_back({"lens profile", log_lens});
     dvs::video::check_distinct_files(inputs, outputs);
     auto predictor = make_predictor(a, weights);
 
@@ -194,8 +200,8 @@ int main(int argc, char** argv) {
     ro.pipeline = a.fixed ? dvs::core::online::RotationPipeline::kFixed
                           : dvs::core::online::RotationPipeline::kFloat;
     ro.limit_to_crop = a.crop_limit;
-    if (!a.lens.empty()) {
-      ro.lens = dvs::video::lens_option(a.lens, info.width, info.height);
+    if (!lens_file.empty()) {
+      ro.lens = dvs::video::lens_option(lens_file, info.width, info.height);
       ro.lens_output = dvs::video::lens_output_option(a.lens_output);
     }
     if (a.horizon_lock) {
@@ -231,15 +237,17 @@ int main(int argc, char** argv) {
       std::cerr << ", calibration " << sensors.calibration_path;
     std::fprintf(stderr, ", focal %.1f px (%s), readout %.2f ms",
                  ro.lens ? ro.lens->intrinsics().fx : k.fx,
-                 ro.lens ? "--lens" : sensors.intrinsics_source.c_str(),
+                 ro.lens ? (a.lens.empty() ? "lens profile named by the log" : "--lens")
+                         : sensors.intrinsics_source.c_str(),
                  static_cast<double>(sensors.log.frames.front().readout_ns) / 1e6);
     if (ro.lens)
-      std::cerr << ", lens " << ro.lens->describe() << " (" << a.lens << ", output "
+      std::cerr << ", lens " << ro.lens->describe() << " (" << lens_file << ", output "
                 << dvs::core::to_string(ro.lens_output) << ")";
     if (!sensors.lens_profile.empty())
       std::cerr << ", lens profile " << sensors.lens_profile
-                << (ro.lens ? " (named by the log; --lens applies)"
-                            : " (not applied: pinhole model; give --lens FILE)");
+                << (!log_lens.empty() ? " (named by the log, read from " + log_lens + ")"
+                    : ro.lens         ? std::string(" (named by the log; --lens applies)")
+                              : std::string(" (not applied: pinhole model; give --lens FILE)"));
     if (ro.horizon)
       std::fprintf(stderr, ", horizon lock at %.2f deg (%zu accelerometer samples)",
                    ro.horizon->roll_rad * 180.0 / M_PI, ro.accel.size());

@@ -48,7 +48,8 @@ STEM.sensors.csv, STEM.csv, STEM.gcsv, a paper-layout folder, a phone capture):
   --camera-fov-deg D    alternatively: the camera's horizontal field of view, in [1, 179]
   --lens FILE           the camera's lens: a Gyroflow lens profile (.json; opencv_fisheye or
                         opencv_standard), scaled to the video (same aspect ratio); replaces the
-                        pinhole focal length
+                        pinhole focal length. Default: the .json file the log's lensprofile key
+                        names beside it, if any (dvs_synth writes one), else the pinhole
   --lens-output NAME    pinhole (undistorted output, default) | same (keep the lens's look)
   --orientation STR     the log's axes as a Gyroflow orientation string (letter i = the column
                         feeding Gyroflow's axis i: x up, y left, z back; lowercase negated):

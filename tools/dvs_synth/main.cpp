@@ -141,6 +141,9 @@ int main(int argc, char** argv) {
     dvs::core::GcsvWriteOptions g;
     g.id = "dvs_synth_" + name;
     g.frame_readout_time_ms = o.readout_ms;
+    if (lens_profile) {
+      g.lens_profile = name + ".lens.json";  // the profile written beside it, below
+    }
     // The accelerometer in g, as the .gcsv format has it (ascale 1).
     std::vector<Eigen::Vector3d> accel_g;
     for (const auto& a : clip.accel()) {

@@ -1,7 +1,9 @@
 #include "dvs/video/lens_options.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <stdexcept>
+#include <system_error>
 
 namespace dvs::video {
 
@@ -11,6 +13,25 @@ core::LensModel lens_option(const std::string& file, int w, int h) {
   } catch (const core::LensProfileError& e) {
     throw std::runtime_error(std::string("--lens: ") + e.what());
   }
+}
+
+std::string lens_profile_named_by_log(const core::Recording& recording) {
+  const std::string& name = recording.lens_profile;
+  const std::string suffix = ".json";
+  if (name.size() <= suffix.size() ||
+      name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) {
+    return {};
+  }
+  std::error_code ec;
+  const std::filesystem::path given(name);
+  const std::filesystem::path beside =
+      std::filesystem::path(recording.sensor_path).parent_path() / given;
+  for (const std::filesystem::path& p : {given.is_absolute() ? given : beside, given}) {
+    if (std::filesystem::is_regular_file(p, ec)) {
+      return p.string();
+    }
+  }
+  return {};
 }
 
 core::LensOutput lens_output_option(const std::string& name) {

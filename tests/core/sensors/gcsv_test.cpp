@@ -92,6 +92,7 @@ TEST(Gcsv, WriterRoundTripsExactly) {
   GcsvWriteOptions w;
   w.orientation = "zXy";
   w.frame_readout_time_ms = 12.25;
+  w.lens_profile = "clip.lens.json";
   TempDir dir;
   const std::string path = dir.file("rt.gcsv");
   write_gcsv(path, log, w, 1'000'000'000, accel);
@@ -99,6 +100,11 @@ TEST(Gcsv, WriterRoundTripsExactly) {
   r.time_offset_ns = 1'000'000'000;
   const GcsvLog back = read_gcsv(path, r);
   EXPECT_EQ(back.meta.orientation, "zXy");
+  EXPECT_EQ(back.meta.other.at("lensprofile"), "clip.lens.json");
+  for (const char* bad : {"a,b", "two\nlines", ""}) {
+    w.lens_profile = bad;
+    EXPECT_THROW(format_gcsv(log, w), std::invalid_argument) << bad;
+  }
   EXPECT_DOUBLE_EQ(*back.meta.frame_readout_time_ms, 12.25);
   ASSERT_EQ(back.log.gyro.size(), log.gyro.size());
   for (std::size_t i = 0; i < log.gyro.size(); ++i) {

@@ -32,6 +32,16 @@ std::string format_gcsv(const SensorLog& log, const GcsvWriteOptions& options, T
     out += "frame_readout_time," + exact(*options.frame_readout_time_ms) + "\n";
   }
   out += "frame_readout_direction," + std::to_string(options.frame_readout_direction) + "\n";
+  if (options.lens_profile) {
+    if (options.lens_profile->empty() ||
+        options.lens_profile->find_first_of(",\"\r\n") != std::string::npos) {
+      throw std::invalid_argument(
+          "format_gcsv: a lens profile name without comma, quote or line "
+          "break is expected, got '" +
+          *options.lens_profile + "'");
+    }
+    out += "lensprofile," + *options.lens_profile + "\n";
+  }
   out += accel.empty() ? "t,gx,gy,gz\n" : "t,gx,gy,gz,ax,ay,az\n";
   for (std::size_t i = 0; i < log.gyro.size(); ++i) {
     const Eigen::Vector3d g = to_device * log.gyro[i].omega;

@@ -16,6 +16,11 @@ namespace dvs::video {
 // Throws std::runtime_error "--lens FILE: ..." naming the field or the sizes.
 core::LensModel lens_option(const std::string& file, int w, int h);
 
+// The lens profile file a log names (`lensprofile` key), when it is one: a name ending in .json
+// that exists as given or relative to the log's folder (dvs_synth writes NAME.lens.json and names
+// it). Empty otherwise: Gyroflow's own logs name an entry of its profile database, not a file.
+std::string lens_profile_named_by_log(const core::Recording& recording);
+
 // --lens-output pinhole|same. Throws std::invalid_argument naming the option.
 core::LensOutput lens_output_option(const std::string& name);
 

@@ -102,6 +102,9 @@ struct GcsvWriteOptions {
   std::string orientation = std::string(kCameraFrameOrientation);
   std::optional<double> frame_readout_time_ms;
   int frame_readout_direction = 0;
+  // Written as the `lensprofile` key when set (Gyroflow names a profile there; dvs_synth names
+  // the NAME.lens.json it wrote). No comma, quote or line break (std::invalid_argument).
+  std::optional<std::string> lens_profile;
 };
 // Writes log.gyro (physical camera-frame rad/s) as a .gcsv v1.3: times as integer ns (tscale 1e-9)
 // relative to `time_zero_ns` (the first video frame), rates with 17 digits. accel, if not empty,
