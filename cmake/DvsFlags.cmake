@@ -9,7 +9,13 @@ endif()
 if(PROJECT_IS_TOP_LEVEL AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # Release is -O3 -DNDEBUG with GCC already; state it so a cache from elsewhere cannot weaken it.
   # Only in our own build: embedded with add_subdirectory, the parent's flags are left alone.
-  set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG" CACHE STRING "" FORCE)
+  # A sanitizer build is for finding bugs, not speed: -O1 (the sanitizers' own advice) keeps
+  # their reports exact and compiles about a third faster (CI builds the whole suite with it).
+  if(DVS_SANITIZE)
+    set(CMAKE_CXX_FLAGS_RELEASE "-O1 -DNDEBUG" CACHE STRING "" FORCE)
+  else()
+    set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG" CACHE STRING "" FORCE)
+  endif()
 endif()
 
 # The options below are directory-scoped (add_compile_options in dvs's own folder), so they reach
