@@ -15,6 +15,10 @@ namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
 
+// GCC (at -O1, the sanitizer build) inlines these deletes into callers whose pointer came from
+// `new` and reports free() on it as a mismatch; here `new` is the malloc below, so it is not.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n ? n : 1)) {
@@ -37,6 +41,7 @@ void operator delete(void* p, std::size_t) noexcept {
 void operator delete[](void* p, std::size_t) noexcept {
   std::free(p);
 }
+#pragma GCC diagnostic pop
 
 namespace dvs::engine::nn {
 namespace {
