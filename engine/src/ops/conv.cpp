@@ -240,16 +240,19 @@ void conv3x3_relu_maxpool_forward(const Conv3x3Shape& s, int k, const float* x, 
 }
 
 std::size_t conv3x3_relu_maxpool_backward_scratch_floats(const Conv3x3Shape& s) {
-  const std::size_t pixels = std::size_t(s.h) * s.w;  // bounds the windows of one plane
-  return std::size_t(s.cout) * s.cin * 12 + std::size_t(s.cin) * 12 + 4 * pixels;
+  const std::size_t row = std::size_t(s.w);  // bounds the windows of one pooled row
+  return 2 * std::size_t(s.cout) * s.cin * 12 + 4 * row + 3 * 256;
 }
 
 // Each nonzero pooled gradient g at winner (yy, xx) adds g * x[ci][yy-1..yy+1][xx-1..xx+1] to
-// dweight[co][ci] and g * weight[co][ci] to dx[ci] around (yy, xx). Per output channel the
-// winners away from the border (their 3x3 neighbourhood and one column more inside the image)
-// go to the kernels, which treat a 3-tap row as a row of 4 (the weight rows zero-padded, the
-// 4th x column accumulated and dropped); the few on the border take a bounds-checked loop.
-// Neither reads more of x than those neighbourhoods: no padded copy of the image.
+// dweight[co][ci] and g * weight[co][ci] to dx[ci] around (yy, xx). One pooled row at a time
+// (its k + 2 input rows of every channel stay in L1 while each output channel's winners are
+// visited), per output channel the winners away from the border (their 3x3 neighbourhood and
+// one column more inside the image) go to the kernels, which treat a 3-tap row as a row of 4
+// (the weight rows zero-padded, the 4th x column accumulated and dropped); the few on the
+// border take a bounds-checked loop. Neither reads more of x than those neighbourhoods: no
+// padded copy of the image. The winner's row and column inside its window come from tables
+// (no division per window).
 void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
                                    const float* weight, const float* y, const float* dy,
                                    const std::uint8_t* argmax, float* dx, float* dweight,
@@ -260,14 +263,26 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
                                 " does not fit the " + std::to_string(s.h) + "x" +
                                 std::to_string(s.w) + " image");
   }
-  const int oh = s.h / k, ow = s.w / k;
-  const std::size_t plane = std::size_t(s.h) * s.w;
-  float* wrows = scratch;                                       // [cout][cin][3][4]
-  float* acc = wrows + std::size_t(s.cout) * s.cin * 12;        // [cin][3][4]
-  float* gl = acc + std::size_t(s.cin) * 12;                    // interior winners: gradient,
-  auto* at = reinterpret_cast<std::uint32_t*>(gl + plane);      // offset of the neighbourhood,
-  float* gb = gl + 2 * plane;                                   // border winners: gradient,
-  auto* pb = reinterpret_cast<std::uint32_t*>(gl + 3 * plane);  // pixel
+  // Locals, not s's members: the stores through the lists may alias an int, so the compiler
+  // would reload those in every iteration.
+  const int h = s.h, w = s.w, cin = s.cin;
+  const int oh = h / k, ow = w / k;
+  const std::size_t plane = std::size_t(h) * w;
+  const std::size_t wsize = std::size_t(s.cout) * s.cin * 12;
+  float* wrows = scratch;                                 // [cout][cin][3][4]
+  float* acc = wrows + wsize;                             // [cout][cin][3][4]
+  float* gl = acc + wsize;                                // interior winners: gradient,
+  auto* at = reinterpret_cast<std::uint32_t*>(gl + s.w);  // offset of the neighbourhood,
+  float* gb = gl + 2 * std::size_t(s.w);                  // border winners: gradient,
+  auto* pb = reinterpret_cast<std::uint32_t*>(gl + 3 * std::size_t(s.w));  // pixel
+  auto* wy = reinterpret_cast<std::int32_t*>(gl + 4 * std::size_t(s.w));   // winner's row,
+  auto* wx = wy + 256;                                                     // column,
+  auto* wo = wx + 256;  // offset from the window's corner, per argmax value
+  for (int a = 0; a < k * k; ++a) {
+    wy[a] = a / k;
+    wx[a] = a % k;
+    wo[a] = (a / k) * s.w + a % k;
+  }
   if (dx) {
     for (std::size_t i = 0; i < std::size_t(s.cout) * s.cin; ++i) {
       for (int ky = 0; ky < 3; ++ky) {
@@ -277,78 +292,90 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
       }
     }
   }
+  std::memset(acc, 0, wsize * sizeof(float));
   const std::size_t pooled_plane = std::size_t(oh) * ow;
   for (int n = 0; n < s.n; ++n) {
     const float* xn = x + std::size_t(n) * s.cin * plane;
     float* dxn = dx ? dx + std::size_t(n) * s.cin * plane : nullptr;
-    for (int co = 0; co < s.cout; ++co) {
-      const std::size_t base = (std::size_t(n) * s.cout + co) * pooled_plane;
-      int count = 0, border = 0;
-      float bsum = 0.0f;
-      for (int oy = 0; oy < oh; ++oy) {
-        for (int ox = 0; ox < ow; ++ox) {
-          const std::size_t o = base + std::size_t(oy) * ow + ox;
+    for (int oy = 0; oy < oh; ++oy) {
+      for (int co = 0; co < s.cout; ++co) {
+        const std::size_t base =
+            (std::size_t(n) * s.cout + co) * pooled_plane + std::size_t(oy) * ow;
+        float* acc_co = acc + std::size_t(co) * s.cin * 12;
+        const float* wc = wrows + std::size_t(co) * s.cin * 12;
+        int count = 0, border = 0;
+        float bsum = 0.0f;
+        // Windows wholly inside rows [1, h-2] and columns [1, w-3] need no test of their winner.
+        const bool inner_row = oy * k >= 1 && oy * k + k + 1 <= h;
+        const int lo = inner_row ? std::min(1, ow) : ow;
+        const int hi = inner_row ? std::max(lo, std::min(ow, (w - 2) / k)) : ow;
+        const std::uint32_t corner = static_cast<std::uint32_t>((oy * k - 1) * w - 1);
+        auto any_window = [&](int ox) {
+          const std::size_t o = base + ox;
           if (!(y[o] > 0.0f) || dy[o] == 0.0f) {
-            continue;
+            return;
           }
           const int a = argmax[o];
-          const int yy = oy * k + a / k, xx = ox * k + a % k;  // the window's winner
+          const int yy = oy * k + wy[a], xx = ox * k + wx[a];  // the window's winner
           bsum += dy[o];
-          if (yy >= 1 && yy + 1 < s.h && xx >= 1 && xx + 2 < s.w) {
-            at[count] = static_cast<std::uint32_t>((yy - 1) * s.w + xx - 1);
+          if (yy >= 1 && yy + 1 < h && xx >= 1 && xx + 2 < w) {
+            at[count] = static_cast<std::uint32_t>((yy - 1) * w + xx - 1);
             gl[count++] = dy[o];
           } else {
-            pb[border] = static_cast<std::uint32_t>(yy * s.w + xx);
+            pb[border] = static_cast<std::uint32_t>(yy * w + xx);
             gb[border++] = dy[o];
           }
+        };
+        for (int ox = 0; ox < lo; ++ox) {
+          any_window(ox);
         }
-      }
-      if (dbias) {
-        dbias[co] += bsum;
-      }
-      std::memset(acc, 0, std::size_t(s.cin) * 12 * sizeof(float));
-      const float* wc = wrows + std::size_t(co) * s.cin * 12;
-      if (count > 0) {
-        simd::with_level(level, [&](auto l) {
-          using K = kernels::Conv<l.value>;
-          if (dweight) {
-            K::sparse_weight_grad(s.cin, plane, s.w, xn, at, gl, count, acc);
-          }
-          if (dxn) {
-            K::sparse_input_grad(s.cin, plane, s.w, dxn, at, gl, count, wc);
-          }
-        });
-      }
-      for (int b = 0; b < border; ++b) {
-        const int yy = static_cast<int>(pb[b] / std::uint32_t(s.w));
-        const int xx = static_cast<int>(pb[b] % std::uint32_t(s.w));
-        const float g = gb[b];
-        for (int ky = 0; ky < 3; ++ky) {
-          const int iy = yy + ky - 1;
-          if (iy < 0 || iy >= s.h) {
-            continue;
-          }
-          for (int kx = 0; kx < 3; ++kx) {
-            const int ix = xx + kx - 1;
-            if (ix < 0 || ix >= s.w) {
+        for (int ox = lo; ox < hi; ++ox) {  // branch-free: a dead window is written, not kept
+          const std::size_t o = base + ox;
+          const float g = dy[o];
+          const bool live = y[o] > 0.0f && g != 0.0f;
+          at[count] = corner + static_cast<std::uint32_t>(ox * k + wo[argmax[o]]);
+          gl[count] = g;
+          count += live ? 1 : 0;
+          bsum += live ? g : 0.0f;
+        }
+        for (int ox = hi; ox < ow; ++ox) {
+          any_window(ox);
+        }
+        if (dbias) {
+          dbias[co] += bsum;
+        }
+        if (count > 0) {
+          simd::with_level(level, [&](auto l) {
+            using K = kernels::Conv<l.value>;
+            if (dweight) {
+              K::sparse_weight_grad(s.cin, plane, s.w, xn, at, gl, count, acc_co);
+            }
+            if (dxn) {
+              K::sparse_input_grad(s.cin, plane, s.w, dxn, at, gl, count, wc);
+            }
+          });
+        }
+        for (int b = 0; b < border; ++b) {
+          const int yy = static_cast<int>(pb[b] / std::uint32_t(w));
+          const int xx = static_cast<int>(pb[b] % std::uint32_t(w));
+          const float g = gb[b];
+          for (int ky = 0; ky < 3; ++ky) {
+            const int iy = yy + ky - 1;
+            if (iy < 0 || iy >= h) {
               continue;
             }
-            const std::size_t pix = std::size_t(iy) * s.w + ix;
-            for (int ci = 0; ci < s.cin; ++ci) {
-              acc[ci * 12 + ky * 4 + kx] += g * xn[ci * plane + pix];
-              if (dxn) {
-                dxn[ci * plane + pix] += g * wc[ci * 12 + ky * 4 + kx];
-              }
-            }
-          }
-        }
-      }
-      if (dweight) {
-        float* dw = dweight + std::size_t(co) * s.cin * 9;
-        for (int ci = 0; ci < s.cin; ++ci) {
-          for (int ky = 0; ky < 3; ++ky) {
             for (int kx = 0; kx < 3; ++kx) {
-              dw[ci * 9 + ky * 3 + kx] += acc[ci * 12 + ky * 4 + kx];
+              const int ix = xx + kx - 1;
+              if (ix < 0 || ix >= w) {
+                continue;
+              }
+              const std::size_t pix = std::size_t(iy) * w + ix;
+              for (int ci = 0; ci < cin; ++ci) {
+                acc_co[ci * 12 + ky * 4 + kx] += g * xn[ci * plane + pix];
+                if (dxn) {
+                  dxn[ci * plane + pix] += g * wc[ci * 12 + ky * 4 + kx];
+                }
+              }
             }
           }
         }
@@ -356,6 +383,13 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
     }
   }
   if (dweight) {
+    for (std::size_t i = 0; i < std::size_t(s.cout) * s.cin; ++i) {
+      for (int ky = 0; ky < 3; ++ky) {
+        for (int kx = 0; kx < 3; ++kx) {
+          dweight[i * 9 + ky * 3 + kx] += acc[i * 12 + ky * 4 + kx];
+        }
+      }
+    }
     fault::negate_if("conv_pool_weights", dweight, s.weight_numel());
   }
   if (dx) {

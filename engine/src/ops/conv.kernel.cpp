@@ -422,38 +422,56 @@ using Quad = xsimd::batch<float, xsimd::sse2>;
 static_assert(Quad::size == 4);
 }  // namespace
 
+namespace {
+// CI input channels at once: 3 * CI row accumulators stay in registers across the winners, and
+// each winner's gradient is broadcast once for all of them.
+template <int CI>
+void sparse_weight_grad_channels(std::size_t plane, int cps, const float* xp,
+                                 const std::uint32_t* at, const float* g, int count, float* acc) {
+  const std::size_t r1 = std::size_t(cps), r2 = 2 * std::size_t(cps);
+  Quad a[CI][3];
+  for (int c = 0; c < CI; ++c) {
+    for (int r = 0; r < 3; ++r) {
+      a[c][r] = Quad(0.0f);
+    }
+  }
+  for (int i = 0; i < count; ++i) {
+    const float* p = xp + at[i];
+    const Quad gv(g[i]);
+    for (int c = 0; c < CI; ++c) {
+      const float* q = p + c * plane;
+      a[c][0] = xsimd::fma(gv, Quad::load_unaligned(q), a[c][0]);
+      a[c][1] = xsimd::fma(gv, Quad::load_unaligned(q + r1), a[c][1]);
+      a[c][2] = xsimd::fma(gv, Quad::load_unaligned(q + r2), a[c][2]);
+    }
+  }
+  for (int c = 0; c < CI; ++c) {
+    for (int r = 0; r < 3; ++r) {
+      float* out = acc + c * 12 + r * 4;
+      (Quad::load_unaligned(out) + a[c][r]).store_unaligned(out);
+    }
+  }
+}
+
+// Channels per pass: 12 accumulators where there are 32 registers, else 6 (of 16).
+#if defined(DVS_SIMD_ARCH_avx512) || defined(DVS_SIMD_ARCH_neon64)
+constexpr int kSparseChannels = 4;
+#else
+constexpr int kSparseChannels = 2;
+#endif
+}  // namespace
+
 template <>
 void Conv<kLevel>::sparse_weight_grad(int cin, std::size_t plane, int cps, const float* xp,
                                       const std::uint32_t* at, const float* g, int count,
                                       float* acc) {
-  const std::size_t r1 = std::size_t(cps), r2 = 2 * std::size_t(cps);
-  for (int ci = 0; ci < cin; ++ci) {
-    const float* xc = xp + ci * plane;
-    // Two pixels per iteration into separate sums: six independent FMA chains.
-    Quad a0(0.0f), a1(0.0f), a2(0.0f), b0(0.0f), b1(0.0f), b2(0.0f);
-    int i = 0;
-    for (; i + 2 <= count; i += 2) {
-      const float* p = xc + at[i];
-      const float* q = xc + at[i + 1];
-      const Quad gp(g[i]), gq(g[i + 1]);
-      a0 = xsimd::fma(gp, Quad::load_unaligned(p), a0);
-      a1 = xsimd::fma(gp, Quad::load_unaligned(p + r1), a1);
-      a2 = xsimd::fma(gp, Quad::load_unaligned(p + r2), a2);
-      b0 = xsimd::fma(gq, Quad::load_unaligned(q), b0);
-      b1 = xsimd::fma(gq, Quad::load_unaligned(q + r1), b1);
-      b2 = xsimd::fma(gq, Quad::load_unaligned(q + r2), b2);
-    }
-    if (i < count) {
-      const float* p = xc + at[i];
-      const Quad gp(g[i]);
-      a0 = xsimd::fma(gp, Quad::load_unaligned(p), a0);
-      a1 = xsimd::fma(gp, Quad::load_unaligned(p + r1), a1);
-      a2 = xsimd::fma(gp, Quad::load_unaligned(p + r2), a2);
-    }
-    float* out = acc + ci * 12;
-    (Quad::load_unaligned(out) + (a0 + b0)).store_unaligned(out);
-    (Quad::load_unaligned(out + 4) + (a1 + b1)).store_unaligned(out + 4);
-    (Quad::load_unaligned(out + 8) + (a2 + b2)).store_unaligned(out + 8);
+  int ci = 0;
+  for (; ci + kSparseChannels <= cin; ci += kSparseChannels) {
+    sparse_weight_grad_channels<kSparseChannels>(plane, cps, xp + ci * plane, at, g, count,
+                                                 acc + ci * 12);
+  }
+  for (; ci < cin; ++ci) {
+    sparse_weight_grad_channels<1>(plane, cps, xp + ci * plane, at, g, count, acc + ci * 12);
   }
 }
 
