@@ -197,23 +197,29 @@ void register_layers(Bench& b) {
     const std::string name = "encoder/stage" + std::to_string(i) + "/conv" + std::to_string(cin) +
                              "to" + std::to_string(c.conv_channels[i]) + "_" + std::to_string(h) +
                              "x" + std::to_string(w) + (pooled ? "_relu_pool" : "_relu");
-    benchmark::RegisterBenchmark(
-        name.c_str(), [&b, i, cin, h, w, pooled, peak](benchmark::State& st) {
-          Tape tape(false);
-          nn::Rng rng(5);
-          std::vector<float> x(std::size_t(cin) * h * w);
-          for (auto& v : x) {
-            v = rng.uniform(-1.0f, 1.0f);
-          }
-          const double flops = conv_stage_flops(b.config, i, 1);
-          run_timed(st, tape, flops, 0, peak, [&] {
-            tape.clear();
-            const Var in = tape.constant(x.data(), Shape::nchw(1, cin, h, w));
-            const Var y = pooled ? b.net.convs[i].forward_relu_pool(tape, in, b.config.pool)
-                                 : b.net.convs[i].forward(tape, in, true);
-            benchmark::DoNotOptimize(tape.data(y));
+    // The same forward on a recording tape, as training runs it: the pooled stages keep their
+    // argmax ("encoder_train/...").
+    for (bool train : {false, true}) {
+      const std::string prefix = train ? "encoder_train/" : "encoder/";
+      benchmark::RegisterBenchmark(
+          (prefix + name.substr(8)).c_str(),
+          [&b, i, cin, h, w, pooled, peak, train](benchmark::State& st) {
+            Tape tape(train);
+            nn::Rng rng(5);
+            std::vector<float> x(std::size_t(cin) * h * w);
+            for (auto& v : x) {
+              v = rng.uniform(-1.0f, 1.0f);
+            }
+            const double flops = conv_stage_flops(b.config, i, 1);
+            run_timed(st, tape, flops, 0, peak, [&] {
+              tape.clear();
+              const Var in = tape.constant(x.data(), Shape::nchw(1, cin, h, w));
+              const Var y = pooled ? b.net.convs[i].forward_relu_pool(tape, in, b.config.pool)
+                                   : b.net.convs[i].forward(tape, in, true);
+              benchmark::DoNotOptimize(tape.data(y));
+            });
           });
-        });
+    }
   }
   auto linear = [&b, peak](const std::string& name, const nn::Linear& layer, bool relu) {
     benchmark::RegisterBenchmark(name.c_str(), [&layer, relu, peak](benchmark::State& st) {
