@@ -72,6 +72,7 @@ TEST(ConvKernel, FusedReluMaxPoolMatchesUnfusedReference) {
       {{1, 3, 5, 8, 8}, 4},   {{2, 4, 8, 9, 17}, 4},  {{1, 2, 3, 7, 33}, 2},
       {{1, 5, 9, 12, 20}, 3}, {{1, 1, 1, 4, 4}, 4},   {{1, 8, 16, 16, 30}, 4},
       {{2, 7, 33, 4, 7}, 4},  {{1, 3, 40, 9, 11}, 2}, {{1, 32, 64, 4, 7}, 4},
+      {{1, 4, 8, 9, 70}, 4},  // 17 windows a row: one group of 16 (AVX-512, k = 4) and a tail
   };
   if (!testing::light_mode()) {
     cases.push_back({{1, 4, 8, 27, 48}, 4});
@@ -118,6 +119,56 @@ TEST(ConvKernel, FusedReluMaxPoolMatchesUnfusedReference) {
                 conv[(std::size_t(plane) * s.h + oy * k + arg[i] / k) * s.w + ox * k + arg[i] % k];
             ASSERT_NEAR(at, ref[i], 2 * conv_abs_bound(s));
           }
+        }
+      }
+    }
+  }
+}
+
+// Integer inputs and weights make the conv outputs exact small integers, so windows hold ties
+// in every relative position: the fused kernel must pick the reference's row-major first
+// maximum wherever the gradient can flow (y > 0), at every level (k = 4 takes AVX-512's
+// 16-window groups where a row has 16 windows or more, and the general pass for the rest).
+TEST(ConvKernel, FusedReluMaxPoolTiesGoToTheRowMajorFirstMaximum) {
+  TestRng rng(74);
+  const std::vector<std::pair<Conv3x3Shape, int>> cases = {{{1, 2, 3, 8, 70}, 4},
+                                                           {{2, 3, 5, 8, 130}, 4},
+                                                           {{1, 4, 9, 13, 67}, 4},
+                                                           {{1, 2, 3, 9, 40}, 3},
+                                                           {{1, 3, 2, 6, 37}, 2}};
+  auto grid = [&](std::size_t n, float lo, float hi) {
+    auto v = rng.vec(n, lo, hi);
+    for (float& e : v) {
+      e = std::floor(e);
+    }
+    return v;
+  };
+  for (const auto& [s, k] : cases) {
+    const auto x = grid(s.in_numel(), 0.0f, 3.0f);
+    const auto w = grid(s.weight_numel(), -1.0f, 3.0f);
+    const std::vector<float> b(s.cout, 0.0f);
+    std::vector<float> conv(s.out_numel());
+    conv3x3_forward_reference(s, x.data(), w.data(), b.data(), conv.data());
+    relu_forward_reference(conv.data(), conv.data(), conv.size());
+    const MaxPoolShape ps{s.n * s.cout, s.h, s.w, k};
+    const std::size_t pooled = std::size_t(ps.planes) * ps.out_h() * ps.out_w();
+    std::vector<float> ref(pooled);
+    std::vector<std::uint8_t> ref_arg(pooled);
+    maxpool_forward_reference(ps, conv.data(), ref.data(), ref_arg.data());
+    std::size_t positive = 0;
+    for (std::size_t i = 0; i < pooled; ++i) {
+      positive += ref[i] > 0.0f ? 1 : 0;
+    }
+    EXPECT_GT(positive, pooled / 2) << "the case should test mostly live windows";
+    for (simd::Level level : runnable_levels()) {
+      std::vector<float> y(pooled), scratch(conv3x3_scratch_floats(s));
+      std::vector<std::uint8_t> arg(pooled);
+      conv3x3_relu_maxpool_forward(s, k, x.data(), w.data(), b.data(), y.data(), arg.data(),
+                                   scratch.data(), level);
+      for (std::size_t i = 0; i < pooled; ++i) {
+        ASSERT_EQ(y[i], ref[i]) << simd::level_name(level) << " k=" << k << " i=" << i;
+        if (ref[i] > 0.0f) {
+          ASSERT_EQ(arg[i], ref_arg[i]) << simd::level_name(level) << " k=" << k << " i=" << i;
         }
       }
     }
@@ -541,7 +592,7 @@ TEST(ConvKernel, FusedReluMaxPoolBackwardMatchesReference) {
       {{1, 3, 5, 8, 8}, 4},   {{2, 4, 8, 9, 17}, 4},  {{1, 2, 3, 7, 33}, 2},
       {{1, 5, 9, 12, 20}, 3}, {{1, 1, 1, 4, 4}, 4},   {{1, 8, 16, 16, 30}, 4},
       {{2, 7, 33, 4, 7}, 4},  {{1, 3, 40, 9, 11}, 2}, {{1, 32, 64, 4, 7}, 4},
-      {{1, 2, 2, 5, 5}, 1},
+      {{1, 2, 2, 5, 5}, 1},   {{1, 4, 8, 9, 70}, 4},
   };
   if (!testing::light_mode()) {
     cases.push_back({{2, 4, 8, 27, 48}, 4});

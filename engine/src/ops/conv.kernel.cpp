@@ -19,11 +19,12 @@ constexpr int kMaxStrip = 3;  // vectors of pixels per register block
 // Computes one output row for channels co0..co0+CB of one strip of S vectors starting at x0,
 // into out[c * out_stride + x0 ...] (bias added, no activation). With pool_row > 0 the row is
 // row pool_row of a pooling window whose running column maxima out already holds (row 0 stores
-// them): out = max(out, row), so the rows of an inference pass never go through memory one by
-// one (no argmax is needed there).
+// them): out = max(out, row), so the rows of a pass never go through memory one by one. With
+// `rows` (training: the argmax is kept) the row of each column maximum goes there too, the
+// first row winning ties.
 template <int CB, int S>
 inline void conv_strip(const ConvImage& a, int co0, int y, int x0, float* out,
-                       std::size_t out_stride, int pool_row) {
+                       std::size_t out_stride, int pool_row, float* rows) {
   const std::size_t plane = std::size_t(a.rows) * a.ps;
   FloatBatch acc[CB][S];
   for (int c = 0; c < CB; ++c) {
@@ -59,6 +60,25 @@ inline void conv_strip(const ConvImage& a, int co0, int y, int x0, float* out,
       }
     }
   }
+  if (rows != nullptr) {
+    const FloatBatch row(static_cast<float>(pool_row > 0 ? pool_row : 0));
+    for (int c = 0; c < CB; ++c) {
+      for (int s = 0; s < S; ++s) {
+        float* o = out + c * out_stride + x0 + s * V;
+        float* r = rows + c * out_stride + x0 + s * V;
+        if (pool_row > 0) {
+          const FloatBatch best = FloatBatch::load_unaligned(o);
+          const auto greater = acc[c][s] > best;
+          xsimd::select(greater, acc[c][s], best).store_unaligned(o);
+          xsimd::select(greater, row, FloatBatch::load_unaligned(r)).store_unaligned(r);
+        } else {
+          acc[c][s].store_unaligned(o);
+          row.store_unaligned(r);
+        }
+      }
+    }
+    return;
+  }
   for (int c = 0; c < CB; ++c) {
     for (int s = 0; s < S; ++s) {
       float* o = out + c * out_stride + x0 + s * V;
@@ -74,33 +94,33 @@ inline void conv_strip(const ConvImage& a, int co0, int y, int x0, float* out,
 // One output row (columns [0, width)) for a channel block into out (stride between channels).
 template <int CB, int S>
 void conv_row(const ConvImage& a, int co0, int y, int width, float* out, std::size_t stride,
-              int pool_row) {
+              int pool_row, float* rows) {
   for (int x0 = 0; x0 < width; x0 += S * V) {
-    conv_strip<CB, S>(a, co0, y, x0, out, stride, pool_row);
+    conv_strip<CB, S>(a, co0, y, x0, out, stride, pool_row, rows);
   }
 }
 
 template <int S>
 void conv_row_any(const ConvImage& a, int cb, int co0, int y, int width, float* out,
-                  std::size_t stride, int pool_row) {
+                  std::size_t stride, int pool_row, float* rows) {
   switch (cb) {
     case 1:
-      return conv_row<1, S>(a, co0, y, width, out, stride, pool_row);
+      return conv_row<1, S>(a, co0, y, width, out, stride, pool_row, rows);
     case 2:
-      return conv_row<2, S>(a, co0, y, width, out, stride, pool_row);
+      return conv_row<2, S>(a, co0, y, width, out, stride, pool_row, rows);
     case 3:
-      return conv_row<3, S>(a, co0, y, width, out, stride, pool_row);
+      return conv_row<3, S>(a, co0, y, width, out, stride, pool_row, rows);
     case 4:
-      return conv_row<4, S>(a, co0, y, width, out, stride, pool_row);
+      return conv_row<4, S>(a, co0, y, width, out, stride, pool_row, rows);
 #if defined(DVS_SIMD_ARCH_avx512) || defined(DVS_SIMD_ARCH_neon64)
     case 5:
-      return conv_row<5, S>(a, co0, y, width, out, stride, pool_row);
+      return conv_row<5, S>(a, co0, y, width, out, stride, pool_row, rows);
     case 6:
-      return conv_row<6, S>(a, co0, y, width, out, stride, pool_row);
+      return conv_row<6, S>(a, co0, y, width, out, stride, pool_row, rows);
     case 7:
-      return conv_row<7, S>(a, co0, y, width, out, stride, pool_row);
+      return conv_row<7, S>(a, co0, y, width, out, stride, pool_row, rows);
     case 8:
-      return conv_row<8, S>(a, co0, y, width, out, stride, pool_row);
+      return conv_row<8, S>(a, co0, y, width, out, stride, pool_row, rows);
 #endif
     default:
       return;
@@ -109,14 +129,14 @@ void conv_row_any(const ConvImage& a, int cb, int co0, int y, int width, float* 
 
 // Narrow images waste fewer lanes with shorter strips.
 void conv_row_dispatch(const ConvImage& a, int cb, int co0, int y, int width, float* out,
-                       std::size_t stride, int pool_row = -1) {
+                       std::size_t stride, int pool_row = -1, float* rows = nullptr) {
   const int vectors = (width + V - 1) / V;
   if (vectors >= kMaxStrip) {
-    conv_row_any<kMaxStrip>(a, cb, co0, y, width, out, stride, pool_row);
+    conv_row_any<kMaxStrip>(a, cb, co0, y, width, out, stride, pool_row, rows);
   } else if (vectors == 2) {
-    conv_row_any<2>(a, cb, co0, y, width, out, stride, pool_row);
+    conv_row_any<2>(a, cb, co0, y, width, out, stride, pool_row, rows);
   } else {
-    conv_row_any<1>(a, cb, co0, y, width, out, stride, pool_row);
+    conv_row_any<1>(a, cb, co0, y, width, out, stride, pool_row, rows);
   }
 }
 
@@ -249,6 +269,95 @@ void forward_pool_max_only(const ConvImage& a, int k, int py0, int py1, float* y
 }
 }  // namespace
 
+namespace {
+// The windows [ox0, ow) of one pooled row from the column maxima vmax and their rows vidx (the
+// row buffer of a channel, with k + V floats of room past the last window): y = ReLU of each
+// window's maximum, argmax = row * k + column of its first maximum in row-major order (an equal
+// column maximum wins only from an earlier row, then the earlier column). In place in vmax and
+// vidx: m[x] = max_j vmax[x + j] over increasing x (a vector at x only reads entries at or after
+// x), then the entries at the windows' first columns are taken.
+void pool_windows_any(float* vmax, float* vidx, int k, int ox0, int ow, float* y,
+                      std::uint8_t* argmax) {
+  const int width = ow * k;
+  const int vec_end = (width + V - 1) / V * V;
+  for (int x = vec_end; x < vec_end + k + V; ++x) {
+    vmax[x] = 0.0f;
+    vidx[x] = 0.0f;
+  }
+  for (int x = ox0 * k; x < width; x += V) {
+    FloatBatch best = FloatBatch::load_unaligned(vmax + x);
+    FloatBatch best_r = FloatBatch::load_unaligned(vidx + x);
+    FloatBatch best_j(0.0f);
+    for (int j = 1; j < k; ++j) {
+      const FloatBatch v = FloatBatch::load_unaligned(vmax + x + j);
+      const FloatBatch v_r = FloatBatch::load_unaligned(vidx + x + j);
+      const auto take = (v > best) | ((v == best) & (v_r < best_r));
+      best = xsimd::select(take, v, best);
+      best_r = xsimd::select(take, v_r, best_r);
+      best_j = xsimd::select(take, FloatBatch(static_cast<float>(j)), best_j);
+    }
+    best.store_unaligned(vmax + x);
+    xsimd::fma(best_r, FloatBatch(static_cast<float>(k)), best_j).store_unaligned(vidx + x);
+  }
+  for (int ox = ox0; ox < ow; ++ox) {
+    const float best = vmax[ox * k];
+    y[ox] = best > 0.0f ? best : 0.0f;
+    argmax[ox] = static_cast<std::uint8_t>(vidx[ox * k]);
+  }
+}
+
+#if defined(DVS_SIMD_ARCH_avx512)
+// k = 4 (the design's pool), 16 windows at a time: the columns j of 16 windows are gathered
+// into one register by permutes (64 columns in 4 registers), so each window is compared once
+// per column instead of the whole row being reduced at every x, and 16 outputs and argmax bytes
+// are stored at once. Same result and tie rule as pool_windows_any.
+__m512 columns_of_4(const float* p, __m512i pick) {
+  const __m512 lo = _mm512_permutex2var_ps(_mm512_loadu_ps(p), pick, _mm512_loadu_ps(p + 16));
+  const __m512 hi = _mm512_permutex2var_ps(_mm512_loadu_ps(p + 32), pick, _mm512_loadu_ps(p + 48));
+  return _mm512_shuffle_f32x4(lo, hi, 0x44);  // lanes 0-7 of lo, then lanes 0-7 of hi
+}
+
+void pool_windows(float* vmax, float* vidx, int k, int ow, float* y, std::uint8_t* argmax) {
+  if (k != 4) {
+    pool_windows_any(vmax, vidx, k, 0, ow, y, argmax);
+    return;
+  }
+  int ox = 0;
+  for (; ox + 16 <= ow; ox += 16) {
+    const float* m = vmax + ox * 4;
+    const float* r = vidx + ox * 4;
+    __m512i pick = _mm512_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28, 0, 0, 0, 0, 0, 0, 0, 0);
+    __m512 best = columns_of_4(m, pick);
+    __m512 best_r = columns_of_4(r, pick);
+    __m512 best_j = _mm512_setzero_ps();
+    for (int j = 1; j < 4; ++j) {
+      pick = _mm512_add_epi32(pick, _mm512_set1_epi32(1));
+      const __m512 v = columns_of_4(m, pick);
+      const __m512 v_r = columns_of_4(r, pick);
+      const __mmask16 take =
+          _mm512_cmp_ps_mask(v, best, _CMP_GT_OQ) |
+          (_mm512_cmp_ps_mask(v, best, _CMP_EQ_OQ) & _mm512_cmp_ps_mask(v_r, best_r, _CMP_LT_OQ));
+      best = _mm512_mask_blend_ps(take, best, v);
+      best_r = _mm512_mask_blend_ps(take, best_r, v_r);
+      best_j = _mm512_mask_blend_ps(take, best_j, _mm512_set1_ps(static_cast<float>(j)));
+    }
+    const __m512 zero = _mm512_setzero_ps();
+    _mm512_storeu_ps(y + ox,
+                     _mm512_mask_blend_ps(_mm512_cmp_ps_mask(best, zero, _CMP_GT_OQ), zero, best));
+    const __m512i a = _mm512_cvttps_epi32(_mm512_fmadd_ps(best_r, _mm512_set1_ps(4.0f), best_j));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(argmax + ox), _mm512_cvtepi32_epi8(a));
+  }
+  if (ox < ow) {
+    pool_windows_any(vmax, vidx, k, ox, ow, y, argmax);
+  }
+}
+#else
+void pool_windows(float* vmax, float* vidx, int k, int ow, float* y, std::uint8_t* argmax) {
+  pool_windows_any(vmax, vidx, k, 0, ow, y, argmax);
+}
+#endif
+}  // namespace
+
 template <>
 void Conv<kLevel>::forward_pool(const ConvImage& a, int k, int py0, int py1, float* y,
                                 std::uint8_t* argmax) {
@@ -258,61 +367,22 @@ void Conv<kLevel>::forward_pool(const ConvImage& a, int k, int py0, int py1, flo
     forward_pool_max_only(a, k, py0, py1, y);
     return;
   }
-  const std::size_t rows_stride = std::size_t(k) * a.ps;
-  float* vmax = a.rowbuf + std::size_t(kConvMaxBlock) * kConvMaxPool * a.ps;
-  float* vidx = vmax + a.ps;
+  // Per channel of the block: the column maxima of the window's rows and the row each came
+  // from, kept by the strips as the rows are computed (see conv_strip).
+  const std::size_t channel_stride = a.ps;
+  float* maxima = a.rowbuf;
+  float* from_row = a.rowbuf + std::size_t(kConvMaxBlock) * a.ps;
   for (int py = py0; py < py1; ++py) {
     for (int co0 = 0; co0 < a.cout; co0 += kBlock) {
       const int cb = min_int(kBlock, a.cout - co0);
       for (int r = 0; r < k; ++r) {
-        conv_row_dispatch(a, cb, co0, py * k + r, width, a.rowbuf + std::size_t(r) * a.ps,
-                          rows_stride);
+        conv_row_dispatch(a, cb, co0, py * k + r, width, maxima, channel_stride, r, from_row);
       }
       for (int c = 0; c < cb; ++c) {
-        const float* rows = a.rowbuf + c * rows_stride;
-        // Column maxima over the window's rows (first row wins ties), then the maximum over each
-        // window's columns (ties go to the earlier row, then the earlier column: row-major).
-        for (int x = 0; x < width; x += V) {
-          FloatBatch best = FloatBatch::load_unaligned(rows + x);
-          FloatBatch best_r(0.0f);
-          for (int r = 1; r < k; ++r) {
-            const FloatBatch v = FloatBatch::load_unaligned(rows + std::size_t(r) * a.ps + x);
-            const auto greater = v > best;
-            best = xsimd::select(greater, v, best);
-            best_r = xsimd::select(greater, FloatBatch(static_cast<float>(r)), best_r);
-          }
-          best.store_unaligned(vmax + x);
-          best_r.store_unaligned(vidx + x);
-        }
-        // Window maxima over columns: m[x] = max_j vmax[x + j] (ties as above), computed in
-        // place in increasing x (a vector at x only reads entries at or after x).
-        const int vec_end = (width + V - 1) / V * V;
-        for (int x = vec_end; x < vec_end + k + V; ++x) {
-          vmax[x] = 0.0f;
-          vidx[x] = 0.0f;
-        }
-        for (int x = 0; x < width; x += V) {
-          FloatBatch best = FloatBatch::load_unaligned(vmax + x);
-          FloatBatch best_r = FloatBatch::load_unaligned(vidx + x);
-          FloatBatch best_j(0.0f);
-          for (int j = 1; j < k; ++j) {
-            const FloatBatch v = FloatBatch::load_unaligned(vmax + x + j);
-            const FloatBatch v_r = FloatBatch::load_unaligned(vidx + x + j);
-            // Row-major first maximum: an equal column maximum wins only from an earlier row.
-            const auto take = (v > best) | ((v == best) & (v_r < best_r));
-            best = xsimd::select(take, v, best);
-            best_r = xsimd::select(take, v_r, best_r);
-            best_j = xsimd::select(take, FloatBatch(static_cast<float>(j)), best_j);
-          }
-          best.store_unaligned(vmax + x);
-          xsimd::fma(best_r, FloatBatch(static_cast<float>(k)), best_j).store_unaligned(vidx + x);
-        }
+        float* vmax = maxima + c * channel_stride;
+        float* vidx = from_row + c * channel_stride;
         const std::size_t out_off = (std::size_t(co0 + c) * oh + py) * ow;
-        for (int ox = 0; ox < ow; ++ox) {
-          const float best = vmax[ox * k];
-          y[out_off + ox] = best > 0.0f ? best : 0.0f;
-          argmax[out_off + ox] = static_cast<std::uint8_t>(vidx[ox * k]);
-        }
+        pool_windows(vmax, vidx, k, ow, y + out_off, argmax + out_off);
       }
     }
   }
