@@ -298,6 +298,23 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
     const float* xn = x + std::size_t(n) * s.cin * plane;
     float* dxn = dx ? dx + std::size_t(n) * s.cin * plane : nullptr;
     for (int oy = 0; oy < oh; ++oy) {
+      // The next pooled row's new input rows, one cache line at a time: training reads x here
+      // from memory a second time (it is the flow of every step for the first conv), and the
+      // winners' scattered reads of k rows of every channel defeat the hardware prefetcher.
+      for (int ci = 0; ci < cin; ++ci) {
+        for (int r = (oy + 1) * k + 1; r <= (oy + 1) * k + k && r < h; ++r) {
+          const float* row = xn + ci * plane + std::size_t(r) * w;
+          for (int x0 = 0; x0 < w; x0 += 16) {
+            __builtin_prefetch(row + x0);
+          }
+          if (dxn) {
+            float* drow = dxn + ci * plane + std::size_t(r) * w;
+            for (int x0 = 0; x0 < w; x0 += 16) {
+              __builtin_prefetch(drow + x0, 1);
+            }
+          }
+        }
+      }
       for (int co = 0; co < s.cout; ++co) {
         const std::size_t base =
             (std::size_t(n) * s.cout + co) * pooled_plane + std::size_t(oy) * ow;
