@@ -127,8 +127,9 @@ TEST(ConvKernel, FusedReluMaxPoolMatchesUnfusedReference) {
 
 // Integer inputs and weights make the conv outputs exact small integers, so windows hold ties
 // in every relative position: the fused kernel must pick the reference's row-major first
-// maximum wherever the gradient can flow (y > 0), at every level (k = 4 takes AVX-512's
-// 16-window groups where a row has 16 windows or more, and the general pass for the rest).
+// maximum wherever the gradient can flow (y > 0), and both the training and the inference pass
+// the exact maxima, at every level (k = 4 takes AVX-512's 16-window groups where a row has 16
+// windows or more, and the general pass for the rest).
 TEST(ConvKernel, FusedReluMaxPoolTiesGoToTheRowMajorFirstMaximum) {
   TestRng rng(74);
   const std::vector<std::pair<Conv3x3Shape, int>> cases = {{{1, 2, 3, 8, 70}, 4},
@@ -165,8 +166,12 @@ TEST(ConvKernel, FusedReluMaxPoolTiesGoToTheRowMajorFirstMaximum) {
       std::vector<std::uint8_t> arg(pooled);
       conv3x3_relu_maxpool_forward(s, k, x.data(), w.data(), b.data(), y.data(), arg.data(),
                                    scratch.data(), level);
+      std::vector<float> y_no_arg(pooled);  // inference: the max-only pass
+      conv3x3_relu_maxpool_forward(s, k, x.data(), w.data(), b.data(), y_no_arg.data(), nullptr,
+                                   scratch.data(), level);
       for (std::size_t i = 0; i < pooled; ++i) {
         ASSERT_EQ(y[i], ref[i]) << simd::level_name(level) << " k=" << k << " i=" << i;
+        ASSERT_EQ(y_no_arg[i], ref[i]) << simd::level_name(level) << " k=" << k << " i=" << i;
         if (ref[i] > 0.0f) {
           ASSERT_EQ(arg[i], ref_arg[i]) << simd::level_name(level) << " k=" << k << " i=" << i;
         }

@@ -144,6 +144,32 @@ int min_int(int a, int b) {
   return a < b ? a : b;
 }
 
+#if defined(DVS_SIMD_ARCH_avx512)
+// k = 4 (the design's pool) at AVX-512: the windows' columns j of 16 windows (64 columns from
+// p) gathered into one register by permutes, `pick` = 0, 4, ..., 28 (+ j) in its first 8 lanes.
+__m512 columns_of_4(const float* p, __m512i pick) {
+  const __m512 lo = _mm512_permutex2var_ps(_mm512_loadu_ps(p), pick, _mm512_loadu_ps(p + 16));
+  const __m512 hi = _mm512_permutex2var_ps(_mm512_loadu_ps(p + 32), pick, _mm512_loadu_ps(p + 48));
+  return _mm512_shuffle_f32x4(lo, hi, 0x44);  // lanes 0-7 of lo, then lanes 0-7 of hi
+}
+
+// Windows [0, 16 * groups) of a row of column maxima: y = ReLU of each window's maximum, 16 at a
+// time (one max per column instead of a reduction at every x). Returns the windows done.
+int pool_max_groups_of_4(const float* vmax, int ow, float* y) {
+  int ox = 0;
+  for (; ox + 16 <= ow; ox += 16) {
+    __m512i pick = _mm512_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28, 0, 0, 0, 0, 0, 0, 0, 0);
+    __m512 best = columns_of_4(vmax + ox * 4, pick);
+    for (int j = 1; j < 4; ++j) {
+      pick = _mm512_add_epi32(pick, _mm512_set1_epi32(1));
+      best = _mm512_max_ps(columns_of_4(vmax + ox * 4, pick), best);
+    }
+    _mm512_storeu_ps(y + ox, _mm512_max_ps(best, _mm512_setzero_ps()));
+  }
+  return ox;
+}
+#endif
+
 // Channels-last path: P pixels of one row x kConvChannelBlock output channels per block.
 #if defined(DVS_SIMD_ARCH_avx512)
 constexpr int kPixels = 4;
@@ -247,19 +273,25 @@ void forward_pool_max_only(const ConvImage& a, int k, int py0, int py1, float* y
       }
       for (int c = 0; c < cb; ++c) {
         float* vmax = a.rowbuf + c * channel_stride;
+        const std::size_t out_off = (std::size_t(co0 + c) * oh + py) * ow;
+        int ox0 = 0;
+#if defined(DVS_SIMD_ARCH_avx512)
+        if (k == 4) {
+          ox0 = pool_max_groups_of_4(vmax, ow, y + out_off);
+        }
+#endif
         const int vec_end = (width + V - 1) / V * V;
         for (int x = vec_end; x < vec_end + k + V; ++x) {
           vmax[x] = 0.0f;
         }
-        for (int x = 0; x < width; x += V) {
+        for (int x = ox0 * k; x < width; x += V) {
           FloatBatch best = FloatBatch::load_unaligned(vmax + x);
           for (int j = 1; j < k; ++j) {
             best = xsimd::max(best, FloatBatch::load_unaligned(vmax + x + j));
           }
           best.store_unaligned(vmax + x);
         }
-        const std::size_t out_off = (std::size_t(co0 + c) * oh + py) * ow;
-        for (int ox = 0; ox < ow; ++ox) {
+        for (int ox = ox0; ox < ow; ++ox) {
           const float best = vmax[ox * k];
           y[out_off + ox] = best > 0.0f ? best : 0.0f;
         }
@@ -311,11 +343,6 @@ void pool_windows_any(float* vmax, float* vidx, int k, int ox0, int ow, float* y
 // into one register by permutes (64 columns in 4 registers), so each window is compared once
 // per column instead of the whole row being reduced at every x, and 16 outputs and argmax bytes
 // are stored at once. Same result and tie rule as pool_windows_any.
-__m512 columns_of_4(const float* p, __m512i pick) {
-  const __m512 lo = _mm512_permutex2var_ps(_mm512_loadu_ps(p), pick, _mm512_loadu_ps(p + 16));
-  const __m512 hi = _mm512_permutex2var_ps(_mm512_loadu_ps(p + 32), pick, _mm512_loadu_ps(p + 48));
-  return _mm512_shuffle_f32x4(lo, hi, 0x44);  // lanes 0-7 of lo, then lanes 0-7 of hi
-}
 
 void pool_windows(float* vmax, float* vidx, int k, int ow, float* y, std::uint8_t* argmax) {
   if (k != 4) {
