@@ -597,7 +597,7 @@ TEST(ConvKernel, FusedReluMaxPoolBackwardMatchesReference) {
       {{1, 3, 5, 8, 8}, 4},   {{2, 4, 8, 9, 17}, 4},  {{1, 2, 3, 7, 33}, 2},
       {{1, 5, 9, 12, 20}, 3}, {{1, 1, 1, 4, 4}, 4},   {{1, 8, 16, 16, 30}, 4},
       {{2, 7, 33, 4, 7}, 4},  {{1, 3, 40, 9, 11}, 2}, {{1, 32, 64, 4, 7}, 4},
-      {{1, 2, 2, 5, 5}, 1},   {{1, 4, 8, 9, 70}, 4},
+      {{1, 2, 2, 5, 5}, 1},   {{1, 4, 8, 9, 70}, 4},  {{1, 3, 4, 9, 90}, 4},
   };
   if (!testing::light_mode()) {
     cases.push_back({{2, 4, 8, 27, 48}, 4});
@@ -605,7 +605,8 @@ TEST(ConvKernel, FusedReluMaxPoolBackwardMatchesReference) {
   for (const auto& [s, k] : cases) {
     const auto x = rng.vec(s.in_numel());
     const auto w = rng.vec(s.weight_numel());
-    const auto b = rng.vec(s.cout, -0.2f, 0.2f);
+    auto b = rng.vec(s.cout, -0.2f, 0.2f);
+    b[0] = -2.0f;  // a mostly dead channel: windows with y = 0 among the live ones
     const MaxPoolShape ps{s.n * s.cout, s.h, s.w, k};
     const std::size_t pooled = std::size_t(ps.planes) * ps.out_h() * ps.out_w();
     std::vector<float> y(pooled);
@@ -614,7 +615,9 @@ TEST(ConvKernel, FusedReluMaxPoolBackwardMatchesReference) {
     conv3x3_relu_maxpool_forward(s, k, x.data(), w.data(), b.data(), y.data(), arg.data(),
                                  fwd_scratch.data());
     auto dy = rng.vec(pooled);
-    dy[0] = 0.0f;
+    for (std::size_t i = 0; i < pooled; i += 5) {
+      dy[i] = 0.0f;  // live windows without a gradient
+    }
     const auto dx0 = rng.vec(s.in_numel());
     std::vector<float> rdx = dx0, rdw(s.weight_numel(), 0.5f), rdb(s.cout, 0.25f);
     conv3x3_relu_maxpool_backward_reference(s, k, x.data(), w.data(), y.data(), dy.data(),

@@ -240,7 +240,8 @@ void conv3x3_relu_maxpool_forward(const Conv3x3Shape& s, int k, const float* x, 
 }
 
 std::size_t conv3x3_relu_maxpool_backward_scratch_floats(const Conv3x3Shape& s) {
-  const std::size_t row = std::size_t(s.w);  // bounds the windows of one pooled row
+  // A list bounds the windows of one pooled row, plus the vector a kernel may store past its end.
+  const std::size_t row = std::size_t(s.w) + kernels::kConvListSlack;
   return 2 * std::size_t(s.cout) * s.cin * 12 + 4 * row + 3 * 256;
 }
 
@@ -269,14 +270,15 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
   const int oh = h / k, ow = w / k;
   const std::size_t plane = std::size_t(h) * w;
   const std::size_t wsize = std::size_t(s.cout) * s.cin * 12;
-  float* wrows = scratch;                                 // [cout][cin][3][4]
-  float* acc = wrows + wsize;                             // [cout][cin][3][4]
-  float* gl = acc + wsize;                                // interior winners: gradient,
-  auto* at = reinterpret_cast<std::uint32_t*>(gl + s.w);  // offset of the neighbourhood,
-  float* gb = gl + 2 * std::size_t(s.w);                  // border winners: gradient,
-  auto* pb = reinterpret_cast<std::uint32_t*>(gl + 3 * std::size_t(s.w));  // pixel
-  auto* wy = reinterpret_cast<std::int32_t*>(gl + 4 * std::size_t(s.w));   // winner's row,
-  auto* wx = wy + 256;                                                     // column,
+  float* wrows = scratch;      // [cout][cin][3][4]
+  float* acc = wrows + wsize;  // [cout][cin][3][4]
+  const std::size_t list = std::size_t(w) + kernels::kConvListSlack;
+  float* gl = acc + wsize;                                     // interior winners: gradient,
+  auto* at = reinterpret_cast<std::uint32_t*>(gl + list);      // offset of the neighbourhood,
+  float* gb = gl + 2 * list;                                   // border winners: gradient,
+  auto* pb = reinterpret_cast<std::uint32_t*>(gl + 3 * list);  // pixel
+  auto* wy = reinterpret_cast<std::int32_t*>(gl + 4 * list);   // winner's row,
+  auto* wx = wy + 256;                                         // column,
   auto* wo = wx + 256;  // offset from the window's corner, per argmax value
   for (int a = 0; a < k * k; ++a) {
     wy[a] = a / k;
@@ -346,14 +348,12 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
         for (int ox = 0; ox < lo; ++ox) {
           any_window(ox);
         }
-        for (int ox = lo; ox < hi; ++ox) {  // branch-free: a dead window is written, not kept
-          const std::size_t o = base + ox;
-          const float g = dy[o];
-          const bool live = y[o] > 0.0f && g != 0.0f;
-          at[count] = corner + static_cast<std::uint32_t>(ox * k + wo[argmax[o]]);
-          gl[count] = g;
-          count += live ? 1 : 0;
-          bsum += live ? g : 0.0f;
+        if (hi > lo) {
+          simd::with_level(level, [&](auto l) {
+            count +=
+                kernels::Conv<l.value>::winner_list(y + base, dy + base, argmax + base, lo, hi, k,
+                                                    corner, wo, at + count, gl + count, &bsum);
+          });
         }
         for (int ox = hi; ox < ow; ++ox) {
           any_window(ox);

@@ -590,4 +590,53 @@ void Conv<kLevel>::sparse_input_grad(int cin, std::size_t plane, int cps, float*
   }
 }
 
+template <>
+int Conv<kLevel>::winner_list(const float* y, const float* dy, const std::uint8_t* argmax, int lo,
+                              int hi, int k, std::uint32_t corner, const std::int32_t* wo,
+                              std::uint32_t* at, float* g, float* bsum) {
+  int count = 0;
+  int ox = lo;
+#if defined(DVS_SIMD_ARCH_avx512)
+  if (k == 4) {
+    // 16 windows at once: the live ones' offsets and gradients compressed into the lists
+    // (whole vectors stored, the list has the slack), the argmax table in one register.
+    const __m512i table = _mm512_loadu_si512(wo);
+    const __m512i step =
+        _mm512_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28, 32, 36, 40, 44, 48, 52, 56, 60);
+    const __m512 zero = _mm512_setzero_ps();
+    __m512 sum = zero;
+    for (; ox < hi; ox += 16) {
+      const __mmask16 in =
+          hi - ox >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << unsigned(hi - ox)) - 1u);
+      const __m512 yv = _mm512_maskz_loadu_ps(in, y + ox);
+      const __m512 gv = _mm512_maskz_loadu_ps(in, dy + ox);
+      const __m512i a = _mm512_cvtepu8_epi32(_mm_maskz_loadu_epi8(in, argmax + ox));
+      // y > 0 (false for NaN) and dy != 0 (true for NaN), as the scalar test.
+      const __mmask16 live = _mm512_mask_cmp_ps_mask(in, yv, zero, _CMP_GT_OQ) &
+                             _mm512_mask_cmp_ps_mask(in, gv, zero, _CMP_NEQ_UQ);
+      const __m512i off =
+          _mm512_add_epi32(_mm512_set1_epi32(static_cast<int>(corner + std::uint32_t(ox) * 4u)),
+                           _mm512_add_epi32(step, _mm512_permutexvar_epi32(a, table)));
+      _mm512_storeu_si512(at + count, _mm512_maskz_compress_epi32(live, off));
+      _mm512_storeu_ps(g + count, _mm512_maskz_compress_ps(live, gv));
+      sum = _mm512_mask_add_ps(sum, live, sum, gv);
+      count += __builtin_popcount(unsigned(live));
+    }
+    *bsum += _mm512_reduce_add_ps(sum);
+    return count;
+  }
+#endif
+  float sum = 0.0f;
+  for (; ox < hi; ++ox) {  // branch-free: a dead window is written, not kept
+    const float gv = dy[ox];
+    const bool live = y[ox] > 0.0f && gv != 0.0f;
+    at[count] = corner + static_cast<std::uint32_t>(ox * k + wo[argmax[ox]]);
+    g[count] = gv;
+    count += live ? 1 : 0;
+    sum += live ? gv : 0.0f;
+  }
+  *bsum += sum;
+  return count;
+}
+
 }  // namespace dvs::engine::kernels

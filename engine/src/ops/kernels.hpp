@@ -58,7 +58,16 @@ struct Conv {
   static void sparse_input_grad(int cin, std::size_t plane, int cps, float* dx,
                                 const std::uint32_t* at, const float* g, int count,
                                 const float* wrows);
+  // The list of one pooled row's live windows [lo, hi) of one output channel (all of them away
+  // from the border): in order of ox, for each window with y[ox] > 0 and dy[ox] != 0, at[] =
+  // corner + ox * k + wo[argmax[ox]] (wo: the winner's offset from its window's corner, per
+  // argmax value) and g[] = dy[ox]; *bsum += their sum. Returns the count. May write up to
+  // kConvListSlack entries past it.
+  static int winner_list(const float* y, const float* dy, const std::uint8_t* argmax, int lo,
+                         int hi, int k, std::uint32_t corner, const std::int32_t* wo,
+                         std::uint32_t* at, float* g, float* bsum);
 };
+inline constexpr int kConvListSlack = 16;
 
 template <simd::Level L>
 struct Pool {
