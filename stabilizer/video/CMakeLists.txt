@@ -8,6 +8,7 @@ add_library(dvs_video ${DVS_LIBRARY_TYPE}
   src/video_io.cpp
   src/optical_flow.cpp
   src/flow_features.cpp
+  src/flow_luma.cpp
   src/mesh_render.cpp
   src/homography_metrics.cpp
   src/frame_matcher.cpp

@@ -150,13 +150,13 @@ TEST(TrainFlowFromVideo, LoaderGivesTheFlowInputOfDvsRunsPipeline) {
   }
 
   // The OIS removal is part of it: without it, the inputs differ.
-  video::VideoReader reader(dir / "clip.mp4");
+  video::VideoReader reader(dir / "clip.mp4", {video::PixelLayout::kI420, true});
   video::FlowFeatures no_ois({kModelW, kModelH, 160, video::FlowPreset::kUltrafast}, {160, 90}, {});
   std::vector<float> in(no_ois.input_size());
   cv::Mat f;
   int differ = 0;
   for (std::size_t k = 0; reader.read(f); ++k) {
-    if (no_ois.push(f, log.frames[k], in) && in != seq.flows[k])
+    if (no_ois.push_i420(f, video::luma_format_of(reader), log.frames[k], in) && in != seq.flows[k])
       ++differ;
   }
   EXPECT_GT(differ, static_cast<int>(frames) / 2);

@@ -73,8 +73,8 @@ VideoFlowResult video_flow_inputs(const std::string& video, const core::SensorLo
   const video::FlowPreset preset = video::parse_flow_preset(options.preset);
   const auto t0 = Clock::now();
   const std::string key = "video|" + std::to_string(options.w) + "x" + std::to_string(options.h) +
-                          "|dis:" + options.preset + ":" + std::to_string(options.dis_width) + "|" +
-                          input_identity(video) + "|" + timing_and_ois_key(log);
+                          "|luma|dis:" + options.preset + ":" + std::to_string(options.dis_width) +
+                          "|" + input_identity(video) + "|" + timing_and_ois_key(log);
   const std::string cache =
       options.cache_dir.empty() ? std::string() : flow_cache_path(options.cache_dir, key);
   VideoFlowResult r;
@@ -94,7 +94,12 @@ VideoFlowResult video_flow_inputs(const std::string& video, const core::SensorLo
       std::cerr << "dvs_train: warning: flow cache " << problem << "; recomputing it\n";
     }
   }
-  video::VideoReader reader(video);
+  // The frames as dvs_run decodes them (4:2:0 at the stream's depth), so that the flows are its.
+  video::ReadOptions ro;
+  ro.layout = video::PixelLayout::kI420;
+  ro.keep_depth = true;
+  video::VideoReader reader(video, ro);
+  const video::LumaFormat luma = video::luma_format_of(reader);
   const cv::Size size(reader.info().width, reader.info().height);
   const video::FlowFeatureOptions fo{options.w, options.h, options.dis_width, preset};
   video::FlowFeatures features(fo, size, video::video_ois_sampler(log, size));
@@ -108,7 +113,7 @@ VideoFlowResult video_flow_inputs(const std::string& video, const core::SensorLo
       throw std::runtime_error(count_error(video, log, k, true));
     }
     std::vector<float> in(features.input_size());
-    if (features.push(frame, log.frames[static_cast<std::size_t>(k)], in)) {
+    if (features.push_i420(frame, luma, log.frames[static_cast<std::size_t>(k)], in)) {
       r.flows[static_cast<std::size_t>(k)] = std::move(in);
     }
     if (options.verbose && since(last_progress) > 2.0) {

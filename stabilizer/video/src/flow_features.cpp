@@ -32,6 +32,10 @@ OisSampler video_ois_sampler(const core::SensorLog& log, cv::Size frame_size) {
   };
 }
 
+LumaFormat luma_format_of(const VideoReader& reader) {
+  return {reader.sample_bits(), reader.info().full_range};
+}
+
 namespace {
 
 FlowEstimator make_estimator(const FlowFeatureOptions& o) {
@@ -72,6 +76,20 @@ bool FlowFeatures::push(const cv::Mat& frame, const core::FrameTiming& timing,
   core::model::flow_input({fw.ptr<float>(), n}, {bw.ptr<float>(), n}, fw.cols, fw.rows, model_w_,
                           model_h_, out);
   return true;
+}
+
+}  // namespace dvs::video
+
+namespace dvs::video {
+
+bool FlowFeatures::push_i420(const cv::Mat& i420, LumaFormat format,
+                             const core::FrameTiming& timing, std::span<float> out) {
+  if (i420.cols != frame_size_.width || i420.rows != frame_size_.height * 3 / 2) {
+    throw std::invalid_argument("flow features: expected a " + std::to_string(frame_size_.width) +
+                                "x" + std::to_string(frame_size_.height) + " I420 frame");
+  }
+  flow_luma(i420.rowRange(0, frame_size_.height), format, estimator_.flow_size(), gray_);
+  return push(gray_, timing, out);
 }
 
 }  // namespace dvs::video

@@ -531,11 +531,7 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
     }
   };
 
-  cv::Mat luma8;
-  std::optional<BgrConverter> bgr_for_flow;
-  if (flow_est && !options.flow_on_luma) {
-    bgr_for_flow.emplace(reader.info());
-  }
+  const LumaFormat luma = luma_format_of(reader);
   std::optional<Worker> decoder;
   std::optional<Worker> renderer;
   std::optional<Worker> encoder;
@@ -551,20 +547,7 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
       std::span<const float> flow;
       if (flow_est) {
         const auto t0 = Clock::now();
-        if (bgr_for_flow) {
-          // The BGR frame dvs_train's loader sees (VideoReader, kBgr), bit for bit.
-          bgr_for_flow->convert(f->frame, luma8);
-        } else {
-          // The luma plane, expanded to full range like the grey of a BGR frame.
-          Planes p = planes_of(f->frame, size);
-          const double s = (deep_in ? 0.25 : 1.0) * (full_range ? 1.0 : 255.0 / 219.0);
-          if (s == 1.0) {
-            luma8 = p.y;
-          } else {
-            p.y.convertTo(luma8, CV_8U, s, full_range ? 0.0 : -16.0 * 255.0 / 219.0);
-          }
-        }
-        if (flow_est->push(luma8, timing, flow_in)) {
+        if (flow_est->push_i420(f->frame, luma, timing, flow_in)) {
           flow = flow_in;
         }
         result.stages.flow += since(t0);

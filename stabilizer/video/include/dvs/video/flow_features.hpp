@@ -5,7 +5,9 @@
 #include <span>
 
 #include "dvs/core/sensors/sensor_log.hpp"
+#include "dvs/video/flow_luma.hpp"
 #include "dvs/video/optical_flow.hpp"
+#include "dvs/video/video_io.hpp"
 
 // Frame pair -> the network's flow input, the one copy that dvs_run (inference) and dvs_train
 // (training on decoded videos) share, so that the model trains on the flows it later sees.
@@ -19,6 +21,9 @@ cv::Size dis_size(int model_w, int model_h, int wanted_w);
 // own intrinsics); empty when the log has no OIS (no motion is removed then). Keeps a reference
 // to `log`.
 OisSampler video_ois_sampler(const core::SensorLog& log, cv::Size frame_size);
+
+// The luma format of `reader`'s kI420 frames (its sample bits and range tag).
+LumaFormat luma_format_of(const VideoReader& reader);
 
 struct FlowFeatureOptions {
   int model_w = 0, model_h = 0;  // the network's flow input size
@@ -38,6 +43,10 @@ class FlowFeatures {
   // Pushes the next frame (with its timing). Returns false for the first frame; otherwise writes
   // the [4][h][w] input for (previous frame, this frame) into `out` (input_size() floats).
   bool push(const cv::Mat& frame, const core::FrameTiming& timing, std::span<float> out);
+  // The same for a decoded frame in VideoReader's kI420 layout (any depth): DIS sees its luma
+  // plane through flow_luma. What dvs_run and dvs_train's video loader both call.
+  bool push_i420(const cv::Mat& i420, LumaFormat format, const core::FrameTiming& timing,
+                 std::span<float> out);
 
  private:
   int model_w_, model_h_;
@@ -46,6 +55,7 @@ class FlowFeatures {
   FlowEstimator estimator_;
   core::FrameTiming prev_timing_;
   FlowPair pair_;
+  cv::Mat gray_;
 };
 
 }  // namespace dvs::video

@@ -46,10 +46,6 @@ struct RunOptions {
   bool keep_depth = true;
   // Copy the input's audio / subtitle / data streams, metadata and rotation tag into the output.
   bool copy_streams = true;
-  // Flow input: false = the BGR frame a BGR VideoReader returns (what dvs_train's flow loader
-  // reads, so training and inference see the same flow bit for bit; a 4:2:0 -> BGR conversion per
-  // frame); true = the luma plane expanded to full range (no conversion, not bit-identical).
-  bool flow_on_luma = false;
   FlowPreset flow_preset = FlowPreset::kUltrafast;
   // DIS runs at this width (height from the aspect ratio, rounded to a multiple of the model's
   // input); the model's input is box-averaged from it.
