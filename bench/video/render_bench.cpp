@@ -4,6 +4,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "dvs/video/flow_luma.hpp"
+#include "dvs/video/i420_render.hpp"
 #include "dvs/video/mesh_render.hpp"
 #include "dvs/video/optical_flow.hpp"
 
@@ -69,5 +71,77 @@ void BM_DisFlowPair(benchmark::State& state) {
 }
 BENCHMARK(BM_DisFlowPair)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
+void BM_RemapOnlyFloat(benchmark::State& state) {
+  dvs::video::MeshRenderer r(k1080, {});
+  const auto g = mild_grid();
+  const cv::Mat in = frame(k1080, 1);
+  cv::Mat gray_in;
+  cv::cvtColor(in, gray_in, cv::COLOR_BGR2GRAY);
+  cv::Mat out;
+  r.build_map(g);
+  for (auto _ : state) {
+    r.remap(gray_in, out);
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel("1080p luma plane, float map built once");
+}
+BENCHMARK(BM_RemapOnlyFloat)->Unit(benchmark::kMillisecond);
+
+// A whole 4:2:0 frame (luma + both chroma planes) through one mesh: whole-frame maps then remap
+// (the reference, what dvs_run did before) against the banded render.
+void BM_RenderI420(benchmark::State& state) {
+  const bool banded = state.range(0) != 0;
+  dvs::video::RenderOptions luma, chroma;
+  luma.border_value = cv::Scalar::all(16);
+  chroma.border_value = cv::Scalar::all(128);
+  dvs::video::I420Renderer r(k1080, luma, chroma);
+  cv::Mat in, out;
+  cv::cvtColor(frame(k1080, 1), in, cv::COLOR_BGR2YUV_I420);
+  dvs::video::WarpGrid g = mild_grid();
+  g.span = dvs::video::GridSpan::kFrameEdges;
+  for (auto _ : state) {
+    if (banded) {
+      r.render(g, in, out);
+    } else {
+      r.render_reference(g, in, out);
+    }
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel(banded ? "banded maps" : "whole-frame maps (reference)");
+}
+BENCHMARK(BM_RenderI420)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// The luma plane of a decoded frame to the DIS input (box filter + level map), against the BGR
+// path it replaced (4:2:0 -> BGR, area resize, BGR -> gray).
+void BM_FlowInputLuma(benchmark::State& state) {
+  const cv::Mat bgr = frame(k1080, 3);
+  cv::Mat i420, gray;
+  cv::cvtColor(bgr, i420, cv::COLOR_BGR2YUV_I420);
+  for (auto _ : state) {
+    dvs::video::flow_luma(i420.rowRange(0, 1080), {8, false}, {480, 270}, gray);
+    benchmark::DoNotOptimize(gray.data);
+  }
+}
+BENCHMARK(BM_FlowInputLuma)->Unit(benchmark::kMillisecond);
+
+void BM_FlowInputBgr(benchmark::State& state) {
+  const cv::Mat bgr = frame(k1080, 3);
+  cv::Mat i420, back, small, gray;
+  cv::cvtColor(bgr, i420, cv::COLOR_BGR2YUV_I420);
+  for (auto _ : state) {
+    cv::cvtColor(i420, back, cv::COLOR_YUV2BGR_I420);
+    cv::resize(back, small, {480, 270}, 0, 0, cv::INTER_AREA);
+    cv::cvtColor(small, gray, cv::COLOR_BGR2GRAY);
+    benchmark::DoNotOptimize(gray.data);
+  }
+}
+BENCHMARK(BM_FlowInputBgr)->Unit(benchmark::kMillisecond);
+
 }  // namespace
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  // One thread: the figures are CPU cost per frame, what the pipeline's cores are shared by.
+  cv::setNumThreads(1);
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  return 0;
+}

@@ -157,14 +157,21 @@ TEST(RunPipeline, FixedAndFloatPipelinesRenderTheSameFrames) {
   }
 }
 
-TEST(RunPipeline, TwoRunsGiveIdenticalOutputWithFlowAndOis) {
+// The second run is serial (no decode, render or encode thread, one OpenCV thread): the pipeline's
+// threads change when work is done, never what it gives.
+TEST(RunPipeline, ThreadedAndSerialRunsGiveIdenticalOutputWithFlowAndOis) {
   const Clip c = make_clip("walking_ois", true);
   const fs::path a = run_dir() / "dvs_run_det_a.mp4";
   const fs::path b = run_dir() / "dvs_run_det_b.mp4";
   RunOptions o = quiet_options();
   o.flow_width = 112;
   const RunResult ra = run_stabilizer(c.video, c.log, a, small_flow_model(), o);
-  const RunResult rb = run_stabilizer(c.video, c.log, b, small_flow_model(), o);
+  RunOptions serial = o;
+  serial.threaded = false;
+  const int threads = cv::getNumThreads();
+  cv::setNumThreads(1);
+  const RunResult rb = run_stabilizer(c.video, c.log, b, small_flow_model(), serial);
+  cv::setNumThreads(threads);
   ASSERT_EQ(ra.frames, static_cast<long>(c.log.frames.size()));
   EXPECT_GT(ra.stages.flow, 0.0);
   ASSERT_EQ(ra.virtual_path.size(), rb.virtual_path.size());

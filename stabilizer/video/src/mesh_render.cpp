@@ -102,11 +102,9 @@ void MeshRenderer::prepare_weights(const WarpGrid& grid) {
   weights_cols_ = grid.cols;
   weights_rows_ = grid.rows;
   weights_span_ = grid.span;
-  row_x_.resize(grid.cols);
-  row_y_.resize(grid.cols);
 }
 
-void MeshRenderer::build_map(const WarpGrid& grid) {
+void MeshRenderer::prepare(const WarpGrid& grid) {
   grid.validate();
   if (grid.frame != size_) {
     throw std::invalid_argument("warp grid spans " + std::to_string(grid.frame.width) + "x" +
@@ -114,24 +112,49 @@ void MeshRenderer::build_map(const WarpGrid& grid) {
                                 std::to_string(size_.width) + "x" + std::to_string(size_.height));
   }
   prepare_weights(grid);
+}
+
+void MeshRenderer::fill_map_rows(const WarpGrid& grid, int y0, int y1, cv::Mat& rows) const {
+  if (grid.cols != weights_cols_ || grid.rows != weights_rows_ || grid.span != weights_span_ ||
+      y0 < 0 || y1 > size_.height || y0 >= y1) {
+    throw std::invalid_argument("fill_map_rows: prepare() the grid first, rows within the frame");
+  }
+  rows.create(y1 - y0, size_.width, CV_32FC2);
   const int cols = grid.cols;
-  for (int yo = 0; yo < size_.height; ++yo) {
+  // The grid row interpolated at this output row (a mesh has a dozen columns: on the stack).
+  constexpr int kStackCols = 64;
+  float stack_x[kStackCols], stack_y[kStackCols];
+  std::vector<float> heap_x, heap_y;
+  float* row_x = stack_x;
+  float* row_y = stack_y;
+  if (cols > kStackCols) {
+    heap_x.resize(cols);
+    heap_y.resize(cols);
+    row_x = heap_x.data();
+    row_y = heap_y.data();
+  }
+  for (int yo = y0; yo < y1; ++yo) {
     const int i = row_cell_[yo];
     const float b = row_weight_[yo];
     const float* x0 = grid.x.data() + static_cast<std::size_t>(i) * cols;
-    const float* y0 = grid.y.data() + static_cast<std::size_t>(i) * cols;
+    const float* gy0 = grid.y.data() + static_cast<std::size_t>(i) * cols;
     for (int j = 0; j < cols; ++j) {
-      row_x_[j] = x0[j] + b * (x0[j + cols] - x0[j]);
-      row_y_[j] = y0[j] + b * (y0[j + cols] - y0[j]);
+      row_x[j] = x0[j] + b * (x0[j + cols] - x0[j]);
+      row_y[j] = gy0[j] + b * (gy0[j + cols] - gy0[j]);
     }
-    auto* out = map_.ptr<cv::Vec2f>(yo);
+    auto* out = rows.ptr<cv::Vec2f>(yo - y0);
     for (int xo = 0; xo < size_.width; ++xo) {
       const int j = col_cell_[xo];
       const float a = col_weight_[xo];
-      out[xo][0] = row_x_[j] + a * (row_x_[j + 1] - row_x_[j]);
-      out[xo][1] = row_y_[j] + a * (row_y_[j + 1] - row_y_[j]);
+      out[xo][0] = row_x[j] + a * (row_x[j + 1] - row_x[j]);
+      out[xo][1] = row_y[j] + a * (row_y[j + 1] - row_y[j]);
     }
   }
+}
+
+void MeshRenderer::build_map(const WarpGrid& grid) {
+  prepare(grid);
+  fill_map_rows(grid, 0, size_.height, map_);
   if (options_.fixed_point_map) {
     cv::convertMaps(map_, cv::noArray(), map_fixed_xy_, map_fixed_frac_, CV_16SC2);
   }

@@ -20,6 +20,7 @@
 #include "dvs/core/model/stab_model.hpp"
 #include "dvs/core/motion/orientation_track.hpp"
 #include "dvs/video/flow_features.hpp"
+#include "dvs/video/i420_render.hpp"
 #include "dvs/video/mesh_render.hpp"
 #include "dvs/video/output_file.hpp"
 #include "dvs/video/path_plot.hpp"
@@ -282,7 +283,6 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
   y_options.border_value = cv::Scalar::all((full_range ? 0.0 : 16.0) * scale);
   RenderOptions c_options;
   c_options.border_value = cv::Scalar::all(128.0 * scale);
-  const cv::Size chroma(size.width / 2, size.height / 2);
 
   struct Decoded {
     cv::Mat frame;
@@ -302,11 +302,16 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
   BoundedQueue<Decoded> decoded(4);
   BoundedQueue<ToRender> to_render(3);
   BoundedQueue<ToEncode> to_encode(3);
+  // Buffers go round: decoded frames back to the decoder once rendered (or encoded, for the
+  // side by side), rendered frames back to the renderer once encoded.
+  FramePool free_inputs(8);
+  FramePool free_outputs(6);
   long video_frames = 0;
   bool video_short = false;
   bool video_longer = false;
   auto read_one = [&](Decoded& d) {
     const auto t0 = Clock::now();
+    d.frame = free_inputs.take();
     const bool ok = reader.read(d.frame);
     d.pts_ns = reader.pts_ns();
     result.stages.decode += since(t0);
@@ -335,40 +340,28 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
     }
   };
 
-  // Render: the mesh's dense map on Y, the half-size map (vertices halved) on U and V.
-  MeshRenderer y_renderer(size, y_options);
-  MeshRenderer c_renderer(chroma, c_options);
+  // Render: the mesh on Y, the same mesh with its vertices halved on U and V.
+  I420Renderer warp(size, y_options, c_options);
   WarpGrid grid;
   grid.cols = options.mesh_cols;
   grid.rows = options.mesh_rows;
   grid.frame = size;
   grid.span = GridSpan::kFrameEdges;
-  WarpGrid c_grid = grid;
-  c_grid.frame = chroma;
   auto render_one = [&](ToRender& r) {
     const auto t0 = Clock::now();
     grid.x = std::move(r.x);
     grid.y = std::move(r.y);
-    c_grid.x.resize(grid.x.size());
-    c_grid.y.resize(grid.y.size());
-    for (std::size_t v = 0; v < grid.x.size(); ++v) {
-      c_grid.x[v] = 0.5f * grid.x[v];
-      c_grid.y[v] = 0.5f * grid.y[v];
-    }
     ToEncode e;
     e.pts_ns = r.pts_ns;
-    e.out.create(r.in.rows, r.in.cols, r.in.type());
-    Planes in = planes_of(r.in, size);
-    Planes out = planes_of(e.out, size);
-    y_renderer.render(grid, in.y, out.y);
-    c_renderer.build_map(c_grid);
-    c_renderer.remap(in.u, out.u);
-    c_renderer.remap(in.v, out.v);
+    e.out = free_outputs.take();
+    warp.render(grid, r.in, e.out);
     if (deep_out && !deep_in) {
       e.out.convertTo(e.out, CV_16U, 4.0);
     }
     if (sbs) {
       e.in = std::move(r.in);
+    } else {
+      free_inputs.give(std::move(r.in));
     }
     result.stages.render += since(t0);
     return e;
@@ -399,7 +392,9 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
         cv::resize(c == 0 ? po.u : po.v, r, r.size(), 0, 0, cv::INTER_AREA);
       }
       sbs->write(both, e.pts_ns);
+      free_inputs.give(std::move(e.in));
     }
+    free_outputs.give(std::move(e.out));
     result.stages.encode += since(t0);
   };
   auto render_all = [&] {

@@ -59,6 +59,12 @@ class MeshRenderer {
 
   // Builds the dense map for a grid spanning a frame of the output size.
   void build_map(const WarpGrid& grid);
+  // The same map a band at a time, for callers that use each band at once while it is in cache:
+  // prepare() checks the grid and sets up the interpolation weights, then fill_map_rows() writes
+  // rows [y0, y1) of the dense map into `rows` (CV_32FC2, (y1 - y0) x width), exactly the values
+  // build_map() gives those rows. fill_map_rows is const: bands may be filled concurrently.
+  void prepare(const WarpGrid& grid);
+  void fill_map_rows(const WarpGrid& grid, int y0, int y1, cv::Mat& rows) const;
   // Remaps `input` through the map last built into `output` (allocated to the output size).
   void remap(const cv::Mat& input, cv::Mat& output);
   void render(const WarpGrid& grid, const cv::Mat& input, cv::Mat& output) {
@@ -86,8 +92,6 @@ class MeshRenderer {
   int weights_cols_ = 0;
   int weights_rows_ = 0;
   GridSpan weights_span_ = GridSpan::kPixelCentres;
-  std::vector<float> row_x_;
-  std::vector<float> row_y_;
 };
 
 }  // namespace dvs::video

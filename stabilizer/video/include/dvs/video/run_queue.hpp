@@ -4,8 +4,10 @@
 #include <cstddef>
 #include <deque>
 #include <mutex>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <utility>
+#include <vector>
 
 namespace dvs::video {
 
@@ -55,6 +57,41 @@ class BoundedQueue {
   std::condition_variable not_empty_;
   std::deque<T> items_;
   bool closed_ = false;
+};
+
+// Frame buffers handed back by the stage that is done with them, for the stage that fills the
+// next frame: a 1080p 4:2:0 frame is 3 MB, and a fresh one per frame costs page faults (the
+// allocator gives such blocks back to the system) on every first touch.
+class FramePool {
+ public:
+  explicit FramePool(std::size_t capacity) : capacity_(capacity) {}
+
+  // A buffer of an earlier frame, or an empty Mat; the caller create()s it to its size.
+  cv::Mat take() {
+    std::lock_guard lock(mutex_);
+    if (free_.empty()) {
+      return {};
+    }
+    cv::Mat m = std::move(free_.back());
+    free_.pop_back();
+    return m;
+  }
+
+  // Keeps `m` if nothing else refers to its data and the pool has room.
+  void give(cv::Mat&& m) {
+    if (!m.u || m.u->refcount != 1) {
+      return;
+    }
+    std::lock_guard lock(mutex_);
+    if (free_.size() < capacity_) {
+      free_.push_back(std::move(m));
+    }
+  }
+
+ private:
+  std::size_t capacity_;
+  std::mutex mutex_;
+  std::vector<cv::Mat> free_;
 };
 
 }  // namespace dvs::video

@@ -1,0 +1,112 @@
+#include "dvs/video/i420_render.hpp"
+
+#include <algorithm>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+#include <string>
+
+namespace dvs::video {
+
+namespace {
+
+struct Planes {
+  cv::Mat y, u, v;
+};
+
+// Mat headers over the Y, U and V planes of a continuous kI420 Mat.
+Planes planes_of(const cv::Mat& m, cv::Size size) {
+  const int w = size.width;
+  const int h = size.height;
+  const std::size_t es = m.elemSize1();
+  const int type = m.depth() == CV_16U ? CV_16UC1 : CV_8UC1;
+  uchar* y = const_cast<uchar*>(m.data);  // the caller decides which planes are written
+  uchar* u = y + static_cast<std::size_t>(w) * h * es;
+  uchar* v = u + static_cast<std::size_t>(w / 2) * (h / 2) * es;
+  return {cv::Mat(h, w, type, y, static_cast<std::size_t>(w) * es),
+          cv::Mat(h / 2, w / 2, type, u, static_cast<std::size_t>(w / 2) * es),
+          cv::Mat(h / 2, w / 2, type, v, static_cast<std::size_t>(w / 2) * es)};
+}
+
+void check_frame(const cv::Mat& in, cv::Size size) {
+  if (in.cols != size.width || in.rows != size.height * 3 / 2 || in.channels() != 1 ||
+      (in.depth() != CV_8U && in.depth() != CV_16U) || !in.isContinuous()) {
+    throw std::invalid_argument("I420Renderer: expected a continuous " +
+                                std::to_string(size.width) + "x" + std::to_string(size.height) +
+                                " I420 frame of 8 or 16 bits");
+  }
+}
+
+void remap_with(const cv::Mat& src, cv::Mat dst, const cv::Mat& map, const RenderOptions& o) {
+  cv::remap(src, dst, map, cv::noArray(), o.interpolation, o.border_mode, o.border_value);
+}
+
+}  // namespace
+
+I420Renderer::I420Renderer(cv::Size frame, const RenderOptions& luma, const RenderOptions& chroma)
+    : size_(frame), luma_(frame, luma), chroma_({frame.width / 2, frame.height / 2}, chroma) {
+  if (frame.width % 2 || frame.height % 2) {
+    throw std::invalid_argument("I420Renderer: 4:2:0 frames need even sizes");
+  }
+  if (luma.fixed_point_map || chroma.fixed_point_map) {
+    throw std::invalid_argument("I420Renderer: builds float maps per band (no fixed-point map)");
+  }
+}
+
+void I420Renderer::chroma_grid(const WarpGrid& grid) {
+  // Chroma sample (i, j) covers luma (2i, 2j) and its neighbours: the same mesh in half units.
+  chroma_grid_.cols = grid.cols;
+  chroma_grid_.rows = grid.rows;
+  chroma_grid_.span = grid.span;
+  chroma_grid_.frame = {size_.width / 2, size_.height / 2};
+  chroma_grid_.x.resize(grid.x.size());
+  chroma_grid_.y.resize(grid.y.size());
+  for (std::size_t v = 0; v < grid.x.size(); ++v) {
+    chroma_grid_.x[v] = 0.5f * grid.x[v];
+    chroma_grid_.y[v] = 0.5f * grid.y[v];
+  }
+}
+
+void I420Renderer::render(const WarpGrid& grid, const cv::Mat& input, cv::Mat& output) {
+  check_frame(input, size_);
+  luma_.prepare(grid);
+  chroma_grid(grid);
+  chroma_.prepare(chroma_grid_);
+  output.create(input.rows, input.cols, input.type());
+  const Planes in = planes_of(input, size_);
+  const Planes out = planes_of(output, size_);
+  const int bands = (size_.height + kBandRows - 1) / kBandRows;
+  const RenderOptions& lo = luma_.options();
+  const RenderOptions& co = chroma_.options();
+  // One stripe per thread, each with its own band maps (cv::remap inside runs on that thread).
+  cv::parallel_for_(
+      cv::Range(0, bands),
+      [&](const cv::Range& r) {
+        cv::Mat luma_map;
+        cv::Mat chroma_map;
+        for (int b = r.start; b < r.end; ++b) {
+          const int y0 = b * kBandRows;
+          const int y1 = std::min(size_.height, y0 + kBandRows);
+          luma_.fill_map_rows(grid, y0, y1, luma_map);
+          remap_with(in.y, out.y.rowRange(y0, y1), luma_map, lo);
+          chroma_.fill_map_rows(chroma_grid_, y0 / 2, y1 / 2, chroma_map);
+          remap_with(in.u, out.u.rowRange(y0 / 2, y1 / 2), chroma_map, co);
+          remap_with(in.v, out.v.rowRange(y0 / 2, y1 / 2), chroma_map, co);
+        }
+      },
+      std::max(1, cv::getNumThreads()));
+}
+
+void I420Renderer::render_reference(const WarpGrid& grid, const cv::Mat& input, cv::Mat& output) {
+  check_frame(input, size_);
+  output.create(input.rows, input.cols, input.type());
+  const Planes in = planes_of(input, size_);
+  const Planes out = planes_of(output, size_);
+  luma_.build_map(grid);
+  remap_with(in.y, out.y, luma_.dense_map(), luma_.options());
+  chroma_grid(grid);
+  chroma_.build_map(chroma_grid_);
+  remap_with(in.u, out.u, chroma_.dense_map(), chroma_.options());
+  remap_with(in.v, out.v, chroma_.dense_map(), chroma_.options());
+}
+
+}  // namespace dvs::video
