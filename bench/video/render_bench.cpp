@@ -1,5 +1,7 @@
-// Per-stage cost of the video layer at 1080p: dense map from a 12x12 mesh, remap with the float
-// map vs OpenCV's fixed-point map (including its conversion), DIS flow at 480x270.
+// Per-stage cost of the video layer at 1080p, on one thread: dense map from a 12x12 mesh, remap
+// with the float map vs OpenCV's fixed-point map (including its conversion), a whole 4:2:0 frame
+// with whole-frame maps vs band by band, DIS flow at 480x270, and the flow input from the luma
+// plane vs the BGR path it replaced.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/imgproc.hpp>
@@ -8,6 +10,7 @@
 #include "dvs/video/i420_render.hpp"
 #include "dvs/video/mesh_render.hpp"
 #include "dvs/video/optical_flow.hpp"
+#include "dvs/video/video_io.hpp"
 
 namespace {
 
@@ -136,6 +139,25 @@ void BM_FlowInputBgr(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FlowInputBgr)->Unit(benchmark::kMillisecond);
+
+// The same BGR path with the conversion dvs_run used (libswscale, BgrConverter).
+void BM_FlowInputBgrSws(benchmark::State& state) {
+  const cv::Mat bgr = frame(k1080, 3);
+  cv::Mat i420, back, small, gray;
+  cv::cvtColor(bgr, i420, cv::COLOR_BGR2YUV_I420);
+  dvs::video::VideoInfo info;
+  info.width = 1920;
+  info.height = 1080;
+  info.pix_fmt = "yuv420p";
+  dvs::video::BgrConverter to_bgr(info);
+  for (auto _ : state) {
+    to_bgr.convert(i420, back);
+    cv::resize(back, small, {480, 270}, 0, 0, cv::INTER_AREA);
+    cv::cvtColor(small, gray, cv::COLOR_BGR2GRAY);
+    benchmark::DoNotOptimize(gray.data);
+  }
+}
+BENCHMARK(BM_FlowInputBgrSws)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 int main(int argc, char** argv) {
