@@ -15,7 +15,9 @@
 #   PRESETS     x264 presets to measure (default "ultrafast superfast veryfast faster medium")
 # Environment: CRF (20), VIDSTAB_PRESETS ("veryfast", dvs_run's default; "" skips vidstab),
 # TASKSET="taskset -c 0,1" pins every command
-# (e.g. to measure 2 cores on a bigger machine), DVS_BENCH_DIR (/tmp/dvs_run_bench).
+# (e.g. to measure 2 cores on a bigger machine), DVS_BENCH_DIR (/tmp/dvs_run_bench),
+# BEFORE_DVS_RUN=path/to/an/older/dvs_run (and BEFORE_ARGS, e.g. "--weights FILE"): runs it too,
+# interleaved with the others, as the "before" column of a before/after comparison.
 # Targets (issue 15): dvs_run with the flow model >= 0.75x the floor at every preset, >= 60 fps
 # with superfast, >= 4x vidstab's two passes.
 set -euo pipefail
@@ -56,6 +58,11 @@ for p in $presets; do
       --preset "$p" --crf "$crf" --profile 2>"$work/dvs_$p.log") "
     T[sensor,$p]+="$(timed "$build/tools/dvs_run" "$clip" -o "$work/dvs_sensor_$p.mp4" -y --quiet \
       --sensor-only --preset "$p" --crf "$crf" 2>"$work/dvs_sensor_$p.log") "
+    if [ -n "${BEFORE_DVS_RUN:-}" ]; then
+      # shellcheck disable=SC2086
+      T[before,$p]+="$(timed "$BEFORE_DVS_RUN" "$clip" -o "$work/before_$p.mp4" -y --quiet \
+        --preset "$p" --crf "$crf" ${BEFORE_ARGS:-} 2>"$work/before_$p.log") "
+    fi
     if [[ " ${VIDSTAB_PRESETS-veryfast} " == *" $p "* ]]; then
       T[vidstab,$p]+="$(timed bash -c "ffmpeg -v error -y -i '$clip' \
         -vf vidstabdetect=result='$work/transforms.trf' -f null - && ffmpeg -v error -y \
@@ -83,6 +90,11 @@ for p in $presets; do
     "$(echo "$d / $f" | bc -l)" "$s" "$(echo "$s / $f" | bc -l)" "$v" "$vr" \
     "$(size_mb "$work/floor_$p.mp4")" "$(size_mb "$work/dvs_$p.mp4")" "$vmb"
   grep -A1 "profile" "$work/dvs_$p.log" | tail -1 | sed "s/^/  dvs_run $p profile (ms\/frame):/"
+  if [ -n "${T[before,$p]:-}" ]; then
+    b=$(fps_of "${T[before,$p]}")
+    printf '  before (%s): %.1f fps, %.2f of the floor; now / before %.2f\n' "$BEFORE_DVS_RUN" \
+      "$b" "$(echo "$b / $f" | bc -l)" "$(echo "$d / $b" | bc -l)"
+  fi
 done
 echo "(fps; /floor = dvs_run / plain decode + encode at the same preset; dvs/vs = dvs_run with"
 echo " the flow model / vidstab's two passes; sizes of the last run's outputs)"
