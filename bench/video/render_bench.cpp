@@ -114,12 +114,18 @@ void BM_RenderI420(benchmark::State& state) {
 }
 BENCHMARK(BM_RenderI420)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
+// A 1080p test frame as a decoder hands it over (4:2:0 planes in one 8-bit Mat).
+cv::Mat i420_frame_1080() {
+  cv::Mat i420;
+  cv::cvtColor(frame(k1080, 3), i420, cv::COLOR_BGR2YUV_I420);
+  return i420;
+}
+
 // The luma plane of a decoded frame to the DIS input (box filter + level map), against the BGR
 // path it replaced (4:2:0 -> BGR, area resize, BGR -> gray).
 void BM_FlowInputLuma(benchmark::State& state) {
-  const cv::Mat bgr = frame(k1080, 3);
-  cv::Mat i420, gray;
-  cv::cvtColor(bgr, i420, cv::COLOR_BGR2YUV_I420);
+  const cv::Mat i420 = i420_frame_1080();
+  cv::Mat gray;
   for (auto _ : state) {
     dvs::video::flow_luma(i420.rowRange(0, 1080), {8, false}, {480, 270}, gray);
     benchmark::DoNotOptimize(gray.data);
@@ -128,9 +134,8 @@ void BM_FlowInputLuma(benchmark::State& state) {
 BENCHMARK(BM_FlowInputLuma)->Unit(benchmark::kMillisecond);
 
 void BM_FlowInputBgr(benchmark::State& state) {
-  const cv::Mat bgr = frame(k1080, 3);
-  cv::Mat i420, back, small, gray;
-  cv::cvtColor(bgr, i420, cv::COLOR_BGR2YUV_I420);
+  const cv::Mat i420 = i420_frame_1080();
+  cv::Mat back, small, gray;
   for (auto _ : state) {
     cv::cvtColor(i420, back, cv::COLOR_YUV2BGR_I420);
     cv::resize(back, small, {480, 270}, 0, 0, cv::INTER_AREA);
@@ -142,9 +147,8 @@ BENCHMARK(BM_FlowInputBgr)->Unit(benchmark::kMillisecond);
 
 // The same BGR path with the conversion dvs_run used (libswscale, BgrConverter).
 void BM_FlowInputBgrSws(benchmark::State& state) {
-  const cv::Mat bgr = frame(k1080, 3);
-  cv::Mat i420, back, small, gray;
-  cv::cvtColor(bgr, i420, cv::COLOR_BGR2YUV_I420);
+  const cv::Mat i420 = i420_frame_1080();
+  cv::Mat back, small, gray;
   dvs::video::VideoInfo info;
   info.width = 1920;
   info.height = 1080;

@@ -66,6 +66,29 @@ TEST(ConvKernel, ForwardMatchesReferenceAtEveryLevel) {
   }
 }
 
+// conv3x3 + ReLU + k x k max-pool by the plain references: what the fused kernel must give.
+struct ReluPoolReference {
+  std::vector<float> conv;  // after ReLU
+  MaxPoolShape ps;
+  std::size_t pooled = 0;
+  std::vector<float> y;
+  std::vector<std::uint8_t> arg;
+};
+
+ReluPoolReference relu_pool_reference(const Conv3x3Shape& s, int k, const std::vector<float>& x,
+                                      const std::vector<float>& w, const std::vector<float>& b) {
+  ReluPoolReference r;
+  r.conv.resize(s.out_numel());
+  conv3x3_forward_reference(s, x.data(), w.data(), b.data(), r.conv.data());
+  relu_forward_reference(r.conv.data(), r.conv.data(), r.conv.size());
+  r.ps = {s.n * s.cout, s.h, s.w, k};
+  r.pooled = std::size_t(r.ps.planes) * r.ps.out_h() * r.ps.out_w();
+  r.y.resize(r.pooled);
+  r.arg.resize(r.pooled);
+  maxpool_forward_reference(r.ps, r.conv.data(), r.y.data(), r.arg.data());
+  return r;
+}
+
 TEST(ConvKernel, FusedReluMaxPoolMatchesUnfusedReference) {
   TestRng rng(2);
   std::vector<std::pair<Conv3x3Shape, int>> cases = {
@@ -81,14 +104,8 @@ TEST(ConvKernel, FusedReluMaxPoolMatchesUnfusedReference) {
     const auto x = rng.vec(s.in_numel());
     const auto w = rng.vec(s.weight_numel());
     const auto b = rng.vec(s.cout, -0.2f, 0.2f);
-    std::vector<float> conv(s.out_numel());
-    conv3x3_forward_reference(s, x.data(), w.data(), b.data(), conv.data());
-    relu_forward_reference(conv.data(), conv.data(), conv.size());
-    const MaxPoolShape ps{s.n * s.cout, s.h, s.w, k};
-    const std::size_t pooled = std::size_t(ps.planes) * ps.out_h() * ps.out_w();
-    std::vector<float> ref(pooled);
-    std::vector<std::uint8_t> ref_arg(pooled);
-    maxpool_forward_reference(ps, conv.data(), ref.data(), ref_arg.data());
+    const ReluPoolReference r = relu_pool_reference(s, k, x, w, b);
+    const auto& [conv, ps, pooled, ref, ref_arg] = r;
     for (simd::Level level : runnable_levels()) {
       std::vector<float> packed(conv3x3_channels_last_floats(s));
       conv3x3_pack_channels_last(s, w.data(), b.data(), packed.data());
@@ -148,14 +165,8 @@ TEST(ConvKernel, FusedReluMaxPoolTiesGoToTheRowMajorFirstMaximum) {
     const auto x = grid(s.in_numel(), 0.0f, 3.0f);
     const auto w = grid(s.weight_numel(), -1.0f, 3.0f);
     const std::vector<float> b(s.cout, 0.0f);
-    std::vector<float> conv(s.out_numel());
-    conv3x3_forward_reference(s, x.data(), w.data(), b.data(), conv.data());
-    relu_forward_reference(conv.data(), conv.data(), conv.size());
-    const MaxPoolShape ps{s.n * s.cout, s.h, s.w, k};
-    const std::size_t pooled = std::size_t(ps.planes) * ps.out_h() * ps.out_w();
-    std::vector<float> ref(pooled);
-    std::vector<std::uint8_t> ref_arg(pooled);
-    maxpool_forward_reference(ps, conv.data(), ref.data(), ref_arg.data());
+    const ReluPoolReference r = relu_pool_reference(s, k, x, w, b);
+    const auto& [conv, ps, pooled, ref, ref_arg] = r;
     std::size_t positive = 0;
     for (std::size_t i = 0; i < pooled; ++i) {
       positive += ref[i] > 0.0f ? 1 : 0;
