@@ -53,7 +53,10 @@ std::vector<double> number_list(const std::string& s, const std::string& what, d
   return out;
 }
 
-Clip load_clip(const std::string& spec, const train_tool::FlowSettings& flow) {
+// Frames are scored where every method has its whole pose window (`window`: the widest history
+// and look-ahead among the methods), so that all of them see the same frames.
+Clip load_clip(const std::string& spec, const train_tool::FlowSettings& flow,
+               const core::HistoryParams& window) {
   const std::size_t a = spec.find(':'), b = spec.find(':', a + 1);
   if (a == std::string::npos || b == std::string::npos) {
     throw std::invalid_argument("--clip '" + spec + "': expected SPLIT:KIND:FOLDER");
@@ -72,7 +75,7 @@ Clip load_clip(const std::string& spec, const train_tool::FlowSettings& flow) {
   c.seq = train_tool::load_paper_folder(c.folder, flow);
   const core::losses::LossCamera& k = c.seq.camera;
   c.camera = {k.fx, k.fy, k.cx, k.cy, static_cast<int>(k.width), static_cast<int>(k.height)};
-  const core::HistoryParams h;
+  const core::HistoryParams& h = window;
   for (std::size_t f = 0; f < c.seq.frame_times.size(); ++f) {
     const core::TimeNs t = c.seq.frame_times[f];
     if (t - (h.past_real + 1) * h.step_ns >= c.seq.real.front_time() &&
@@ -207,6 +210,46 @@ double clip_mean_at_fov(const std::vector<Row>& rows, const std::string& split,
   return n > 0 ? std::exp(acc / n) : std::nan("");
 }
 
+// Scores each setting on the train split's real-motion clips at every zoom (rows into *tuning)
+// and returns the one with the least jitter at the target kept FOV, with that jitter.
+std::pair<std::string, double> tune(const std::vector<std::string>& specs,
+                                    const std::vector<Clip>& clips,
+                                    const std::vector<double>& zooms, double target_fov,
+                                    const char* what, std::vector<Row>* tuning) {
+  std::vector<Row> rows;
+  for (const std::string& spec : specs) {
+    const MethodSpec m = bench_rm::parse_method(spec);
+    for (const Clip& c : clips) {
+      if (c.split == "train" && c.kind == "real") {
+        const std::vector<core::Quat> path = bench_rm::run_method(m, c);
+        for (const double z : zooms) {
+          rows.push_back({&c, spec, bench_rm::score_path(path, c, z)});
+        }
+      }
+    }
+    std::fprintf(stderr, "\rtuning the %s: %s   ", what, spec.c_str());
+  }
+  std::fprintf(stderr, "\n");
+  if (rows.empty()) {
+    throw std::invalid_argument(std::string("no train:real clip to tune the ") + what + " on");
+  }
+  std::string best;
+  double best_px = 1e300;
+  for (const std::string& spec : specs) {
+    const double j = clip_mean_at_fov(rows, "train", "real", spec, target_fov);
+    if (std::isfinite(j) && j < best_px) {
+      best_px = j;
+      best = spec;
+    }
+  }
+  if (best.empty()) {
+    throw std::runtime_error(std::string("no ") + what +
+                             " setting keeps the target FOV on the train split");
+  }
+  tuning->insert(tuning->end(), rows.begin(), rows.end());
+  return {best, best_px};
+}
+
 cv::Scalar color_for(std::size_t i) {
   static const cv::Scalar palette[] = {
       {40, 40, 200},   {200, 120, 0},   {40, 160, 40},  {160, 40, 160}, {0, 140, 220},
@@ -221,18 +264,25 @@ constexpr const char* kHelp =
     R"(usage: dvs_path_sweep --clip SPLIT:KIND:FOLDER ... [--method M ...] -o OUT
 
 Path-level comparison of stabilizers at equal crop on rendered recordings (dvs_synth's folders).
-Tunes the causal EIS on the train split's real-motion clips (least jitter at --target-fov), then
+Tunes the causal EIS and an online Gaussian (the model's look-ahead) on the train split's
+real-motion clips (least jitter at --target-fov), then
 runs every method on the val split at each zoom with dvs_run's crop limit and writes
 OUT/sweep.csv, OUT/tuning.csv, OUT/summary.md and OUT/jitter_vs_fov_<kind>.png. Jitter: the
 high-frequency residual of the virtual camera's frame-to-frame rotation (0.25 s Gaussian
 low-pass removed), in input pixels; kept FOV: 1 / the crop the path needs.
 
   --clip SPLIT:KIND:FOLDER  split train | val, kind real | synthetic | parallax (repeatable)
-  --method M            none | eis:TAU:LOOKAHEAD | gaussian:SIGMA (seconds) |
-                        learned:LABEL:FILE[:full|sensor|zeroflow] (repeatable; the tuned EIS is
-                        always added as eis-tuned)
+  --method M            none | eis:TAU:LOOKAHEAD | gaussian:SIGMA[:LOOKAHEAD] (seconds; no
+                        look-ahead: offline) |
+                        learned:LABEL:FILE[:full|sensor|zeroflow[:st=X,warmup=N]] (a soft
+                        threshold instead of the file's; N warm-up steps) (repeatable; the tuned EIS
+                        and online Gaussian are always added)
   --eis-taus LIST       EIS time constants to tune over, s (0.1,0.2,0.3,0.4,0.6,0.8,1.2,1.6)
   --eis-lookaheads LIST EIS look-aheads to tune over, s, <= 0.4 (0,0.1,0.2,0.3,0.4)
+  --gauss-sigmas LIST   sigmas of the online Gaussian to tune over, s
+                        (0.1,0.15,0.2,0.3,0.4,0.5,0.7,1)
+  --gauss-lookaheads LIST  its look-aheads, s, <= 2 (0.4: the model's); one tuned method
+                        gaussian-online-tuned(SIGMA:LOOKAHEAD) each
   --zooms LIST          zooms of the sweep (1.01,1.02,1.03,1.05,1.075,1.1,1.15,1.2,1.3,1.4,1.5)
   --target-fov F        kept FOV at which methods are compared and the EIS tuned (0.87)
   --flow-cache DIR      folder of the flow caches (dvs_train's format)
@@ -245,8 +295,10 @@ int main(int argc, char** argv) {
   std::vector<std::string> clip_specs, method_specs;
   std::string out_dir, flow_cache,
       taus = "0.1,0.2,0.3,0.4,0.6,0.8,1.2,1.6", lookaheads = "0,0.1,0.2,0.3,0.4",
+      sigmas = "0.1,0.15,0.2,0.3,0.4,0.5,0.7,1",
       zooms_text = "1.01,1.02,1.03,1.05,1.075,1.1,1.15,1.2,1.3,1.4,1.5";
   double target_fov = 0.87;
+  std::string gauss_lookaheads = "0.4";
   app.add_option("--clip", clip_specs,
                  "SPLIT:KIND:FOLDER, split train|val, kind real|synthetic|parallax")
       ->required();
@@ -257,6 +309,9 @@ int main(int argc, char** argv) {
   app.add_option("--eis-taus", taus, "EIS time constants to tune over (s)");
   app.add_option("--eis-lookaheads", lookaheads,
                  "EIS look-aheads to tune over (s, <= 0.4: the model's)");
+  app.add_option("--gauss-sigmas", sigmas, "online Gaussian sigmas to tune over (s)");
+  app.add_option("--gauss-lookaheads", gauss_lookaheads,
+                 "its look-aheads, one tuned method each (s, <= 2)");
   app.add_option("--zooms", zooms_text, "zooms of the sweep");
   app.add_option("--target-fov", target_fov,
                  "kept FOV at which methods are compared and the EIS is tuned")
@@ -270,6 +325,7 @@ int main(int argc, char** argv) {
     const std::vector<double> zooms = number_list(zooms_text, "--zooms", 1.0, 2.0);
     const std::vector<double> tau_list = number_list(taus, "--eis-taus", 0.01, 10.0);
     const std::vector<double> la_list = number_list(lookaheads, "--eis-lookaheads", 0.0, 0.4);
+    const std::vector<double> sigma_list = number_list(sigmas, "--gauss-sigmas", 0.01, 3.0);
     std::vector<MethodSpec> methods;
     for (const std::string& m : method_specs) {
       methods.push_back(bench_rm::parse_method(m));
@@ -278,10 +334,14 @@ int main(int argc, char** argv) {
     train_tool::FlowSettings flow;
     flow.cache_dir = flow_cache;
     flow.verbose = false;
+    core::HistoryParams window;
     for (const MethodSpec& m : methods) {
-      if (m.kind == MethodSpec::Kind::kLearned && m.flow_mode == "full") {
+      if (m.kind == MethodSpec::Kind::kLearned) {
         const core::model::OnlineModel model = core::model::OnlineModel::load(m.weights);
-        if (model.options().use_flow) {
+        const core::HistoryParams& h = model.options().history;
+        window.past_real = std::max(window.past_real, h.past_real);
+        window.future_real = std::max(window.future_real, h.future_real);
+        if (model.options().use_flow && m.flow_mode == "full") {
           flow.w = model.network().config().in_w;
           flow.h = model.network().config().in_h;
         }
@@ -295,51 +355,47 @@ int main(int argc, char** argv) {
       }
       std::fprintf(stderr, "\rloading %zu/%zu: %s            ", clips.size() + 1, clip_specs.size(),
                    spec.c_str());
-      clips.push_back(load_clip(spec, f));
+      clips.push_back(load_clip(spec, f, window));
     }
     std::fprintf(stderr, "\n");
 
-    // 1. Tune the EIS on the train split's real-motion clips: least jitter at the target kept FOV.
+    // 1. Tune the EIS, and the online Gaussian at the model's look-ahead, on the train split's
+    // real-motion clips: least jitter at the target kept FOV.
     std::vector<Row> tuning;
+    std::vector<std::string> eis_specs;
     for (const double tau : tau_list) {
       for (const double la : la_list) {
         char spec[64];
         std::snprintf(spec, sizeof spec, "eis:%g:%g", tau, la);
-        const MethodSpec m = bench_rm::parse_method(spec);
-        for (const Clip& c : clips) {
-          if (c.split == "train" && c.kind == "real") {
-            const std::vector<core::Quat> path = bench_rm::run_method(m, c);
-            for (const double z : zooms) {
-              tuning.push_back({&c, spec, bench_rm::score_path(path, c, z)});
-            }
-          }
-        }
-        std::fprintf(stderr, "\rtuning the EIS: %s   ", spec);
+        eis_specs.emplace_back(spec);
       }
     }
-    std::fprintf(stderr, "\n");
-    if (tuning.empty()) {
-      throw std::invalid_argument("no train:real clip to tune the EIS on");
+    const auto [best, best_px] = tune(eis_specs, clips, zooms, target_fov, "EIS", &tuning);
+    // One online Gaussian per look-ahead, each tuned over the sigmas.
+    std::vector<MethodSpec> gauss_tuned;
+    std::string gauss_line;
+    for (const double la : number_list(gauss_lookaheads, "--gauss-lookaheads", 0.0, 2.0)) {
+      std::vector<std::string> specs;
+      for (const double sigma : sigma_list) {
+        char spec[64];
+        std::snprintf(spec, sizeof spec, "gaussian:%g:%g", sigma, la);
+        specs.emplace_back(spec);
+      }
+      const auto [g, g_px] = tune(specs, clips, zooms, target_fov, "online Gaussian", &tuning);
+      gauss_tuned.push_back(bench_rm::parse_method(g));
+      gauss_tuned.back().label = "gaussian-online-tuned(" + g.substr(9) + ")";
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "%s%s (%.4f px)", gauss_line.empty() ? "" : ", ", g.c_str(),
+                    g_px);
+      gauss_line += buf;
     }
     write_rows(fs::path(out_dir) / "tuning.csv", tuning);
-    const MeanTable tuned = means(tuning, "train", "real");
-    std::string best;
-    double best_px = 1e300;
-    for (const auto& [name, curve] : tuned) {
-      const double j = clip_mean_at_fov(tuning, "train", "real", name, target_fov);
-      if (std::isfinite(j) && j < best_px) {
-        best_px = j;
-        best = name;
-      }
-    }
-    if (best.empty()) {
-      throw std::runtime_error("no EIS setting keeps the target FOV on the train split");
-    }
     MethodSpec eis_tuned = bench_rm::parse_method(best);
     eis_tuned.label = "eis-tuned(" + best.substr(4) + ")";
+    methods.insert(methods.begin(), gauss_tuned.begin(), gauss_tuned.end());
     methods.insert(methods.begin(), eis_tuned);
-    std::fprintf(stderr, "EIS tuned on %d train clips at kept FOV %.3f: %s (%.4f px)\n",
-                 tuned.begin()->second.begin()->second.n, target_fov, best.c_str(), best_px);
+    std::fprintf(stderr, "tuned on the train split at kept FOV %.3f: %s (%.4f px), %s\n",
+                 target_fov, best.c_str(), best_px, gauss_line.c_str());
 
     // 2. Every method on the val split, every zoom.
     std::vector<Row> rows;
@@ -393,7 +449,12 @@ int main(int argc, char** argv) {
     md << "# Path sweep (dvs_path_sweep)\n\nEIS tuned on the train split's real-motion clips at "
           "kept FOV "
        << target_fov << ": **" << best << "** (time constant : look-ahead, s), mean HF " << best_px
-       << " px.\n\nScores: geometric mean over clips of the high-frequency residual of the virtual "
+       << " px.\n\nOnline Gaussian (local linear fit, window ending at the look-ahead) tuned the "
+          "same "
+          "way: "
+       << gauss_line
+       << " (sigma : look-ahead, s; mean HF).\n\nScores: geometric mean over clips of the "
+          "high-frequency residual of the virtual "
           "camera's "
           "frame-to-frame rotation (0.25 s Gaussian low-pass removed), in input pixels at the "
           "centre and corners; kept FOV = 1 / the crop the path needs. Paths are noise-free.\n";
@@ -432,7 +493,8 @@ int main(int argc, char** argv) {
       const double eis = clip_mean_at_fov(rows, "val", kind, eis_tuned.label, target_fov);
       double gauss = std::nan("");
       for (const MethodSpec& m : methods) {
-        if (m.kind == MethodSpec::Kind::kGaussian && t.count(m.label)) {
+        if (m.kind == MethodSpec::Kind::kGaussian && m.gaussian_lookahead_s < 0.0 &&
+            t.count(m.label)) {
           gauss = clip_mean_at_fov(rows, "val", kind, m.label, target_fov);
         }
       }

@@ -2,10 +2,11 @@
 # The real-motion evaluation of issue 13, in one script:
 #  1. renders the data set (render_clips.sh: real hand-held gyro recordings over several scenes,
 #     split by recording, plus the synthetic profiles);
-#  2. path half (dvs_path_sweep): the causal EIS tuned on the train split, then none, the default
-#     EIS, the tuned EIS, the offline Gaussian and each learned model (full, sensor-only, zero
-#     flow) on the val split over a zoom sweep with the crop limit: jitter against the FOV
-#     actually kept, as tables and PNG curves; noise-free;
+#  2. path half (dvs_path_sweep): the causal EIS and the online Gaussian (at 0.4 s, the model's
+#     look-ahead, and at 1 s) tuned on the train split, then none, the default EIS, the tuned
+#     ones, the offline Gaussian and each learned model (full, sensor-only, zero flow) on the val
+#     split over a zoom sweep with the crop limit: jitter against the FOV actually kept, as tables
+#     and PNG curves; noise-free;
 #  3. image half at ZOOM: every method rendered (dvs_run for the learned model and the default
 #     EIS, dvs_render_path for the baselines, ffmpeg's vidstab in two passes at the same crop) on
 #     the val real-motion and parallax clips and on the bundled real sample, scored by dvs_eval at
@@ -53,10 +54,11 @@ for lw in $weights; do
 done
 if [[ ${PATH_SWEEP:-1} == 1 ]]; then
   "$build/bench/real_motion/dvs_path_sweep" "${clips[@]}" "${methods[@]}" \
-    --flow-cache "$work/flow-cache" -o "$out/path"
+    --gauss-lookaheads 0.4,1 --flow-cache "$work/flow-cache" -o "$out/path"
 fi
 tuned=$(sed -n 's/.*\*\*eis:\([0-9.]*:[0-9.]*\)\*\*.*/\1/p' "$out/path/summary.md")
-echo "real_motion_eval: tuned EIS $tuned" >&2
+online=$(sed -n 's/.*tuned the same way: gaussian:\([0-9.]*:0.4\) .*/\1/p' "$out/path/summary.md")
+echo "real_motion_eval: tuned EIS $tuned, online Gaussian $online" >&2
 [[ ${IMAGE:-1} == 1 ]] || exit 0
 
 # ---- image half ----
@@ -109,8 +111,9 @@ image_clip() {  # clip video dataset run_args...
   "$build/tools/dvs_run" "$@" -o "$d/eis-default.mp4" -y --quiet --predictor exponential \
     --zoom "$zoom" >/dev/null
   score "$clip" eis-default "$video" "$d/eis-default.mp4"
-  for m in none "eis:$tuned" gaussian:0.5; do
+  for m in none "eis:$tuned" "gaussian:$online" gaussian:0.5; do
     local name=${m/eis:$tuned/eis-tuned}
+    name=${name/gaussian:$online/gaussian-online-tuned}
     name=${name/:/-}
     "$build/bench/real_motion/dvs_render_path" -i "$video" --dataset "$dataset" --method "$m" \
       --zoom "$zoom" -y -o "$d/$name.mp4" >/dev/null

@@ -30,7 +30,7 @@ is that metric's noise.
   -i, --input VIDEO     the video
   --dataset LOG         its sensor log: a paper-layout folder, .gcsv, dvs-sensors CSV or phone
                         capture, read as dvs_run reads it
-  --method M            none | eis:TAU:LOOKAHEAD | gaussian:SIGMA, seconds (none)
+  --method M            none | eis:TAU:LOOKAHEAD | gaussian:SIGMA[:LOOKAHEAD], seconds (none)
   --path CSV            render this virtual path instead (dvs_run's --path-csv, or
                         t_ns,qx,qy,qz,qw)
   --perturb-deg D       rotate every virtual pose by this constant angle, 0..1 (0)
@@ -54,7 +54,8 @@ int main(int argc, char** argv) {
                  "its sensor log (a paper-layout folder, .gcsv, dvs-sensors CSV, phone capture)")
       ->required()
       ->check(CLI::ExistingPath);
-  app.add_option("--method", method, "none | eis:TAU:LOOKAHEAD | gaussian:SIGMA (seconds)");
+  app.add_option("--method", method,
+                 "none | eis:TAU:LOOKAHEAD | gaussian:SIGMA[:LOOKAHEAD] (seconds)");
   app.add_option("--path", path_csv,
                  "render this virtual path instead (dvs_run's --path-csv or t_ns,qx,qy,qz,qw)")
       ->check(CLI::ExistingFile);
@@ -110,6 +111,9 @@ int main(int argc, char** argv) {
         case bench_rm::MethodSpec::Kind::kGaussian:
           so.method = video::GyroBaseline::kGaussian;
           so.gaussian.sigma_ns = static_cast<core::TimeNs>(m.sigma_s * 1e9);
+          so.gaussian.max_future_ns = m.gaussian_lookahead_s < 0.0
+                                          ? -1
+                                          : static_cast<core::TimeNs>(m.gaussian_lookahead_s * 1e9);
           break;
         case bench_rm::MethodSpec::Kind::kLearned:
           throw std::invalid_argument("learned paths come from dvs_run: give its --path-csv");

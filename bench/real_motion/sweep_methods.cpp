@@ -8,6 +8,7 @@
 #include "dvs/core/online/online_stabilizer.hpp"
 #include "dvs/core/online/virtual_pose_predictor.hpp"
 #include "dvs/core/smoothing/baselines.hpp"
+#include "dvs/core/smoothing/crop_limit.hpp"
 
 namespace dvs::bench_rm {
 namespace {
@@ -55,23 +56,50 @@ MethodSpec parse_method(const std::string& text) {
     m.kind = MethodSpec::Kind::kEis;
     m.tau_s = positive_seconds(p[1], text + ": time constant", false);
     m.lookahead_s = positive_seconds(p[2], text + ": look-ahead", true);
-  } else if (p.size() == 2 && p[0] == "gaussian") {
+  } else if ((p.size() == 2 || p.size() == 3) && p[0] == "gaussian") {
     m.kind = MethodSpec::Kind::kGaussian;
     m.sigma_s = positive_seconds(p[1], text + ": sigma", false);
-  } else if ((p.size() == 3 || p.size() == 4) && p[0] == "learned") {
+    if (p.size() == 3) {
+      m.gaussian_lookahead_s = positive_seconds(p[2], text + ": look-ahead", true);
+    }
+  } else if (p.size() >= 3 && p.size() <= 5 && p[0] == "learned") {
     m.kind = MethodSpec::Kind::kLearned;
     m.label = p[1];
     m.weights = p[2];
-    if (p.size() == 4) {
+    if (p.size() >= 4) {
       m.flow_mode = p[3];
     }
     if (m.flow_mode != "full" && m.flow_mode != "sensor" && m.flow_mode != "zeroflow") {
       throw std::invalid_argument(text + ": flow mode must be full, sensor or zeroflow");
     }
+    if (p.size() == 5) {
+      std::stringstream extras(p[4]);
+      std::string kv;
+      while (std::getline(extras, kv, ',')) {
+        const std::size_t eq = kv.find('=');
+        const std::string key = kv.substr(0, eq),
+                          value = eq == std::string::npos ? "" : kv.substr(eq + 1);
+        if (key == "st") {
+          m.soft_threshold = positive_seconds(value, text + ": soft threshold", true);
+        } else if (key == "warmup") {
+          std::size_t used = 0;
+          try {
+            m.warmup_steps = std::stoi(value, &used);
+          } catch (const std::exception&) {
+            used = 0;
+          }
+          if (used == 0 || used != value.size() || m.warmup_steps < 0 || m.warmup_steps > 1000) {
+            throw std::invalid_argument(text + ": warm-up steps must be an integer in [0, 1000]");
+          }
+        } else {
+          throw std::invalid_argument(text + ": expected st=X or warmup=N, got '" + kv + "'");
+        }
+      }
+    }
   } else {
     throw std::invalid_argument("method '" + text +
-                                "': expected none, eis:TAU:LOOKAHEAD, gaussian:SIGMA or "
-                                "learned:LABEL:FILE[:full|sensor|zeroflow]");
+                                "': expected none, eis:TAU:LOOKAHEAD, gaussian:SIGMA[:LOOKAHEAD] "
+                                "or learned:LABEL:FILE[:full|sensor|zeroflow[:st=X,warmup=N]]");
   }
   return m;
 }
@@ -92,10 +120,19 @@ std::vector<core::Quat> run_method(const MethodSpec& m, const Clip& clip) {
     case MethodSpec::Kind::kGaussian: {
       core::smoothing::GaussianOptions o;
       o.sigma_ns = ns(m.sigma_s);
+      o.max_future_ns = m.gaussian_lookahead_s < 0.0 ? -1 : ns(m.gaussian_lookahead_s);
       return core::smoothing::offline_gaussian_path(fn, clip.times, o).q;
     }
     case MethodSpec::Kind::kLearned: {
-      auto predictor = core::online::LearnedPredictor::load(m.weights, m.flow_mode == "sensor");
+      std::optional<core::OutputOptions> output;
+      if (m.soft_threshold >= 0.0) {
+        output = core::OutputOptions{m.soft_threshold};
+      }
+      auto predictor =
+          core::online::LearnedPredictor::load(m.weights, m.flow_mode == "sensor", output);
+      if (m.warmup_steps >= 0) {
+        predictor->set_warmup_steps(m.warmup_steps);
+      }
       std::vector<float> zeros;
       if (predictor->uses_flow()) {
         zeros.assign(
@@ -130,14 +167,15 @@ std::vector<core::Quat> run_method(const MethodSpec& m, const Clip& clip) {
 Score score_path(const std::vector<core::Quat>& unlimited, const Clip& clip, double zoom) {
   Score s;
   s.zoom = zoom;
-  const double max_rad = core::online::crop_margin_angle(clip.camera, zoom);
+  const core::smoothing::CropLimit crop =
+      core::smoothing::CropLimit::pinhole_window(clip.camera, zoom);
   core::smoothing::PosePath path;
   std::vector<core::Quat> limited;
   long held = 0;
   for (std::size_t k = 0; k < unlimited.size(); ++k) {
     core::Quat v = core::canonical(unlimited[k]);
-    if (max_rad > 0.0) {
-      const core::Quat lim = core::smoothing::limit_deviation(v, clip.real[k], max_rad);
+    if (crop.active()) {
+      const core::Quat lim = crop.limit(v, clip.real[k]);
       if (core::angle_between(lim, v) > 1e-12) {
         ++held;
       }

@@ -11,12 +11,16 @@
 // the scores of one (clip, method, zoom).
 namespace dvs::bench_rm {
 
-// "none" | "eis:TAU_S:LOOKAHEAD_S" | "gaussian:SIGMA_S" |
-// "learned:LABEL:FILE[:full|sensor|zeroflow]"
+// "none" | "eis:TAU_S:LOOKAHEAD_S" | "gaussian:SIGMA_S[:LOOKAHEAD_S]" |
+// "learned:LABEL:FILE[:full|sensor|zeroflow[:st=X,warmup=N]]"
 struct MethodSpec {
   enum class Kind { kNone, kEis, kGaussian, kLearned } kind = Kind::kNone;
   std::string label;  // as written in the tables
   double tau_s = 0.4, lookahead_s = 0.4, sigma_s = 0.5;
+  // Gaussian: < 0 offline (the whole window); >= 0 online with that look-ahead (local linear).
+  double gaussian_lookahead_s = -1.0;
+  double soft_threshold = -1.0;  // learned: < 0 the file's
+  int warmup_steps = -1;         // learned: < 0 the predictor's default
   std::string weights;
   std::string flow_mode =
       "full";  // full: the video's flow; sensor: zero flow code; zeroflow: zero input

@@ -55,7 +55,10 @@ std::unique_ptr<dvs::core::online::VirtualPosePredictor> make_predictor(
       std::optional<dvs::core::OutputOptions> output;
       if (a.soft_threshold)
         output = dvs::core::OutputOptions{*a.soft_threshold};
-      return dvs::core::online::LearnedPredictor::load(weights, a.sensor_only, output);
+      auto learned = dvs::core::online::LearnedPredictor::load(weights, a.sensor_only, output);
+      if (a.warmup_steps)
+        learned->set_warmup_steps(*a.warmup_steps);
+      return learned;
     } catch (const std::exception& e) {
       throw std::runtime_error(std::string("bad weights file: ") + e.what());
     }
@@ -66,9 +69,16 @@ std::unique_ptr<dvs::core::online::VirtualPosePredictor> make_predictor(
     eis.lookahead_ns = static_cast<dvs::core::TimeNs>(std::llround(a.eis_lookahead_ms * 1e6));
     return std::make_unique<dvs::core::online::ExponentialPredictor>(eis);
   }
+  if (name == "gaussian") {
+    dvs::core::smoothing::GaussianOptions g;
+    g.sigma_ns = static_cast<dvs::core::TimeNs>(std::llround(a.gaussian_sigma_ms * 1e6));
+    g.max_future_ns = static_cast<dvs::core::TimeNs>(std::llround(a.gaussian_lookahead_ms * 1e6));
+    return std::make_unique<dvs::core::online::GaussianPredictor>(g);
+  }
   if (name == "none")
     return std::make_unique<dvs::core::online::RealPosePredictor>();
-  throw std::invalid_argument("--predictor: expected learned, exponential or none, got " + name);
+  throw std::invalid_argument("--predictor: expected learned, exponential, gaussian or none, got " +
+                              name);
 }
 
 std::string ms(TimeNs ns) {
@@ -252,7 +262,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, ", horizon lock at %.2f deg (%zu accelerometer samples)",
                    ro.horizon->roll_rad * 180.0 / M_PI, ro.accel.size());
     std::cerr << "\n  predictor " << predictor->name()
-              << (predictor->uses_flow() ? " with flow" : " sensor-only");
+              << (predictor->uses_flow() ? " with flow" : " sensor-only") << ", look-ahead "
+              << predictor->lookahead_ns() / 1'000'000 << " ms";
     if (const auto* learned =
             dynamic_cast<const dvs::core::online::LearnedPredictor*>(predictor.get()))
       std::cerr << ", soft threshold " << learned->model().options().output.soft_threshold;

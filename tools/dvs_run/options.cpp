@@ -58,17 +58,23 @@ STEM.sensors.csv, STEM.csv, STEM.gcsv, a paper-layout folder, a phone capture):
                         only the frames it covers (default: refuse, saying how much is missing)
 
 Stabilizer:
-  --predictor NAME      learned | exponential | none (learned)
+  --predictor NAME      learned | exponential | gaussian | none (learned)
   --weights FILE        weight file (default: $DVS_WEIGHTS, else dvs_default.dvsw in
                         ../share/dvs beside the executable, the executable's folder, the
                         installed share/dvs, or the source weights/ for a build-tree dvs_run)
   --sensor-only         run the model without flow (zero flow code; no DIS)
   --eis-tau-ms MS       time constant of the exponential (EIS) predictor, 10..10000 (400)
   --eis-lookahead-ms MS its look-ahead, 0..1000 (400); bench/real_motion/real_motion_eval.sh
-                        tunes both for a kept FOV (1200 / 400 won on its real-motion train split)
+                        tunes both for a kept FOV (1600 / 400 won on its real-motion train split)
+  --gaussian-sigma-ms MS  the gaussian predictor: an online Gaussian smoother (local linear fit
+                        over the last 3 sigma and the look-ahead), sigma 10..5000 (300, tuned
+                        like the EIS at a 400 ms look-ahead)
+  --gaussian-lookahead-ms MS  its look-ahead, 0..2000 (400); dvs_run holds that much video
   --soft-threshold X    shrink each step's |dq.xyz| by X, in [0, 0.1] (docs/architecture.md
                         4.7); default: the value stored in the weights by dvs_train (0.0006,
                         the reference's, if none)
+  --model-warmup N      run the model N steps of 40 ms on the sensor data before the first
+                        frame, so that its state has settled when the video starts, 0..1000 (25)
   --zoom Z              crop factor of the virtual camera, >= 1 (1.15)
   --fov-deg D           alternatively: the output's horizontal field of view in degrees, above 1
                         and at most the input's
@@ -165,8 +171,11 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
   app.add_option("--weights", a.weights);
   app.add_flag("--sensor-only", a.sensor_only);
   add_number(app, "--soft-threshold", a.soft_threshold, 0, 0.1);
+  add_number(app, "--model-warmup", a.warmup_steps, 0, 1000);
   add_number(app, "--eis-tau-ms", a.eis_tau_ms, 10, 10000);
   add_number(app, "--eis-lookahead-ms", a.eis_lookahead_ms, 0, 1000);
+  add_number(app, "--gaussian-sigma-ms", a.gaussian_sigma_ms, 10, 5000);
+  add_number(app, "--gaussian-lookahead-ms", a.gaussian_lookahead_ms, 0, 2000);
   add_number(app, "--zoom", a.zoom, 1, 4);
   add_number(app, "--fov-deg", a.fov_deg, 1, 179);
   bool no_crop_limit = false;
@@ -248,9 +257,9 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
       }
     }
     if (!a.predictor.empty() && a.predictor != "learned" && a.predictor != "exponential" &&
-        a.predictor != "eis" && a.predictor != "none") {
-      throw UsageError("--predictor: expected learned, exponential or none, got '" + a.predictor +
-                       "'");
+        a.predictor != "eis" && a.predictor != "gaussian" && a.predictor != "none") {
+      throw UsageError("--predictor: expected learned, exponential, gaussian or none, got '" +
+                       a.predictor + "'");
     }
     if (!mesh.empty()) {
       const auto x = mesh.find('x');

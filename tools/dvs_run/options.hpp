@@ -25,7 +25,9 @@ struct Args {
   double zoom = 1.15;
   std::optional<double> fov_deg;
   std::optional<double> soft_threshold;
-  double eis_tau_ms = 400.0, eis_lookahead_ms = 400.0;  // --predictor exponential
+  std::optional<int> warmup_steps;  // --model-warmup; unset: the predictor's default
+  double eis_tau_ms = 400.0, eis_lookahead_ms = 400.0;              // --predictor exponential
+  double gaussian_sigma_ms = 300.0, gaussian_lookahead_ms = 400.0;  // --predictor gaussian
   int mesh_rows = 12, mesh_cols = 12, threads = -1, flow_width = 480;
   long max_frames = -1;
 };

@@ -113,6 +113,9 @@ int run(Args a) {
   config.code = a.code;
   core::training::TrainerOptions to;
   to.model.use_flow = !a.sensor_only;
+  to.model.history.past_real = a.past_real;
+  to.model.history.future_real = a.future_real;
+  config.pose_features = static_cast<int>(core::model::pose_feature_count(to.model.history));
   to.model.output.soft_threshold = a.soft_threshold.value_or(core::kReferenceSoftThreshold);
   std::uint64_t start_update = 0;
   std::optional<engine::io::WeightFile> resumed;
@@ -121,6 +124,14 @@ int run(Args a) {
     adopt_schedule(*resumed, a.resume, a);
     config = engine::nn::NetworkConfig::from_map(resumed->header);
     to.model = core::model::model_options_from_header(resumed->header);
+    const core::HistoryParams& h = to.model.history;
+    const core::HistoryParams defaults;
+    if ((a.past_real != defaults.past_real && a.past_real != h.past_real) ||
+        (a.future_real != defaults.future_real && a.future_real != h.future_real)) {
+      throw std::invalid_argument("--past-real/--future-real: " + a.resume + " was trained with " +
+                                  std::to_string(h.past_real) + "/" +
+                                  std::to_string(h.future_real) + " real poses");
+    }
     if (a.soft_threshold) {
       to.model.output.soft_threshold = *a.soft_threshold;
     }

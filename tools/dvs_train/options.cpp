@@ -38,6 +38,9 @@ Model:
   --sensor-only        no flow input (the stage-2 model: zero flow code)
   --lstm-hidden A,B    LSTM sizes (default 512,512)   --fc-hidden N (default 256)
   --code N             flow code width (default 64)
+  --past-real N        real poses before the frame in the input, 2..100 (10, the reference's)
+  --future-real N      real poses after it, 9..100 (10): the look-ahead is N x 40 ms, and
+                       dvs_run holds that much video (the reference's 400 ms; 25 = 1 s)
 
 Training:
   --stages A,B,C       updates in stages 1, 2, 3 (default 300,150,0), not all 0; stage 3 needs
@@ -146,6 +149,8 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
   app.add_option("--lstm-hidden", lstm_hidden);
   add_number(app, "--fc-hidden", a.fc_hidden, 1, 8192);
   add_number(app, "--code", a.code, 1, 8192);
+  add_number(app, "--past-real", a.past_real, 2, 100);
+  add_number(app, "--future-real", a.future_real, 9, 100);
   app.add_option("--stages", stages);
   add_number(app, "--batch", a.batch, 1, 4096);
   add_number(app, "--clip", a.clip, 2, 100000);

@@ -27,6 +27,8 @@ struct Args {
   bool sensor_only = false;
   std::vector<int> lstm_hidden{512, 512};
   int fc_hidden = 256, code = 64;
+  // Real poses in the network's input: past_real·Δ of history, future_real·Δ of look-ahead.
+  int past_real = core::HistoryParams{}.past_real, future_real = core::HistoryParams{}.future_real;
   std::vector<int> stages{300, 150, 0};
   int batch = 16, clip = 50, threads = 2, stride = 5;
   double lr = 1e-4, wd = 1e-4, perturb = 6.0, clip_grad = 0.0, centring = 0.0, centring_sigma = 2.5,

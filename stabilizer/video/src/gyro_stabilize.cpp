@@ -8,6 +8,7 @@
 
 #include "dvs/core/mesh/warp_mesh.hpp"
 #include "dvs/core/motion/orientation_track.hpp"
+#include "dvs/core/smoothing/crop_limit.hpp"
 #include "dvs/video/mesh_render.hpp"
 
 namespace dvs::video {
@@ -35,14 +36,6 @@ const char* to_string(GyroBaseline method) {
   return "?";
 }
 
-double crop_margin_angle(const core::Intrinsics& k, double zoom) {
-  if (zoom <= 1.0) {
-    return 0.0;
-  }
-  const double margin = (1.0 - 1.0 / zoom) * 0.5 * std::min(k.width, k.height);
-  return std::atan(margin / std::max(k.fx, k.fy));
-}
-
 namespace {
 void check_log(const core::SensorLog& log) {
   if (log.gyro.size() < 2) {
@@ -66,15 +59,26 @@ core::smoothing::PosePath baseline_virtual_path(const core::SensorLog& log,
   for (const auto& f : log.frames) {
     times.push_back(f.centre_ns());
   }
-  const double limit =
-      options.limit_to_crop ? crop_margin_angle(*log.intrinsics, options.zoom) : 0.0;
+  // The limit is applied to each method's output; it never feeds back into a smoother's state
+  // (as in dvs_run's online stabilizer).
+  const core::smoothing::CropLimit crop =
+      options.limit_to_crop
+          ? core::smoothing::CropLimit::pinhole_window(*log.intrinsics, options.zoom)
+          : core::smoothing::CropLimit();
+  const auto limited = [&](const core::smoothing::PosePath& unlimited) {
+    core::smoothing::PosePath p;
+    for (std::size_t i = 0; i < times.size(); ++i) {
+      p.push_back(times[i], crop.limit(unlimited.q[i], real(times[i])));
+    }
+    return p;
+  };
   if (options.given_path) {
     if (options.given_path->empty()) {
       throw std::invalid_argument("the given virtual path is empty");
     }
     core::smoothing::PosePath p;
     for (const auto t : times) {
-      p.push_back(t, core::smoothing::limit_deviation(options.given_path->at(t), real(t), limit));
+      p.push_back(t, crop.limit(options.given_path->at(t), real(t)));
     }
     return p;
   }
@@ -87,13 +91,13 @@ core::smoothing::PosePath baseline_virtual_path(const core::SensorLog& log,
     }
     case GyroBaseline::kExponential: {
       auto o = options.exponential;
-      o.max_deviation_rad = limit;
-      return core::smoothing::causal_exponential_path(real, times, o);
+      o.max_deviation_rad = 0.0;
+      return limited(core::smoothing::causal_exponential_path(real, times, o));
     }
     case GyroBaseline::kGaussian: {
       auto o = options.gaussian;
-      o.max_deviation_rad = limit;
-      return core::smoothing::offline_gaussian_path(real, times, o);
+      o.max_deviation_rad = 0.0;
+      return limited(core::smoothing::offline_gaussian_path(real, times, o));
     }
   }
   throw std::logic_error("unhandled baseline");

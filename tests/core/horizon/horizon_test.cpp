@@ -9,6 +9,7 @@
 #include "dvs/core/horizon/horizon_lock.hpp"
 #include "dvs/core/motion/orientation_track.hpp"
 #include "dvs/core/online/online_stabilizer.hpp"
+#include "dvs/core/smoothing/path_quality.hpp"
 #include "dvs/core/smoothing/pose_path.hpp"
 
 namespace dvs::core::horizon {
@@ -172,34 +173,35 @@ LockRun run_locked(double tilt_deg, double zoom, std::optional<HorizonLockOption
 
 TEST(Horizon, LockKeepsAWalkingCameraLevelWithinHalfADegreeInsideTheCrop) {
   const double zoom = 1.3;
-  const double margin = online::crop_margin_angle(options(zoom).intrinsics, zoom);
+  const Intrinsics camera = options(zoom).intrinsics;
   const LockRun off = run_locked(3.0, zoom, std::nullopt);
   const LockRun on = run_locked(3.0, zoom, HorizonLockOptions{});
   ASSERT_EQ(off.frames.size(), on.frames.size());
-  double worst_off = 0.0, worst_on = 0.0, worst_dev = 0.0;
+  double worst_off = 0.0, worst_on = 0.0, worst_crop = 1.0;
   for (std::size_t k = 0; k < on.frames.size(); ++k) {
     if (on.frames[k].timing.centre_ns() < 8'000 * kMs)
       continue;  // the estimate settles
     worst_off = std::max(worst_off, std::abs(camera_roll(off.frames[k].virtual_pose, off.up(k))));
     worst_on = std::max(worst_on, std::abs(camera_roll(on.frames[k].virtual_pose, on.up(k))));
-    worst_dev =
-        std::max(worst_dev, angle_between(on.frames[k].virtual_pose, on.frames[k].real_pose));
+    worst_crop = std::max(
+        worst_crop,
+        smoothing::frame_crop_needed(on.frames[k].real_pose, on.frames[k].virtual_pose, camera));
     ASSERT_TRUE(on.frames[k].horizon_strength);
     EXPECT_GT(*on.frames[k].horizon_strength, 0.8);
   }
   EXPECT_GT(worst_off / kDeg, 2.0);  // the EIS alone follows the crooked hold
   EXPECT_LT(worst_on / kDeg, 0.5);
-  EXPECT_LE(worst_dev, margin + 1e-9);  // and the crop still holds
+  EXPECT_LE(worst_crop, zoom + 2e-5);  // and the crop window stays inside the frame
 }
 
 TEST(Horizon, LockYieldsSmoothlyWhenTheRollNeededExceedsTheMargin) {
   // A 12-degree crooked hold and a small crop: the lock cannot level it.
   const double zoom = 1.15;
-  const double margin = online::crop_margin_angle(options(zoom).intrinsics, zoom);
+  const Intrinsics camera = options(zoom).intrinsics;
   HorizonLockOptions lock;
   const LockRun on = run_locked(12.0, zoom, lock, 12.0);
   const LockRun off = run_locked(12.0, zoom, std::nullopt, 12.0);
-  double min_strength = 1.0, worst_step = 0.0, worst_dev = 0.0, max_jump_on = 0.0,
+  double min_strength = 1.0, worst_step = 0.0, worst_crop = 1.0, max_jump_on = 0.0,
          max_jump_off = 0.0;
   for (std::size_t k = 1; k < on.frames.size(); ++k) {
     if (on.frames[k].timing.centre_ns() < 3'000 * kMs)
@@ -207,15 +209,16 @@ TEST(Horizon, LockYieldsSmoothlyWhenTheRollNeededExceedsTheMargin) {
     const double s1 = *on.frames[k].horizon_strength, s0 = *on.frames[k - 1].horizon_strength;
     min_strength = std::min(min_strength, s1);
     worst_step = std::max(worst_step, std::abs(s1 - s0));
-    worst_dev =
-        std::max(worst_dev, angle_between(on.frames[k].virtual_pose, on.frames[k].real_pose));
+    worst_crop = std::max(
+        worst_crop,
+        smoothing::frame_crop_needed(on.frames[k].real_pose, on.frames[k].virtual_pose, camera));
     max_jump_on = std::max(max_jump_on,
                            angle_between(on.frames[k].virtual_pose, on.frames[k - 1].virtual_pose));
     max_jump_off = std::max(
         max_jump_off, angle_between(off.frames[k].virtual_pose, off.frames[k - 1].virtual_pose));
   }
-  EXPECT_LT(min_strength, 0.9);         // it yielded
-  EXPECT_LE(worst_dev, margin + 1e-9);  // the crop won
+  EXPECT_LT(min_strength, 0.9);        // it yielded
+  EXPECT_LE(worst_crop, zoom + 2e-5);  // the crop won: its window stays inside the frame
   // Smoothly: the strength moves by at most rate x frame interval (plus what the crop forces
   // when the look-ahead did not see it coming, which this motion does not need).
   EXPECT_LE(worst_step, lock.strength_rate_per_s * 0.0334 + 0.02);

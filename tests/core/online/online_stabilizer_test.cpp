@@ -10,6 +10,7 @@
 
 #include "dvs/core/motion/orientation_track.hpp"
 #include "dvs/core/smoothing/baselines.hpp"
+#include "dvs/core/smoothing/path_quality.hpp"
 
 namespace dvs::core::online {
 namespace {
@@ -98,7 +99,7 @@ TEST(OnlineStabilizer, MatchesTheOfflinePipelineWithBoundedQueues) {
     centres.push_back(f.centre_ns());
   const auto offline = smoothing::causal_exponential_path(real, centres);
   const OnlineOptions o = small_options(RotationPipeline::kFloat);
-  const double limit = crop_margin_angle(o.intrinsics, o.mesh.zoom);
+  const smoothing::CropLimit limit = crop_limit(o);
   RollingShutterWarp warp(o.intrinsics, o.mesh);
   std::vector<RowPose> rows(static_cast<std::size_t>(o.mesh.rows));
   std::vector<MeshPoint> mesh(warp.vertex_count());
@@ -106,7 +107,7 @@ TEST(OnlineStabilizer, MatchesTheOfflinePipelineWithBoundedQueues) {
   for (std::size_t k = 0; k < out.size(); ++k) {
     ASSERT_EQ(out[k].index, static_cast<std::int64_t>(k));
     EXPECT_LT(angle_between(out[k].real_pose, track.at(centres[k]).q), 1e-9);
-    const Quat v = smoothing::limit_deviation(offline.q[k], track.at(centres[k]).q, limit);
+    const Quat v = limit.limit(offline.q[k], track.at(centres[k]).q);
     EXPECT_LT(angle_between(out[k].virtual_pose, v), 1e-9) << k;
     max_dev = std::max(max_dev, angle_between(out[k].virtual_pose, out[k].real_pose));
     sample_row_poses(track, std::span<const OisSample>{}, frames[k], rows);
@@ -119,8 +120,39 @@ TEST(OnlineStabilizer, MatchesTheOfflinePipelineWithBoundedQueues) {
     EXPECT_EQ(out[k].missing_lookups, 0);
     EXPECT_TRUE(out[k].look_ahead_complete);
   }
-  EXPECT_LE(max_dev, limit + 1e-9);
   EXPECT_GT(max_dev, 0.01);  // the smoothing did move the camera
+}
+
+// The online Gaussian predictor through the stabilizer: each frame waits for its 1 s look-ahead
+// (and no longer), and gets the smoother's pose on the whole track, limited to the crop.
+TEST(OnlineStabilizer, GaussianPredictorWaitsForItsLookAheadAndMatchesTheSmoother) {
+  const auto gyro = shaky_gyro(12.0, 200.0);
+  const auto frames = frames_between(1'500 * kMs, 10'500 * kMs, 33'333'333, 20 * kMs);
+  smoothing::GaussianOptions g;
+  g.sigma_ns = 300 * kMs;
+  g.max_future_ns = 1'000 * kMs;
+  OnlineStabilizer s(small_options(RotationPipeline::kFloat),
+                     std::make_unique<GaussianPredictor>(g));
+  EXPECT_EQ(s.predictor().lookahead_ns(), 1'000 * kMs);
+  std::size_t max_pending = 0;
+  const auto out = run(s, gyro, frames, &max_pending);
+  ASSERT_EQ(out.size(), frames.size());
+  EXPECT_GE(max_pending, 30u);  // 1 s of frames at 30 fps
+  EXPECT_LE(max_pending, 34u);
+  const auto track = OrientationTrack::from_gyro(gyro);
+  const smoothing::OrientationFn real = [&](TimeNs t) { return track.at(t).q; };
+  const OnlineOptions o = small_options(RotationPipeline::kFloat);
+  const smoothing::CropLimit limit = crop_limit(o);
+  double moved = 0.0;
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    const TimeNs c = frames[k].centre_ns();
+    const Quat v = limit.limit(smoothing::gaussian_smoothed(real, c, g), track.at(c).q);
+    EXPECT_LT(angle_between(out[k].virtual_pose, v), 1e-9) << k;
+    moved = std::max(moved, angle_between(out[k].virtual_pose, out[k].real_pose));
+  }
+  EXPECT_GT(moved, 0.01);
+  g.max_future_ns = -1;  // offline: not a predictor
+  EXPECT_THROW(GaussianPredictor{g}, std::invalid_argument);
 }
 
 TEST(OnlineStabilizer, FixedPipelineMatchesFloatWithinAHundredthOfAPixel) {
@@ -233,10 +265,10 @@ TEST(OnlineStabilizer, LearnedPredictorRunsSensorOnlyAndWithFlow) {
       while (auto r = s.pop()) {
         EXPECT_EQ(r->index, static_cast<std::int64_t>(out++));
         EXPECT_NEAR(norm(r->virtual_pose), 1.0, 1e-9);
-        // Within the crop limit of the real pose, whatever the untrained network says.
-        EXPECT_LE(
-            angle_between(r->virtual_pose, r->real_pose),
-            crop_margin_angle(small_options(RotationPipeline::kFloat).intrinsics, 1.1) + 1e-9);
+        // The crop window inside the frame, whatever the untrained network says.
+        EXPECT_LE(smoothing::frame_crop_needed(r->real_pose, r->virtual_pose,
+                                               small_options(RotationPipeline::kFloat).intrinsics),
+                  1.1 + 2e-5);
       }
     }
     s.finish();

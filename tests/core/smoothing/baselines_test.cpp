@@ -46,6 +46,33 @@ TEST(GaussianSmoothing, KeepsAPanAndAttenuatesShakeAsItsTransferFunction) {
   EXPECT_NEAR(rv.y(), 0.3 * seconds(t), 2e-4);
 }
 
+// With a look-ahead, the window is one-sided: the smoother must not see past it, must follow a
+// constant-rate pan without the lag a one-sided mean would have, and must be the offline
+// smoother exactly once the look-ahead covers the window.
+TEST(GaussianSmoothing, LookAheadLimitsTheWindowAndFollowsAPanWithoutLag) {
+  GaussianOptions opt;
+  opt.sigma_ns = 300 * kMs;
+  opt.max_future_ns = 200 * kMs;
+  const TimeNs t = 2000 * kMs;
+  const auto pan = pan_with_shake(0.4, 0.0, 1.0);
+  const auto pan_then_jump = [&](TimeNs s) {
+    return s > t + opt.max_future_ns ? rotation_exp({0.3, 0.0, 0.0}) * pan(s) : pan(s);
+  };
+  const Quat a = gaussian_smoothed(pan, t, opt);
+  EXPECT_LT(angle_between(a, gaussian_smoothed(pan_then_jump, t, opt)), 1e-15);
+  EXPECT_LT(angle_between(a, pan(t)), 1e-9);  // a one-sided mean would lag by ~0.08 rad
+  opt.max_future_ns = 0;                      // purely causal
+  EXPECT_LT(angle_between(gaussian_smoothed(pan, t, opt), pan(t)), 1e-9);
+  // The jump after t + 200 ms is seen by the offline smoother (the test can tell them apart).
+  GaussianOptions offline = opt;
+  offline.max_future_ns = -1;
+  EXPECT_GT(angle_between(gaussian_smoothed(pan_then_jump, t, offline), a), 1e-3);
+  opt.max_future_ns = 900 * kMs;  // = 3 sigma: the whole window
+  const auto shaky = pan_with_shake(0.3, 0.02, 2.0);
+  EXPECT_LT(angle_between(gaussian_smoothed(shaky, t, opt), gaussian_smoothed(shaky, t, offline)),
+            1e-15);
+}
+
 TEST(ExponentialSmoothing, LookAheadEqualToTimeConstantTracksAPan) {
   ExponentialOptions opt;
   opt.time_constant_ns = 300 * kMs;

@@ -13,18 +13,19 @@ double wrap_angle(double a) {
   return std::remainder(a, 2.0 * M_PI);
 }
 
-// The largest s in [0, 1] with roll_by(v, s·delta) within max_dev of `real`.
-double fitting_strength(const Quat& v, double delta, const Quat& real, double max_dev) {
-  if (angle_between(roll_by(v, delta), real) <= max_dev) {
+// The largest s in [0, 1] with roll_by(v, s·delta) inside `fraction` of the crop's room at `real`.
+double fitting_strength(const Quat& v, double delta, const Quat& real,
+                        const smoothing::CropLimit& crop, double fraction) {
+  if (crop.fits(roll_by(v, delta), real, fraction)) {
     return 1.0;
   }
-  if (angle_between(v, real) > max_dev) {
+  if (!crop.fits(v, real, fraction)) {
     return 0.0;
   }
   double lo = 0.0, hi = 1.0;
   for (int it = 0; it < 40; ++it) {
     const double mid = 0.5 * (lo + hi);
-    (angle_between(roll_by(v, mid * delta), real) <= max_dev ? lo : hi) = mid;
+    (crop.fits(roll_by(v, mid * delta), real, fraction) ? lo : hi) = mid;
   }
   return lo;
 }
@@ -51,7 +52,8 @@ HorizonLock::HorizonLock(const HorizonLockOptions& options) : options_(options) 
 
 HorizonLockResult HorizonLock::apply(const Quat& v, TimeNs t, const Quat& real_now,
                                      std::span<const Quat> real_future,
-                                     std::span<const double> future_dt_s, double max_dev,
+                                     std::span<const double> future_dt_s,
+                                     const smoothing::CropLimit& crop,
                                      const GravityEstimator& gravity) {
   if (real_future.size() != future_dt_s.size()) {
     throw std::invalid_argument("horizon lock: future poses and their times differ in number");
@@ -72,11 +74,11 @@ HorizonLockResult HorizonLock::apply(const Quat& v, TimeNs t, const Quat& real_n
   r.needed_rad = wrap_angle(options_.roll_rad - roll) * fade;
 
   double strength = 1.0;
-  if (max_dev > 0.0) {
-    max_dev *= options_.margin_fraction;
-    strength = fitting_strength(v, r.needed_rad, real_now, max_dev);
+  if (crop.active()) {
+    const double f = options_.margin_fraction;
+    strength = fitting_strength(v, r.needed_rad, real_now, crop, f);
     for (std::size_t j = 0; j < real_future.size(); ++j) {
-      const double later = fitting_strength(v, r.needed_rad, real_future[j], max_dev);
+      const double later = fitting_strength(v, r.needed_rad, real_future[j], crop, f);
       strength = std::min(strength, later + options_.strength_rate_per_s * future_dt_s[j]);
     }
   }

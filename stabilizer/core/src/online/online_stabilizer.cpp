@@ -7,9 +7,11 @@
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "dvs/core/geometry/fixed_convert.hpp"
 #include "dvs/core/smoothing/baselines.hpp"
+#include "dvs/core/smoothing/crop_limit.hpp"
 
 namespace dvs::core::online {
 
@@ -34,11 +36,7 @@ RollingShutterWarp make_warp(const OnlineOptions& o) {
 }  // namespace
 
 double crop_margin_angle(const Intrinsics& k, double zoom) {
-  if (zoom <= 1.0) {
-    return 0.0;
-  }
-  const double margin = (1.0 - 1.0 / zoom) * 0.5 * std::min(k.width, k.height);
-  return std::atan(margin / std::max(k.fx, k.fy));
+  return smoothing::pinhole_crop_margin(k, zoom);
 }
 
 double crop_margin_angle(const LensModel& input, const LensModel& output) {
@@ -59,6 +57,16 @@ double crop_margin_angle(const LensModel& input, const LensModel& output) {
     margin = std::min(margin, off_axis(in.ray) - off_axis(out.ray));
   }
   return std::max(0.0, margin);
+}
+
+smoothing::CropLimit crop_limit(const OnlineOptions& o) {
+  if (o.max_deviation_rad >= 0.0) {
+    return smoothing::CropLimit::cone(o.max_deviation_rad);
+  }
+  if (!o.lens || o.lens->is_pinhole()) {
+    return smoothing::CropLimit::pinhole_window(o.intrinsics, o.mesh.zoom);
+  }
+  return smoothing::CropLimit::cone(crop_margin_angle(o));
 }
 
 double crop_margin_angle(const OnlineOptions& o) {
@@ -199,8 +207,7 @@ OnlineStabilizer::OnlineStabilizer(const OnlineOptions& options,
       fixed_lens_ = fx::to_fixed(*options_.lens, options_.lens_output);
     }
   }
-  max_deviation_rad_ =
-      options_.max_deviation_rad < 0.0 ? crop_margin_angle(options_) : options_.max_deviation_rad;
+  crop_limit_ = crop_limit(options_);
   if (options_.horizon) {
     gravity_ = std::make_unique<horizon::GravityEstimator>(options_.horizon->gravity);
     horizon_ = std::make_unique<horizon::HorizonLock>(*options_.horizon);
@@ -409,16 +416,14 @@ FrameOutput OnlineStabilizer::process(PendingFrame& f) {
       future_dt.push_back(static_cast<double>(dt) * 1e-9);
     }
     const horizon::HorizonLockResult h =
-        horizon_->apply(v, centre, r.q, future, future_dt, max_deviation_rad_, *gravity_);
+        horizon_->apply(v, centre, r.q, future, future_dt, crop_limit_, *gravity_);
     v = h.virtual_pose;
     if (h.gravity_known) {
       out.horizon_strength = h.strength;
       out.horizon_roll_rad = h.roll_rad;
     }
   }
-  if (max_deviation_rad_ > 0.0) {
-    v = smoothing::limit_deviation(v, r.q, max_deviation_rad_);
-  }
+  v = crop_limit_.limit(v, r.q);
   out.virtual_pose = v;
   out.inverse_mesh.resize(warp_.vertex_count());
   if (fixed_) {

@@ -1,5 +1,8 @@
 #include "dvs/core/online/virtual_pose_predictor.hpp"
 
+#include <stdexcept>
+#include <string>
+
 #include <algorithm>
 #include <utility>
 
@@ -23,7 +26,26 @@ std::unique_ptr<LearnedPredictor> LearnedPredictor::load(
       model::OnlineModel(engine::io::network_from_weights(file, path), options));
 }
 
+void LearnedPredictor::set_warmup_steps(int steps) {
+  if (steps < 0 || steps > 1000) {
+    throw std::invalid_argument("LearnedPredictor: warm-up steps must be in [0, 1000], got " +
+                                std::to_string(steps));
+  }
+  if (started_) {
+    throw std::logic_error("LearnedPredictor: warm-up set after the first frame");
+  }
+  warmup_steps_ = steps;
+}
+
 Quat LearnedPredictor::predict(const PoseSource& real, TimeNs t, std::span<const float> flow) {
+  if (!started_) {
+    started_ = true;
+    const TimeNs step = model_.options().history.step_ns;
+    warmup_flow_.assign(flow.size(), 0.0f);
+    for (int k = warmup_steps_; k >= 1; --k) {
+      model_.step(real, t - k * step, warmup_flow_);
+    }
+  }
   return model_.step(real, t, flow).virtual_pose;
 }
 
@@ -34,8 +56,9 @@ TimeNs LearnedPredictor::lookahead_ns() const {
 
 TimeNs LearnedPredictor::history_ns() const {
   const HistoryParams& h = model_.options().history;
-  // Real poses back to T - past_real·Δ; the anchor and the virtual fallback reach T - 2Δ.
-  return (std::max(h.past_real, h.past_virtual) + 1) * h.step_ns;
+  // Real poses back to T - past_real·Δ; the anchor and the virtual fallback reach T - 2Δ; the
+  // first frame's warm-up starts warmup_steps·Δ earlier still.
+  return (std::max(h.past_real, h.past_virtual) + 1 + warmup_steps_) * h.step_ns;
 }
 
 int LearnedPredictor::flow_width() const {
@@ -50,6 +73,22 @@ ExponentialPredictor::ExponentialPredictor(const smoothing::ExponentialOptions& 
 
 Quat ExponentialPredictor::predict(const PoseSource& real, TimeNs t, std::span<const float>) {
   return smoother_.next([&real](TimeNs s) { return real.at(s).q; }, t);
+}
+
+GaussianPredictor::GaussianPredictor(const smoothing::GaussianOptions& options)
+    : options_(options) {
+  if (options_.max_future_ns < 0) {
+    throw std::invalid_argument("GaussianPredictor: an online smoother needs a look-ahead >= 0");
+  }
+}
+
+TimeNs GaussianPredictor::history_ns() const {
+  return static_cast<TimeNs>(options_.window_sigmas * static_cast<double>(options_.sigma_ns)) +
+         options_.step_ns;
+}
+
+Quat GaussianPredictor::predict(const PoseSource& real, TimeNs t, std::span<const float>) {
+  return smoothing::gaussian_smoothed([&real](TimeNs s) { return real.at(s).q; }, t, options_);
 }
 
 Quat RealPosePredictor::predict(const PoseSource& real, TimeNs t, std::span<const float>) {

@@ -1,5 +1,6 @@
 #include "dvs/core/smoothing/baselines.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -67,15 +68,28 @@ Quat gaussian_smoothed(const OrientationFn& real, TimeNs frame_time_ns,
   const double sigma = static_cast<double>(options.sigma_ns);
   const auto half =
       static_cast<long>(options.window_sigmas * sigma / static_cast<double>(options.step_ns));
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  double weight = 0.0;
-  for (long j = -half; j <= half; ++j) {
+  const long last =
+      options.max_future_ns < 0
+          ? half
+          : std::min(half, static_cast<long>(options.max_future_ns / options.step_ns));
+  // Weighted sums of 1, dt, dt^2 and of x, dt·x (dt in steps) for the local linear fit.
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0;
+  Eigen::Vector3d x0 = Eigen::Vector3d::Zero(), x1 = Eigen::Vector3d::Zero();
+  for (long j = -half; j <= last; ++j) {
     const double dt = static_cast<double>(j * options.step_ns);
     const double w = std::exp(-0.5 * dt * dt / (sigma * sigma));
-    sum += w * left_delta(centre, real(frame_time_ns + j * options.step_ns));
-    weight += w;
+    const Eigen::Vector3d x = left_delta(centre, real(frame_time_ns + j * options.step_ns));
+    const double d = static_cast<double>(j);
+    s0 += w;
+    s1 += w * d;
+    s2 += w * d * d;
+    x0 += w * x;
+    x1 += w * d * x;
   }
-  const Quat v = normalized(rotation_exp(sum / weight) * centre);
+  const Eigen::Vector3d mean = last == half
+                                   ? Eigen::Vector3d(x0 / s0)
+                                   : Eigen::Vector3d((s2 * x0 - s1 * x1) / (s0 * s2 - s1 * s1));
+  const Quat v = normalized(rotation_exp(mean) * centre);
   return limit_deviation(v, centre, options.max_deviation_rad);
 }
 

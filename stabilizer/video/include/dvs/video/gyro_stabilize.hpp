@@ -52,10 +52,6 @@ struct GyroStabilizeResult {
   double seconds = 0.0;         // smoothing + rendering + encoding, decoding included
 };
 
-// The angle the crop margin allows: the smaller half-margin of the frame, seen from the focal
-// length.
-double crop_margin_angle(const core::Intrinsics& k, double zoom);
-
 // Virtual path (one pose per frame centre) of a baseline over a sensor log.
 core::smoothing::PosePath baseline_virtual_path(const core::SensorLog& log,
                                                 const GyroStabilizeOptions& options);

@@ -4,6 +4,7 @@
 
 #include "dvs/core/horizon/gravity_estimator.hpp"
 #include "dvs/core/motion/pose_lookup.hpp"
+#include "dvs/core/smoothing/crop_limit.hpp"
 
 namespace dvs::core::horizon {
 
@@ -35,21 +36,21 @@ struct HorizonLockResult {
 
 // Horizon lock as a post-step on the virtual orientation V (any predictor's): V is turned about
 // its optical axis by strength · (target − roll(V)). The strength is the largest value in [0, 1]
-// that keeps V within margin_fraction · `max_deviation_rad` of the real orientation (the crop
-// limit: the same angle test the stabilizer applies afterwards), at the frame centre and at the
-// future real poses of the look-ahead; a future pose that needs a weaker lock lowers the strength
-// now by `strength_rate_per_s` per second of distance, so the lock yields smoothly before the
-// margin runs out. When even that is too late (the look-ahead did not see it coming), the crop wins
-// at once. Stateful: call once per frame, in order.
+// that keeps V's turn from the real orientation inside margin_fraction of the crop's room in its
+// direction (the crop limit: the same test the stabilizer applies afterwards), at the frame centre
+// and at the future real poses of the look-ahead; a future pose that needs a weaker lock lowers
+// the strength now by `strength_rate_per_s` per second of distance, so the lock yields smoothly
+// before the margin runs out. When even that is too late (the look-ahead did not see it coming),
+// the crop wins at once. Stateful: call once per frame, in order.
 class HorizonLock {
  public:
   explicit HorizonLock(const HorizonLockOptions& options = {});
 
   // `real_now` = q_r at the frame centre `t`; `real_future` = q_r at the look-ahead times
-  // `future_dt_s` seconds after it (same length). max_deviation_rad <= 0: no crop limit.
+  // `future_dt_s` seconds after it (same length). An inactive crop limit: none.
   HorizonLockResult apply(const Quat& virtual_pose, TimeNs t, const Quat& real_now,
                           std::span<const Quat> real_future, std::span<const double> future_dt_s,
-                          double max_deviation_rad, const GravityEstimator& gravity);
+                          const smoothing::CropLimit& crop, const GravityEstimator& gravity);
   const HorizonLockOptions& options() const { return options_; }
 
  private:

@@ -17,6 +17,7 @@
 #include "dvs/core/motion/pose_queue.hpp"
 #include "dvs/core/motion/timed_ring.hpp"
 #include "dvs/core/online/virtual_pose_predictor.hpp"
+#include "dvs/core/smoothing/crop_limit.hpp"
 
 namespace dvs::core::online {
 
@@ -39,8 +40,8 @@ struct OnlineOptions {
   // push_accel; without accelerometer samples it does nothing).
   std::optional<horizon::HorizonLockOptions> horizon;
   // Keep the virtual camera within this angle of the real one at the frame centre, so that the
-  // crop stays inside the frame. < 0: the angle the zoom's margin allows (crop_margin_angle(
-  // options), through the lens when one is set); 0: no limit.
+  // crop stays inside the frame. < 0: the crop limit of the zoom (crop_limit(options): exact and
+  // axis-aware for a pinhole, an angle through the lens when one is set); 0: no limit.
   double max_deviation_rad = -1.0;
   // Bounded queues (sizes are fixed here; nothing grows with the video's length).
   std::size_t gyro_capacity = 8192;  // samples: ~8 s at 1 kHz, far above the ~1 s window needed
@@ -156,7 +157,7 @@ class OnlineStabilizer {
   std::deque<PendingFrame> pending_;
   std::int64_t next_index_ = 0;
   bool finished_ = false;
-  double max_deviation_rad_ = 0.0;
+  smoothing::CropLimit crop_limit_;
   std::vector<float> zero_flow_;
   // Horizon lock.
   std::unique_ptr<horizon::GravityEstimator> gravity_;
@@ -165,8 +166,13 @@ class OnlineStabilizer {
   std::optional<TimeNs> accel_until_;
 };
 
-// The angle the crop (K_v = zoom·f) leaves between the virtual and the real camera before the
-// crop window leaves the frame: atan(half the smaller margin / f).
+// The angle the crop (K_v = zoom·f) leaves between the virtual and the real camera of a pinhole:
+// the largest turn, about any axis, that keeps the whole crop window inside the frame (the
+// frame's centre pose; the rolling shutter's spread of row poses is not counted). It replaced
+// atan(half the smaller margin / f), which measures at the centre and ignores the corners that a
+// little roll with the pitch swings out: it allowed 26 % more at a phone's field of view (2.67
+// against 2.12 degrees, W/f 1.27, 16:9, zoom 1.15) and 71 % more at 93 degrees (4.48 against
+// 2.62), so the crop left the frame at the limit.
 double crop_margin_angle(const Intrinsics& k, double zoom);
 
 // The same through a lens: for each edge's midpoint (through the principal point's row and
@@ -177,10 +183,12 @@ double crop_margin_angle(const Intrinsics& k, double zoom);
 double crop_margin_angle(const LensModel& input, const LensModel& output);
 
 // The margin the stabilizer uses for these options: the lens formula for a distorting lens, the
-// pinhole one otherwise. (The pinhole formula measures the margin at the centre, so at the
-// frame's edge it allows more than the exact edge angle: 3.40 against 4.48 degrees for a
-// 1280x720 f 600 frame at zoom 1.15 (tests/core/lens/lens_crop_margin_test.cpp). It is kept so
-// that pinhole runs do not change.)
+// pinhole one otherwise (the least room over all axes).
 double crop_margin_angle(const OnlineOptions& options);
+
+// The crop limit the stabilizer applies for these options: max_deviation_rad's cone when it is
+// given (>= 0), the lens's margin as a cone for a distorting lens, else the pinhole window itself
+// (each axis its own room).
+smoothing::CropLimit crop_limit(const OnlineOptions& options);
 
 }  // namespace dvs::core::online

@@ -52,8 +52,21 @@ class LearnedPredictor final : public VirtualPosePredictor {
   std::string name() const override { return "learned"; }
   const model::OnlineModel& model() const { return model_; }
 
+  // Before its first frame at T, the model is run at T − kΔ for k = steps … 1 on the real poses
+  // (zero flow; the log's data, clamped where it starts later), its outputs fed back as usual, so
+  // that the LSTM state and the virtual poses have settled when the video starts. 0: none.
+  // Without it, a model started from a zero state jerks for its first ~0.5 s: on the bundled
+  // phone sample the path's high-frequency residual over frames 0-15 was 0.123 deg against 0.028
+  // with 25 steps (and 0.036 for the EIS); later frames are unchanged.
+  static constexpr int kDefaultWarmupSteps = 25;  // 1 s at Δ = 40 ms
+  void set_warmup_steps(int steps);
+  int warmup_steps() const { return warmup_steps_; }
+
  private:
   model::OnlineModel model_;
+  int warmup_steps_ = kDefaultWarmupSteps;
+  bool started_ = false;
+  std::vector<float> warmup_flow_;
 };
 
 // Classic EIS: the causal exponential smoother with look-ahead (core smoothing area).
@@ -68,6 +81,21 @@ class ExponentialPredictor final : public VirtualPosePredictor {
  private:
   smoothing::ExponentialOptions options_;
   smoothing::CausalExponentialSmoother smoother_;
+};
+
+// Online Gaussian smoothing with a look-ahead (smoothing::gaussian_smoothed with max_future_ns):
+// the Gaussian-weighted local linear fit of the real path over [t − 3σ, t + look-ahead]. The
+// simple smoother to beat at the same latency (bench/real_motion tunes it beside the EIS).
+class GaussianPredictor final : public VirtualPosePredictor {
+ public:
+  explicit GaussianPredictor(const smoothing::GaussianOptions& options);  // max_future_ns >= 0
+  Quat predict(const PoseSource& real, TimeNs t, std::span<const float> flow) override;
+  TimeNs lookahead_ns() const override { return options_.max_future_ns; }
+  TimeNs history_ns() const override;
+  std::string name() const override { return "gaussian"; }
+
+ private:
+  smoothing::GaussianOptions options_;
 };
 
 // No smoothing: the virtual camera is the real one at the frame centre (only the rolling shutter

@@ -48,11 +48,17 @@ struct GaussianOptions {
   TimeNs step_ns = 5'000'000;  // sampling of the real path inside the window
   double window_sigmas = 3.0;  // the window spans +-window_sigmas * sigma
   double max_deviation_rad = 0.0;
+  // < 0: the whole window (offline). >= 0: the window ends this far after the frame time, which
+  // makes the smoother online with that look-ahead (the latency dvs_run's predictors have).
+  TimeNs max_future_ns = -1;
 };
 
-// Offline (non-causal) Gaussian smoothing: the weighted mean, in the tangent space at the frame's
-// own real pose, of the real path over a +-3 sigma window around the frame time. An upper
-// reference for what smoothing alone can reach.
+// Gaussian smoothing: the weighted mean, in the tangent space at the frame's own real pose, of
+// the real path over a +-3 sigma window around the frame time. With the whole window it is the
+// offline (non-causal) upper reference for what smoothing alone can reach. With a look-ahead
+// shorter than 3 sigma the window is one-sided, and its mean would lag a pan by the window's mean
+// time; so the estimate is the Gaussian-weighted local linear fit's value at the frame time,
+// which is the plain mean for a symmetric window and follows a constant-rate pan without lag.
 Quat gaussian_smoothed(const OrientationFn& real, TimeNs frame_time_ns,
                        const GaussianOptions& options);
 
