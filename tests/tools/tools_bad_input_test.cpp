@@ -72,6 +72,10 @@ TEST(DvsRunBadInput, NumbersOutOfRangeAreRefusedBeforeAnyWork) {
       {{"--zoom=0.5"}, "--zoom"},
       {{"--eis-tau-ms", "0"}, "--eis-tau-ms"},
       {{"--eis-lookahead-ms=2000"}, "--eis-lookahead-ms"},
+      {{"--gaussian-sigma-ms", "0"}, "--gaussian-sigma-ms"},
+      {{"--gaussian-lookahead-ms", "5000"}, "--gaussian-lookahead-ms"},
+      {{"--model-warmup", "-1"}, "--model-warmup"},
+      {{"--predictor", "kalman"}, "--predictor"},
       {{"--mesh", "1x300"}, "--mesh"},
       {{"-y", "-n"}, "-y and -n"},
       {{"--gcsv", "a.gcsv", "--paper", "b"}, "the sensor log is already a.gcsv"},
@@ -332,6 +336,22 @@ TEST(DvsLensOptions, BadValuesAreUsageErrorsBeforeAnyWork) {
   EXPECT_FALSE(fs::exists(clips));
   expect_usage_error(DVS_SYNC_EXE, {in, "--lens", kLensFixture, "--estimate-focal"}, dir,
                      "--lens fixes the focal length: drop --estimate-focal");
+  fs::remove_all(dir);
+}
+
+// The online Gaussian predictor runs end to end and says what it holds back.
+TEST(DvsRunPredictors, GaussianRunsAndReportsItsLookAhead) {
+  const auto dir = scratch_dir();
+  const fs::path clip = synth_clip(dir, "g");
+  const std::string out = (dir / "out.mp4").string();
+  const ToolRun r = run_tool(DVS_RUN_EXE,
+                             {(clip / "g.mp4").string(), "-o", out, "--predictor", "gaussian",
+                              "--gaussian-sigma-ms", "200", "--gaussian-lookahead-ms", "300"},
+                             dir);
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("predictor gaussian sensor-only, look-ahead 300 ms"), std::string::npos)
+      << r.err;
+  EXPECT_TRUE(fs::exists(out));
   fs::remove_all(dir);
 }
 

@@ -240,6 +240,38 @@ TEST(OnlineStabilizer, OisSamplesHoldFramesUntilTheReadoutIsCovered) {
   EXPECT_GT(m[static_cast<std::size_t>(cols) * 5].x, m[0].x);  // later rows: larger shift
 }
 
+// The warm-up runs the model on the sensor data before the first frame: with it, the first
+// frame's pose is what a model started N steps earlier gives; later settings are refused.
+TEST(LearnedPredictor, WarmUpRunsTheModelBeforeTheFirstFrame) {
+  const auto track = OrientationTrack::from_gyro(shaky_gyro(4.0, 200.0));
+  auto make = [] {
+    engine::nn::NetworkConfig cfg = model::network_config_for_flow(8, 16);
+    cfg.lstm_hidden = {8, 8};
+    cfg.fc_hidden = 8;
+    auto net = std::make_unique<engine::nn::Network>(cfg);
+    net->init(5);
+    model::ModelOptions mo;
+    mo.use_flow = false;
+    return LearnedPredictor(model::OnlineModel(std::move(net), mo));
+  };
+  const TimeNs t0 = 2'000 * kMs, step = 40 * kMs;
+  LearnedPredictor cold = make(), warm = make(), by_hand = make();
+  EXPECT_EQ(warm.warmup_steps(), LearnedPredictor::kDefaultWarmupSteps);
+  cold.set_warmup_steps(0);
+  warm.set_warmup_steps(5);
+  by_hand.set_warmup_steps(0);
+  for (int k = 5; k >= 1; --k) {
+    by_hand.predict(track, t0 - k * step, {});
+  }
+  const Quat a = warm.predict(track, t0, {});
+  EXPECT_LT(angle_between(a, by_hand.predict(track, t0, {})), 1e-12);
+  EXPECT_GT(angle_between(a, cold.predict(track, t0, {})), 1e-9);
+  EXPECT_EQ(warm.history_ns(), cold.history_ns() + 5 * step);
+  EXPECT_THROW(warm.set_warmup_steps(3), std::logic_error);  // after the first frame
+  LearnedPredictor fresh = make();
+  EXPECT_THROW(fresh.set_warmup_steps(-1), std::invalid_argument);
+}
+
 TEST(OnlineStabilizer, LearnedPredictorRunsSensorOnlyAndWithFlow) {
   for (const bool use_flow : {false, true}) {
     engine::nn::NetworkConfig cfg = model::network_config_for_flow(8, 16);
