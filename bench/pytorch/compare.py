@@ -3,6 +3,14 @@
 Usage: compare.py WORKDIR   (WORKDIR holds weights.dvsw, the inputs and our outputs written by
 `bench_engine_layers --export=WORKDIR`, and ours.json, its Google Benchmark JSON output).
 Times are per-call thread CPU time (the machine is shared), median of 5 repetitions, 1 thread.
+
+The framework kernels behind PyTorch's ops (the profiler lists the ops per layer at the end):
+conv2d is aten::mkldnn_convolution (oneDNN) where PyTorch picks it (the first conv at batch 1,
+every conv at batch 16) and otherwise aten::_slow_conv2d_forward (im2col + BLAS sgemm); ReLU is
+clamp_min, the pool max_pool2d_with_indices (ATen's own loop); linear is addmm and LSTMCell
+aten::lstm_cell (two addmm + one fused gate kernel), both BLAS sgemm; their backward nodes call
+the same libraries. Which BLAS libblas.so.3 is, the allocator setting and the thread count are
+printed first (bench/compare_pytorch.sh sets them; see there why).
 """
 import json
 import os
@@ -171,6 +179,24 @@ def ours_kernels(name):
     return ""
 
 
+def setup_lines():
+    """What this PyTorch process runs with: the things that decide whether it is a fair baseline."""
+    blas = sorted({line.split()[-1] for line in open("/proc/self/maps")
+                   if "blas" in line and line.split()[-1].startswith("/")})
+    ref = any("/blas/libblas" in b for b in blas)
+    dnnl = sorted({line.split()[-1].rsplit("/", 1)[-1] for line in open("/proc/self/maps")
+                   if "libdnnl" in line})
+    malloc = {k: os.environ.get(k, "unset") for k in ("MALLOC_MMAP_MAX_", "MALLOC_TRIM_THRESHOLD_")}
+    return [f"PyTorch {torch.__version__}, {torch.get_num_threads()} thread(s), "
+            f"oneDNN {'on' if torch.backends.mkldnn.enabled else 'off'} ({', '.join(dnnl) or '-'}), "
+            "denormals not flushed",
+            f"  BLAS: {', '.join(blas) or 'none loaded'}"
+            + ("  <- the Netlib REFERENCE BLAS: install libopenblas0-pthread" if ref else ""),
+            f"  malloc: {', '.join(f'{k}={v}' for k, v in malloc.items())}"
+            + ("" if malloc["MALLOC_MMAP_MAX_"] == "0" else
+               "  <- large blocks are fresh mmaps: b16 times include page faults")]
+
+
 def main(work):
     header, tensors = dvsw.read(os.path.join(work, "weights.dvsw"))
     net = Net(header, tensors)
@@ -302,10 +328,12 @@ def main(work):
                     q, _ = net.step(fl, po, net.zero_state(n))
                     q.sum().backward()
 
-            torch_ms[name] = median_ms(train_step, reps=3)
+            torch_ms[name] = median_ms(train_step)
             torch_kernels[name] = torch_ops(train_step)
     peak = max(peaks) if peaks else float("nan")
     print()
+    for line in setup_lines():
+        print(line)
     print(f"FMA peak: best of {len(peaks)} measurements in this run = {peak:.1f} GFLOP/s")
     print(f"{'layer':48s} {'ours (ms)':>10s} {'PyTorch (ms)':>13s} {'ratio':>7s} "
           f"{'GFLOP/s':>8s} {'% peak':>7s}")
@@ -325,6 +353,14 @@ def main(work):
     print(" sparse conv backward is counted for every pool window, an upper bound.)")
     if over:
         print("ABOVE 100 % OF PEAK (a FLOP count is wrong): " + ", ".join(over))
+    # A batch of 16 should cost at most 16 batches of 1 on either side; far more means the
+    # baseline measures something else (page faults, a reference BLAS).
+    for kind in ("forward", "forward_backward"):
+        b1, b16 = f"step/{kind}_b1", f"step/{kind}_b16"
+        if all(k in ours_ms and k in torch_ms for k in (b1, b16)):
+            print(f"{b16}: ours {ours_ms[b16] / (16 * ours_ms[b1]):.2f} x 16 x b1, PyTorch "
+                  f"{torch_ms[b16] / (16 * torch_ms[b1]):.2f} x 16 x b1; ours against 16 x "
+                  f"PyTorch's b1: {16 * torch_ms[b1] / ours_ms[b16]:.2f}x")
     print()
     print("What each side runs per layer (ours: our ops; PyTorch: the ops its profiler records):")
     for name in ours_ms:
