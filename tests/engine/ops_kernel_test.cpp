@@ -97,6 +97,8 @@ TEST(ConvKernel, FusedReluMaxPoolMatchesUnfusedReference) {
       {{2, 7, 33, 4, 7}, 4},  {{1, 3, 40, 9, 11}, 2}, {{1, 32, 64, 4, 7}, 4},
       {{1, 4, 8, 9, 70}, 4},  // 17 windows a row: one group of 16 (AVX-512, k = 4) and a tail
   };
+  // Two bands of padded rows, and strips away from both edges that read the image itself.
+  cases.push_back({{1, 4, 8, 60, 200}, 4});
   if (!testing::light_mode()) {
     cases.push_back({{1, 4, 8, 27, 48}, 4});
   }
@@ -149,11 +151,9 @@ TEST(ConvKernel, FusedReluMaxPoolMatchesUnfusedReference) {
 // windows or more, and the general pass for the rest).
 TEST(ConvKernel, FusedReluMaxPoolTiesGoToTheRowMajorFirstMaximum) {
   TestRng rng(74);
-  const std::vector<std::pair<Conv3x3Shape, int>> cases = {{{1, 2, 3, 8, 70}, 4},
-                                                           {{2, 3, 5, 8, 130}, 4},
-                                                           {{1, 4, 9, 13, 67}, 4},
-                                                           {{1, 2, 3, 9, 40}, 3},
-                                                           {{1, 3, 2, 6, 37}, 2}};
+  const std::vector<std::pair<Conv3x3Shape, int>> cases = {
+      {{1, 2, 3, 8, 70}, 4}, {{2, 3, 5, 8, 130}, 4}, {{1, 4, 9, 13, 67}, 4},
+      {{1, 2, 3, 9, 40}, 3}, {{1, 3, 2, 6, 37}, 2},  {{1, 4, 8, 60, 200}, 4}};
   auto grid = [&](std::size_t n, float lo, float hi) {
     auto v = rng.vec(n, lo, hi);
     for (float& e : v) {

@@ -41,9 +41,15 @@ void pad_planes(const float* src, int channels, int h, int w, float* dst) {
   }
 }
 
-// Padded rows [row0, row0 + rows) of every channel into dst [channels][rows][ps].
-void pad_rows(const float* src, int channels, int h, int w, int row0, int rows, float* dst) {
+// The zero-bordered rows [row0, row0 + rows) of every channel into dst [channels][rows][ps], as
+// far as the edge strips read them (the others read the image, ConvImage::x): the padded
+// columns [0, kConvMaxStripFloats + 2) and [w - kConvMaxStripFloats, ps); the middle of a wide
+// row is left unwritten.
+void pad_row_edges(const float* src, int channels, int h, int w, int row0, int rows, float* dst) {
   const int ps = padded_stride(w);
+  constexpr int m = kernels::kConvMaxStripFloats;
+  const int left = std::min(w, m + 1);          // image columns [0, left)
+  const int right = std::max(left, w - m - 1);  // and [right, w)
   for (int c = 0; c < channels; ++c) {
     for (int r = 0; r < rows; ++r) {
       float* row = dst + (std::size_t(c) * rows + r) * ps;
@@ -52,8 +58,10 @@ void pad_rows(const float* src, int channels, int h, int w, int row0, int rows, 
         std::memset(row, 0, std::size_t(ps) * sizeof(float));
         continue;
       }
+      const float* in = src + (std::size_t(c) * h + iy) * w;
       row[0] = 0.0f;
-      std::memcpy(row + 1, src + (std::size_t(c) * h + iy) * w, std::size_t(w) * sizeof(float));
+      std::memcpy(row + 1, in, std::size_t(left) * sizeof(float));
+      std::memcpy(row + 1 + right, in + right, std::size_t(w - right) * sizeof(float));
       std::memset(row + 1 + w, 0, std::size_t(ps - 1 - w) * sizeof(float));
     }
   }
@@ -195,11 +203,12 @@ void conv3x3_relu_maxpool_forward(const Conv3x3Shape& s, int k, const float* x, 
     float* yn = y + n * out_image;
     std::uint8_t* an = argmax ? argmax + n * out_image : nullptr;
     if (channels_last == nullptr || !conv3x3_prefers_channels_last(s)) {
+      img.x = xn;  // the strips away from the edges read it: only the edges are copied
       for (int py0 = 0; py0 < oh; py0 += band) {
         const int py1 = std::min(oh, py0 + band);
         img.row0 = py0 * k;
         img.rows = (py1 - py0) * k + 2;
-        pad_rows(xn, s.cin, s.h, s.w, img.row0, img.rows, xpad);
+        pad_row_edges(xn, s.cin, s.h, s.w, img.row0, img.rows, xpad);
         simd::with_level(
             level, [&](auto l) { kernels::Conv<l.value>::forward_pool(img, k, py0, py1, yn, an); });
       }

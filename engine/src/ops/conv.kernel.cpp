@@ -15,6 +15,7 @@ constexpr int kBlock = 8;
 constexpr int kBlock = 4;
 #endif
 constexpr int kMaxStrip = 3;  // vectors of pixels per register block
+static_assert(kMaxStrip * V <= kConvMaxStripFloats);
 
 // Computes one output row for channels co0..co0+CB of one strip of S vectors starting at x0,
 // into out[c * out_stride + x0 ...] (bias added, no activation). With pool_row > 0 the row is
@@ -22,10 +23,18 @@ constexpr int kMaxStrip = 3;  // vectors of pixels per register block
 // them): out = max(out, row), so the rows of a pass never go through memory one by one. With
 // `rows` (training: the argmax is kept) the row of each column maximum goes there too, the
 // first row winning ties.
+// A strip whose columns x0 - 1 .. x0 + S*V are inside the image reads the image itself when
+// a.x is set (same values, same order: the result is the padded path's, bit for bit).
 template <int CB, int S>
 inline void conv_strip(const ConvImage& a, int co0, int y, int x0, float* out,
                        std::size_t out_stride, int pool_row, float* rows) {
-  const std::size_t plane = std::size_t(a.rows) * a.ps;
+  const bool direct = a.x != nullptr && x0 >= 1 && x0 + S * V < a.w;
+  const float* src = direct ? a.x : a.xpad;
+  const std::size_t plane = direct ? std::size_t(a.h) * a.w : std::size_t(a.rows) * a.ps;
+  const std::ptrdiff_t rstride = direct ? a.w : a.ps;
+  // Offset of tap row 0 (image row y - 1, column x0 - 1); with ky >= ky0 it is never negative.
+  const std::ptrdiff_t row_base =
+      direct ? std::ptrdiff_t(y - 1) * a.w + (x0 - 1) : std::ptrdiff_t(y - a.row0) * a.ps + x0;
   FloatBatch acc[CB][S];
   for (int c = 0; c < CB; ++c) {
     const FloatBatch b(a.bias ? a.bias[co0 + c] : 0.0f);
@@ -42,10 +51,10 @@ inline void conv_strip(const ConvImage& a, int co0, int y, int x0, float* out,
   const int kx0 = a.w == 1 ? 1 : 0;
   const int kx1 = a.w == 1 ? 2 : 3;
   for (int ci = 0; ci < a.cin; ++ci) {
-    const float* xr = a.xpad + ci * plane + std::size_t(y - a.row0) * a.ps + x0;
+    const float* xc = src + ci * plane;
     const float* wc = wbase + ci * 9;
     for (int ky = ky0; ky < ky1; ++ky) {
-      const float* r = xr + std::size_t(ky) * a.ps;
+      const float* r = xc + (row_base + ky * rstride);
       for (int kx = kx0; kx < kx1; ++kx) {
         FloatBatch v[S];
         for (int s = 0; s < S; ++s) {

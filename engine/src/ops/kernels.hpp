@@ -24,7 +24,13 @@ struct ConvImage {
   float* rowbuf;        // kConvRowBufRows * ps floats
   int row0 = 0;
   int rows = 0;
+  // The image itself ([cin][h][w], no border), or null. Where set, the strips away from the
+  // left and right edge read it directly, and xpad need only hold the kConvMaxStripFloats + 2
+  // padded columns at either side of each row (the edge strips read those).
+  const float* x = nullptr;
 };
+// Output columns of one strip of the direct kernels, at most (kMaxStrip vectors of 16 lanes).
+inline constexpr int kConvMaxStripFloats = 48;
 // Rows of row buffer the kernels may use (channel block x pool window, plus two for pooling).
 inline constexpr int kConvMaxBlock = 8;
 inline constexpr int kConvMaxPool = 16;
