@@ -542,9 +542,9 @@ TEST(LstmKernel, WeightGradientOfStackedStepsIsTheSumOverSteps) {
                                lstm_backward_weights_scratch_floats(all));
     for (int t = 0; t < steps; ++t) {
       const std::size_t r0 = std::size_t(t) * step.n;
-      lstm_backward_inputs(step, wi.data(), wh.data(), c.data() + r0 * H, dg.data() + r0 * G,
-                           co.data() + r0 * H, gh.data() + r0 * H, nullptr, nullptr, nullptr,
-                           nullptr, scratch.data(), level);
+      lstm_backward_inputs(step, wi.data(), wh.data(), nullptr, c.data() + r0 * H,
+                           dg.data() + r0 * G, co.data() + r0 * H, gh.data() + r0 * H, nullptr,
+                           nullptr, nullptr, nullptr, scratch.data(), level);
     }
     std::vector<float> ewi(wi.size()), ewh(wh.size()), ebi(G), ebh(G);
     lstm_backward_weights(all, dg.data(), x.data(), h.data(), ewi.data(), ewh.data(), ebi.data(),
@@ -558,6 +558,56 @@ TEST(LstmKernel, WeightGradientOfStackedStepsIsTheSumOverSteps) {
     for (std::size_t i = 0; i < G; ++i) {
       ASSERT_NEAR(ebi[i], rbi[i], bp) << simd::level_name(level) << " db_ih " << i;
       ASSERT_NEAR(ebh[i], rbh[i], bp) << simd::level_name(level) << " db_hh " << i;
+    }
+  }
+}
+
+// A batch of one or two rows takes dx from the packed W_ih (lane-wise partial sums over the
+// panels): it must equal dx = dG W_ih of the plain reference within the bound of a 4H-term sum,
+// for hidden sizes that fill the last panel and sizes that do not; dh, dc and the gate
+// gradients are the canonical path's, bit for bit.
+TEST(LstmKernel, PackedInputGradientMatchesReference) {
+  TestRng rng(73);
+  const std::vector<LstmShape> shapes = {
+      {1, 1, 1}, {1, 156, 40}, {2, 13, 21}, {1, 64, 64}, {2, 37, 50}};
+  for (const LstmShape& s : shapes) {
+    const std::size_t H = std::size_t(s.hidden), G = 4 * H;
+    const auto x = rng.vec(std::size_t(s.n) * s.in);
+    const auto h = rng.vec(std::size_t(s.n) * H);
+    const auto c = rng.vec(std::size_t(s.n) * H);
+    const auto wi = rng.vec(G * s.in);
+    const auto wh = rng.vec(G * H);
+    const auto bi = rng.vec(G);
+    const auto bh = rng.vec(G);
+    const auto gh = rng.vec(std::size_t(s.n) * H);
+    std::vector<float> ho(s.n * H), co(s.n * H), gates(s.n * G);
+    lstm_forward_reference(s, x.data(), h.data(), c.data(), wi.data(), wh.data(), bi.data(),
+                           bh.data(), ho.data(), co.data(), gates.data());
+    const LstmPacked p = lstm_pack(s, wi.data(), wh.data(), bi.data(), bh.data());
+    const double bx = accumulation_bound(G + 1.0, 3.0 * G + 1.0);
+    for (simd::Level level : runnable_levels()) {
+      std::vector<float> scratch(lstm_backward_inputs_scratch_floats(s));
+      // The canonical path: gate gradients, then dx from w_ih (Gemm).
+      std::vector<float> dg_ref = gates, dx_ref(x.size(), 0.1f), dh_ref(h.size(), 0.2f),
+                         dc_ref(c.size(), 0.3f);
+      lstm_backward_inputs(s, wi.data(), wh.data(), nullptr, c.data(), dg_ref.data(), co.data(),
+                           gh.data(), nullptr, dx_ref.data(), dh_ref.data(), dc_ref.data(),
+                           scratch.data(), level);
+      // dx = dG W_ih by the plain reference, from the same gate gradients.
+      std::vector<float> rx(x.size(), 0.1f);
+      gemm_accumulate_reference(GemmShape{s.n, s.in, static_cast<int>(G)}, dg_ref.data(), G, 1,
+                                wi.data(), std::size_t(s.in), rx.data(), std::size_t(s.in));
+      std::vector<float> dg = gates, dx(x.size(), 0.1f), dh(h.size(), 0.2f), dc(c.size(), 0.3f);
+      lstm_backward_inputs(s, wi.data(), wh.data(), &p, c.data(), dg.data(), co.data(), gh.data(),
+                           nullptr, dx.data(), dh.data(), dc.data(), scratch.data(), level);
+      const std::string at = std::string(simd::level_name(level)) + " n=" + std::to_string(s.n) +
+                             " in=" + std::to_string(s.in) + " H=" + std::to_string(s.hidden);
+      for (std::size_t i = 0; i < dx.size(); ++i) {
+        ASSERT_NEAR(dx[i], rx[i], bx) << at << " dx " << i;
+      }
+      ASSERT_EQ(dg, dg_ref) << at;
+      ASSERT_EQ(dh, dh_ref) << at;
+      ASSERT_EQ(dc, dc_ref) << at;
     }
   }
 }

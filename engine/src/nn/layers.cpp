@@ -178,8 +178,9 @@ void lstm_backward(Tape& tape, const TapeNode& node) {
   }
   // Gate gradients and input gradients now; the weight gradients of every step at the end.
   float* scratch = tape.temp(ops::lstm_backward_inputs_scratch_floats(s));
-  ops::lstm_backward_inputs(s, l.w_ih.value.data(), l.w_hh.value.data(), tape.data(c), gates,
-                            tape.data(c_out), ghy, gcy, dx, dh, dc, scratch, tape.backend().level);
+  ops::lstm_backward_inputs(s, l.w_ih.value.data(), l.w_hh.value.data(), &l.packed(), tape.data(c),
+                            gates, tape.data(c_out), ghy, gcy, dx, dh, dc, scratch,
+                            tape.backend().level);
   gates[std::size_t(s.n) * 4 * s.hidden] = kGatesReady;
   tape.defer(lstm_weight_gradients, &layer);
 }

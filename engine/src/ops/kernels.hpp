@@ -114,7 +114,13 @@ struct Lstm {
   static void gate_gradients(int n, int hidden, const float* c, const float* gates,
                              const float* c_out, const float* dh_out, const float* dc_out,
                              float* dc, float* dgates);
+  // dx [n][in] += dgates [n][4*hidden] W_ih, reading W_ih in the forward's packed layout (one
+  // pass over it per row: for small n, just after the forward read it). `acc`: n * in *
+  // kLstmInputGradLanes floats, the per-lane partial sums of every dx.
+  static void input_grad_packed(int n, int in, int hidden, const float* w_ih_packed,
+                                const float* dgates, float* dx, float* acc);
 };
+inline constexpr int kLstmInputGradLanes = 16;
 
 // Tail columns of B that a Gemm call packs (zero-padded to a whole vector) in its scratch.
 inline constexpr int kGemmMaxLanes = 16;

@@ -72,21 +72,40 @@ void lstm_forward(const LstmShape& s, const LstmPacked& p, const float* x, const
   });
 }
 
+namespace {
+// Batches of at most this many rows take dx from the packed W_ih (see lstm_backward_inputs).
+constexpr int kPackedInputGradRows = 2;
+}  // namespace
+
 std::size_t lstm_backward_inputs_scratch_floats(const LstmShape& s) {
-  return gemm_scratch_floats(GemmShape{s.n, std::max(s.in, s.hidden), 4 * s.hidden});
+  const std::size_t gemm =
+      gemm_scratch_floats(GemmShape{s.n, std::max(s.in, s.hidden), 4 * s.hidden});
+  const std::size_t packed =
+      s.n <= kPackedInputGradRows ? std::size_t(s.n) * s.in * kernels::kLstmInputGradLanes : 0;
+  return std::max(gemm, packed);
 }
 
-void lstm_backward_inputs(const LstmShape& s, const float* w_ih, const float* w_hh, const float* c,
-                          float* gates, const float* c_out, const float* dh_out,
-                          const float* dc_out, float* dx, float* dh, float* dc, float* scratch,
-                          simd::Level level) {
+void lstm_backward_inputs(const LstmShape& s, const float* w_ih, const float* w_hh,
+                          const LstmPacked* packed, const float* c, float* gates,
+                          const float* c_out, const float* dh_out, const float* dc_out, float* dx,
+                          float* dh, float* dc, float* scratch, simd::Level level) {
   const std::size_t G = 4 * std::size_t(s.hidden);
   simd::with_level(level, [&](auto l) {
     kernels::Lstm<l.value>::gate_gradients(s.n, s.hidden, c, gates, c_out, dh_out, dc_out, dc,
                                            gates);
   });
   fault::negate_if("lstm_gate_gradients", gates, std::size_t(s.n) * G);
-  if (dx) {
+  if (dx && packed != nullptr && s.n <= kPackedInputGradRows) {
+    // A small batch's dx is one pass over W_ih, bound by reading it: the packed copy the forward
+    // has just read is in cache, the canonical one is not.
+    if (packed->shape.in != s.in || packed->shape.hidden != s.hidden) {
+      throw std::invalid_argument("lstm_backward_inputs: packed weights are for another shape");
+    }
+    simd::with_level(level, [&](auto l) {
+      kernels::Lstm<l.value>::input_grad_packed(s.n, s.in, s.hidden, packed->w_ih.get(), gates, dx,
+                                                scratch);
+    });
+  } else if (dx) {
     gemm_accumulate(GemmShape{s.n, s.in, 4 * s.hidden}, gates, G, 1, w_ih, std::size_t(s.in), dx,
                     std::size_t(s.in), scratch, level);
   }
@@ -141,8 +160,8 @@ void lstm_backward(const LstmShape& s, const float* x, const float* h, const flo
   const std::size_t ng = std::size_t(s.n) * 4 * s.hidden;
   float* dgates = scratch;
   std::memcpy(dgates, gates, ng * sizeof(float));
-  lstm_backward_inputs(s, w_ih, w_hh, c, dgates, c_out, dh_out, dc_out, dx, dh, dc, scratch + ng,
-                       level);
+  lstm_backward_inputs(s, w_ih, w_hh, nullptr, c, dgates, c_out, dh_out, dc_out, dx, dh, dc,
+                       scratch + ng, level);
   lstm_backward_weights(s, dgates, x, h, dw_ih, dw_hh, db_ih, db_hh, scratch + ng, level);
 }
 

@@ -205,4 +205,47 @@ void Lstm<kLevel>::gate_gradients(int n, int hidden, const float* c, const float
   }
 }
 
+template <>
+void Lstm<kLevel>::input_grad_packed(int n, int in, int hidden, const float* w_ih_packed,
+                                     const float* dgates, float* dx, float* acc) {
+  static_assert(V <= kLstmInputGradLanes);
+  const std::size_t H = std::size_t(hidden), G = 4 * H;
+  const int panels = (hidden + kUnits - 1) / kUnits;
+  const FloatBatch zero(0.0f);
+  for (std::size_t i = 0; i < std::size_t(n) * in; ++i) {
+    zero.store_unaligned(acc + i * V);
+  }
+  for (int p = 0; p < panels; ++p) {
+    const int u0 = p * kUnits;
+    const int units = (hidden - u0) < kUnits ? (hidden - u0) : kUnits;
+    const float* w = w_ih_packed + std::size_t(p) * in * kPanel;
+    for (int r = 0; r < n; ++r) {
+      // This panel's gate gradients in the packed order (i, f, g, o of its units; zero past
+      // hidden, where the packed weights are zero too).
+      alignas(64) float dgp[kPanel];
+      for (int g = 0; g < 4; ++g) {
+        for (int u = 0; u < kUnits; ++u) {
+          dgp[g * kUnits + u] = u < units ? dgates[std::size_t(r) * G + g * H + u0 + u] : 0.0f;
+        }
+      }
+      FloatBatch d[kNV];
+      for (int j = 0; j < kNV; ++j) {
+        d[j] = FloatBatch::load_aligned(dgp + j * V);
+      }
+      float* a = acc + std::size_t(r) * in * V;
+      for (int k = 0; k < in; ++k) {
+        const float* wk = w + std::size_t(k) * kPanel;
+        FloatBatch sum = FloatBatch::load_unaligned(a + std::size_t(k) * V);
+        for (int j = 0; j < kNV; ++j) {
+          sum = xsimd::fma(d[j], FloatBatch::load_unaligned(wk + j * V), sum);
+        }
+        sum.store_unaligned(a + std::size_t(k) * V);
+      }
+    }
+  }
+  for (std::size_t i = 0; i < std::size_t(n) * in; ++i) {
+    dx[i] += xsimd::hadd(FloatBatch::load_unaligned(acc + i * V));
+  }
+}
+
 }  // namespace dvs::engine::kernels

@@ -60,6 +60,9 @@ class LstmCell {
   State forward(Tape& tape, Var x, State state) const;
   void init(Rng& rng);
   std::vector<Parameter*> parameters() { return {&w_ih, &w_hh, &b_ih, &b_hh}; }
+  // The forward's packed copy of the weights, re-packed when their versions change (the
+  // backward of a small batch reads its W_ih too).
+  const ops::LstmPacked& packed() const;
 
   int in, hidden;
   mutable Parameter w_ih;  // [4*hidden][in], gates (i, f, g, o)
@@ -68,7 +71,6 @@ class LstmCell {
   mutable Parameter b_hh;  // [4*hidden]
 
  private:
-  const ops::LstmPacked& packed() const;
   mutable ops::LstmPacked packed_;
   mutable std::uint64_t packed_versions_ = ~std::uint64_t{0};
 };

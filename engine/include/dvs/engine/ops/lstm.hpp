@@ -64,10 +64,14 @@ void lstm_backward(const LstmShape& s, const float* x, const float* h, const flo
 // clip, lstm_backward_weights adds the parameter gradients of all steps from the stacked rows
 // (s.n = the number of rows: steps x batch): dW_ih += dG^T X, dW_hh += dG^T H, db += the column
 // sums of dG, each one product over the whole clip instead of a rank-n update per step.
+// `packed` (nullable: the forward's packed copy of the same weights): a batch of one or two rows
+// takes dx from it (one pass over W_ih per row, which the forward has just read) instead of
+// from w_ih.
 std::size_t lstm_backward_inputs_scratch_floats(const LstmShape& s);
-void lstm_backward_inputs(const LstmShape& s, const float* w_ih, const float* w_hh, const float* c,
-                          float* gates, const float* c_out, const float* dh_out,
-                          const float* dc_out, float* dx, float* dh, float* dc, float* scratch,
+void lstm_backward_inputs(const LstmShape& s, const float* w_ih, const float* w_hh,
+                          const LstmPacked* packed, const float* c, float* gates,
+                          const float* c_out, const float* dh_out, const float* dc_out, float* dx,
+                          float* dh, float* dc, float* scratch,
                           simd::Level level = simd::best_level());
 std::size_t lstm_backward_weights_scratch_floats(const LstmShape& s);
 void lstm_backward_weights(const LstmShape& s, const float* dgates, const float* x, const float* h,
