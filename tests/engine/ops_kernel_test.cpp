@@ -446,24 +446,39 @@ TEST(LstmKernel, FusedPackedForwardMatchesReference) {
   }
 }
 
+// A random step (weights, inputs, state, output gradients) and its reference forward.
+struct LstmCase {
+  std::vector<float> x, h, c, wi, wh, bi, bh, gh, gc, co, gates;
+};
+LstmCase lstm_case(TestRng& rng, const LstmShape& s) {
+  const std::size_t H = std::size_t(s.hidden), G = 4 * H, rows = std::size_t(s.n);
+  LstmCase t{rng.vec(rows * s.in),
+             rng.vec(rows * H),
+             rng.vec(rows * H),
+             rng.vec(G * s.in),
+             rng.vec(G * H),
+             rng.vec(G),
+             rng.vec(G),
+             rng.vec(rows * H),
+             rng.vec(rows * H),
+             {},
+             {}};
+  std::vector<float> ho(rows * H);
+  t.co.resize(rows * H);
+  t.gates.resize(rows * G);
+  lstm_forward_reference(s, t.x.data(), t.h.data(), t.c.data(), t.wi.data(), t.wh.data(),
+                         t.bi.data(), t.bh.data(), ho.data(), t.co.data(), t.gates.data());
+  return t;
+}
+
 TEST(LstmKernel, BackwardMatchesReferenceAtEveryLevel) {
   TestRng rng(70);
   const std::vector<LstmShape> shapes = {{1, 1, 1},   {1, 156, 32}, {3, 7, 5},  {5, 20, 17},
                                          {16, 9, 48}, {2, 33, 31},  {7, 64, 64}};
   for (const LstmShape& s : shapes) {
     const std::size_t H = std::size_t(s.hidden), G = 4 * H;
-    const auto x = rng.vec(std::size_t(s.n) * s.in);
-    const auto h = rng.vec(std::size_t(s.n) * H);
-    const auto c = rng.vec(std::size_t(s.n) * H);
-    const auto wi = rng.vec(G * s.in);
-    const auto wh = rng.vec(G * H);
-    const auto bi = rng.vec(G);
-    const auto bh = rng.vec(G);
-    const auto gh = rng.vec(std::size_t(s.n) * H);
-    const auto gc = rng.vec(std::size_t(s.n) * H);
-    std::vector<float> ho(s.n * H), co(s.n * H), gates(s.n * G);
-    lstm_forward_reference(s, x.data(), h.data(), c.data(), wi.data(), wh.data(), bi.data(),
-                           bh.data(), ho.data(), co.data(), gates.data());
+    const LstmCase t = lstm_case(rng, s);
+    const auto& [x, h, c, wi, wh, bi, bh, gh, gc, co, gates] = t;
     // Accumulating outputs start non-zero; dh_out or dc_out may be absent.
     for (int absent = 0; absent < 3; ++absent) {
       const float* dho = absent == 1 ? nullptr : gh.data();
@@ -571,18 +586,9 @@ TEST(LstmKernel, PackedInputGradientMatchesReference) {
   const std::vector<LstmShape> shapes = {
       {1, 1, 1}, {1, 156, 40}, {2, 13, 21}, {1, 64, 64}, {2, 37, 50}};
   for (const LstmShape& s : shapes) {
-    const std::size_t H = std::size_t(s.hidden), G = 4 * H;
-    const auto x = rng.vec(std::size_t(s.n) * s.in);
-    const auto h = rng.vec(std::size_t(s.n) * H);
-    const auto c = rng.vec(std::size_t(s.n) * H);
-    const auto wi = rng.vec(G * s.in);
-    const auto wh = rng.vec(G * H);
-    const auto bi = rng.vec(G);
-    const auto bh = rng.vec(G);
-    const auto gh = rng.vec(std::size_t(s.n) * H);
-    std::vector<float> ho(s.n * H), co(s.n * H), gates(s.n * G);
-    lstm_forward_reference(s, x.data(), h.data(), c.data(), wi.data(), wh.data(), bi.data(),
-                           bh.data(), ho.data(), co.data(), gates.data());
+    const std::size_t G = 4 * std::size_t(s.hidden);
+    const LstmCase t = lstm_case(rng, s);
+    const auto& [x, h, c, wi, wh, bi, bh, gh, gc, co, gates] = t;
     const LstmPacked p = lstm_pack(s, wi.data(), wh.data(), bi.data(), bh.data());
     const double bx = accumulation_bound(G + 1.0, 3.0 * G + 1.0);
     for (simd::Level level : runnable_levels()) {
