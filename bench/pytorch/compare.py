@@ -5,8 +5,9 @@ Usage: compare.py WORKDIR   (WORKDIR holds weights.dvsw, the inputs and our outp
 Times are per-call thread CPU time (the machine is shared), median of 5 repetitions, 1 thread.
 
 The framework kernels behind PyTorch's ops (the profiler lists the ops per layer at the end):
-conv2d is aten::mkldnn_convolution (oneDNN) where PyTorch picks it (the first conv at batch 1,
-every conv at batch 16) and otherwise aten::_slow_conv2d_forward (im2col + BLAS sgemm); ReLU is
+conv2d is aten::mkldnn_convolution (oneDNN) or aten::_slow_conv2d_forward (im2col + BLAS
+sgemm) as PyTorch picks per shape (measured: oneDNN for the two wide stages at batch 1 and for
+all five at batch 16); ReLU is
 clamp_min, the pool max_pool2d_with_indices (ATen's own loop); linear is addmm and LSTMCell
 aten::lstm_cell (two addmm + one fused gate kernel), both BLAS sgemm; their backward nodes call
 the same libraries. Which BLAS libblas.so.3 is, the allocator setting and the thread count are
