@@ -24,7 +24,13 @@ struct ConvImage {
   float* rowbuf;        // kConvRowBufRows * ps floats
   int row0 = 0;
   int rows = 0;
+  // The image itself ([cin][h][w], no border), or null. Where set, the strips away from the
+  // left and right edge read it directly, and xpad need only hold the kConvMaxStripFloats + 2
+  // padded columns at either side of each row (the edge strips read those).
+  const float* x = nullptr;
 };
+// Output columns of one strip of the direct kernels, at most (kMaxStrip vectors of 16 lanes).
+inline constexpr int kConvMaxStripFloats = 48;
 // Rows of row buffer the kernels may use (channel block x pool window, plus two for pooling).
 inline constexpr int kConvMaxBlock = 8;
 inline constexpr int kConvMaxPool = 16;
@@ -108,7 +114,13 @@ struct Lstm {
   static void gate_gradients(int n, int hidden, const float* c, const float* gates,
                              const float* c_out, const float* dh_out, const float* dc_out,
                              float* dc, float* dgates);
+  // dx [n][in] += dgates [n][4*hidden] W_ih, reading W_ih in the forward's packed layout (one
+  // pass over it per row: for small n, just after the forward read it). `acc`: n * in *
+  // kLstmInputGradLanes floats, the per-lane partial sums of every dx.
+  static void input_grad_packed(int n, int in, int hidden, const float* w_ih_packed,
+                                const float* dgates, float* dx, float* acc);
 };
+inline constexpr int kLstmInputGradLanes = 16;
 
 // Tail columns of B that a Gemm call packs (zero-padded to a whole vector) in its scratch.
 inline constexpr int kGemmMaxLanes = 16;
