@@ -166,13 +166,14 @@ class OnlineStabilizer {
   std::optional<TimeNs> accel_until_;
 };
 
-// The angle the crop (K_v = zoom·f) leaves between the virtual and the real camera of a pinhole:
-// the largest turn, about any axis, that keeps the whole crop window inside the frame (the
-// frame's centre pose; the rolling shutter's spread of row poses is not counted). It replaced
-// atan(half the smaller margin / f), which measures at the centre and ignores the corners that a
-// little roll with the pitch swings out: it allowed 26 % more at a phone's field of view (2.67
-// against 2.12 degrees, W/f 1.27, 16:9, zoom 1.15) and 71 % more at 93 degrees (4.48 against
-// 2.62), so the crop left the frame at the limit.
+// The least room the crop (K_v = zoom·f) of a pinhole leaves between the virtual and the real
+// camera: the largest turn that keeps the whole crop window inside the frame about the worst axis
+// (smoothing::pinhole_crop_margin; the frame's centre pose, the rolling shutter's spread of row
+// poses not counted). The stabilizer itself limits each turn along its own axis
+// (crop_limit(options)). The old single angle, atan(half the smaller margin / f), measured at the
+// centre and ignored the corners that a little roll with the pitch swings out: it allowed 26 %
+// more at a phone's field of view (2.67 against 2.12 degrees, W/f 1.27, 16:9, zoom 1.15) and
+// 71 % more at 93 degrees (4.48 against 2.62), so the crop left the frame at the limit.
 double crop_margin_angle(const Intrinsics& k, double zoom);
 
 // The same through a lens: for each edge's midpoint (through the principal point's row and
