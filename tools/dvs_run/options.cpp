@@ -65,7 +65,7 @@ Stabilizer:
   --sensor-only         run the model without flow (zero flow code; no DIS)
   --eis-tau-ms MS       time constant of the exponential (EIS) predictor, 10..10000 (400)
   --eis-lookahead-ms MS its look-ahead, 0..1000 (400); bench/real_motion/real_motion_eval.sh
-                        tunes both for a kept FOV (1600 / 400 won on its real-motion train split)
+                        tunes both for a kept FOV (1200 / 400 won on its real-motion train split)
   --gaussian-sigma-ms MS  the gaussian predictor: an online Gaussian smoother (local linear fit
                         over the last 3 sigma and the look-ahead), sigma 10..5000 (300, tuned
                         like the EIS at a 400 ms look-ahead)
