@@ -56,8 +56,9 @@ class LearnedPredictor final : public VirtualPosePredictor {
   // (zero flow; the log's data, clamped where it starts later), its outputs fed back as usual, so
   // that the LSTM state and the virtual poses have settled when the video starts. 0: none.
   // Without it, a model started from a zero state jerks for its first ~0.5 s: on the bundled
-  // phone sample the path's high-frequency residual over frames 0-15 was 0.123 deg against 0.028
-  // with 25 steps (and 0.036 for the EIS); later frames are unchanged.
+  // phone sample the path's high-frequency residual over frames 0-15 was 0.123 deg against 0.029
+  // with 25 steps (0.036 for the EIS), over the whole 103 frames 0.049 against 0.020 (EIS 0.024);
+  // from the second second on the two runs agree.
   static constexpr int kDefaultWarmupSteps = 25;  // 1 s at Δ = 40 ms
   void set_warmup_steps(int steps);
   int warmup_steps() const { return warmup_steps_; }
