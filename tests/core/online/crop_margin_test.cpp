@@ -118,6 +118,32 @@ TEST(CropLimit, PinholeWindowFitsExactlyWhereTheCropNeededIsTheZoom) {
   EXPECT_EQ(crop.fits(roll, r, 0.5), crop.fits(roll_twice, r));
 }
 
+// Plane geometry, not dvs code: a roll θ about the optical axis (principal point centred) turns
+// the window's corner (A, B) = (W, H) / 2zoom to height A sin θ + B cos θ, which meets the frame's
+// edge H/2 at θ = asin(H / 2R) − atan2(B, A), R = |(A, B)| (the sideways bound never binds at
+// 16:9); the focal length plays no part. A pitch moves the centre column's edge by the edge angle
+// atan(H / 2f) − atan(H / 2zf), so no pitch room exceeds it.
+TEST(CropLimit, RollAndPitchRoomMatchTheirClosedForms) {
+  for (const double f : {504.0, 900.0}) {
+    const Intrinsics k{f, f, 320.0, 180.0, 640, 360};
+    for (const double zoom : {1.1, 1.15, 1.3}) {
+      const smoothing::CropLimit crop = smoothing::CropLimit::pinhole_window(k, zoom);
+      const double a = 320.0 / zoom, b = 180.0 / zoom;
+      const double roll = std::asin(180.0 / std::hypot(a, b)) - std::atan2(b, a);
+      const Quat r = Quat::identity();
+      for (const double sign : {1.0, -1.0}) {
+        const Eigen::Vector3d z(0.0, 0.0, sign);
+        EXPECT_TRUE(crop.fits(Quat::from_axis_angle(z, 0.999 * roll), r)) << f << " " << zoom;
+        EXPECT_FALSE(crop.fits(Quat::from_axis_angle(z, 1.001 * roll), r)) << f << " " << zoom;
+      }
+      const double edge = std::atan(180.0 / f) - std::atan(180.0 / (zoom * f));
+      EXPECT_FALSE(crop.fits(Quat::from_axis_angle(Eigen::Vector3d::UnitX(), 1.001 * edge), r));
+      EXPECT_LE(crop.least_angle(), edge);
+      EXPECT_GT(roll, crop.least_angle());  // a roll has more room than the worst axis
+    }
+  }
+}
+
 TEST(CropLimit, ConeIsLimitDeviationAndNoneLimitsNothing) {
   const smoothing::CropLimit cone = smoothing::CropLimit::cone(0.03);
   const Quat real = Quat::from_axis_angle(Eigen::Vector3d(0.2, -0.5, 0.8).normalized(), 0.4);

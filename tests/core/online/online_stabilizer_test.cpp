@@ -240,20 +240,23 @@ TEST(OnlineStabilizer, OisSamplesHoldFramesUntilTheReadoutIsCovered) {
   EXPECT_GT(m[static_cast<std::size_t>(cols) * 5].x, m[0].x);  // later rows: larger shift
 }
 
+// A small untrained model (8x16 flow input, LSTM 8/8, FC 8), seeded.
+LearnedPredictor small_learned_predictor(bool use_flow) {
+  engine::nn::NetworkConfig cfg = model::network_config_for_flow(8, 16);
+  cfg.lstm_hidden = {8, 8};
+  cfg.fc_hidden = 8;
+  auto net = std::make_unique<engine::nn::Network>(cfg);
+  net->init(5);
+  model::ModelOptions mo;
+  mo.use_flow = use_flow;
+  return LearnedPredictor(model::OnlineModel(std::move(net), mo));
+}
+
 // The warm-up runs the model on the sensor data before the first frame: with it, the first
 // frame's pose is what a model started N steps earlier gives; later settings are refused.
 TEST(LearnedPredictor, WarmUpRunsTheModelBeforeTheFirstFrame) {
   const auto track = OrientationTrack::from_gyro(shaky_gyro(4.0, 200.0));
-  auto make = [] {
-    engine::nn::NetworkConfig cfg = model::network_config_for_flow(8, 16);
-    cfg.lstm_hidden = {8, 8};
-    cfg.fc_hidden = 8;
-    auto net = std::make_unique<engine::nn::Network>(cfg);
-    net->init(5);
-    model::ModelOptions mo;
-    mo.use_flow = false;
-    return LearnedPredictor(model::OnlineModel(std::move(net), mo));
-  };
+  const auto make = [] { return small_learned_predictor(false); };
   const TimeNs t0 = 2'000 * kMs, step = 40 * kMs;
   LearnedPredictor cold = make(), warm = make(), by_hand = make();
   EXPECT_EQ(warm.warmup_steps(), LearnedPredictor::kDefaultWarmupSteps);
@@ -274,14 +277,7 @@ TEST(LearnedPredictor, WarmUpRunsTheModelBeforeTheFirstFrame) {
 
 TEST(OnlineStabilizer, LearnedPredictorRunsSensorOnlyAndWithFlow) {
   for (const bool use_flow : {false, true}) {
-    engine::nn::NetworkConfig cfg = model::network_config_for_flow(8, 16);
-    cfg.lstm_hidden = {8, 8};
-    cfg.fc_hidden = 8;
-    auto net = std::make_unique<engine::nn::Network>(cfg);
-    net->init(5);
-    model::ModelOptions mo;
-    mo.use_flow = use_flow;
-    auto p = std::make_unique<LearnedPredictor>(model::OnlineModel(std::move(net), mo));
+    auto p = std::make_unique<LearnedPredictor>(small_learned_predictor(use_flow));
     EXPECT_EQ(p->lookahead_ns(), 400 * kMs);
     EXPECT_EQ(p->uses_flow(), use_flow);
     OnlineStabilizer s(small_options(RotationPipeline::kFloat), std::move(p));
@@ -309,13 +305,9 @@ TEST(OnlineStabilizer, LearnedPredictorRunsSensorOnlyAndWithFlow) {
     EXPECT_EQ(out, frames.size());
   }
   // A flow of the wrong size is refused.
-  engine::nn::NetworkConfig cfg = model::network_config_for_flow(8, 16);
-  cfg.lstm_hidden = {8, 8};
-  cfg.fc_hidden = 8;
-  auto net = std::make_unique<engine::nn::Network>(cfg);
-  net->init(5);
-  OnlineStabilizer s(small_options(RotationPipeline::kFloat),
-                     std::make_unique<LearnedPredictor>(model::OnlineModel(std::move(net), {})));
+  OnlineStabilizer s(
+      small_options(RotationPipeline::kFloat),
+      std::make_unique<LearnedPredictor>(small_learned_predictor(model::ModelOptions{}.use_flow)));
   std::vector<float> bad(10, 0.0f);
   EXPECT_THROW(s.push_frame({100, 0, 10}, bad), std::invalid_argument);
 }

@@ -120,12 +120,7 @@ CropLimit CropLimit::pinhole_window(const Intrinsics& camera, double zoom) {
   return c;
 }
 
-bool CropLimit::fits(const Quat& virt, const Quat& real, double fraction) const {
-  if (!(fraction > 0.0 && fraction <= 1.0)) {
-    throw std::invalid_argument("crop limit: the fraction of the room must be in (0, 1]");
-  }
-  // The turn from the real camera to the virtual one, shortest arc.
-  const Eigen::Vector3d d = rotation_log(virt * conjugate(real)) / fraction;
+bool CropLimit::fits_turn(const Eigen::Vector3d& d) const {
   switch (kind_) {
     case Kind::kNone:
       return true;
@@ -142,11 +137,22 @@ bool CropLimit::fits(const Quat& virt, const Quat& real, double fraction) const 
   return true;
 }
 
+bool CropLimit::fits(const Quat& virt, const Quat& real, double fraction) const {
+  if (!(fraction > 0.0 && fraction <= 1.0)) {
+    throw std::invalid_argument("crop limit: the fraction of the room must be in (0, 1]");
+  }
+  // The turn from the real camera to the virtual one, shortest arc.
+  return fits_turn(rotation_log(virt * conjugate(real)) / fraction);
+}
+
 Quat CropLimit::limit(const Quat& virt, const Quat& real) const {
-  if (kind_ == Kind::kNone || fits(virt, real)) {
+  if (kind_ == Kind::kNone) {
     return virt;
   }
   const Eigen::Vector3d d = rotation_log(virt * conjugate(real));
+  if (fits_turn(d)) {
+    return virt;
+  }
   if (kind_ == Kind::kCone) {
     return normalized(rotation_exp(d * (least_rad_ / d.norm())) * real);
   }
@@ -154,7 +160,7 @@ Quat CropLimit::limit(const Quat& virt, const Quat& real) const {
   double lo = least_rad_ / d.norm(), hi = 1.0;  // lo fits, hi does not
   while (hi - lo > 1e-9) {
     const double mid = 0.5 * (lo + hi);
-    (fits(normalized(rotation_exp(d * mid) * real), real) ? lo : hi) = mid;
+    (fits_turn(d * mid) ? lo : hi) = mid;
   }
   return normalized(rotation_exp(d * lo) * real);
 }

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <Eigen/Core>
+
 #include "dvs/core/quaternion.hpp"
 #include "dvs/core/sensors/sensor_log.hpp"
 
@@ -32,6 +34,8 @@ class CropLimit {
   double least_angle() const { return least_rad_; }
 
  private:
+  bool fits_turn(const Eigen::Vector3d& turn) const;  // the turn real -> virt, as a rotation vector
+
   enum class Kind { kNone, kCone, kPinhole } kind_ = Kind::kNone;
   double least_rad_ = 0.0;
   Intrinsics camera_{};
