@@ -1,11 +1,13 @@
 // Per-stage cost of the video layer at 1080p, on one thread: dense map from a 12x12 mesh, remap
-// with the float map vs OpenCV's fixed-point map (including its conversion), a whole 4:2:0 frame
-// with whole-frame maps vs band by band, DIS flow at 480x270, and the flow input from the luma
-// plane vs the BGR path it replaced.
+// with the float map vs OpenCV's fixed-point map (including its conversion), dvs's plane warp at
+// each SIMD level, a whole 4:2:0 frame through cv::remap vs the banded plane warp, DIS flow at
+// 480x270, and the flow input from the luma plane vs the BGR path it replaced.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/imgproc.hpp>
+#include <string>
 
+#include "dvs/engine/simd/level.hpp"
 #include "dvs/video/flow_luma.hpp"
 #include "dvs/video/i420_render.hpp"
 #include "dvs/video/mesh_render.hpp"
@@ -90,8 +92,8 @@ void BM_RemapOnlyFloat(benchmark::State& state) {
 }
 BENCHMARK(BM_RemapOnlyFloat)->Unit(benchmark::kMillisecond);
 
-// A whole 4:2:0 frame (luma + both chroma planes) through one mesh: whole-frame maps then remap
-// (the reference, what dvs_run did before) against the banded render.
+// A whole 4:2:0 frame (luma + both chroma planes) through one mesh: whole-frame maps then
+// cv::remap (what dvs_run did before) against the banded render through dvs's plane warp.
 void BM_RenderI420(benchmark::State& state) {
   const bool banded = state.range(0) != 0;
   dvs::video::RenderOptions luma, chroma;
@@ -110,9 +112,37 @@ void BM_RenderI420(benchmark::State& state) {
     }
     benchmark::ClobberMemory();
   }
-  state.SetLabel(banded ? "banded maps" : "whole-frame maps (reference)");
+  state.SetLabel(banded ? "dvs plane warp, banded" : "whole-frame maps + cv::remap");
 }
 BENCHMARK(BM_RenderI420)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// The 1080p luma plane through dvs's plane warp at each SIMD level this CPU runs (and the plain
+// per-pixel reference), coordinates included: compare with RemapOnlyFloat + BuildMapFloat.
+void BM_WarpPlane(benchmark::State& state) {
+  const auto levels = dvs::simd::compiled_levels();
+  const bool reference = state.range(0) >= static_cast<int>(levels.size());
+  const dvs::simd::Level level = reference ? levels.front() : levels[state.range(0)];
+  if (!dvs::simd::cpu_supports(level)) {
+    state.SkipWithError("this CPU cannot run the level");
+    return;
+  }
+  dvs::video::MeshRenderer r(k1080, {});
+  const auto g = mild_grid();
+  cv::Mat gray_in;
+  cv::cvtColor(frame(k1080, 1), gray_in, cv::COLOR_BGR2GRAY);
+  cv::Mat out(k1080, CV_8UC1);
+  r.prepare(g);
+  for (auto _ : state) {
+    if (reference) {
+      r.warp_rows_reference(g, gray_in, out, 0, k1080.height);
+    } else {
+      r.warp_rows(g, gray_in, out, 0, k1080.height, level);
+    }
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel(reference ? "reference" : std::string(dvs::simd::level_name(level)));
+}
+BENCHMARK(BM_WarpPlane)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 
 // A 1080p test frame as a decoder hands it over (4:2:0 planes in one 8-bit Mat).
 cv::Mat i420_frame_1080() {

@@ -25,7 +25,12 @@ add_library(dvs_video ${DVS_LIBRARY_TYPE}
   src/image_motion.cpp
   src/recording_sync.cpp
   src/lens_options.cpp
+  src/warp_reference.cpp
 )
+# The plane warp: one kernel per instruction set beside its reference. No level may fuse the
+# coordinate's multiply and add, or its bits would differ from the reference's.
+dvs_add_simd_kernels(dvs_video src/warp.kernel.cpp OPTIONS -ffp-contract=off)
+set_source_files_properties(src/warp_reference.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 dvs_library(dvs_video video)
 target_include_directories(dvs_video PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -1,7 +1,8 @@
-// I420Renderer: the banded render (each band's map built and used at once, bands over threads)
-// against its plain reference (whole-frame maps, then cv::remap per plane), bit for bit at 8 and
-// 16 bits, with the crop, a border in view and one or more threads. The reference is the render
-// dvs_run used before, which the pixel-convention tests pin to the world.
+// I420Renderer: the banded render (bands over threads) against its reference, bit for bit at 8
+// and 16 bits, at every SIMD level, with a border in view and one or more threads: the plane
+// warp's plain reference applied plane by plane where the level has a vector plane warp, and
+// whole-frame maps + cv::remap where it bands cv::remap; and the two references against each
+// other up to the rounding of positions.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "dvs/engine/simd/level.hpp"
 #include "dvs/video/i420_render.hpp"
 #include "test_util.hpp"
 
@@ -36,31 +38,89 @@ struct ThreadsGuard {
   ~ThreadsGuard() { cv::setNumThreads(saved); }
 };
 
-TEST(I420Renderer, BandedRenderMatchesTheReferenceBitForBit) {
+// Plane by plane through the warp's plain reference: luma through the grid, chroma through the
+// grid with its vertices halved.
+cv::Mat render_plane_by_plane(cv::Size size, const RenderOptions& luma, const RenderOptions& chroma,
+                              const WarpGrid& g, const cv::Mat& in) {
+  const cv::Size half(size.width / 2, size.height / 2);
+  WarpGrid gc = g;
+  gc.frame = half;
+  for (float& v : gc.x)
+    v *= 0.5f;
+  for (float& v : gc.y)
+    v *= 0.5f;
+  MeshRenderer ry(size, luma), rc(half, chroma);
+  ry.prepare(g);
+  rc.prepare(gc);
+  cv::Mat out(in.size(), in.type());
+  const int luma_rows = size.height, chroma_rows = half.height;
+  const std::size_t es = in.elemSize1();
+  auto view = [&](const cv::Mat& m, std::size_t offset, cv::Size s) {
+    return cv::Mat(s, in.depth() == CV_16U ? CV_16UC1 : CV_8UC1,
+                   const_cast<uchar*>(m.data) + offset * es, s.width * es);
+  };
+  const std::size_t u_at = static_cast<std::size_t>(size.area());
+  const std::size_t v_at = u_at + static_cast<std::size_t>(half.area());
+  cv::Mat oy = view(out, 0, size), ou = view(out, u_at, half), ov = view(out, v_at, half);
+  ry.warp_rows_reference(g, view(in, 0, size), oy, 0, luma_rows);
+  rc.warp_rows_reference(gc, view(in, u_at, half), ou, 0, chroma_rows);
+  rc.warp_rows_reference(gc, view(in, v_at, half), ov, 0, chroma_rows);
+  return out;
+}
+
+TEST(I420Renderer, BandedRenderMatchesItsReferenceBitForBit) {
   ThreadsGuard guard;
   RenderOptions luma, chroma;
   luma.border_value = cv::Scalar::all(16);
   chroma.border_value = cv::Scalar::all(128);
   for (const cv::Size size : {cv::Size(320, 180), cv::Size(1920, 1080), cv::Size(202, 98)}) {
     for (const bool deep : {false, true}) {
-      for (const int threads : {1, 2, 4}) {
-        cv::setNumThreads(threads);
-        I420Renderer r(size, luma, chroma);
-        const cv::Mat in = i420_frame(size, 3, deep);
-        // A mild shake inside the frame, then one that shows the border.
-        for (const double angle : {0.01, 0.2}) {
-          const WarpGrid g = shaken_grid(size, angle, angle > 0.1 ? 1.1 : 0.9);
-          cv::Mat fast, ref;
-          r.render(g, in, fast);
-          r.render_reference(g, in, ref);
-          ASSERT_EQ(fast.size(), in.size());
-          ASSERT_EQ(fast.type(), in.type());
-          EXPECT_EQ(cv::norm(fast, ref, cv::NORM_INF), 0.0)
-              << size << (deep ? " 16-bit" : " 8-bit") << ", " << threads << " threads, angle "
-              << angle;
+      const cv::Mat in = i420_frame(size, 3, deep);
+      // A mild shake inside the frame, then one that shows the border.
+      for (const double angle : {0.01, 0.2}) {
+        const WarpGrid g = shaken_grid(size, angle, angle > 0.1 ? 1.1 : 0.9);
+        const cv::Mat ref = render_plane_by_plane(size, luma, chroma, g, in);
+        for (const simd::Level level : simd::compiled_levels()) {
+          if (!simd::cpu_supports(level))
+            continue;
+          for (const int threads : {1, 2, 4}) {
+            cv::setNumThreads(threads);
+            I420Renderer r(size, luma, chroma, level);
+            cv::Mat fast, remapped;
+            r.render(g, in, fast);
+            ASSERT_EQ(fast.size(), in.size());
+            ASSERT_EQ(fast.type(), in.type());
+            // Levels without a vector plane warp band cv::remap instead.
+            if (!plane_warp_is_vectorized(level))
+              r.render_reference(g, in, remapped);
+            EXPECT_EQ(
+                cv::norm(fast, plane_warp_is_vectorized(level) ? ref : remapped, cv::NORM_INF), 0.0)
+                << size << (deep ? " 16-bit" : " 8-bit") << ", " << simd::level_name(level) << ", "
+                << threads << " threads, angle " << angle;
+          }
         }
       }
     }
+  }
+}
+
+TEST(I420Renderer, RenderIsCvRemapsUpToPositionRounding) {
+  // render_reference is cv::remap on dense maps (the render dvs_run used before, which the
+  // pixel-convention tests pin to the world); it rounds positions to 1/32 px, render to 1/128.
+  RenderOptions luma, chroma;
+  luma.border_value = cv::Scalar::all(16);
+  chroma.border_value = cv::Scalar::all(128);
+  const cv::Size size(320, 180);
+  I420Renderer r(size, luma, chroma);
+  const cv::Mat in = i420_frame(size, 3, false);
+  for (const double angle : {0.01, 0.2}) {
+    const WarpGrid g = shaken_grid(size, angle, angle > 0.1 ? 1.1 : 0.9);
+    cv::Mat ours, theirs, d;
+    r.render(g, in, ours);
+    r.render_reference(g, in, theirs);
+    cv::absdiff(ours, theirs, d);
+    EXPECT_LE(cv::norm(d, cv::NORM_INF), 10.0) << angle;  // as in plane_warp_test
+    EXPECT_LT(cv::mean(d)[0], 0.5) << angle;
   }
 }
 
@@ -81,6 +141,9 @@ TEST(I420Renderer, BadInputIsRefused) {
   RenderOptions fixed;
   fixed.fixed_point_map = true;
   EXPECT_THROW(I420Renderer({320, 180}, fixed, {}), std::invalid_argument);
+  RenderOptions reflect;
+  reflect.border_mode = cv::BORDER_REFLECT;
+  EXPECT_THROW(I420Renderer({320, 180}, {}, reflect), std::invalid_argument);
   I420Renderer r({320, 180}, {}, {});
   cv::Mat out;
   const WarpGrid g = identity_grid(12, 12, {320, 180}, GridSpan::kFrameEdges);

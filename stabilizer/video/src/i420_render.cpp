@@ -42,13 +42,25 @@ void remap_with(const cv::Mat& src, cv::Mat dst, const cv::Mat& map, const Rende
 
 }  // namespace
 
-I420Renderer::I420Renderer(cv::Size frame, const RenderOptions& luma, const RenderOptions& chroma)
-    : size_(frame), luma_(frame, luma), chroma_({frame.width / 2, frame.height / 2}, chroma) {
+I420Renderer::I420Renderer(cv::Size frame, const RenderOptions& luma, const RenderOptions& chroma,
+                           simd::Level level)
+    : size_(frame),
+      luma_(frame, luma),
+      chroma_({frame.width / 2, frame.height / 2}, chroma),
+      level_(level) {
   if (frame.width % 2 || frame.height % 2) {
     throw std::invalid_argument("I420Renderer: 4:2:0 frames need even sizes");
   }
-  if (luma.fixed_point_map || chroma.fixed_point_map) {
-    throw std::invalid_argument("I420Renderer: builds float maps per band (no fixed-point map)");
+  for (const RenderOptions* o : {&luma, &chroma}) {
+    if (o->fixed_point_map || o->interpolation != cv::INTER_LINEAR ||
+        o->border_mode != cv::BORDER_CONSTANT) {
+      throw std::invalid_argument(
+          "I420Renderer: bilinear sampling with a constant border and no fixed-point map only");
+    }
+  }
+  if (!simd::cpu_supports(level)) {
+    throw std::invalid_argument("I420Renderer: this CPU cannot run SIMD level " +
+                                std::string(simd::level_name(level)));
   }
 }
 
@@ -73,11 +85,13 @@ void I420Renderer::render(const WarpGrid& grid, const cv::Mat& input, cv::Mat& o
   chroma_.prepare(chroma_grid_);
   output.create(input.rows, input.cols, input.type());
   const Planes in = planes_of(input, size_);
-  const Planes out = planes_of(output, size_);
+  Planes out = planes_of(output, size_);
   const int bands = (size_.height + kBandRows - 1) / kBandRows;
+  const bool own_warp = plane_warp_is_vectorized(level_);
   const RenderOptions& lo = luma_.options();
   const RenderOptions& co = chroma_.options();
-  // One stripe per thread, each with its own band maps (cv::remap inside runs on that thread).
+  // Bands over OpenCV's threads. With the plane warp each row's coordinates are made and used in
+  // cache; without it each band's dense map is, then cv::remap (which runs on that thread).
   cv::parallel_for_(
       cv::Range(0, bands),
       [&](const cv::Range& r) {
@@ -86,6 +100,12 @@ void I420Renderer::render(const WarpGrid& grid, const cv::Mat& input, cv::Mat& o
         for (int b = r.start; b < r.end; ++b) {
           const int y0 = b * kBandRows;
           const int y1 = std::min(size_.height, y0 + kBandRows);
+          if (own_warp) {
+            luma_.warp_rows(grid, in.y, out.y, y0, y1, level_);
+            chroma_.warp_rows(chroma_grid_, in.u, out.u, y0 / 2, y1 / 2, level_);
+            chroma_.warp_rows(chroma_grid_, in.v, out.v, y0 / 2, y1 / 2, level_);
+            continue;
+          }
           luma_.fill_map_rows(grid, y0, y1, luma_map);
           remap_with(in.y, out.y.rowRange(y0, y1), luma_map, lo);
           chroma_.fill_map_rows(chroma_grid_, y0 / 2, y1 / 2, chroma_map);

@@ -1,5 +1,8 @@
 #include "dvs/video/mesh_render.hpp"
 
+#include "dvs/engine/simd/dispatch.hpp"
+#include "warp_kernels.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
@@ -98,6 +101,13 @@ void MeshRenderer::prepare_weights(const WarpGrid& grid) {
     }
   };
   fill(size_.width, grid.cols, col_cell_, col_weight_);
+  // Cells are in column order (the virtual position grows with the output column).
+  col_cell_begin_.assign(grid.cols, size_.width);
+  for (int p = size_.width - 1; p >= 0; --p) {
+    for (int c = 0; c <= col_cell_[p]; ++c) {
+      col_cell_begin_[c] = std::min(col_cell_begin_[c], p);
+    }
+  }
   fill(size_.height, grid.rows, row_cell_, row_weight_);
   weights_cols_ = grid.cols;
   weights_rows_ = grid.rows;
@@ -150,6 +160,88 @@ void MeshRenderer::fill_map_rows(const WarpGrid& grid, int y0, int y1, cv::Mat& 
       out[xo][1] = row_y[j] + a * (row_y[j + 1] - row_y[j]);
     }
   }
+}
+
+bool plane_warp_is_vectorized(simd::Level level) {
+  return level == simd::Level::kAvx2Fma || level == simd::Level::kAvx512;
+}
+
+template <class RowWarp>
+void MeshRenderer::warp_rows_with(const WarpGrid& grid, const cv::Mat& input, cv::Mat& output,
+                                  int y0, int y1, RowWarp&& row_warp) const {
+  if (grid.cols != weights_cols_ || grid.rows != weights_rows_ || grid.span != weights_span_ ||
+      y0 < 0 || y1 > size_.height || y0 > y1) {
+    throw std::invalid_argument("warp_rows: prepare() the grid first, rows within the frame");
+  }
+  if (options_.interpolation != cv::INTER_LINEAR || options_.border_mode != cv::BORDER_CONSTANT) {
+    throw std::invalid_argument("warp_rows: bilinear sampling with a constant border only");
+  }
+  if (input.channels() != 1 || (input.depth() != CV_8U && input.depth() != CV_16U) ||
+      output.type() != input.type() || output.size() != size_ || input.cols < 2 || input.rows < 2) {
+    throw std::invalid_argument(
+        "warp_rows: one-channel 8- or 16-bit planes of one type, the "
+        "output " +
+        std::to_string(size_.width) + "x" + std::to_string(size_.height));
+  }
+  const bool deep = input.depth() == CV_16U;
+  const double border = options_.border_value[0];
+  const int max_sample = deep ? 65535 : 255;
+  const warp_kernels::SourcePlane plane{
+      input.data, static_cast<std::ptrdiff_t>(input.step[0]), input.cols, input.rows,
+      static_cast<int>(std::clamp(std::lround(border), 0L, static_cast<long>(max_sample)))};
+  const int cols = grid.cols;
+  std::vector<float> scratch(2 * static_cast<std::size_t>(size_.width + cols));
+  float* sx = scratch.data();
+  float* sy = sx + size_.width;
+  float* vx = sy + size_.width;
+  float* vy = vx + cols;
+  for (int yo = y0; yo < y1; ++yo) {
+    // The grid row at this output row, exactly as fill_map_rows interpolates it.
+    const int i = row_cell_[yo];
+    const float b = row_weight_[yo];
+    const float* x0 = grid.x.data() + static_cast<std::size_t>(i) * cols;
+    const float* gy0 = grid.y.data() + static_cast<std::size_t>(i) * cols;
+    for (int j = 0; j < cols; ++j) {
+      vx[j] = x0[j] + b * (x0[j + cols] - x0[j]);
+      vy[j] = gy0[j] + b * (gy0[j + cols] - gy0[j]);
+    }
+    const warp_kernels::RowGeometry g{vx, vy, col_cell_begin_.data(), cols - 1, col_weight_.data()};
+    row_warp(g, plane, sx, sy, output.ptr(yo), deep);
+  }
+}
+
+void MeshRenderer::warp_rows(const WarpGrid& grid, const cv::Mat& input, cv::Mat& output, int y0,
+                             int y1, simd::Level level) const {
+  simd::with_level(level, [&](auto l) {
+    using K = warp_kernels::Warp<decltype(l)::value>;
+    warp_rows_with(grid, input, output, y0, y1,
+                   [&](const warp_kernels::RowGeometry& g, const warp_kernels::SourcePlane& p,
+                       float* sx, float* sy, uchar* out, bool deep) {
+                     K::row_coords(g, sx, sy);
+                     const int n = size_.width;
+                     if (deep) {
+                       K::sample_u16(p, sx, sy, n, reinterpret_cast<std::uint16_t*>(out));
+                     } else {
+                       K::sample_u8(p, sx, sy, n, out);
+                     }
+                   });
+  });
+}
+
+void MeshRenderer::warp_rows_reference(const WarpGrid& grid, const cv::Mat& input, cv::Mat& output,
+                                       int y0, int y1) const {
+  warp_rows_with(grid, input, output, y0, y1,
+                 [&](const warp_kernels::RowGeometry& g, const warp_kernels::SourcePlane& p,
+                     float* sx, float* sy, uchar* out, bool deep) {
+                   warp_kernels::row_coords_reference(g, sx, sy);
+                   const int n = size_.width;
+                   if (deep) {
+                     warp_kernels::sample_u16_reference(p, sx, sy, n,
+                                                        reinterpret_cast<std::uint16_t*>(out));
+                   } else {
+                     warp_kernels::sample_u8_reference(p, sx, sy, n, out);
+                   }
+                 });
 }
 
 void MeshRenderer::build_map(const WarpGrid& grid) {

@@ -13,15 +13,20 @@ namespace dvs::video {
 class I420Renderer {
  public:
   // `frame`: the luma size (even). `luma` / `chroma`: the options of each plane's renderer (the
-  // border value differs: black luma, neutral chroma).
-  I420Renderer(cv::Size frame, const RenderOptions& luma, const RenderOptions& chroma);
+  // border value differs: black luma, neutral chroma); both bilinear with a constant border.
+  // `level`: the SIMD level of the warp kernel (one this CPU runs).
+  I420Renderer(cv::Size frame, const RenderOptions& luma, const RenderOptions& chroma,
+               simd::Level level = simd::best_level());
 
-  // `grid` spans the luma frame. `output` is (re)allocated like `input`. Band by band: each band's
-  // dense map is built and used while it is in cache (a whole 1080p map is 16 MB), the bands
-  // spread over OpenCV's threads. Bit for bit what render_reference() gives.
+  // `grid` spans the luma frame. `output` is (re)allocated like `input`. Band by band over
+  // OpenCV's threads. Where the level has a vector plane warp (plane_warp_is_vectorized), through
+  // MeshRenderer::warp_rows, no dense map: the bits of warp_rows_reference on each plane at every
+  // such level and thread count. Elsewhere (SSE2, NEON: OpenCV's remap is faster there than the
+  // per-pixel warp) each band's dense map then cv::remap: the bits of render_reference.
   void render(const WarpGrid& grid, const cv::Mat& input, cv::Mat& output);
 
-  // The plain form: whole-frame dense maps (MeshRenderer::build_map), then cv::remap per plane.
+  // cv::remap's render, for comparison: whole-frame dense maps (MeshRenderer::build_map), then
+  // cv::remap per plane (positions quantized to 1/32 pixel instead of 1/128).
   void render_reference(const WarpGrid& grid, const cv::Mat& input, cv::Mat& output);
 
   // Rows of luma per band (even, so that a band's chroma rows are whole).
@@ -34,6 +39,7 @@ class I420Renderer {
   MeshRenderer luma_;
   MeshRenderer chroma_;
   WarpGrid chroma_grid_;
+  simd::Level level_;
 };
 
 }  // namespace dvs::video

@@ -4,6 +4,8 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
+#include "dvs/engine/simd/level.hpp"
+
 namespace dvs::video {
 
 // Where the outer vertices of a grid sit. Coordinates are cv::remap's: pixel centres at integers.
@@ -36,6 +38,10 @@ WarpGrid identity_grid(int cols, int rows, cv::Size frame, GridSpan span = GridS
 double grid_vertex_x(const WarpGrid& grid, int j);
 double grid_vertex_y(const WarpGrid& grid, int i);
 
+// Whether MeshRenderer::warp_rows has a vector sampler at `level` (AVX2, AVX-512); elsewhere it
+// samples one pixel at a time, slower than cv::remap.
+bool plane_warp_is_vectorized(simd::Level level);
+
 struct RenderOptions {
   // Crop: the output shows the central 1/zoom of the virtual frame, scaled to the full output size
   // (zoom >= 1 hides the borders a warp uncovers; 1 = no crop).
@@ -65,6 +71,18 @@ class MeshRenderer {
   // build_map() gives those rows. fill_map_rows is const: bands may be filled concurrently.
   void prepare(const WarpGrid& grid);
   void fill_map_rows(const WarpGrid& grid, int y0, int y1, cv::Mat& rows) const;
+  // Rows [y0, y1) of `output`, sampled from `input` through `grid` by dvs's own bilinear kernel
+  // at `level` (stabilizer/video/src/warp.kernel.cpp), with no dense map: each row's source
+  // coordinates are made in cache and used at once. prepare() the grid first. Both planes have
+  // one channel of 8 or 16 bits and the same type; `output` has the output size. Needs
+  // INTER_LINEAR and BORDER_CONSTANT (border_value[0]). Positions are quantized to 1/128 pixel
+  // (cv::remap's: 1/32). const: bands may be warped concurrently.
+  void warp_rows(const WarpGrid& grid, const cv::Mat& input, cv::Mat& output, int y0, int y1,
+                 simd::Level level) const;
+  // The same through the kernel's plain per-pixel reference: what every level gives, bit for bit.
+  void warp_rows_reference(const WarpGrid& grid, const cv::Mat& input, cv::Mat& output, int y0,
+                           int y1) const;
+
   // Remaps `input` through the map last built into `output` (allocated to the output size).
   void remap(const cv::Mat& input, cv::Mat& output);
   void render(const WarpGrid& grid, const cv::Mat& input, cv::Mat& output) {
@@ -78,6 +96,9 @@ class MeshRenderer {
 
  private:
   void prepare_weights(const WarpGrid& grid);
+  template <class RowWarp>
+  void warp_rows_with(const WarpGrid& grid, const cv::Mat& input, cv::Mat& output, int y0, int y1,
+                      RowWarp&& row_warp) const;
 
   cv::Size size_;
   RenderOptions options_;
@@ -87,6 +108,7 @@ class MeshRenderer {
   // For each output column / row: the grid cell it falls in and the weight of the next vertex.
   std::vector<int> col_cell_;
   std::vector<float> col_weight_;
+  std::vector<int> col_cell_begin_;  // first output column of each grid cell, then the width
   std::vector<int> row_cell_;
   std::vector<float> row_weight_;
   int weights_cols_ = 0;
