@@ -167,6 +167,44 @@ TEST(PlaneWarp, AgreesWithCvRemapOnTheSameMap) {
   }
 }
 
+TEST(PlaneWarp, TinyPlanesReadOnlyTheirOwnSamples) {
+  // Each plane is a view into a larger image whose other samples are the largest value: a tap
+  // read past the plane's edge (instead of the border) changes the result. The output (32 x 24)
+  // samples from one pixel before the plane to one past it, across every fast path.
+  for (const int depth : {CV_8U, CV_16U}) {
+    const double outside = depth == CV_8U ? 255 : 65535;
+    for (int w = 1; w <= 6; ++w) {
+      for (int h = 1; h <= 4; ++h) {
+        cv::Mat canvas(64, 64, depth == CV_8U ? CV_8UC1 : CV_16UC1, cv::Scalar::all(outside));
+        cv::Mat in = canvas(cv::Rect(0, 0, w, h));
+        cv::randu(in, 0, outside / 2);
+        const cv::Size out_size(32, 24);
+        RenderOptions o;
+        o.border_value = cv::Scalar::all(7);
+        MeshRenderer r(out_size, o);
+        const cv::Matx33d m((w + 2.0) / out_size.width, 0, -1.0, 0, (h + 2.0) / out_size.height,
+                            -1.0, 0, 0, 1);
+        const WarpGrid g = homography_grid(m, 5, 4, out_size, GridSpan::kFrameEdges);
+        r.prepare(g);
+        cv::Mat ref(out_size, in.type());
+        r.warp_rows_reference(g, in, ref, 0, out_size.height);
+        for (const simd::Level level : simd::compiled_levels()) {
+          if (!simd::cpu_supports(level))
+            continue;
+          cv::Mat out(out_size, in.type());
+          r.warp_rows(g, in, out, 0, out_size.height, level);
+          EXPECT_EQ(cv::norm(out, ref, cv::NORM_INF), 0.0)
+              << simd::level_name(level) << " " << w << "x" << h << " depth " << depth;
+        }
+        // The reference itself: no output exceeds the plane's and the border's values.
+        double hi = 0;
+        cv::minMaxLoc(ref, nullptr, &hi);
+        EXPECT_LT(hi, outside / 2 + 1) << w << "x" << h;
+      }
+    }
+  }
+}
+
 TEST(PlaneWarp, NonFiniteVerticesGiveTheBorder) {
   const cv::Size size(64, 32);
   const cv::Mat in = plane(size, CV_8U, 3);

@@ -177,7 +177,7 @@ void MeshRenderer::warp_rows_with(const WarpGrid& grid, const cv::Mat& input, cv
     throw std::invalid_argument("warp_rows: bilinear sampling with a constant border only");
   }
   if (input.channels() != 1 || (input.depth() != CV_8U && input.depth() != CV_16U) ||
-      output.type() != input.type() || output.size() != size_ || input.cols < 2 || input.rows < 2) {
+      output.type() != input.type() || output.size() != size_ || input.empty()) {
     throw std::invalid_argument(
         "warp_rows: one-channel 8- or 16-bit planes of one type, the "
         "output " +

@@ -44,7 +44,9 @@ void sample_avx512(const SourcePlane& p, const float* sx, const float* sy, int n
   // A gather reads 4 bytes: two 16-bit samples, or four 8-bit ones.
   const __m512i gather_x_max = _mm512_set1_epi32(p.width - 4 / kSize);
   const __m512i gather_y_max = _mm512_set1_epi32(p.height - 2);
-  const bool planes_fit_int32 = p.stride * static_cast<std::ptrdiff_t>(p.height) < (1LL << 31);
+  // The unsigned range tests below need non-negative bounds, the gather offsets int32.
+  const bool can_gather = p.width >= 4 / kSize && p.height >= 2 &&
+                          p.stride * static_cast<std::ptrdiff_t>(p.height) < (1LL << 31);
   int k = 0;
   for (; k + 16 <= n; k += 16) {
     const __m512i xf = _mm512_cvtps_epi32(_mm512_mul_ps(_mm512_loadu_ps(sx + k), scale));
@@ -86,7 +88,7 @@ void sample_avx512(const SourcePlane& p, const float* sx, const float* sy, int n
     } else {
       const __mmask16 inside =
           _mm512_cmple_epu32_mask(ix, gather_x_max) & _mm512_cmple_epu32_mask(iy, gather_y_max);
-      if (inside != 0xffff || !planes_fit_int32) {
+      if (inside != 0xffff || !can_gather) {
         sample_scalar(p, sx, sy, k, k + 16, out);
         continue;
       }
@@ -137,7 +139,9 @@ void sample_avx2(const SourcePlane& p, const float* sx, const float* sy, int n, 
   const __m256i stride = _mm256_set1_epi32(static_cast<int>(p.stride));
   const __m256i x_max = _mm256_set1_epi32(p.width - 4 / kSize);
   const __m256i y_max = _mm256_set1_epi32(p.height - 2);
-  const bool planes_fit_int32 = p.stride * static_cast<std::ptrdiff_t>(p.height) < (1LL << 31);
+  // The unsigned range tests below need non-negative bounds, the gather offsets int32.
+  const bool can_gather = p.width >= 4 / kSize && p.height >= 2 &&
+                          p.stride * static_cast<std::ptrdiff_t>(p.height) < (1LL << 31);
   const int* base = reinterpret_cast<const int*>(p.data);
   int k = 0;
   for (; k + 8 <= n; k += 8) {
@@ -148,7 +152,7 @@ void sample_avx2(const SourcePlane& p, const float* sx, const float* sy, int n, 
     // Unsigned a <= m  <=>  max(a, m) == m: negative positions fail as well.
     const __m256i ok = _mm256_and_si256(_mm256_cmpeq_epi32(_mm256_max_epu32(ix, x_max), x_max),
                                         _mm256_cmpeq_epi32(_mm256_max_epu32(iy, y_max), y_max));
-    if (_mm256_movemask_epi8(ok) != -1 || !planes_fit_int32) {
+    if (_mm256_movemask_epi8(ok) != -1 || !can_gather) {
       sample_scalar(p, sx, sy, k, k + 8, out);
       continue;
     }
