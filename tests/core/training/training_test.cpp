@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "dvs/core/training/gyro_corruption.hpp"
 #include "dvs/core/training/synthetic.hpp"
 
 namespace dvs::core::training {
@@ -173,6 +174,135 @@ TEST(Trainer, SmoothnessWeightsAndProtrusionBandReachTheObjective) {
   const double p_wide = d.evaluate(probe, 2, 0).terms[losses::kProtrusion];
   ASSERT_GT(p_ref, 0.0);
   EXPECT_LT(p_wide, p_ref);
+}
+
+// Gradient clipping: the Adam step sees the gradient scaled to the asked global norm; the stats
+// report the norm before clipping.
+TEST(Trainer, ClipGradNormScalesTheGlobalGradient) {
+  const std::vector<TrainSequence> data = tiny_data(false);
+  const auto starts = clip_starts(data, 10, HistoryParams{}, false);
+  const auto global_norm = [](engine::nn::Network& net) {
+    double s = 0.0;
+    for (const engine::Parameter* p : net.parameters()) {
+      for (std::int64_t i = 0; i < p->grad.numel(); ++i) {
+        s += double(p->grad[i]) * p->grad[i];
+      }
+    }
+    return std::sqrt(s);
+  };
+  TrainerOptions free_opts = tiny_options(false, 1);
+  Trainer free_run(tiny_config(), free_opts, &data);
+  const UpdateStats a = free_run.update(batch_of(starts, 4, 0), 1, 0);
+  ASSERT_GT(a.grad_norm, 0.0);
+  EXPECT_NEAR(global_norm(free_run.network()), a.grad_norm, 1e-4 * a.grad_norm);
+  TrainerOptions clipped_opts = free_opts;
+  clipped_opts.clip_grad_norm = a.grad_norm / 10.0;
+  Trainer clipped(tiny_config(), clipped_opts, &data);
+  const UpdateStats b = clipped.update(batch_of(starts, 4, 0), 1, 0);
+  EXPECT_EQ(b.grad_norm, a.grad_norm);  // reported before clipping
+  EXPECT_NEAR(global_norm(clipped.network()), a.grad_norm / 10.0, 1e-4 * a.grad_norm);
+  // A bound above the norm changes nothing.
+  TrainerOptions loose = free_opts;
+  loose.clip_grad_norm = a.grad_norm * 2.0;
+  Trainer l(tiny_config(), loose, &data);
+  l.update(batch_of(starts, 4, 0), 1, 0);
+  EXPECT_EQ(global_norm(l.network()), global_norm(free_run.network()));
+}
+
+// Gyro corruption off by default, bit for bit: no measured track, or one that no clip is drawn
+// onto, leaves every loss and weight as it was.
+TEST(Trainer, GyroCorruptionOffChangesNothing) {
+  std::vector<TrainSequence> data = tiny_data(true);
+  const auto starts = clip_starts(data, 10, HistoryParams{}, true);
+  auto run = [&](const std::vector<TrainSequence>& d, double probability) {
+    TrainerOptions o = tiny_options(true, 1);
+    o.measured_probability = probability;
+    Trainer t(tiny_config(), o, &d);
+    std::vector<double> totals;
+    for (std::uint64_t u = 0; u < 3; ++u) {
+      totals.push_back(t.update(batch_of(starts, 4, u), 3, u).total);
+    }
+    totals.push_back(t.evaluate(batch_of(starts, 4, 9), 3, 0).total);
+    std::vector<float> w;
+    for (const engine::Parameter* p : t.network().parameters()) {
+      w.insert(w.end(), p->value.data(), p->value.data() + p->value.numel());
+    }
+    return std::make_pair(totals, w);
+  };
+  const auto ref = run(data, 1.0);
+  EXPECT_EQ(run(data, 0.3), ref);  // no sequence has a measured track: the probability is unused
+  std::vector<TrainSequence> with = data;
+  for (std::size_t i = 0; i < with.size(); ++i) {
+    with[i].measured = corrupted_track(with[i].real, parse_gyro_corruption("offset=30,noise=1"), i);
+  }
+  EXPECT_EQ(run(with, 0.0), ref);  // a measured track no clip is drawn onto
+  const auto on = run(with, 1.0);
+  EXPECT_NE(on.first, ref.first);  // and one every clip is: the losses see it
+  for (const double v : on.first) {
+    EXPECT_TRUE(std::isfinite(v));
+  }
+}
+
+// With a measured track equal to the truth, the corrupted branch (effective camera
+// E = V ⊗ M* ⊗ T, losses on Δq ⊗ G) must give the exact branch's losses and gradients (G =
+// identity), to rounding.
+TEST(Trainer, GyroCorruptionWithAnExactGyroMatchesTheExactBranch) {
+  std::vector<TrainSequence> data = tiny_data(true);
+  const auto starts = clip_starts(data, 10, HistoryParams{}, true);
+  std::vector<TrainSequence> same = data;
+  for (auto& s : same) {
+    s.measured = s.real;
+  }
+  for (int stage : {1, 2, 3}) {
+    TrainerOptions o = tiny_options(true, 1);
+    o.centring_weight = 5.0;
+    Trainer a(tiny_config(), o, &data), b(tiny_config(), o, &same);
+    for (std::uint64_t u = 0; u < 3; ++u) {
+      const UpdateStats sa = a.update(batch_of(starts, 4, u), stage, u);
+      const UpdateStats sb = b.update(batch_of(starts, 4, u), stage, u);
+      EXPECT_NEAR(sa.total, sb.total, 1e-5 * std::abs(sa.total) + 1e-9) << "stage " << stage;
+      EXPECT_NEAR(sa.grad_norm, sb.grad_norm, 1e-3 * sa.grad_norm) << "stage " << stage;
+      for (int t = 0; t < losses::kLossTerms; ++t) {
+        EXPECT_NEAR(sa.terms[t], sb.terms[t], 1e-4 * std::abs(sa.terms[t]) + 1e-9)
+            << "stage " << stage << " " << losses::loss_name(t);
+      }
+    }
+  }
+}
+
+// The chain rule of the corrupted branch: L(Δq ⊗ G) differentiated through qmul_backward
+// against central differences, for a G far from identity.
+TEST(Trainer, EffectiveStepGradientMatchesFiniteDifferences) {
+  losses::StepPoses p;
+  p.past = 10;
+  for (int j = -10; j <= 10; ++j) {
+    const Quat q = Quat::from_axis_angle(Eigen::Vector3d(0.3, 1.0, 0.2).normalized(), 0.004 * j);
+    p.real.push_back({q.x, q.y, q.z, q.w});
+  }
+  const Quat v1 = Quat::from_axis_angle(Eigen::Vector3d(1, 0, 0), 0.01);
+  const Quat v2 = Quat::from_axis_angle(Eigen::Vector3d(1, 0.2, 0), 0.015);
+  p.v_prev1 = {v1.x, v1.y, v1.z, v1.w};
+  p.v_prev2 = {v2.x, v2.y, v2.z, v2.w};
+  const Quat gq = Quat::from_axis_angle(Eigen::Vector3d(0.2, -0.5, 1.0).normalized(), 0.03);
+  const losses::Q4 g{gq.x, gq.y, gq.z, gq.w};
+  losses::LossWeights w = losses::LossWeights::stage(2);
+  w.centring = 50.0;
+  const losses::LossCamera cam;
+  const Quat dq0 = Quat::from_axis_angle(Eigen::Vector3d(0.1, 1.0, -0.3).normalized(), 0.02);
+  const losses::Q4 dq{dq0.x, dq0.y, dq0.z, dq0.w};
+  const auto loss = [&](const losses::Q4& d) {
+    return losses::step_loss(losses::qmul(d, g), p, cam, w, nullptr);
+  };
+  const losses::StepLoss sl = loss(dq);
+  losses::Q4 g_dq{}, g_g{};
+  losses::qmul_backward(dq, g, sl.grad, &g_dq, &g_g);
+  for (int c = 0; c < 4; ++c) {
+    losses::Q4 hi = dq, lo = dq;
+    hi[c] += 1e-6;
+    lo[c] -= 1e-6;
+    const double numeric = (loss(hi).total - loss(lo).total) / 2e-6;
+    EXPECT_NEAR(g_dq[c], numeric, 1e-4 * std::abs(numeric) + 1e-6) << "component " << c;
+  }
 }
 
 TEST(Trainer, RefusesBadClipsAndStages) {

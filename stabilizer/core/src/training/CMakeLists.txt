@@ -3,4 +3,5 @@ target_sources(dvs_core PRIVATE
   trainer.cpp
   synthetic.cpp
   resumable_adam.cpp
+  gyro_corruption.cpp
 )

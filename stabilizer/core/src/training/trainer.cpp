@@ -6,6 +6,7 @@
 #include <string>
 #include <thread>
 
+#include "dvs/core/training/gyro_corruption.hpp"
 #include "dvs/engine/nn/init.hpp"
 
 namespace dvs::core::training {
@@ -15,6 +16,7 @@ using engine::Shape;
 using engine::Tape;
 using engine::Var;
 using losses::Q4;
+constexpr Q4 kIdentityQ4 = losses::kIdentity;
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -38,6 +40,17 @@ Quat perturbation(std::uint64_t seed, std::uint64_t update, std::size_t slot, do
   const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
   const double angle = rng.uniform(0.0f, 1.0f) * max_deg * kPi / 180.0;
   return Quat::from_axis_angle(Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), z), angle);
+}
+
+// Whether clip `slot` of this update is rolled out on its sequence's measured (corrupted) gyro:
+// a draw of its own stream, so the choice does not move the perturbation's draws.
+bool on_measured(std::uint64_t seed, std::uint64_t update, std::size_t slot, double probability) {
+  if (probability >= 1.0) {
+    return true;
+  }
+  engine::nn::Rng rng(seed ^ 0x5851F42D4C957F2DULL ^ (update * 0xC2B2AE3D27D4EB4FULL) ^
+                      ((static_cast<std::uint64_t>(slot) + 1) * 0x165667B19E3779F9ULL));
+  return rng.uniform(0.0f, 1.0f) < probability;
 }
 
 }  // namespace
@@ -140,9 +153,17 @@ UpdateStats Trainer::run(std::span<const ClipRef> batch, int stage, std::uint64_
     engine::nn::Network::State state = w.net.zero_state(tape, n);
     std::vector<PoseQueue> queues;
     std::vector<Quat> prev_frame_virtual(count);
+    // The track each clip's network and virtual poses live on: the real one, or the measured
+    // (corrupted) one; see "Gyro corruption" below.
+    std::vector<const OrientationTrack*> sensed(count);
     for (std::size_t i = 0; i < count; ++i) {
       const ClipRef& c = batch[first + i];
       const TrainSequence& seq = (*data_)[static_cast<std::size_t>(c.sequence)];
+      const bool corrupt =
+          augment && !seq.measured.empty() && options_.measured_probability > 0.0 &&
+          on_measured(options_.seed, update_index, first + i, options_.measured_probability);
+      sensed[i] = corrupt ? &seq.measured : &seq.real;
+      const OrientationTrack& meas = *sensed[i];
       const Quat p =
           augment ? perturbation(options_.seed, update_index, first + i, options_.perturb_deg)
                   : Quat::identity();
@@ -150,11 +171,12 @@ UpdateStats Trainer::run(std::span<const ClipRef> batch, int stage, std::uint64_
       queues.emplace_back(static_cast<std::size_t>(hist.past_virtual) + 8);
       for (int j = hist.past_virtual; j >= 1; --j) {
         const TimeNs t = t0 - j * hist.step_ns;
-        queues.back().push({t, normalized(p * seq.real.at(t).q)});
+        queues.back().push({t, normalized(p * meas.at(t).q)});
       }
       prev_frame_virtual[i] =
-          normalized(p * seq.real.at(seq.frame_times[static_cast<std::size_t>(c.start) - 1]).q);
+          normalized(p * meas.at(seq.frame_times[static_cast<std::size_t>(c.start) - 1]).q);
     }
+    std::vector<float> true_real(hist.real_floats());
     std::vector<float> feats(count * nfeat);
     losses::StepPoses poses;
     poses.past = hist.past_real;
@@ -164,7 +186,7 @@ UpdateStats Trainer::run(std::span<const ClipRef> batch, int stage, std::uint64_
         const ClipRef& c = batch[first + i];
         const TrainSequence& seq = (*data_)[static_cast<std::size_t>(c.sequence)];
         const TimeNs t = seq.frame_times[static_cast<std::size_t>(c.start + s)];
-        model::pose_features(seq.real, queues[i], t, hist,
+        model::pose_features(*sensed[i], queues[i], t, hist,
                              std::span<float>(feats).subspan(i * nfeat, nfeat));
       }
       const Var pose_var = tape.make(Shape::nc(n, static_cast<int>(nfeat)), false);
@@ -196,38 +218,97 @@ UpdateStats Trainer::run(std::span<const ClipRef> batch, int stage, std::uint64_
         const std::size_t k = static_cast<std::size_t>(c.start + s);
         const TimeNs t = seq.frame_times[k];
         const float* f = feats.data() + i * nfeat;
-        for (std::size_t j = 0; j < hist.real_count(); ++j) {
-          poses.real[j] = q4_at(f + 4 * j);
-        }
-        const float* fv = f + hist.real_floats();
-        // With a single past virtual pose, C2 compares against v₋₁ ⊗ v₋₁* = identity.
-        poses.v_prev2 = q4_at(fv + 4 * (hist.past_virtual >= 2 ? hist.past_virtual - 2 : 0));
-        poses.v_prev1 = q4_at(fv + 4 * (hist.past_virtual - 1));
         const Q4 dq = q4_at(dq_out + 4 * i);
-        const Quat anchor_conj = conjugate(history_anchor(seq.real, t, hist).q);
-        losses::FlowPair pair;
         const bool flow_here = seq.has_flow(k) && weights.flow != 0.0;
+        losses::FlowPair pair;
+        Q4 dq_loss = dq;        // the rotation step the losses judge
+        Q4 step = kIdentityQ4;  // dq_loss = dq ⊗ step
+        const bool corrupt = sensed[i] != &seq.real;
+        if (!corrupt) {
+          for (std::size_t j = 0; j < hist.real_count(); ++j) {
+            poses.real[j] = q4_at(f + 4 * j);
+          }
+          const float* fv = f + hist.real_floats();
+          // With a single past virtual pose, C2 compares against v₋₁ ⊗ v₋₁* = identity.
+          poses.v_prev2 = q4_at(fv + 4 * (hist.past_virtual >= 2 ? hist.past_virtual - 2 : 0));
+          poses.v_prev1 = q4_at(fv + 4 * (hist.past_virtual - 1));
+          const Quat anchor_conj = conjugate(history_anchor(seq.real, t, hist).q);
+          if (flow_here) {
+            pair.v_prev_frame = to_q4(prev_frame_virtual[i] * anchor_conj);
+            pair.r_prev_frame = to_q4(seq.real.at(seq.frame_times[k - 1]).q * anchor_conj);
+          }
+        } else {
+          // Gyro corruption. dvs_run warps each frame by K·R(V)·R(M)⁻¹·K⁻¹, V the virtual pose
+          // and M the pose its (corrupted) gyro measured, while the frame's pixels were formed
+          // by the true pose T: a world direction d at x = K·R(T)·d lands at
+          // K·R(V)·R(M)⁻¹·R(T)·d. What the viewer sees is therefore the camera
+          //   E = V ⊗ M* ⊗ T
+          // (world→camera, R(p⊗q) = R(p)R(q)), and E = V when the gyro is exact. The network
+          // and its virtual-pose feedback stay in the measured world (features from M, V_k =
+          // Δq ⊗ V(T − Δ), as dvs_run runs them); every loss judges E against the true poses:
+          //  - v₋₁, v₋₂ are E(T − Δ), E(T − 2Δ), with V there from the queue and M, T from the
+          //    tracks; the real window is T's, all relative to the true anchor T(T − Δ);
+          //  - E_k = Δq ⊗ V(T − Δ) ⊗ M_k* ⊗ T_k = (Δq ⊗ G) ⊗ E(T − Δ) with
+          //    G = V(T − Δ) ⊗ M_k* ⊗ T_k ⊗ E(T − Δ)*, so the losses, written for v = Δq ⊗ v₋₁,
+          //    take the effective step Δq ⊗ G (G = identity when M = T) and C1/C2 judge E's
+          //    steps; dL/dΔq = dL/d(Δq ⊗ G) ⊗ G* (qmul_backward);
+          //  - protrusion compares E with T: R(E)·R(T)⁻¹ = R(V)·R(M)⁻¹, the warp dvs_run applies,
+          //    so the crop-margin judgement is the physical one;
+          //  - the flow loss maps the true flow by E·T⁻¹ at frames k − 1 and k: again the warps
+          //    applied, so it asks that the displayed frames line up.
+          // The network can only lower these by seeing what M gets wrong, and the flow, computed
+          // from the true images, is what shows it.
+          const OrientationTrack& meas = *sensed[i];
+          real_history_features(seq.real, t, hist, true_real);
+          for (std::size_t j = 0; j < hist.real_count(); ++j) {
+            poses.real[j] = q4_at(true_real.data() + 4 * j);
+          }
+          const Quat anchor_conj = conjugate(history_anchor(seq.real, t, hist).q);
+          const auto seen = [&](const Quat& v, TimeNs at) {
+            return viewed_camera(v, meas.at(at).q, seq.real.at(at).q);
+          };
+          const TimeNs t1 = t - hist.step_ns, t2 = t - 2 * hist.step_ns;
+          const Quat v1 = virtual_pose_at(queues[i], meas, t1).q;
+          const Quat e1 = seen(v1, t1);
+          const Quat e2 =
+              hist.past_virtual >= 2 ? seen(virtual_pose_at(queues[i], meas, t2).q, t2) : e1;
+          poses.v_prev1 = to_q4(e1 * anchor_conj);
+          poses.v_prev2 = to_q4(e2 * anchor_conj);
+          const Quat g =
+              normalized(v1 * conjugate(meas.at(t).q) * seq.real.at(t).q * conjugate(e1));
+          step = {g.x, g.y, g.z, g.w};
+          dq_loss = losses::qmul(dq, step);
+          if (flow_here) {
+            const TimeNs tp = seq.frame_times[k - 1];
+            pair.v_prev_frame = to_q4(seen(prev_frame_virtual[i], tp) * anchor_conj);
+            pair.r_prev_frame = to_q4(seq.real.at(tp).q * anchor_conj);
+          }
+        }
         if (flow_here) {
           pair.flow = seq.flows[k].data();
           pair.w = seq.flow_w;
           pair.h = seq.flow_h;
-          pair.v_prev_frame = to_q4(prev_frame_virtual[i] * anchor_conj);
-          pair.r_prev_frame = to_q4(seq.real.at(seq.frame_times[k - 1]).q * anchor_conj);
         }
         const losses::StepLoss sl = losses::step_loss(
-            dq, poses, seq.camera, weights, flow_here ? &pair : nullptr, options_.protrusion);
+            dq_loss, poses, seq.camera, weights, flow_here ? &pair : nullptr, options_.protrusion);
         for (int term = 0; term < losses::kLossTerms; ++term) {
           w.stats.terms[static_cast<std::size_t>(term)] += sl.terms[static_cast<std::size_t>(term)];
         }
         w.stats.total += sl.total;
         ++w.stats.steps;
         if (seed != nullptr) {
+          Q4 grad = sl.grad;
+          if (corrupt) {
+            Q4 g_dq{}, g_step{};
+            losses::qmul_backward(dq, step, sl.grad, &g_dq, &g_step);
+            grad = g_dq;
+          }
           for (int j = 0; j < 4; ++j) {
-            seed[4 * i + j] += static_cast<float>(scale * sl.grad[static_cast<std::size_t>(j)]);
+            seed[4 * i + j] += static_cast<float>(scale * grad[static_cast<std::size_t>(j)]);
           }
         }
         // Output step and detached feedback: V_k = Δq ⊗ q_v(T − Δ) joins the queue at T.
-        const Quat prev = virtual_pose_at(queues[i], seq.real, t - hist.step_ns).q;
+        const Quat prev = virtual_pose_at(queues[i], *sensed[i], t - hist.step_ns).q;
         const Quat v = apply_network_output(Quat{dq[0], dq[1], dq[2], dq[3]}, prev);
         queues[i].push({t, v});
         prev_frame_virtual[i] = v;

@@ -15,6 +15,10 @@ namespace dvs::core::training {
 struct TrainSequence {
   std::string name;
   OrientationTrack real;
+  // The orientation a corrupted gyro measures (training::corrupted_track); empty: the gyro is
+  // exact. When set, the network sees it and the losses judge what the viewer sees of `real`
+  // (trainer.cpp, "Gyro corruption").
+  OrientationTrack measured;
   std::vector<TimeNs> frame_times;  // frame centre times, increasing
   losses::LossCamera camera;
   // flows[k] (k >= 1): the [4][flow_h][flow_w] network input between frames k−1 and k (see

@@ -29,6 +29,9 @@ struct TrainerOptions {
   // Augmentation: the initial virtual poses are the real ones rotated by a random rotation of
   // up to this angle (uniform axis, uniform angle).
   double perturb_deg = 6.0;
+  // Gyro corruption: the share of clips (drawn per clip and update from the seed) of sequences
+  // with a `measured` track that are rolled out on it. No sequence has one by default.
+  double measured_probability = 1.0;
   // Centring loss (losses::centring_loss) added in stages 2 and 3; 0 = the reference's stages.
   double centring_weight = 0.0;
   double centring_sigma_steps = 2.5;
