@@ -19,7 +19,8 @@ if(NOT CMAKE_CROSSCOMPILING)
     target_link_libraries(tools_bad_input_tests PRIVATE dvs::json)
     list(APPEND _dvs_spawned dvs_run dvs_train dvs_synth dvs_eval dvs_sync)
     list(APPEND _dvs_suites DvsRunBadInput DvsSynthBadInput DvsSynthRerun DvsTrainBadInput
-                DvsTrainResume DvsEvalBadInput DvsEvalJson DvsSyncBadInput DvsLensOptions)
+                DvsTrainResume DvsTrainClipAndCorruption DvsEvalBadInput DvsEvalJson
+                DvsSyncBadInput DvsLensOptions)
     target_compile_definitions(tools_bad_input_tests PRIVATE
       DVS_RUN_EXE="$<TARGET_FILE:dvs_run>" DVS_TRAIN_EXE="$<TARGET_FILE:dvs_train>"
       DVS_SYNTH_EXE="$<TARGET_FILE:dvs_synth>" DVS_EVAL_EXE="$<TARGET_FILE:dvs_eval>"

@@ -146,6 +146,9 @@ TEST(DvsTrainBadInput, RefusedBeforeTraining) {
       {{"--out", (dir / "missing" / "w.dvsw").string()}, "no such folder"},
       {{"--calibration", out}, "pairs with the --paper"},
       {{"--resume", (dir / "none.ckpt").string()}, "--resume"},
+      {{"--gyro-corrupt", "offset=-3"}, "--gyro-corrupt"},
+      {{"--gyro-corrupt", "lag=3"}, "unknown key 'lag'"},
+      {{"--clip-grad-norm", "-1"}, "--clip-grad"},
   };
   for (const auto& [extra, needle] : cases) {
     std::vector<std::string> args{"--synthetic", "1", "--out", out};
@@ -192,6 +195,48 @@ TEST(DvsTrainResume, ContinuesTheCheckpointsSchedule) {
   resume.insert(resume.end(), {"--stages", "5,0,0"});
   expect_usage_error(DVS_TRAIN_EXE, resume, dir,
                      "--stages 5,0,0 differs from the checkpoint's 2,1,0");
+  fs::remove_all(dir);
+}
+
+// Gradient clipping says when it clips; the gyro corruption is reported, stored in the
+// checkpoint and kept by a resumed run.
+TEST(DvsTrainClipAndCorruption, LoggedAndKeptOnResume) {
+  const auto dir = scratch_dir();
+  const std::string out = (dir / "w.dvsw").string();
+  const std::vector<std::string> common{"--synthetic",
+                                        "1",
+                                        "--sensor-only",
+                                        "--lstm-hidden",
+                                        "8,8",
+                                        "--fc-hidden",
+                                        "8",
+                                        "--batch",
+                                        "2",
+                                        "--clip",
+                                        "10",
+                                        "--out",
+                                        out};
+  std::vector<std::string> first = common;
+  first.insert(first.end(), {"--stages", "2,1,0", "--max-updates", "2", "--clip-grad-norm", "1e-9",
+                             "--gyro-corrupt", "offset=20,noise=0.5,seed=3"});
+  const ToolRun a = run_tool(DVS_TRAIN_EXE, first, dir);
+  ASSERT_EQ(a.status, 0) << a.err;
+  EXPECT_NE(a.out.find("gyro corruption: noise=0.5,bias=0,walk=0,offset=20,seed=3,prob=1"),
+            std::string::npos)
+      << a.out;
+  EXPECT_NE(a.out.find(" clipped\n"), std::string::npos) << a.out;
+  EXPECT_NE(a.out.find("gradient clipped to norm 1e-09 in 2 of 2 updates"), std::string::npos)
+      << a.out;
+  std::vector<std::string> resume = common;
+  resume.insert(resume.end(), {"--resume", out + ".ckpt"});
+  const ToolRun b = run_tool(DVS_TRAIN_EXE, resume, dir);
+  ASSERT_EQ(b.status, 0) << b.err;
+  EXPECT_NE(b.out.find("gyro corruption: noise=0.5,bias=0,walk=0,offset=20,seed=3,prob=1"),
+            std::string::npos)
+      << b.out;
+  EXPECT_NE(b.out.find("in 1 of 1 updates"), std::string::npos) << b.out;
+  resume.insert(resume.end(), {"--gyro-corrupt", "offset=5"});
+  expect_usage_error(DVS_TRAIN_EXE, resume, dir, "--gyro-corrupt");
   fs::remove_all(dir);
 }
 

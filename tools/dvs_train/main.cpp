@@ -19,6 +19,7 @@
 
 #include "data_sources.hpp"
 #include "dvs/core/model/stab_model.hpp"
+#include "dvs/core/training/gyro_corruption.hpp"
 #include "dvs/core/training/synthetic.hpp"
 #include "dvs/core/training/trainer.hpp"
 #include "dvs/engine/io/weights_file.hpp"
@@ -101,6 +102,13 @@ void adopt_schedule(const engine::io::WeightFile& checkpoint, const std::string&
         real(a.protrusion_inset));
   adopt("train.protrusion_margin", "--protrusion-margin", fmt(a.protrusion_margin),
         real(a.protrusion_margin));
+  // Written only by runs that set them, so older checkpoints resume with both off.
+  adopt("train.clip_grad", "--clip-grad", fmt(a.clip_grad), real(a.clip_grad));
+  adopt("train.gyro_corrupt", "--gyro-corrupt",
+        a.gyro_corrupt.empty()
+            ? std::string()
+            : core::training::to_string(core::training::parse_gyro_corruption(a.gyro_corrupt)),
+        [&](const std::string& v) { a.gyro_corrupt = v; });
 }
 
 int run(Args a) {
@@ -210,6 +218,19 @@ int run(Args a) {
     }
     return train_tool::evaluate_model(a.evaluate, inputs, a.soft_threshold);
   }
+  const core::training::GyroCorruption corruption =
+      core::training::parse_gyro_corruption(a.gyro_corrupt);
+  if (corruption.enabled()) {
+    std::cout << "gyro corruption: " << core::training::to_string(corruption) << "\n";
+    for (std::size_t i = 0; i < data.size(); ++i) {
+      core::training::CorruptionDraw draw;
+      data[i].measured = core::training::corrupted_track(data[i].real, corruption, i, &draw);
+      std::cout << "  " << data[i].name << ": offset " << fmt(draw.offset_ns * 1e-6)
+                << " ms, initial bias " << fmt(draw.initial_bias_dps.x()) << ", "
+                << fmt(draw.initial_bias_dps.y()) << ", " << fmt(draw.initial_bias_dps.z())
+                << " deg/s\n";
+    }
+  }
   std::size_t with_flow = 0;
   for (const auto& s : data) {
     std::size_t pairs = 0;
@@ -233,6 +254,7 @@ int run(Args a) {
   to.protrusion.inset = a.protrusion_inset;
   to.protrusion.margin = a.protrusion_margin;
   to.clip_grad_norm = a.clip_grad;
+  to.measured_probability = corruption.probability;
   to.seed = a.seed;
   const core::HistoryParams& hist = to.model.history;
   const auto sensor_clips = core::training::clip_starts(data, a.clip, hist, false, a.stride);
@@ -312,6 +334,12 @@ int run(Args a) {
     extra["train.c2_weight"] = fmt(a.c2_weight);
     extra["train.protrusion_inset"] = fmt(a.protrusion_inset);
     extra["train.protrusion_margin"] = fmt(a.protrusion_margin);
+    if (a.clip_grad > 0.0) {
+      extra["train.clip_grad"] = fmt(a.clip_grad);
+    }
+    if (corruption.enabled()) {
+      extra["train.gyro_corrupt"] = core::training::to_string(corruption);
+    }
     engine::io::save_weights(path + ".tmp", engine::io::network_weights(trainer.network(), extra));
     std::filesystem::rename(path + ".tmp", path);
     if (path == a.checkpoint) {  // the moments, so that --resume continues exactly
@@ -323,6 +351,7 @@ int run(Args a) {
   const std::uint64_t end =
       a.max_updates > 0 ? std::min(total, start_update + static_cast<std::uint64_t>(a.max_updates))
                         : total;
+  std::uint64_t clipped_updates = 0;
   for (std::uint64_t u = start_update; u < end; ++u) {
     const int stage = stage_of(u);
     const float lr = static_cast<float>(u >= total / 2 ? a.lr / 2 : a.lr);
@@ -352,7 +381,11 @@ int run(Args a) {
       series[static_cast<std::size_t>(t) + 1].x.push_back(static_cast<double>(u + 1));
       series[static_cast<std::size_t>(t) + 1].y.push_back(v);
     }
-    std::cout << " |g| " << fmt(st.grad_norm) << " " << fmt(sec) << " s\n" << std::flush;
+    const bool clipped = a.clip_grad > 0.0 && st.grad_norm > a.clip_grad;
+    clipped_updates += clipped ? 1 : 0;
+    std::cout << " |g| " << fmt(st.grad_norm) << " " << fmt(sec) << " s"
+              << (clipped ? " clipped" : "") << "\n"
+              << std::flush;
     log << ',' << fmt(st.grad_norm) << ',' << fmt(sec) << '\n' << std::flush;
     if ((u + 1) % static_cast<std::uint64_t>(a.checkpoint_every) == 0) {
       save(a.checkpoint, u + 1);
@@ -366,6 +399,10 @@ int run(Args a) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   std::cout << "wrote " << a.out << " (" << std::filesystem::file_size(a.out) << " bytes), "
             << a.log << ", " << a.plot << " in " << fmt(wall) << " s\n";
+  if (a.clip_grad > 0.0) {
+    std::cout << "gradient clipped to norm " << fmt(a.clip_grad) << " in " << clipped_updates
+              << " of " << end - start_update << " updates\n";
+  }
   return 0;
 }
 

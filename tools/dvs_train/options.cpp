@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "dvs/core/training/gyro_corruption.hpp"
 #include "dvs/tools/cli.hpp"
 #include "dvs/video/optical_flow.hpp"
 
@@ -47,7 +48,20 @@ Training:
                        flows
   --batch N (16, 1..4096)  --clip N (50, 2..100000)  --threads N (2, 1..1024)
   --lr X (1e-4, in (0, 1], halved half-way)  --wd X (1e-4, Adam L2, 0..1)
-  --perturb-deg X (6, 0..90)  --clip-grad X (0 = off)  --seed N (1)
+  --perturb-deg X (6, 0..90)  --seed N (1)
+  --clip-grad X        (alias --clip-grad-norm) clip the global L2 norm of the gradient over all
+                       parameters to X before each Adam step (0 = off, the default); the
+                       console line of an update that was clipped ends in "clipped", and the
+                       run's end says how many were
+  --gyro-corrupt SPEC  gyro-corruption augmentation (off by default): the network sees, and its
+                       virtual poses follow, what a corrupted gyro would measure, while the
+                       losses judge what the viewer sees of the true motion (the warp uses the
+                       measured pose: E = V ⊗ M* ⊗ T). SPEC is KEY=VALUE,...: noise=X (white
+                       noise, deg/s per sample per axis), bias=X (initial bias σ, deg/s per axis),
+                       walk=X (bias random walk, deg/s per √s), offset=MS (gyro clock offset,
+                       uniform in ±MS ms), seed=N (1), prob=P (share of clips that see it, drawn
+                       per clip and update; 1). One draw per training sequence, keyed by its
+                       index and the seed
   --centring X         weight of the centring loss (pull toward the Gaussian-weighted mean of
                        the real poses in the window) added in stages 2 and 3 (0: the reference,
                        which is blind there to a constant offset from the real camera)
@@ -166,7 +180,8 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
   add_number(app, "--protrusion-inset", a.protrusion_inset, 0, 0.49);
   add_number(app, "--protrusion-margin", a.protrusion_margin, 0, 0.49);
   add_number(app, "--perturb-deg", a.perturb, 0, 90);
-  add_number(app, "--clip-grad", a.clip_grad, 0, 1e9);
+  add_number(app, "--clip-grad,--clip-grad-norm", a.clip_grad, 0, 1e9);
+  app.add_option("--gyro-corrupt", a.gyro_corrupt);
   add_number(app, "--seed", a.seed, 0, 1e18);
   app.add_option("--out", a.out);
   app.add_option("--log", a.log);
@@ -262,6 +277,11 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
     if (a.evaluate.empty() && a.resume.empty() && a.stages[0] + a.stages[1] + a.stages[2] == 0) {
       throw UsageError("--stages " + stages +
                        ": no update in any stage would write untrained weights");
+    }
+    try {
+      core::training::parse_gyro_corruption(a.gyro_corrupt);
+    } catch (const std::exception& e) {
+      throw UsageError(std::string("--gyro-corrupt: ") + e.what());
     }
     try {
       video::parse_flow_preset(a.flow_preset);

@@ -38,6 +38,7 @@ struct Args {
          protrusion_inset = core::losses::ProtrusionOptions{}.inset,
          protrusion_margin = core::losses::ProtrusionOptions{}.margin;
   std::uint64_t seed = 1;
+  std::string gyro_corrupt;  // training::parse_gyro_corruption's spec; empty: off
   std::string out = "dvs_weights.dvsw", log, plot, checkpoint, resume,
               flow_cache = ".dvs_flow_cache";
   int checkpoint_every = 50;
