@@ -17,6 +17,7 @@
 #include "data_sources.hpp"
 #include "dvs/core/model/stab_model.hpp"
 #include "dvs/core/smoothing/pose_path.hpp"
+#include "dvs/core/training/gyro_corruption.hpp"
 #include "dvs/tools/cli.hpp"
 #include "sweep_methods.hpp"
 
@@ -56,7 +57,8 @@ std::vector<double> number_list(const std::string& s, const std::string& what, d
 // Frames are scored where every method has its whole pose window (`window`: the widest history
 // and look-ahead among the methods), so that all of them see the same frames.
 Clip load_clip(const std::string& spec, const train_tool::FlowSettings& flow,
-               const core::HistoryParams& window) {
+               const core::HistoryParams& window,
+               const core::training::GyroCorruption& corruption) {
   const std::size_t a = spec.find(':'), b = spec.find(':', a + 1);
   if (a == std::string::npos || b == std::string::npos) {
     throw std::invalid_argument("--clip '" + spec + "': expected SPLIT:KIND:FOLDER");
@@ -73,6 +75,16 @@ Clip load_clip(const std::string& spec, const train_tool::FlowSettings& flow,
   }
   c.name = fs::path(c.folder).filename().string();
   c.seq = train_tool::load_paper_folder(c.folder, flow);
+  core::OrientationTrack truth_track;
+  if (corruption.enabled()) {  // methods see the measured gyro; the score sees the truth too
+    truth_track = c.seq.real;
+    core::training::CorruptionDraw draw;
+    c.seq.real = core::training::corrupted_track(truth_track, corruption,
+                                                 core::training::stream_of(c.name), &draw);
+    std::fprintf(stderr, "\n%s: gyro offset %.2f ms, initial bias %.3f %.3f %.3f deg/s\n",
+                 c.name.c_str(), draw.offset_ns * 1e-6, draw.initial_bias_dps.x(),
+                 draw.initial_bias_dps.y(), draw.initial_bias_dps.z());
+  }
   const core::losses::LossCamera& k = c.seq.camera;
   c.camera = {k.fx, k.fy, k.cx, k.cy, static_cast<int>(k.width), static_cast<int>(k.height)};
   const core::HistoryParams& h = window;
@@ -83,6 +95,9 @@ Clip load_clip(const std::string& spec, const train_tool::FlowSettings& flow,
       c.times.push_back(t);
       c.frame_index.push_back(static_cast<int>(f));
       c.real.push_back(c.seq.real.at(t).q);
+      if (!truth_track.empty()) {
+        c.true_real.push_back(truth_track.at(t).q);
+      }
     }
   }
   if (c.times.size() < 60) {
@@ -286,6 +301,11 @@ low-pass removed), in input pixels; kept FOV: 1 / the crop the path needs.
   --zooms LIST          zooms of the sweep (1.01,1.02,1.03,1.05,1.075,1.1,1.15,1.2,1.3,1.4,1.5)
   --target-fov F        kept FOV at which methods are compared and the EIS tuned (0.87)
   --flow-cache DIR      folder of the flow caches (dvs_train's format)
+  --gyro-corrupt SPEC   every clip's gyro corrupted as dvs_train --gyro-corrupt does (noise=,
+                        bias=, walk=, offset=, seed=; one draw per clip, keyed by its folder
+                        name): the methods (and the tuning) see the measured gyro, and each path
+                        is scored as the camera the viewer sees, V ⊗ M* ⊗ T, against the true
+                        motion
   -o, --out DIR         output folder (created)
 )";
 
@@ -317,6 +337,9 @@ int main(int argc, char** argv) {
                  "kept FOV at which methods are compared and the EIS is tuned")
       ->check(dvs::tools::number_in(0.5, 1.0));
   app.add_option("--flow-cache", flow_cache, "folder for the flow caches (dvs_train's format)");
+  std::string gyro_corrupt;
+  app.add_option("--gyro-corrupt", gyro_corrupt,
+                 "corrupt every clip's gyro (dvs_train's spec); score what the viewer sees");
   app.add_option("-o,--out", out_dir, "output folder (created)")->required();
   if (const auto status = dvs::tools::parse(app, argc, argv)) {
     return *status;
@@ -330,6 +353,8 @@ int main(int argc, char** argv) {
     for (const std::string& m : method_specs) {
       methods.push_back(bench_rm::parse_method(m));
     }
+    const core::training::GyroCorruption corruption =
+        core::training::parse_gyro_corruption(gyro_corrupt);
     fs::create_directories(out_dir);
     train_tool::FlowSettings flow;
     flow.cache_dir = flow_cache;
@@ -355,7 +380,7 @@ int main(int argc, char** argv) {
       }
       std::fprintf(stderr, "\rloading %zu/%zu: %s            ", clips.size() + 1, clip_specs.size(),
                    spec.c_str());
-      clips.push_back(load_clip(spec, f, window));
+      clips.push_back(load_clip(spec, f, window, corruption));
     }
     std::fprintf(stderr, "\n");
 
@@ -446,7 +471,13 @@ int main(int argc, char** argv) {
 
     // 3. Summary and plots per val kind.
     std::ofstream md(fs::path(out_dir) / "summary.md");
-    md << "# Path sweep (dvs_path_sweep)\n\nEIS tuned on the train split's real-motion clips at "
+    md << "# Path sweep (dvs_path_sweep)\n\n";
+    if (corruption.enabled()) {
+      md << "Gyro corrupted (" << core::training::to_string(corruption)
+         << "): methods see the measured gyro; scores are of the camera the viewer sees "
+            "(V * M^-1 * T) against the true motion.\n\n";
+    }
+    md << "EIS tuned on the train split's real-motion clips at "
           "kept FOV "
        << target_fov << ": **" << best << "** (time constant : look-ahead, s), mean HF " << best_px
        << " px.\n\nOnline Gaussian (local linear fit, window ending at the look-ahead) tuned the "

@@ -9,6 +9,7 @@
 #include "dvs/core/online/virtual_pose_predictor.hpp"
 #include "dvs/core/smoothing/baselines.hpp"
 #include "dvs/core/smoothing/crop_limit.hpp"
+#include "dvs/core/training/gyro_corruption.hpp"
 
 namespace dvs::bench_rm {
 namespace {
@@ -170,8 +171,9 @@ Score score_path(const std::vector<core::Quat>& unlimited, const Clip& clip, dou
   const core::smoothing::CropLimit crop =
       core::smoothing::CropLimit::pinhole_window(clip.camera, zoom);
   core::smoothing::PosePath path;
-  std::vector<core::Quat> limited;
+  std::vector<core::Quat> limited, seen;
   long held = 0;
+  const bool corrupted = !clip.true_real.empty();
   for (std::size_t k = 0; k < unlimited.size(); ++k) {
     core::Quat v = core::canonical(unlimited[k]);
     if (crop.active()) {
@@ -182,16 +184,22 @@ Score score_path(const std::vector<core::Quat>& unlimited, const Clip& clip, dou
       v = lim;
     }
     limited.push_back(v);
-    path.push_back(clip.times[k], v);
+    // The camera the viewer sees: the warp K·R(V)·R(M)⁻¹·K⁻¹ applied to pixels the true pose
+    // formed.
+    seen.push_back(corrupted ? core::canonical(core::training::viewed_camera(v, clip.real[k],
+                                                                             clip.true_real[k]))
+                             : v);
+    path.push_back(clip.times[k], seen.back());
   }
   s.at_limit = static_cast<double>(held) / static_cast<double>(unlimited.size());
   s.jitter = core::smoothing::high_frequency_jitter(path, clip.camera);
+  // The crop the warp needs: V against M, which is E against T.
   s.crop = core::smoothing::crop_needed(clip.real, limited, clip.camera);
   if (clip.truth) {
     const std::vector<core::Quat>& t = *clip.truth;
     double r2 = 0.0;
-    for (std::size_t k = 1; k < limited.size(); ++k) {
-      const double a = core::angle_between(limited[k] * core::conjugate(limited[k - 1]),
+    for (std::size_t k = 1; k < seen.size(); ++k) {
+      const double a = core::angle_between(seen[k] * core::conjugate(seen[k - 1]),
                                            t[k] * core::conjugate(t[k - 1])) *
                        kDeg;
       r2 += a * a;

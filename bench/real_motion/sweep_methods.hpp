@@ -35,6 +35,11 @@ struct Clip {
   std::vector<core::Quat> real;                  // real pose at each of those frame centres
   std::optional<std::vector<core::Quat>> truth;  // dvs_synth's intended path there
   std::vector<int> frame_index;                  // index into seq.frame_times / seq.flows
+  // With a corrupted gyro (dvs_path_sweep --gyro-corrupt): seq.real and `real` are what the
+  // gyro measured (M, what every method sees and the crop limit holds V against), and this is
+  // the true pose T at each scored frame; a method's path V is then scored as the camera the
+  // viewer sees, V ⊗ M* ⊗ T (training/trainer.cpp, "Gyro corruption"). Empty: the gyro is exact.
+  std::vector<core::Quat> true_real;
 };
 
 // The method's virtual path before the crop limit (the limit never feeds back into the method's
