@@ -86,9 +86,9 @@ Output:
   --max-updates N      stop after N updates in this run (checkpointed; --resume continues)
   --resume FILE        continue from a checkpoint: its weights, Adam moments (FILE.adam) and
                        schedule: --stages, --batch, --clip, --seed, --lr, --wd, --centring,
-                       --centring-sigma, --flow-weight, --c1-weight, --c2-weight and the
-                       protrusion pair come from the checkpoint (one given with another value
-                       is refused)
+                       --centring-sigma, --flow-weight, --c1-weight, --c2-weight, the
+                       protrusion pair, --clip-grad and --gyro-corrupt come from the checkpoint
+                       (one given with another value is refused)
   --flow-cache DIR     cache of shrunk flows (default .dvs_flow_cache); video flows are keyed by
                        the video's stamp, --flow-size, --flow-preset, --flow-width and the OIS;
                        each file carries a checksum: a damaged or non-finite one is recomputed
