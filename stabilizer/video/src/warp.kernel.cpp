@@ -1,9 +1,9 @@
 // Compiled once per instruction set by dvs_add_simd_kernels (see dvs/engine/simd/arch.hpp for the
 // rules), with -ffp-contract=off so the coordinates round as the reference's do.
 //
-// Sampling is integer work on gathered taps, which xsimd 8 has no form for (no byte-scaled
-// gather, no word permute, no narrowing store), so the x86 levels use intrinsics for it; every
-// lane that a fast path cannot take goes through the reference's own per-pixel code.
+// Sampling is integer work on gathered or permuted taps, which xsimd 8 has no form for (no
+// byte-scaled gather, no word permute, no narrowing store), so the x86 levels use intrinsics for
+// it; every lane that a fast path cannot take goes through the reference's own per-pixel code.
 #include "dvs/engine/simd/arch.hpp"
 #include "warp_kernels.hpp"
 #include "warp_pixel.hpp"
@@ -128,44 +128,99 @@ void sample_avx512(const SourcePlane& p, const float* sx, const float* sy, int n
 #endif
 
 #if defined(DVS_SIMD_ARCH_avx2)
-// 8 lanes through gathers where every tap is inside the plane; else scalar.
+// The lane-wise minimum of 8 int32 lanes.
+int horizontal_min(__m256i v) {
+  __m128i m = _mm_min_epi32(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1));
+  m = _mm_min_epi32(m, _mm_shuffle_epi32(m, 0x4e));
+  m = _mm_min_epi32(m, _mm_shuffle_epi32(m, 0xb1));
+  return _mm_cvtsi128_si32(m);
+}
+
+// Samples x0 .. x0 + 7 of a row as 32-bit lanes, each holding sample i (low word) and sample
+// i + 1 (high word): one lane permute then picks both taps of a pixel.
+template <class Sample>
+__m256i tap_pairs(const std::uint8_t* row) {
+  if constexpr (sizeof(Sample) == 1) {
+    const __m256i a = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(row)));
+    const __m256i b =
+        _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(row + 1)));
+    return _mm256_or_si256(a, _mm256_slli_epi32(b, 16));
+  } else {
+    const __m256i a = _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row)));
+    const __m256i b =
+        _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row + 2)));
+    return _mm256_or_si256(a, _mm256_slli_epi32(b, 16));
+  }
+}
+
+// 8 lanes. Fast path: the taps' rows span at most two neighbouring rows and their columns 9
+// samples (a crop's zoom keeps a source step near or below one pixel), so three rows of tap
+// pairs and lane permutes replace the gathers. Next: gathers where every tap is inside the
+// plane. Else scalar.
 template <class Sample>
 void sample_avx2(const SourcePlane& p, const float* sx, const float* sy, int n, Sample* out) {
   constexpr int kSize = static_cast<int>(sizeof(Sample));
   const __m256 scale = _mm256_set1_ps(static_cast<float>(1 << F));
   const __m256i frac_mask = _mm256_set1_epi32((1 << F) - 1);
-  const __m256i low = _mm256_set1_epi32(kSize == 1 ? 0xff : 0xffff);
+  const __m256i low = _mm256_set1_epi32(0xffff);
   const __m256i round = _mm256_set1_epi32(1 << (2 * F - 1));
   const __m256i stride = _mm256_set1_epi32(static_cast<int>(p.stride));
   const __m256i x_max = _mm256_set1_epi32(p.width - 4 / kSize);
   const __m256i y_max = _mm256_set1_epi32(p.height - 2);
+  const __m256i window_span = _mm256_set1_epi32(7);
+  const __m256i one = _mm256_set1_epi32(1);
   // The unsigned range tests below need non-negative bounds, the gather offsets int32.
   const bool can_gather = p.width >= 4 / kSize && p.height >= 2 &&
                           p.stride * static_cast<std::ptrdiff_t>(p.height) < (1LL << 31);
   const int* base = reinterpret_cast<const int*>(p.data);
+  // Unsigned a <= m  <=>  max(a, m) == m: negative values fail as well.
+  const auto all_at_most = [](__m256i a, __m256i m) {
+    return _mm256_movemask_epi8(_mm256_cmpeq_epi32(_mm256_max_epu32(a, m), m)) == -1;
+  };
   int k = 0;
   for (; k + 8 <= n; k += 8) {
     const __m256i xf = _mm256_cvtps_epi32(_mm256_mul_ps(_mm256_loadu_ps(sx + k), scale));
     const __m256i yf = _mm256_cvtps_epi32(_mm256_mul_ps(_mm256_loadu_ps(sy + k), scale));
     const __m256i ix = _mm256_srai_epi32(xf, F);
     const __m256i iy = _mm256_srai_epi32(yf, F);
-    // Unsigned a <= m  <=>  max(a, m) == m: negative positions fail as well.
-    const __m256i ok = _mm256_and_si256(_mm256_cmpeq_epi32(_mm256_max_epu32(ix, x_max), x_max),
-                                        _mm256_cmpeq_epi32(_mm256_max_epu32(iy, y_max), y_max));
-    if (_mm256_movemask_epi8(ok) != -1 || !can_gather) {
-      sample_scalar(p, sx, sy, k, k + 8, out);
-      continue;
+    const int x0 = horizontal_min(ix);
+    const int y0 = horizontal_min(iy);
+    const __m256i dx = _mm256_sub_epi32(ix, _mm256_set1_epi32(x0));
+    const __m256i dy = _mm256_sub_epi32(iy, _mm256_set1_epi32(y0));
+    __m256i top, bottom;
+    if (x0 >= 0 && x0 <= p.width - 9 && y0 >= 0 && y0 <= p.height - 3 &&
+        all_at_most(dx, window_span) && all_at_most(dy, one)) {
+      const std::uint8_t* row = p.data + y0 * p.stride + static_cast<std::ptrdiff_t>(x0) * kSize;
+      const __m256i t0 = _mm256_permutevar8x32_epi32(tap_pairs<Sample>(row), dx);
+      const __m256i t1 = _mm256_permutevar8x32_epi32(tap_pairs<Sample>(row + p.stride), dx);
+      const __m256i t2 = _mm256_permutevar8x32_epi32(tap_pairs<Sample>(row + 2 * p.stride), dx);
+      const __m256i lower = _mm256_cmpeq_epi32(dy, one);
+      top = _mm256_blendv_epi8(t0, t1, lower);
+      bottom = _mm256_blendv_epi8(t1, t2, lower);
+    } else {
+      if (!can_gather || !all_at_most(ix, x_max) || !all_at_most(iy, y_max)) {
+        sample_scalar(p, sx, sy, k, k + 8, out);
+        continue;
+      }
+      const __m256i off =
+          _mm256_add_epi32(_mm256_mullo_epi32(iy, stride), _mm256_slli_epi32(ix, kSize - 1));
+      top = _mm256_i32gather_epi32(base, off, 1);
+      bottom = _mm256_i32gather_epi32(base, _mm256_add_epi32(off, stride), 1);
+      if constexpr (kSize == 1) {
+        // Bytes 0 and 1 of each lane are the two taps: move them to words 0 and 1.
+        const __m256i byte = _mm256_set1_epi32(0xff);
+        top = _mm256_or_si256(
+            _mm256_and_si256(top, byte),
+            _mm256_slli_epi32(_mm256_and_si256(_mm256_srli_epi32(top, 8), byte), 16));
+        bottom = _mm256_or_si256(
+            _mm256_and_si256(bottom, byte),
+            _mm256_slli_epi32(_mm256_and_si256(_mm256_srli_epi32(bottom, 8), byte), 16));
+      }
     }
     const __m256i fx = _mm256_and_si256(xf, frac_mask);
     const __m256i fy = _mm256_and_si256(yf, frac_mask);
-    const __m256i off =
-        _mm256_add_epi32(_mm256_mullo_epi32(iy, stride), _mm256_slli_epi32(ix, kSize - 1));
-    const __m256i g0 = _mm256_i32gather_epi32(base, off, 1);
-    const __m256i g1 = _mm256_i32gather_epi32(base, _mm256_add_epi32(off, stride), 1);
-    const __m256i p00 = _mm256_and_si256(g0, low);
-    const __m256i p01 = _mm256_and_si256(_mm256_srli_epi32(g0, 8 * kSize), low);
-    const __m256i p10 = _mm256_and_si256(g1, low);
-    const __m256i p11 = _mm256_and_si256(_mm256_srli_epi32(g1, 8 * kSize), low);
+    const __m256i p00 = _mm256_and_si256(top, low), p01 = _mm256_srli_epi32(top, 16);
+    const __m256i p10 = _mm256_and_si256(bottom, low), p11 = _mm256_srli_epi32(bottom, 16);
     const __m256i t = _mm256_add_epi32(_mm256_slli_epi32(p00, F),
                                        _mm256_mullo_epi32(_mm256_sub_epi32(p01, p00), fx));
     const __m256i b = _mm256_add_epi32(_mm256_slli_epi32(p10, F),
