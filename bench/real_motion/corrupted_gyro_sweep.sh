@@ -23,18 +23,9 @@ corrupt=${CORRUPT:-offset=20,noise=0.3,bias=0.5,walk=0.1,seed=1}
 sweep=$build/bench/real_motion/dvs_path_sweep
 [[ -x $sweep ]] || { echo "corrupted_gyro_sweep.sh: $sweep not built" >&2; exit 2; }
 bash "$here/bench/real_motion/render_clips.sh" "$build" "$work"
-clips=()
-for d in "$work"/train/*/; do
-  name=$(basename "$d")
-  case $name in
-    steady_*|coremotion_*|phone_*) clips+=(--clip "train:real:$d$name") ;;
-  esac
-done
-for n in steady_09 steady_19 steady_27 android_twist; do
-  clips+=(--clip "val:real:$work/val/$n/$n")
-done
-for n in parallax_101 parallax_102; do clips+=(--clip "val:parallax:$work/val/$n/$n"); done
-for n in walking_101 walking_102; do clips+=(--clip "val:synthetic:$work/val/$n/$n"); done
+# shellcheck source=sweep_clips.sh
+source "$here/bench/real_motion/sweep_clips.sh"
+sweep_clips "$work"
 methods=(--method none --method eis:0.4:0.4 --method gaussian:0.5)
 for lw in $weights; do
   label=${lw%%=*} file=${lw#*=}

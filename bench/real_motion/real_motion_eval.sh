@@ -33,19 +33,9 @@ done
 mkdir -p "$out"
 bash "$here/bench/real_motion/render_clips.sh" "$build" "$work"
 
-val_real=(steady_09 steady_19 steady_27 android_twist)
-val_parallax=(parallax_101 parallax_102)
-val_synthetic=(walking_101 walking_102)
-clips=()
-for d in "$work"/train/*/; do
-  name=$(basename "$d")
-  case $name in
-    steady_*|coremotion_*|phone_*) clips+=(--clip "train:real:$d$name") ;;
-  esac
-done
-for n in "${val_real[@]}"; do clips+=(--clip "val:real:$work/val/$n/$n"); done
-for n in "${val_parallax[@]}"; do clips+=(--clip "val:parallax:$work/val/$n/$n"); done
-for n in "${val_synthetic[@]}"; do clips+=(--clip "val:synthetic:$work/val/$n/$n"); done
+# shellcheck source=sweep_clips.sh
+source "$here/bench/real_motion/sweep_clips.sh"
+sweep_clips "$work"
 methods=(--method none --method eis:0.4:0.4 --method gaussian:0.5)
 for lw in $weights; do
   label=${lw%%=*} file=${lw#*=}

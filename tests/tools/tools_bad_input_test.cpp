@@ -160,23 +160,27 @@ TEST(DvsTrainBadInput, RefusedBeforeTraining) {
   fs::remove_all(dir);
 }
 
+// dvs_train options for a tiny sensor-only model: a few updates take well under a second.
+std::vector<std::string> tiny_train_args(const std::string& out) {
+  return {"--synthetic",
+          "1",
+          "--sensor-only",
+          "--lstm-hidden",
+          "8,8",
+          "--fc-hidden",
+          "8",
+          "--batch",
+          "2",
+          "--clip",
+          "10",
+          "--out",
+          out};
+}
+
 TEST(DvsTrainResume, ContinuesTheCheckpointsSchedule) {
   const auto dir = scratch_dir();
   const std::string out = (dir / "w.dvsw").string();
-  // A tiny sensor-only model: a few updates take well under a second.
-  const std::vector<std::string> common{"--synthetic",
-                                        "1",
-                                        "--sensor-only",
-                                        "--lstm-hidden",
-                                        "8,8",
-                                        "--fc-hidden",
-                                        "8",
-                                        "--batch",
-                                        "2",
-                                        "--clip",
-                                        "10",
-                                        "--out",
-                                        out};
+  const std::vector<std::string> common = tiny_train_args(out);
   std::vector<std::string> first = common;
   first.insert(first.end(), {"--stages", "2,1,0", "--max-updates", "1", "--lr", "0.001"});
   const ToolRun a = run_tool(DVS_TRAIN_EXE, first, dir);
@@ -203,19 +207,7 @@ TEST(DvsTrainResume, ContinuesTheCheckpointsSchedule) {
 TEST(DvsTrainClipAndCorruption, LoggedAndKeptOnResume) {
   const auto dir = scratch_dir();
   const std::string out = (dir / "w.dvsw").string();
-  const std::vector<std::string> common{"--synthetic",
-                                        "1",
-                                        "--sensor-only",
-                                        "--lstm-hidden",
-                                        "8,8",
-                                        "--fc-hidden",
-                                        "8",
-                                        "--batch",
-                                        "2",
-                                        "--clip",
-                                        "10",
-                                        "--out",
-                                        out};
+  const std::vector<std::string> common = tiny_train_args(out);
   std::vector<std::string> first = common;
   first.insert(first.end(), {"--stages", "2,1,0", "--max-updates", "2", "--clip-grad-norm", "1e-9",
                              "--gyro-corrupt", "offset=20,noise=0.5,seed=3"});

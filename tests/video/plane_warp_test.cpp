@@ -60,6 +60,18 @@ const Case kCases[] = {{0.01, 0.9, 3.25, -1.5, 1.0},  {0.01, 0.87, 0.0, 0.0, 1.1
                        {0.05, 1.3, 0.0, 0.0, 0.8},    {1.2, 0.5, 0.0, 0.0, 1.0},
                        {0.0, 1.0, -1000.0, 0.0, 1.0}, {0.0, 1.0, 0.3, 700.0, 1.0}};
 
+// A case's render options at `depth`: its zoom, and a border value no texture sample hides.
+RenderOptions options_for(const Case& c, int depth) {
+  RenderOptions o;
+  o.zoom = c.zoom;
+  o.border_value = cv::Scalar::all(depth == CV_8U ? 16 : 4000);
+  return o;
+}
+
+WarpGrid grid_for(const Case& c, cv::Size size) {
+  return turned_grid(size, c.angle, c.scale, c.shift_x, c.shift_y);
+}
+
 cv::Mat warp_reference(const MeshRenderer& r, const WarpGrid& g, const cv::Mat& in) {
   cv::Mat out(r.dense_map().size(), in.type());
   r.warp_rows_reference(g, in, out, 0, out.rows);
@@ -72,11 +84,8 @@ TEST(PlaneWarp, EveryLevelMatchesTheReferenceBitForBit) {
     for (const int depth : {CV_8U, CV_16U}) {
       const cv::Mat in = plane(size, depth, 5);
       for (const Case& c : kCases) {
-        RenderOptions o;
-        o.zoom = c.zoom;
-        o.border_value = cv::Scalar::all(depth == CV_8U ? 16 : 4000);
-        MeshRenderer r(size, o);
-        const WarpGrid g = turned_grid(size, c.angle, c.scale, c.shift_x, c.shift_y);
+        MeshRenderer r(size, options_for(c, depth));
+        const WarpGrid g = grid_for(c, size);
         r.prepare(g);
         const cv::Mat ref = warp_reference(r, g, in);
         for (const simd::Level level : simd::compiled_levels()) {
@@ -117,15 +126,12 @@ TEST(PlaneWarp, ReferenceIsTheExactBilinearWithinItsQuantization) {
   for (const int depth : {CV_8U, CV_16U}) {
     const cv::Mat in = plane(size, depth, 7);
     for (const Case& c : kCases) {
-      RenderOptions o;
-      o.zoom = c.zoom;
-      o.border_value = cv::Scalar::all(depth == CV_8U ? 16 : 4000);
+      const RenderOptions o = options_for(c, depth);
       MeshRenderer r(size, o);
-      const WarpGrid g = turned_grid(size, c.angle, c.scale, c.shift_x, c.shift_y);
+      const WarpGrid g = grid_for(c, size);
       r.build_map(g);  // the dense map: the same positions, computed by another path
       r.prepare(g);
       const cv::Mat out = warp_reference(r, g, in);
-      double worst = 0.0;
       for (int y = 0; y < size.height; ++y) {
         for (int x = 0; x < size.width; ++x) {
           const cv::Vec2f s = r.dense_map().at<cv::Vec2f>(y, x);
@@ -136,7 +142,6 @@ TEST(PlaneWarp, ReferenceIsTheExactBilinearWithinItsQuantization) {
           // Rounding of the result (1/2) and of each position to 1/128 px (at most 1/256 px per
           // axis moves the value by range / 256 each).
           const double bound = 0.5 + range * (2.0 / 256.0) + 1e-9;
-          worst = std::max(worst, std::abs(got - want) - bound);
           ASSERT_LE(std::abs(got - want), bound)
               << "at (" << x << ", " << y << ") sampling (" << s[0] << ", " << s[1] << ")";
         }
@@ -152,7 +157,7 @@ TEST(PlaneWarp, AgreesWithCvRemapOnTheSameMap) {
   const cv::Mat in = plane(size, CV_8U, 9);
   for (const Case& c : kCases) {
     MeshRenderer r(size, {});
-    const WarpGrid g = turned_grid(size, c.angle, c.scale, c.shift_x, c.shift_y);
+    const WarpGrid g = grid_for(c, size);
     r.build_map(g);
     cv::Mat theirs;
     r.remap(in, theirs);

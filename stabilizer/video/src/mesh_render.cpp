@@ -102,11 +102,10 @@ void MeshRenderer::prepare_weights(const WarpGrid& grid) {
   };
   fill(size_.width, grid.cols, col_cell_, col_weight_);
   // Cells are in column order (the virtual position grows with the output column).
-  col_cell_begin_.assign(grid.cols, size_.width);
-  for (int p = size_.width - 1; p >= 0; --p) {
-    for (int c = 0; c <= col_cell_[p]; ++c) {
-      col_cell_begin_[c] = std::min(col_cell_begin_[c], p);
-    }
+  col_cell_begin_.resize(grid.cols);
+  for (int c = 0; c < grid.cols; ++c) {
+    col_cell_begin_[c] = static_cast<int>(std::lower_bound(col_cell_.begin(), col_cell_.end(), c) -
+                                          col_cell_.begin());
   }
   fill(size_.height, grid.rows, row_cell_, row_weight_);
   weights_cols_ = grid.cols;
@@ -122,6 +121,18 @@ void MeshRenderer::prepare(const WarpGrid& grid) {
                                 std::to_string(size_.width) + "x" + std::to_string(size_.height));
   }
   prepare_weights(grid);
+}
+
+void MeshRenderer::grid_row(const WarpGrid& grid, int yo, float* vx, float* vy) const {
+  const int cols = grid.cols;
+  const int i = row_cell_[yo];
+  const float b = row_weight_[yo];
+  const float* x0 = grid.x.data() + static_cast<std::size_t>(i) * cols;
+  const float* y0 = grid.y.data() + static_cast<std::size_t>(i) * cols;
+  for (int j = 0; j < cols; ++j) {
+    vx[j] = x0[j] + b * (x0[j + cols] - x0[j]);
+    vy[j] = y0[j] + b * (y0[j + cols] - y0[j]);
+  }
 }
 
 void MeshRenderer::fill_map_rows(const WarpGrid& grid, int y0, int y1, cv::Mat& rows) const {
@@ -144,14 +155,7 @@ void MeshRenderer::fill_map_rows(const WarpGrid& grid, int y0, int y1, cv::Mat& 
     row_y = heap_y.data();
   }
   for (int yo = y0; yo < y1; ++yo) {
-    const int i = row_cell_[yo];
-    const float b = row_weight_[yo];
-    const float* x0 = grid.x.data() + static_cast<std::size_t>(i) * cols;
-    const float* gy0 = grid.y.data() + static_cast<std::size_t>(i) * cols;
-    for (int j = 0; j < cols; ++j) {
-      row_x[j] = x0[j] + b * (x0[j + cols] - x0[j]);
-      row_y[j] = gy0[j] + b * (gy0[j + cols] - gy0[j]);
-    }
+    grid_row(grid, yo, row_x, row_y);
     auto* out = rows.ptr<cv::Vec2f>(yo - y0);
     for (int xo = 0; xo < size_.width; ++xo) {
       const int j = col_cell_[xo];
@@ -179,8 +183,7 @@ void MeshRenderer::warp_rows_with(const WarpGrid& grid, const cv::Mat& input, cv
   if (input.channels() != 1 || (input.depth() != CV_8U && input.depth() != CV_16U) ||
       output.type() != input.type() || output.size() != size_ || input.empty()) {
     throw std::invalid_argument(
-        "warp_rows: one-channel 8- or 16-bit planes of one type, the "
-        "output " +
+        "warp_rows: one-channel 8- or 16-bit planes of one type, the output " +
         std::to_string(size_.width) + "x" + std::to_string(size_.height));
   }
   const bool deep = input.depth() == CV_16U;
@@ -196,15 +199,7 @@ void MeshRenderer::warp_rows_with(const WarpGrid& grid, const cv::Mat& input, cv
   float* vx = sy + size_.width;
   float* vy = vx + cols;
   for (int yo = y0; yo < y1; ++yo) {
-    // The grid row at this output row, exactly as fill_map_rows interpolates it.
-    const int i = row_cell_[yo];
-    const float b = row_weight_[yo];
-    const float* x0 = grid.x.data() + static_cast<std::size_t>(i) * cols;
-    const float* gy0 = grid.y.data() + static_cast<std::size_t>(i) * cols;
-    for (int j = 0; j < cols; ++j) {
-      vx[j] = x0[j] + b * (x0[j + cols] - x0[j]);
-      vy[j] = gy0[j] + b * (gy0[j + cols] - gy0[j]);
-    }
+    grid_row(grid, yo, vx, vy);
     const warp_kernels::RowGeometry g{vx, vy, col_cell_begin_.data(), cols - 1, col_weight_.data()};
     row_warp(g, plane, sx, sy, output.ptr(yo), deep);
   }

@@ -27,6 +27,30 @@ void sample_scalar(const SourcePlane& p, const float* sx, const float* sy, int k
 }
 
 #if defined(DVS_SIMD_ARCH_avx512)
+// A byte gather's lanes hold the two taps in bytes 0 and 1: move them to words 0 and 1.
+__m512i byte_taps_to_words(__m512i g) {
+  const __m512i byte = _mm512_set1_epi32(0xff);
+  return _mm512_or_si512(_mm512_and_si512(g, byte),
+                         _mm512_slli_epi32(_mm512_and_si512(_mm512_srli_epi32(g, 8), byte), 16));
+}
+
+// The bilinear blend of warp_pixel.hpp on 16 lanes: `top` and `bottom` hold each pixel's left
+// tap in the low word and its right tap in the high word.
+__m512i blend_taps(__m512i top, __m512i bottom, __m512i fx, __m512i fy) {
+  const __m512i low_word = _mm512_set1_epi32(0xffff);
+  const __m512i p00 = _mm512_and_si512(top, low_word), p01 = _mm512_srli_epi32(top, 16);
+  const __m512i p10 = _mm512_and_si512(bottom, low_word), p11 = _mm512_srli_epi32(bottom, 16);
+  const __m512i t = _mm512_add_epi32(_mm512_slli_epi32(p00, F),
+                                     _mm512_mullo_epi32(_mm512_sub_epi32(p01, p00), fx));
+  const __m512i b = _mm512_add_epi32(_mm512_slli_epi32(p10, F),
+                                     _mm512_mullo_epi32(_mm512_sub_epi32(p11, p10), fx));
+  return _mm512_srai_epi32(
+      _mm512_add_epi32(
+          _mm512_add_epi32(_mm512_slli_epi32(t, F), _mm512_mullo_epi32(_mm512_sub_epi32(b, t), fy)),
+          _mm512_set1_epi32(1 << (2 * F - 1))),
+      2 * F);
+}
+
 // 16 lanes. Fast path: the 16 taps' rows span at most two neighbouring rows and their columns
 // fit in one 32-sample window, so three row loads and word permutes replace the gathers.
 // Next: gathers (any position at least one window from the right and bottom edge). Else scalar.
@@ -35,9 +59,6 @@ void sample_avx512(const SourcePlane& p, const float* sx, const float* sy, int n
   constexpr int kSize = static_cast<int>(sizeof(Sample));
   const __m512 scale = _mm512_set1_ps(static_cast<float>(1 << F));
   const __m512i frac_mask = _mm512_set1_epi32((1 << F) - 1);
-  const __m512i low_word = _mm512_set1_epi32(0xffff);
-  const __m512i low_byte = _mm512_set1_epi32(0xff);
-  const __m512i round = _mm512_set1_epi32(1 << (2 * F - 1));
   const __m512i stride = _mm512_set1_epi32(static_cast<int>(p.stride));
   const __m512i window_span = _mm512_set1_epi32(30);
   const __m512i one = _mm512_set1_epi32(1);
@@ -97,26 +118,11 @@ void sample_avx512(const SourcePlane& p, const float* sx, const float* sy, int n
       top = _mm512_i32gather_epi32(off, p.data, 1);
       bottom = _mm512_i32gather_epi32(_mm512_add_epi32(off, stride), p.data, 1);
       if constexpr (kSize == 1) {
-        // Bytes 0 and 1 of each lane are the two taps: move them to words 0 and 1.
-        top = _mm512_or_si512(
-            _mm512_and_si512(top, low_byte),
-            _mm512_slli_epi32(_mm512_and_si512(_mm512_srli_epi32(top, 8), low_byte), 16));
-        bottom = _mm512_or_si512(
-            _mm512_and_si512(bottom, low_byte),
-            _mm512_slli_epi32(_mm512_and_si512(_mm512_srli_epi32(bottom, 8), low_byte), 16));
+        top = byte_taps_to_words(top);
+        bottom = byte_taps_to_words(bottom);
       }
     }
-    const __m512i p00 = _mm512_and_si512(top, low_word), p01 = _mm512_srli_epi32(top, 16);
-    const __m512i p10 = _mm512_and_si512(bottom, low_word), p11 = _mm512_srli_epi32(bottom, 16);
-    const __m512i t = _mm512_add_epi32(_mm512_slli_epi32(p00, F),
-                                       _mm512_mullo_epi32(_mm512_sub_epi32(p01, p00), fx));
-    const __m512i b = _mm512_add_epi32(_mm512_slli_epi32(p10, F),
-                                       _mm512_mullo_epi32(_mm512_sub_epi32(p11, p10), fx));
-    const __m512i v = _mm512_srai_epi32(
-        _mm512_add_epi32(_mm512_add_epi32(_mm512_slli_epi32(t, F),
-                                          _mm512_mullo_epi32(_mm512_sub_epi32(b, t), fy)),
-                         round),
-        2 * F);
+    const __m512i v = blend_taps(top, bottom, fx, fy);
     if constexpr (kSize == 1) {
       _mm_storeu_si128(reinterpret_cast<__m128i*>(out + k), _mm512_cvtepi32_epi8(v));
     } else {
@@ -128,6 +134,30 @@ void sample_avx512(const SourcePlane& p, const float* sx, const float* sy, int n
 #endif
 
 #if defined(DVS_SIMD_ARCH_avx2)
+// A byte gather's lanes hold the two taps in bytes 0 and 1: move them to words 0 and 1.
+__m256i byte_taps_to_words(__m256i g) {
+  const __m256i byte = _mm256_set1_epi32(0xff);
+  return _mm256_or_si256(_mm256_and_si256(g, byte),
+                         _mm256_slli_epi32(_mm256_and_si256(_mm256_srli_epi32(g, 8), byte), 16));
+}
+
+// The bilinear blend of warp_pixel.hpp on 8 lanes: `top` and `bottom` hold each pixel's left
+// tap in the low word and its right tap in the high word.
+__m256i blend_taps(__m256i top, __m256i bottom, __m256i fx, __m256i fy) {
+  const __m256i low_word = _mm256_set1_epi32(0xffff);
+  const __m256i p00 = _mm256_and_si256(top, low_word), p01 = _mm256_srli_epi32(top, 16);
+  const __m256i p10 = _mm256_and_si256(bottom, low_word), p11 = _mm256_srli_epi32(bottom, 16);
+  const __m256i t = _mm256_add_epi32(_mm256_slli_epi32(p00, F),
+                                     _mm256_mullo_epi32(_mm256_sub_epi32(p01, p00), fx));
+  const __m256i b = _mm256_add_epi32(_mm256_slli_epi32(p10, F),
+                                     _mm256_mullo_epi32(_mm256_sub_epi32(p11, p10), fx));
+  return _mm256_srai_epi32(
+      _mm256_add_epi32(
+          _mm256_add_epi32(_mm256_slli_epi32(t, F), _mm256_mullo_epi32(_mm256_sub_epi32(b, t), fy)),
+          _mm256_set1_epi32(1 << (2 * F - 1))),
+      2 * F);
+}
+
 // The lane-wise minimum of 8 int32 lanes.
 int horizontal_min(__m256i v) {
   __m128i m = _mm_min_epi32(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1));
@@ -162,8 +192,6 @@ void sample_avx2(const SourcePlane& p, const float* sx, const float* sy, int n, 
   constexpr int kSize = static_cast<int>(sizeof(Sample));
   const __m256 scale = _mm256_set1_ps(static_cast<float>(1 << F));
   const __m256i frac_mask = _mm256_set1_epi32((1 << F) - 1);
-  const __m256i low = _mm256_set1_epi32(0xffff);
-  const __m256i round = _mm256_set1_epi32(1 << (2 * F - 1));
   const __m256i stride = _mm256_set1_epi32(static_cast<int>(p.stride));
   const __m256i x_max = _mm256_set1_epi32(p.width - 4 / kSize);
   const __m256i y_max = _mm256_set1_epi32(p.height - 2);
@@ -207,29 +235,13 @@ void sample_avx2(const SourcePlane& p, const float* sx, const float* sy, int n, 
       top = _mm256_i32gather_epi32(base, off, 1);
       bottom = _mm256_i32gather_epi32(base, _mm256_add_epi32(off, stride), 1);
       if constexpr (kSize == 1) {
-        // Bytes 0 and 1 of each lane are the two taps: move them to words 0 and 1.
-        const __m256i byte = _mm256_set1_epi32(0xff);
-        top = _mm256_or_si256(
-            _mm256_and_si256(top, byte),
-            _mm256_slli_epi32(_mm256_and_si256(_mm256_srli_epi32(top, 8), byte), 16));
-        bottom = _mm256_or_si256(
-            _mm256_and_si256(bottom, byte),
-            _mm256_slli_epi32(_mm256_and_si256(_mm256_srli_epi32(bottom, 8), byte), 16));
+        top = byte_taps_to_words(top);
+        bottom = byte_taps_to_words(bottom);
       }
     }
     const __m256i fx = _mm256_and_si256(xf, frac_mask);
     const __m256i fy = _mm256_and_si256(yf, frac_mask);
-    const __m256i p00 = _mm256_and_si256(top, low), p01 = _mm256_srli_epi32(top, 16);
-    const __m256i p10 = _mm256_and_si256(bottom, low), p11 = _mm256_srli_epi32(bottom, 16);
-    const __m256i t = _mm256_add_epi32(_mm256_slli_epi32(p00, F),
-                                       _mm256_mullo_epi32(_mm256_sub_epi32(p01, p00), fx));
-    const __m256i b = _mm256_add_epi32(_mm256_slli_epi32(p10, F),
-                                       _mm256_mullo_epi32(_mm256_sub_epi32(p11, p10), fx));
-    const __m256i v = _mm256_srai_epi32(
-        _mm256_add_epi32(_mm256_add_epi32(_mm256_slli_epi32(t, F),
-                                          _mm256_mullo_epi32(_mm256_sub_epi32(b, t), fy)),
-                         round),
-        2 * F);
+    const __m256i v = blend_taps(top, bottom, fx, fy);
     // Narrow the 8 lanes (each within the sample's range) in order.
     const __m256i words = _mm256_permute4x64_epi64(_mm256_packus_epi32(v, v), 0x08);
     if constexpr (kSize == 1) {

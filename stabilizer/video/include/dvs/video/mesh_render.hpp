@@ -96,6 +96,8 @@ class MeshRenderer {
 
  private:
   void prepare_weights(const WarpGrid& grid);
+  // The grid's vertex row interpolated at output row `yo` (grid.cols values each).
+  void grid_row(const WarpGrid& grid, int yo, float* vx, float* vy) const;
   template <class RowWarp>
   void warp_rows_with(const WarpGrid& grid, const cv::Mat& input, cv::Mat& output, int y0, int y1,
                       RowWarp&& row_warp) const;
