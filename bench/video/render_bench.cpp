@@ -152,16 +152,18 @@ cv::Mat i420_frame_1080() {
 }
 
 // The luma plane of a decoded frame to the DIS input (box filter + level map), against the BGR
-// path it replaced (4:2:0 -> BGR, area resize, BGR -> gray).
+// path it replaced (4:2:0 -> BGR, area resize, BGR -> gray). The argument is the DIS height:
+// 270 divides 1080 (whole 4x4 blocks), 272 (the 60x34 model's multiple) does not.
 void BM_FlowInputLuma(benchmark::State& state) {
   const cv::Mat i420 = i420_frame_1080();
+  const int h = static_cast<int>(state.range(0));
   cv::Mat gray;
   for (auto _ : state) {
-    dvs::video::flow_luma(i420.rowRange(0, 1080), {8, false}, {480, 270}, gray);
+    dvs::video::flow_luma(i420.rowRange(0, 1080), {8, false}, {480, h}, gray);
     benchmark::DoNotOptimize(gray.data);
   }
 }
-BENCHMARK(BM_FlowInputLuma)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FlowInputLuma)->Arg(270)->Arg(272)->Unit(benchmark::kMillisecond);
 
 void BM_FlowInputBgr(benchmark::State& state) {
   const cv::Mat i420 = i420_frame_1080();

@@ -36,7 +36,14 @@ TEST(FlowLuma, KernelMatchesTheReferenceBitForBit) {
                         {{320, 180}, {160, 90}},
                         {{96, 60}, {32, 20}},
                         {{120, 90}, {40, 45}},
-                        {{64, 36}, {64, 36}}};
+                        {{64, 36}, {64, 36}},
+                        // Uneven blocks: the 60x34 model's DIS size from 1080p and from the
+                        // 640x360 training renders, and ratios with no common factor.
+                        {{1920, 1080}, {480, 272}},
+                        {{640, 360}, {480, 272}},
+                        {{202, 98}, {61, 37}},
+                        {{33, 17}, {1, 1}},
+                        {{7, 5}, {6, 5}}};
   unsigned seed = 1;
   for (const Case& c : cases) {
     for (const int bits : {8, 10}) {
@@ -138,13 +145,63 @@ TEST(FlowLuma, NetworkInputOnThePhoneSampleStaysCloseToTheBgrPath) {
   EXPECT_LT(rel, 1.5 * rel_preset);
 }
 
-TEST(FlowLuma, UnevenBlocksGoThroughTheAreaFilter) {
+// Three samples to two outputs weigh them 2:1 and 1:2, so rows (a, b, c) with a over every value
+// and b at both ends of the range reach every weighted sum this geometry can make: each level's
+// threshold is met exactly and missed by one step, where the kernel's fast level map must still
+// equal the reference's division and rounding. Across and down the plane, at 8, 10 and 16 bits.
+// (Sums between those steps occur with other geometries; the random cases above reach them.)
+TEST(FlowLuma, UnevenBlocksMeetEveryLevelThresholdExactly) {
+  for (const int bits : {8, 10, 16}) {
+    const int top = (1 << bits) - 1;
+    const int bs[] = {0, 1, top - 1, top};
+    cv::Mat across(4 * (top + 1), 3, bits > 8 ? CV_16UC1 : CV_8UC1);
+    for (int a = 0; a <= top; ++a) {
+      for (int k = 0; k < 4; ++k) {
+        const int r = 4 * a + k;
+        const int v[3] = {a, bs[k], top - a};
+        for (int c = 0; c < 3; ++c) {
+          if (bits > 8) {
+            across.at<std::uint16_t>(r, c) = static_cast<std::uint16_t>(v[c]);
+          } else {
+            across.at<std::uint8_t>(r, c) = static_cast<std::uint8_t>(v[c]);
+          }
+        }
+      }
+    }
+    const cv::Mat down = across.t();
+    for (const bool full : {false, true}) {
+      cv::Mat fast, ref;
+      flow_luma(across, {bits, full}, {2, across.rows}, fast);
+      flow_luma_reference(across, {bits, full}, {2, across.rows}, ref);
+      EXPECT_EQ(cv::norm(fast, ref, cv::NORM_INF), 0.0) << bits << " bits across, full " << full;
+      flow_luma(down, {bits, full}, {down.cols, 2}, fast);
+      flow_luma_reference(down, {bits, full}, {down.cols, 2}, ref);
+      EXPECT_EQ(cv::norm(fast, ref, cv::NORM_INF), 0.0) << bits << " bits down, full " << full;
+    }
+  }
+}
+
+// Uneven blocks are the exact area mean: within one level of OpenCV's area filter (which rounds
+// to the plane's depth before the level map, and weighs in float), and a flat plane stays flat.
+TEST(FlowLuma, UnevenBlocksAgreeWithOpenCvsAreaFilter) {
   const cv::Mat y = random_plane({1280, 720}, 8, 9);
   cv::Mat gray, area;
-  flow_luma(y, {8, true}, {480, 270}, gray);
-  cv::resize(y, area, {480, 270}, 0, 0, cv::INTER_AREA);
-  EXPECT_EQ(cv::norm(gray, area, cv::NORM_INF), 0.0);  // full range 8-bit: the identity map
-  EXPECT_THROW(flow_luma_reference(y, {8, true}, {480, 270}, gray), std::invalid_argument);
+  flow_luma(y, {8, true}, {480, 272}, gray);
+  cv::resize(y, area, {480, 272}, 0, 0, cv::INTER_AREA);
+  EXPECT_LE(cv::norm(gray, area, cv::NORM_INF), 1.0);  // full range 8-bit: the identity map
+  EXPECT_LT(cv::norm(gray, area, cv::NORM_L1) / static_cast<double>(gray.total()), 0.1);
+  flow_luma(cv::Mat(1080, 1920, CV_8UC1, cv::Scalar(77)), {8, true}, {480, 272}, gray);
+  EXPECT_EQ(cv::norm(gray - 77, cv::NORM_INF), 0.0);
+}
+
+// A size larger than the plane has no area mean: cv::resize enlarges it, the reference refuses.
+TEST(FlowLuma, LargerSizesGoThroughOpenCv) {
+  const cv::Mat y = random_plane({40, 30}, 8, 4);
+  cv::Mat gray, linear;
+  flow_luma(y, {8, true}, {50, 20}, gray);
+  cv::resize(y, linear, {50, 20}, 0, 0, cv::INTER_AREA);
+  EXPECT_EQ(cv::norm(gray, linear, cv::NORM_INF), 0.0);
+  EXPECT_THROW(flow_luma_reference(y, {8, true}, {50, 20}, gray), std::invalid_argument);
 }
 
 TEST(FlowLuma, BadInputIsRefused) {

@@ -16,14 +16,14 @@ struct LumaFormat {
 };
 
 // `y` (a luma plane, rows x cols, CV_8UC1 or CV_16UC1 in `format`) to `gray` (CV_8UC1 of
-// `size`): each output pixel is the mean of its input block, mapped to full range and rounded.
-// When `size` divides the plane evenly the blocks are exact (kernel == flow_luma_reference, bit
-// for bit); otherwise (uneven blocks, or a size larger than the plane) cv::resize's area filter
-// scales it at the plane's depth first.
+// `size`): each output pixel is the mean of the plane over its area (samples it covers in part
+// weighted by the part), mapped to full range and rounded once. Any size up to the plane's equals
+// flow_luma_reference bit for bit; a size larger than the plane in some axis goes through
+// cv::resize at the plane's depth first.
 void flow_luma(const cv::Mat& y, LumaFormat format, cv::Size size, cv::Mat& gray);
 
-// The plain form of flow_luma for sizes that divide the plane: every block summed, its mean
-// mapped in double precision. For tests.
+// The plain form of flow_luma for sizes up to the plane's: every sample's area overlap with each
+// output pixel, summed and mapped in double precision. For tests.
 void flow_luma_reference(const cv::Mat& y, LumaFormat format, cv::Size size, cv::Mat& gray);
 
 }  // namespace dvs::video
