@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <vector>
 
 #include "av_test_clip.hpp"
 #include "dvs/video/video_io.hpp"
@@ -144,6 +146,49 @@ TEST(VideoWriter, TenBitInGivesTenBitOut) {
   EXPECT_LE(max_value, 1023.0);
   EXPECT_EQ(probe_video(dir / "copy.mkv").bit_depth, 10);
   EXPECT_EQ(probe_video(dir / "copy.mkv").pix_fmt, "yuv420p10le");
+  fs::remove_all(dir);
+}
+
+// VideoWriter hands aligned I420 frames to libx264 / libx265 without copying them. The caller
+// may reuse its buffer as soon as write() returns: each frame must come out as it was at its
+// write(), not as the buffer was later. One buffer is rewritten for every frame and scribbled
+// over after each write; 128x64 takes the no-copy path (64-byte aligned planes and lines), 96x64
+// the copy (48-byte chroma lines), mpeg4 always the copy.
+TEST(VideoWriter, ReusedI420BuffersAreEncodedAsTheyWereAtWrite) {
+  const auto dir = testing::scratch("av_reuse");
+  for (const Codec codec : {Codec::kH264, Codec::kHevc, Codec::kMp4v}) {
+    for (const cv::Size size : {cv::Size(128, 64), cv::Size(96, 64)}) {
+      EncodeOptions eo;
+      eo.codec = codec;
+      eo.layout = PixelLayout::kI420;
+      eo.preset = codec == Codec::kMp4v ? "" : "ultrafast";
+      eo.crf = codec == Codec::kMp4v ? -1 : 10;
+      const fs::path out = dir / (std::to_string(size.width) + ".mkv");
+      std::vector<cv::Mat> sent;
+      {
+        VideoWriter w(out, size, 25.0, eo);
+        cv::Mat buffer;
+        for (int i = 0; i < 8; ++i) {
+          cv::cvtColor(testing::textured_image(size, 20 + i), buffer, cv::COLOR_BGR2YUV_I420);
+          sent.push_back(buffer.clone());
+          w.write(buffer);
+          ASSERT_EQ(buffer.u->refcount, 1) << "the writer still holds the caller's buffer";
+          buffer.setTo(cv::Scalar(i % 2 ? 0 : 255));
+        }
+        w.close();
+      }
+      ReadOptions ro;
+      ro.layout = PixelLayout::kI420;
+      VideoReader r(out, ro);
+      cv::Mat got;
+      for (std::size_t i = 0; i < sent.size(); ++i) {
+        ASSERT_TRUE(r.read(got)) << "frame " << i;
+        EXPECT_GT(cv::PSNR(got, sent[i]), 30.0)
+            << "codec " << static_cast<int>(codec) << ", " << size << ", frame " << i;
+      }
+      EXPECT_FALSE(r.read(got));
+    }
+  }
   fs::remove_all(dir);
 }
 

@@ -126,7 +126,7 @@ void box_kernel(const cv::Mat& y, LumaFormat f, cv::Size size, cv::Mat& gray) {
   }
   std::vector<std::uint32_t> acc(static_cast<std::size_t>(size.width));
   for (int oy = 0; oy < size.height; ++oy) {
-    std::fill(acc.begin(), acc.end(), 0u);
+    std::fill(acc.begin(), acc.end(), 0.0);
     for (int r = 0; r < ky; ++r) {
       const T* p = y.ptr<T>(oy * ky + r);
       if (kx == 4) {
@@ -163,10 +163,12 @@ void area_kernel(const cv::Mat& y, LumaFormat f, cv::Size size, cv::Mat& gray) {
   const bool whole_x = y.cols % size.width == 0;
   const int kx = y.cols / size.width;
   // Whole horizontal blocks sum plainly; their common weight joins the vertical one.
-  const std::uint64_t x_scale = whole_x ? static_cast<std::uint64_t>(size.width) : 1u;
+  const double x_scale = whole_x ? static_cast<double>(size.width) : 1.0;
   const double n = static_cast<double>(y.cols) * static_cast<double>(y.rows);
-  std::vector<std::uint64_t> across(static_cast<std::size_t>(size.width));
-  std::vector<std::uint64_t> acc(static_cast<std::size_t>(size.width));
+  // Doubles hold these integer sums exactly (they stay far below 2^53: the plane's area times its
+  // largest sample), and multiply-add faster than 64-bit integers without AVX-512.
+  std::vector<double> across(static_cast<std::size_t>(size.width));
+  std::vector<double> acc(static_cast<std::size_t>(size.width));
   const AreaGrayMap to_level(static_cast<std::uint64_t>(y.cols) *
                                  static_cast<std::uint64_t>(y.rows) *
                                  static_cast<std::uint64_t>((1 << f.bits) - 1),
@@ -181,8 +183,8 @@ void area_kernel(const cv::Mat& y, LumaFormat f, cv::Size size, cv::Mat& gray) {
     if (whole_x && kx == 4) {
       // 1920 columns to 480: a fixed trip count the compiler unrolls.
       for (int ox = 0; ox < size.width; ++ox, p += 4) {
-        across[ox] =
-            static_cast<std::uint32_t>(p[0] + p[1]) + static_cast<std::uint32_t>(p[2] + p[3]);
+        across[ox] = static_cast<double>(static_cast<std::uint32_t>(p[0] + p[1]) +
+                                         static_cast<std::uint32_t>(p[2] + p[3]));
       }
       return;
     }
@@ -192,7 +194,7 @@ void area_kernel(const cv::Mat& y, LumaFormat f, cv::Size size, cv::Mat& gray) {
         for (int i = 0; i < kx; ++i) {
           s += p[i];
         }
-        across[ox] = s;
+        across[ox] = static_cast<double>(s);
       }
       return;
     }
@@ -203,21 +205,21 @@ void area_kernel(const cv::Mat& y, LumaFormat f, cv::Size size, cv::Mat& gray) {
       for (int i = 0; i < tx.count[ox]; ++i) {
         s += static_cast<std::uint64_t>(w[i]) * q[i];
       }
-      across[ox] = s;
+      across[ox] = static_cast<double>(s);
     }
   };
   for (int oy = 0; oy < size.height; ++oy) {
-    std::fill(acc.begin(), acc.end(), 0u);
+    std::fill(acc.begin(), acc.end(), 0.0);
     for (int i = 0; i < ty.count[oy]; ++i) {
       filter_across(ty.first[oy] + i);
-      const std::uint64_t wy = ty.w[static_cast<std::size_t>(ty.offset[oy] + i)] * x_scale;
+      const double wy = ty.w[static_cast<std::size_t>(ty.offset[oy] + i)] * x_scale;
       for (int ox = 0; ox < size.width; ++ox) {
         acc[ox] += wy * across[ox];
       }
     }
     auto* out = gray.ptr<std::uint8_t>(oy);
     for (int ox = 0; ox < size.width; ++ox) {
-      out[ox] = to_level(acc[ox]);
+      out[ox] = to_level(static_cast<std::uint64_t>(acc[ox]));
     }
   }
 }

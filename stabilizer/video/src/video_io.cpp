@@ -91,6 +91,41 @@ void copy_plane(const std::uint8_t* src, int src_step, std::uint8_t* dst, int ds
   }
 }
 
+// Points `f` at the planes of `m` (a continuous I420 Mat) without copying them. The frame owns a
+// reference to `m`'s data, released when the encoder lets go of the frame. False (and `f`
+// untouched) when a plane or line is not aligned as FFmpeg's own buffers are, since FFmpeg's
+// SIMD code may assume that alignment.
+bool wrap_i420(const cv::Mat& m, int w, int h, AVPixelFormat fmt, AVFrame* f) {
+  std::uint8_t* data[4] = {};
+  int linesize[4] = {};
+  i420_planes(const_cast<cv::Mat&>(m), w, h, data, linesize);  // read only
+  constexpr std::uintptr_t kAlign = 64;
+  for (int i = 0; i < 3; ++i) {
+    if (reinterpret_cast<std::uintptr_t>(data[i]) % kAlign != 0 ||
+        static_cast<std::uintptr_t>(linesize[i]) % kAlign != 0) {
+      return false;
+    }
+  }
+  auto* owner = new cv::Mat(m);
+  AVBufferRef* buf = av_buffer_create(
+      m.data, m.total() * m.elemSize(),
+      [](void* opaque, std::uint8_t*) { delete static_cast<cv::Mat*>(opaque); }, owner,
+      AV_BUFFER_FLAG_READONLY);
+  if (!buf) {
+    delete owner;
+    throw VideoError("out of memory (av_buffer_create)");
+  }
+  f->buf[0] = buf;
+  for (int i = 0; i < 4; ++i) {
+    f->data[i] = data[i];
+    f->linesize[i] = linesize[i];
+  }
+  f->format = fmt;
+  f->width = w;
+  f->height = h;
+  return true;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -511,6 +546,11 @@ struct VideoWriter::Impl {
   int sws_range = 0;
   AVPixelFormat pix_fmt = AV_PIX_FMT_YUV420P;
   PixelLayout layout = PixelLayout::kBgr;
+  // The frame handed to the encoder without a copy (see wrap_i420); only for encoders that copy
+  // the picture into their own buffers inside the encode call, so the caller may reuse its Mat
+  // as soon as write() returns.
+  av::Frame wrapped;
+  bool encoder_copies_input = false;
   std::int64_t last_pts = AV_NOPTS_VALUE;
   std::int64_t time_origin_ns = 0;
   // Every frame's pts (increasing), so that each packet gets its frame's duration (the next
@@ -790,6 +830,11 @@ VideoWriter::VideoWriter(const fs::path& path, cv::Size size, double fps,
   if (av_frame_get_buffer(m.frame.get(), 0) < 0) {
     throw VideoError("out of memory (av_frame_get_buffer)");
   }
+  m.wrapped = av::make_frame();
+  // libx264 and libx265 copy the picture into their own frames inside the encode call (FFmpeg's
+  // native encoders may keep a reference to it for B-frame reordering instead).
+  m.encoder_copies_input =
+      std::string_view(enc_name) == "libx264" || std::string_view(enc_name) == "libx265";
   m.pkt = av::make_packet();
 }
 
@@ -917,11 +962,14 @@ void VideoWriter::write(const cv::Mat& in, std::int64_t t_ns) {
     throw VideoError(path_.string() + ": frame " + std::to_string(frames_written_) + " at " +
                      std::to_string(t_ns) + " ns is not after the previous frame");
   }
-  if (av_frame_make_writable(m.frame.get()) < 0) {
-    throw VideoError("out of memory (av_frame_make_writable)");
-  }
   AVFrame* f = m.frame.get();
-  if (m.layout == PixelLayout::kI420) {
+  av_frame_unref(m.wrapped.get());
+  if (m.layout == PixelLayout::kI420 && m.encoder_copies_input &&
+      wrap_i420(in, w, h, m.pix_fmt, m.wrapped.get())) {
+    f = m.wrapped.get();
+  } else if (av_frame_make_writable(f) < 0) {
+    throw VideoError("out of memory (av_frame_make_writable)");
+  } else if (m.layout == PixelLayout::kI420) {
     std::uint8_t* src[4] = {};
     int src_ls[4] = {};
     cv::Mat& mut = const_cast<cv::Mat&>(in);  // read only
@@ -951,6 +999,7 @@ void VideoWriter::write(const cv::Mat& in, std::int64_t t_ns) {
                      std::to_string(frames_written_) + " (" + av::error_string(err) + ")");
   }
   drain_encoder(m, path_);
+  av_frame_unref(m.wrapped.get());  // the caller's Mat is its own again
   pump_copied(m, path_, t_ns - m.time_origin_ns);
   ++frames_written_;
 }
