@@ -10,6 +10,7 @@ add_library(dvs_video ${DVS_LIBRARY_TYPE}
   src/flow_features.cpp
   src/flow_luma.cpp
   src/mesh_render.cpp
+  src/i420_planes.cpp
   src/i420_render.cpp
   src/homography_metrics.cpp
   src/frame_matcher.cpp

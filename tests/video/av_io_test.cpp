@@ -6,6 +6,7 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
 #include <vector>
 
 #include "av_test_clip.hpp"
@@ -239,6 +240,77 @@ TEST(VideoWriter, ErrorsNameTheCause) {
     files += e.path().filename().string().rfind(".", 0) == 0 ? 1 : 0;
   }
   EXPECT_EQ(files, 0);
+  fs::remove_all(dir);
+}
+
+// read_planes gives the frames read() gives, sample for sample and with the same times: from the
+// decoder's own buffers (8-bit H.264; 10-bit kept deep) and through a conversion (10-bit to
+// 8-bit, an image sequence). Every frame is held until the end and compared only after its reader
+// is gone, so the planes' owner must keep the decoder's memory alive and the decoder must not
+// reuse a held buffer.
+TEST(VideoReader, PlanesAreTheFramesReadGives) {
+  const auto dir = testing::scratch("av_planes");
+  const cv::Size size(96, 64);
+  std::vector<fs::path> images;
+  for (int i = 0; i < 10; ++i) {
+    images.push_back(dir / ("f" + std::to_string(i) + ".png"));
+    cv::imwrite(images.back().string(), testing::textured_image(size, 60 + i));
+  }
+  for (const std::string pix_fmt : {"yuv420p", "yuv420p10le"}) {
+    EncodeOptions eo;
+    eo.pix_fmt = pix_fmt;
+    VideoWriter w(dir / (pix_fmt + ".mkv"), size, 25.0, eo);
+    for (const fs::path& f : images)
+      w.write(cv::imread(f.string()));
+    w.close();
+  }
+  struct Case {
+    VideoSource source;
+    bool keep_depth;
+  };
+  const Case cases[] = {{VideoSource(dir / "yuv420p.mkv"), false},
+                        {VideoSource(dir / "yuv420p10le.mkv"), true},
+                        {VideoSource(dir / "yuv420p10le.mkv"), false},
+                        {VideoSource::image_sequence(images, 25.0), false}};
+  for (const Case& c : cases) {
+    ReadOptions ro;
+    ro.layout = PixelLayout::kI420;
+    ro.keep_depth = c.keep_depth;
+    std::vector<cv::Mat> whole;
+    std::vector<std::int64_t> whole_t;
+    {
+      VideoReader r(c.source, ro);
+      cv::Mat f;
+      while (r.read(f)) {
+        whole.push_back(f.clone());
+        whole_t.push_back(r.pts_ns());
+      }
+    }
+    std::vector<I420Planes> held;
+    std::vector<std::int64_t> held_t;
+    {
+      VideoReader r(c.source, ro);
+      I420Planes p;
+      while (r.read_planes(p)) {
+        held.push_back(p);
+        held_t.push_back(r.pts_ns());
+      }
+    }
+    const std::string what = c.source.describe() + (c.keep_depth ? ", deep" : "");
+    ASSERT_EQ(held.size(), whole.size()) << what;
+    ASSERT_EQ(whole.size(), images.size()) << what;
+    EXPECT_EQ(held_t, whole_t) << what;
+    for (std::size_t i = 0; i < held.size(); ++i) {
+      const I420Planes want = i420_planes_of(whole[i], size);
+      ASSERT_EQ(held[i].y.type(), want.y.type()) << what;
+      EXPECT_EQ(cv::norm(held[i].y, want.y, cv::NORM_INF), 0.0) << what << ", frame " << i;
+      EXPECT_EQ(cv::norm(held[i].u, want.u, cv::NORM_INF), 0.0) << what << ", frame " << i;
+      EXPECT_EQ(cv::norm(held[i].v, want.v, cv::NORM_INF), 0.0) << what << ", frame " << i;
+    }
+  }
+  VideoReader bgr(VideoSource(dir / "yuv420p.mkv"));
+  I420Planes p;
+  EXPECT_THROW(bgr.read_planes(p), std::logic_error);
   fs::remove_all(dir);
 }
 

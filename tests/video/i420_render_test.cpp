@@ -136,6 +136,41 @@ TEST(I420Renderer, IdentityMeshGivesTheSameFrame) {
   EXPECT_LT(cv::mean(d)[0], 0.05);
 }
 
+// Plane views with their own row steps (a decoder's frame where it lies: padded lines) render
+// to the bits of the continuous frame they hold, at every level.
+TEST(I420Renderer, StridedPlanesRenderLikeTheContinuousFrame) {
+  RenderOptions luma, chroma;
+  luma.border_value = cv::Scalar::all(16);
+  chroma.border_value = cv::Scalar::all(128);
+  const cv::Size size(202, 98);
+  for (const bool deep : {false, true}) {
+    const cv::Mat in = i420_frame(size, 5, deep);
+    const I420Planes whole = i420_planes_of(in, size);
+    // Each plane copied into a wider buffer, 40 samples of padding per line.
+    cv::Mat pad_y(size.height, size.width + 40, whole.y.type(), cv::Scalar::all(255));
+    cv::Mat pad_u(size.height / 2, size.width / 2 + 40, whole.y.type(), cv::Scalar::all(255));
+    cv::Mat pad_v = pad_u.clone();
+    I420Planes strided;
+    strided.y = pad_y.colRange(0, size.width);
+    strided.u = pad_u.colRange(0, size.width / 2);
+    strided.v = pad_v.colRange(0, size.width / 2);
+    whole.y.copyTo(strided.y);
+    whole.u.copyTo(strided.u);
+    whole.v.copyTo(strided.v);
+    const WarpGrid g = shaken_grid(size, 0.2, 1.1);
+    for (const simd::Level level : simd::compiled_levels()) {
+      if (!simd::cpu_supports(level))
+        continue;
+      I420Renderer r(size, luma, chroma, level);
+      cv::Mat from_mat, from_planes;
+      r.render(g, in, from_mat);
+      r.render(g, strided, from_planes);
+      EXPECT_EQ(cv::norm(from_mat, from_planes, cv::NORM_INF), 0.0)
+          << (deep ? "16-bit, " : "8-bit, ") << simd::level_name(level);
+    }
+  }
+}
+
 TEST(I420Renderer, BadInputIsRefused) {
   EXPECT_THROW(I420Renderer({321, 180}, {}, {}), std::invalid_argument);
   RenderOptions fixed;
@@ -151,6 +186,14 @@ TEST(I420Renderer, BadInputIsRefused) {
   EXPECT_THROW(r.render(g, cv::Mat(270, 320, CV_8UC3), out), std::invalid_argument);
   EXPECT_THROW(r.render(identity_grid(12, 12, {160, 90}), cv::Mat(270, 320, CV_8UC1), out),
                std::invalid_argument);
+  cv::Mat frame(270, 320, CV_8UC1, cv::Scalar(90));
+  EXPECT_THROW(r.render(g, frame, frame), std::invalid_argument);  // in place
+  I420Planes mixed = i420_planes_of(frame, {320, 180});
+  mixed.u = cv::Mat(90, 160, CV_16UC1);
+  EXPECT_THROW(r.render(g, mixed, out), std::invalid_argument);
+  mixed = i420_planes_of(frame, {320, 180});
+  mixed.v = cv::Mat(90, 150, CV_8UC1);
+  EXPECT_THROW(r.render(g, mixed, out), std::invalid_argument);
 }
 
 }  // namespace

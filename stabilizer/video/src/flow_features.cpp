@@ -88,7 +88,16 @@ bool FlowFeatures::push_i420(const cv::Mat& i420, LumaFormat format,
     throw std::invalid_argument("flow features: expected a " + std::to_string(frame_size_.width) +
                                 "x" + std::to_string(frame_size_.height) + " I420 frame");
   }
-  flow_luma(i420.rowRange(0, frame_size_.height), format, estimator_.flow_size(), gray_);
+  return push_luma(i420.rowRange(0, frame_size_.height), format, timing, out);
+}
+
+bool FlowFeatures::push_luma(const cv::Mat& y, LumaFormat format, const core::FrameTiming& timing,
+                             std::span<float> out) {
+  if (y.size() != frame_size_) {
+    throw std::invalid_argument("flow features: expected a " + std::to_string(frame_size_.width) +
+                                "x" + std::to_string(frame_size_.height) + " luma plane");
+  }
+  flow_luma(y, format, estimator_.flow_size(), gray_);
   return push(gray_, timing, out);
 }
 

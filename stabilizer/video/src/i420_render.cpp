@@ -9,22 +9,15 @@ namespace dvs::video {
 
 namespace {
 
-struct Planes {
-  cv::Mat y, u, v;
-};
-
-// Mat headers over the Y, U and V planes of a continuous kI420 Mat.
-Planes planes_of(const cv::Mat& m, cv::Size size) {
-  const int w = size.width;
-  const int h = size.height;
-  const std::size_t es = m.elemSize1();
-  const int type = m.depth() == CV_16U ? CV_16UC1 : CV_8UC1;
-  uchar* y = const_cast<uchar*>(m.data);  // the caller decides which planes are written
-  uchar* u = y + static_cast<std::size_t>(w) * h * es;
-  uchar* v = u + static_cast<std::size_t>(w / 2) * (h / 2) * es;
-  return {cv::Mat(h, w, type, y, static_cast<std::size_t>(w) * es),
-          cv::Mat(h / 2, w / 2, type, u, static_cast<std::size_t>(w / 2) * es),
-          cv::Mat(h / 2, w / 2, type, v, static_cast<std::size_t>(w / 2) * es)};
+void check_planes(const I420Planes& in, cv::Size size) {
+  const cv::Size chroma(size.width / 2, size.height / 2);
+  const int type = in.y.type();
+  if (in.y.size() != size || in.u.size() != chroma || in.v.size() != chroma ||
+      (type != CV_8UC1 && type != CV_16UC1) || in.u.type() != type || in.v.type() != type) {
+    throw std::invalid_argument("I420Renderer: expected " + std::to_string(size.width) + "x" +
+                                std::to_string(size.height) +
+                                " 4:2:0 planes of 8 or 16 bits, all of one depth");
+  }
 }
 
 void check_frame(const cv::Mat& in, cv::Size size) {
@@ -80,12 +73,19 @@ void I420Renderer::chroma_grid(const WarpGrid& grid) {
 
 void I420Renderer::render(const WarpGrid& grid, const cv::Mat& input, cv::Mat& output) {
   check_frame(input, size_);
+  render(grid, i420_planes_of(input, size_), output);
+}
+
+void I420Renderer::render(const WarpGrid& grid, const I420Planes& in, cv::Mat& output) {
+  check_planes(in, size_);
   luma_.prepare(grid);
   chroma_grid(grid);
   chroma_.prepare(chroma_grid_);
-  output.create(input.rows, input.cols, input.type());
-  const Planes in = planes_of(input, size_);
-  Planes out = planes_of(output, size_);
+  output.create(size_.height * 3 / 2, size_.width, in.y.type());
+  if (output.data == in.y.data) {
+    throw std::invalid_argument("I420Renderer: the output cannot be the input");
+  }
+  I420Planes out = i420_planes_of(output, size_);
   const int bands = (size_.height + kBandRows - 1) / kBandRows;
   const bool own_warp = plane_warp_is_vectorized(level_);
   const RenderOptions& lo = luma_.options();
@@ -119,8 +119,8 @@ void I420Renderer::render(const WarpGrid& grid, const cv::Mat& input, cv::Mat& o
 void I420Renderer::render_reference(const WarpGrid& grid, const cv::Mat& input, cv::Mat& output) {
   check_frame(input, size_);
   output.create(input.rows, input.cols, input.type());
-  const Planes in = planes_of(input, size_);
-  const Planes out = planes_of(output, size_);
+  const I420Planes in = i420_planes_of(input, size_);
+  const I420Planes out = i420_planes_of(output, size_);
   luma_.build_map(grid);
   remap_with(in.y, out.y, luma_.dense_map(), luma_.options());
   chroma_grid(grid);

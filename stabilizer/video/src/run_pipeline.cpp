@@ -77,24 +77,6 @@ std::string plot_bytes(const std::filesystem::path& path, const core::smoothing:
   return {buf.begin(), buf.end()};
 }
 
-// The Y, U and V planes of an I420 Mat (PixelLayout::kI420) as Mat headers over its data.
-struct Planes {
-  cv::Mat y, u, v;
-};
-Planes planes_of(cv::Mat& m, cv::Size size) {
-  const int w = size.width;
-  const int h = size.height;
-  const std::size_t es = m.elemSize1();
-  const int type = m.depth() == CV_16U ? CV_16UC1 : CV_8UC1;
-  Planes p;
-  p.y = cv::Mat(h, w, type, m.data, static_cast<std::size_t>(w) * es);
-  uchar* u = m.data + static_cast<std::size_t>(w) * h * es;
-  uchar* v = u + static_cast<std::size_t>(w / 2) * (h / 2) * es;
-  p.u = cv::Mat(h / 2, w / 2, type, u, static_cast<std::size_t>(w / 2) * es);
-  p.v = cv::Mat(h / 2, w / 2, type, v, static_cast<std::size_t>(w / 2) * es);
-  return p;
-}
-
 // Runs `body` on a thread and keeps its exception for the caller.
 class Worker {
  public:
@@ -284,35 +266,34 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
   RenderOptions c_options;
   c_options.border_value = cv::Scalar::all(128.0 * scale);
 
+  // Decoded frames stay in the decoder's buffers (I420Planes owns a reference) until rendered.
   struct Decoded {
-    cv::Mat frame;
+    I420Planes frame;
     std::int64_t pts_ns = 0;
   };
   struct ToRender {
-    cv::Mat in;
+    I420Planes in;
     std::vector<float> x, y;
     std::int64_t pts_ns = 0;
   };
   struct ToEncode {
     cv::Mat out;
-    cv::Mat in;  // for the side-by-side video
+    I420Planes in;  // for the side-by-side video
     std::int64_t pts_ns = 0;
   };
   // Decode thread -> compute (this thread: flow, model, mesh) -> render thread -> encode thread.
   BoundedQueue<Decoded> decoded(4);
   BoundedQueue<ToRender> to_render(3);
   BoundedQueue<ToEncode> to_encode(3);
-  // Buffers go round: decoded frames back to the decoder once rendered (or encoded, for the
-  // side by side), rendered frames back to the renderer once encoded.
-  FramePool free_inputs(8);
+  // Rendered frames go back to the renderer once encoded; decoded frames go back to the decoder's
+  // own pool when their last I420Planes lets go (once rendered, or encoded for the side by side).
   FramePool free_outputs(6);
   long video_frames = 0;
   bool video_short = false;
   bool video_longer = false;
   auto read_one = [&](Decoded& d) {
     const auto t0 = Clock::now();
-    d.frame = free_inputs.take();
-    const bool ok = reader.read(d.frame);
+    const bool ok = reader.read_planes(d.frame);
     d.pts_ns = reader.pts_ns();
     result.stages.decode += since(t0);
     return ok;
@@ -360,8 +341,6 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
     }
     if (sbs) {
       e.in = std::move(r.in);
-    } else {
-      free_inputs.give(std::move(r.in));
     }
     result.stages.render += since(t0);
     return e;
@@ -371,14 +350,17 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
     const auto t0 = Clock::now();
     writer.write(e.out, e.pts_ns);
     if (sbs) {
-      cv::Mat in = e.in;
+      I420Planes pi = e.in;
       if (deep_out && !deep_in) {
-        in.convertTo(in, CV_16U, 4.0);
+        for (cv::Mat* plane : {&pi.y, &pi.u, &pi.v}) {
+          cv::Mat deep;
+          plane->convertTo(deep, CV_16U, 4.0);
+          *plane = deep;
+        }
       }
       both.create(sbs_size.height * 3 / 2, sbs_size.width, e.out.type());
-      Planes b = planes_of(both, sbs_size);
-      Planes pi = planes_of(in, size);
-      Planes po = planes_of(e.out, size);
+      I420Planes b = i420_planes_of(both, sbs_size);
+      const I420Planes po = i420_planes_of(e.out, size);
       const int hw = half_w;
       const int hh = half_h;
       cv::Mat bl = b.y(cv::Rect(0, 0, hw, hh)), br = b.y(cv::Rect(hw, 0, hw, hh));
@@ -392,7 +374,6 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
         cv::resize(c == 0 ? po.u : po.v, r, r.size(), 0, 0, cv::INTER_AREA);
       }
       sbs->write(both, e.pts_ns);
-      free_inputs.give(std::move(e.in));
     }
     free_outputs.give(std::move(e.out));
     result.stages.encode += since(t0);
@@ -542,7 +523,7 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
       std::span<const float> flow;
       if (flow_est) {
         const auto t0 = Clock::now();
-        if (flow_est->push_i420(f->frame, luma, timing, flow_in)) {
+        if (flow_est->push_luma(f->frame.y, luma, timing, flow_in)) {
           flow = flow_in;
         }
         result.stages.flow += since(t0);

@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstring>
 #include <iterator>
+#include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -126,6 +127,23 @@ bool wrap_i420(const cv::Mat& m, int w, int h, AVPixelFormat fmt, AVFrame* f) {
   return true;
 }
 
+// Takes the decoder's reference to `f` (leaving `f` empty) into `out`: its planes as views, the
+// frame as their owner.
+void hold_planes(AVFrame* f, bool deep, I420Planes& out) {
+  av::Frame held = av::make_frame();
+  av_frame_move_ref(held.get(), f);
+  const int type = deep ? CV_16UC1 : CV_8UC1;
+  const int w = held->width;
+  const int h = held->height;
+  out.y = cv::Mat(h, w, type, held->data[0], static_cast<std::size_t>(held->linesize[0]));
+  out.u = cv::Mat(h / 2, w / 2, type, held->data[1], static_cast<std::size_t>(held->linesize[1]));
+  out.v = cv::Mat(h / 2, w / 2, type, held->data[2], static_cast<std::size_t>(held->linesize[2]));
+  out.owner = std::shared_ptr<const AVFrame>(held.release(), [](const AVFrame* p) {
+    auto* frame = const_cast<AVFrame*>(p);
+    av_frame_free(&frame);
+  });
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -151,6 +169,11 @@ struct VideoReader::Impl {
   double images_fps = 0.0;
   std::size_t next_image = 0;
   cv::Mat image;
+  // read_planes: where read() puts the decoder's own planes when no conversion is needed (and
+  // whether it did), and the Mat it converts into otherwise.
+  I420Planes* planes_out = nullptr;
+  bool planes_filled = false;
+  cv::Mat converted;
 };
 
 VideoReader::VideoReader(const VideoSource& source, ReadOptions options)
@@ -327,9 +350,15 @@ bool VideoReader::read(cv::Mat& out) {
   } else {
     const bool deep = sample_bits_ > 8;
     dst_fmt = deep ? AV_PIX_FMT_YUV420P10LE : AV_PIX_FMT_YUV420P;
+    const bool same = src_fmt == dst_fmt || (!deep && src_fmt == AV_PIX_FMT_YUVJ420P);
+    if (same && m.planes_out) {
+      hold_planes(f, deep, *m.planes_out);
+      m.planes_filled = true;
+      ++next_index_;
+      return true;
+    }
     out.create(h * 3 / 2, w, deep ? CV_16UC1 : CV_8UC1);
     i420_planes(out, w, h, dst, dst_ls);
-    const bool same = src_fmt == dst_fmt || (!deep && src_fmt == AV_PIX_FMT_YUVJ420P);
     if (same) {
       const int es = deep ? 2 : 1;
       copy_plane(f->data[0], f->linesize[0], dst[0], dst_ls[0], w * es, h);
@@ -356,6 +385,32 @@ bool VideoReader::read(cv::Mat& out) {
   av_frame_unref(f);
   ++next_index_;
   return true;
+}
+
+bool VideoReader::read_planes(I420Planes& out) {
+  Impl& m = *impl_;
+  if (m.options.layout != PixelLayout::kI420) {
+    throw std::logic_error("VideoReader::read_planes: the reader was not opened for kI420");
+  }
+  // A converted frame still viewed by an earlier I420Planes keeps its buffer; convert into a new.
+  if (m.converted.u && m.converted.u->refcount > 1) {
+    m.converted = cv::Mat();
+  }
+  m.planes_out = &out;
+  m.planes_filled = false;
+  bool ok = false;
+  try {
+    ok = read(m.converted);
+  } catch (...) {
+    m.planes_out = nullptr;
+    throw;
+  }
+  m.planes_out = nullptr;
+  if (ok && !m.planes_filled) {
+    out = i420_planes_of(m.converted, {info_.width, info_.height});
+    out.owner = std::make_shared<const cv::Mat>(m.converted);
+  }
+  return ok;
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -47,6 +47,9 @@ class FlowFeatures {
   // plane through flow_luma. What dvs_run and dvs_train's video loader both call.
   bool push_i420(const cv::Mat& i420, LumaFormat format, const core::FrameTiming& timing,
                  std::span<float> out);
+  // The same from the frame's luma plane alone (any row step), e.g. I420Planes::y.
+  bool push_luma(const cv::Mat& y, LumaFormat format, const core::FrameTiming& timing,
+                 std::span<float> out);
 
  private:
   int model_w_, model_h_;

@@ -2,6 +2,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "dvs/video/i420_planes.hpp"
 #include "dvs/video/mesh_render.hpp"
 
 // Warps a 4:2:0 frame (VideoReader's kI420 layout, 8 or 16 bits per sample) through an inverse
@@ -24,6 +25,9 @@ class I420Renderer {
   // such level and thread count. Elsewhere (SSE2, NEON: OpenCV's remap is faster there than the
   // per-pixel warp) each band's dense map then cv::remap: the bits of render_reference.
   void render(const WarpGrid& grid, const cv::Mat& input, cv::Mat& output);
+  // The same from plane views (a decoder's frame where it lies); `output` is a continuous kI420
+  // Mat of the planes' depth.
+  void render(const WarpGrid& grid, const I420Planes& input, cv::Mat& output);
 
   // cv::remap's render, for comparison: whole-frame dense maps (MeshRenderer::build_map), then
   // cv::remap per plane (positions quantized to 1/32 pixel instead of 1/128).

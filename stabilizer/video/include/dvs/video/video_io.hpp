@@ -4,8 +4,10 @@
 #include <filesystem>
 #include <memory>
 #include <opencv2/core.hpp>
+
 #include <string>
 #include <vector>
+#include "dvs/video/i420_planes.hpp"
 
 #include "dvs/video/output_file.hpp"
 #include "dvs/video/video_probe.hpp"
@@ -66,6 +68,11 @@ class VideoReader {
   const std::filesystem::path& path() const { return path_; }
   // Reads the next frame in the layout of the options; false at the end of the stream.
   bool read(cv::Mat& frame);
+  // The same frame as read() in the kI420 layout (the options must ask for it), as plane views.
+  // When the decoder's frames are already in that format they are the decoder's own planes, held
+  // by `frame.owner`, with no copy; otherwise a converted copy. Holding many frames makes the
+  // decoder allocate more buffers, it never blocks it.
+  bool read_planes(I420Planes& frame);
   // Index of the next frame read() returns.
   long next_index() const { return next_index_; }
   // Presentation time of the frame read() returned last, in ns after the stream's first frame
