@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
 #include <string>
 
 #include "dvs/engine/simd/level.hpp"
@@ -61,20 +62,53 @@ void BM_RenderFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_RenderFrame)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
+// Argument 1: the DIS working height at 480 wide, 272 (the 60x34 model's, what dvs_run uses) or
+// 270 (the 1080p aspect, whose finest level is not a whole quarter).
 void BM_DisFlowPair(benchmark::State& state) {
   const auto preset = static_cast<dvs::video::FlowPreset>(state.range(0));
-  dvs::video::FlowEstimator est({480, 270}, preset);
-  const cv::Mat a = frame({480, 270}, 2);
-  cv::Mat b;
+  const cv::Size size(480, static_cast<int>(state.range(1)));
+  dvs::video::FlowEstimator est(size, preset);
+  cv::Mat a, b;
+  cv::cvtColor(frame(size, 2), a, cv::COLOR_BGR2GRAY);
   cv::warpAffine(a, b, cv::Matx23d(1, 0, 2.5, 0, 1, -1.5), a.size(), cv::INTER_LINEAR,
                  cv::BORDER_REFLECT_101);
+  // Streaming like dvs_run: each push makes one gray (here already gray) and one flow pair.
+  dvs::video::FlowPair f;
+  est.push(a, f);
+  bool odd = true;
   for (auto _ : state) {
-    auto f = est.compute(a, b);
+    est.push(odd ? b : a, f);
+    odd = !odd;
     benchmark::DoNotOptimize(f.forward.data);
   }
   state.SetLabel("forward + backward");
 }
-BENCHMARK(BM_DisFlowPair)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DisFlowPair)->ArgsProduct({{0, 1, 2}, {272, 270}})->Unit(benchmark::kMillisecond);
+
+// The baseline of BM_DisFlowPair: OpenCV's DIS called on the working size directly (what
+// FlowEstimator did before it started DIS from the finest level's image), the same frames and
+// the same streaming use (the gray frames made once, the flows' buffers kept).
+void BM_DisFlowPairOpenCv(benchmark::State& state) {
+  const int presets[] = {cv::DISOpticalFlow::PRESET_ULTRAFAST, cv::DISOpticalFlow::PRESET_FAST,
+                         cv::DISOpticalFlow::PRESET_MEDIUM};
+  const cv::Size size(480, static_cast<int>(state.range(1)));
+  cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(presets[state.range(0)]);
+  cv::Mat a, b;
+  cv::cvtColor(frame(size, 2), a, cv::COLOR_BGR2GRAY);
+  cv::warpAffine(a, b, cv::Matx23d(1, 0, 2.5, 0, 1, -1.5), a.size(), cv::INTER_LINEAR,
+                 cv::BORDER_REFLECT_101);
+  cv::Mat forward, backward;
+  for (auto _ : state) {
+    forward.release();  // DIS would take a flow as its initial guess
+    backward.release();
+    dis->calc(a, b, forward);
+    dis->calc(b, a, backward);
+    benchmark::DoNotOptimize(forward.data);
+  }
+}
+BENCHMARK(BM_DisFlowPairOpenCv)
+    ->ArgsProduct({{0, 1, 2}, {272, 270}})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_RemapOnlyFloat(benchmark::State& state) {
   dvs::video::MeshRenderer r(k1080, {});

@@ -1,8 +1,13 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "dvs/video/optical_flow.hpp"
+#include "dvs/video/video_io.hpp"
 #include "test_util.hpp"
 
 namespace dvs::video {
@@ -47,6 +52,51 @@ TEST(FlowEstimator, ResizesLargerFramesToTheFlowSize) {
   const FlowPair f = est.compute(a, b);
   EXPECT_EQ(f.forward.size(), cv::Size(480, 270));
   EXPECT_NEAR(interior_mean(f.forward)[0], 4.0, 0.4);
+}
+
+// The estimator runs DIS from its finest level's image (see FlowEstimator): its flows must be
+// OpenCV's own full-size DIS flows bit for bit, streamed over real frames (the bundled phone
+// sample), for every preset and for sizes the finest level divides and does not; and at a size
+// where DIS would change its levels (64x36) it must fall back to the plain call.
+TEST(FlowEstimator, FlowsAreOpenCvsFullSizeDisBitForBit) {
+  const std::string clip = std::string(DVS_TEST_DATA_DIR) + "/phone-sample/sample.mp4";
+  VideoReader reader(clip);
+  std::vector<cv::Mat> gray;
+  cv::Mat frame;
+  for (int k = 0; k < 6 && reader.read(frame); ++k) {
+    gray.emplace_back();
+    cv::cvtColor(frame, gray.back(), cv::COLOR_BGR2GRAY);
+  }
+  ASSERT_EQ(gray.size(), 6u);
+  const std::pair<FlowPreset, int> presets[] = {
+      {FlowPreset::kUltrafast, cv::DISOpticalFlow::PRESET_ULTRAFAST},
+      {FlowPreset::kFast, cv::DISOpticalFlow::PRESET_FAST},
+      {FlowPreset::kMedium, cv::DISOpticalFlow::PRESET_MEDIUM}};
+  for (const auto& [preset, cv_preset] : presets) {
+    for (const cv::Size size : {cv::Size(480, 272), cv::Size(480, 270), cv::Size(64, 36)}) {
+      FlowEstimator est(size, preset);
+      cv::Ptr<cv::DISOpticalFlow> plain = cv::DISOpticalFlow::create(cv_preset);
+      cv::Mat prev;
+      for (std::size_t k = 0; k < gray.size(); ++k) {
+        cv::Mat small;
+        cv::resize(gray[k], small, size, 0, 0, cv::INTER_AREA);
+        FlowPair got;
+        const bool have = est.push(small, got);
+        ASSERT_EQ(have, k > 0);
+        if (have) {
+          cv::Mat fw, bw;
+          plain->calc(prev, small, fw);
+          plain->calc(small, prev, bw);
+          ASSERT_EQ(got.forward.size(), size);
+          EXPECT_EQ(cv::norm(got.forward, fw, cv::NORM_INF), 0.0)
+              << "preset " << static_cast<int>(preset) << ", " << size << ", pair " << k;
+          EXPECT_EQ(cv::norm(got.backward, bw, cv::NORM_INF), 0.0)
+              << "preset " << static_cast<int>(preset) << ", " << size << ", pair " << k;
+        }
+        prev = small;
+      }
+    }
+  }
 }
 
 TEST(RemoveOisMotion, SubtractsTheLensShiftAtEachPixelsOwnRowTime) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 #include <stdexcept>
@@ -38,6 +39,16 @@ int to_cv_preset(FlowPreset preset) {
   }
   return cv::DISOpticalFlow::PRESET_ULTRAFAST;
 }
+
+// The coarsest pyramid level DIS (OpenCV 4.x, dis_flow.cpp) picks for an image: enough levels
+// for motions of a quarter of the width, none smaller than a patch.
+int dis_coarsest_scale(cv::Size s, int patch_size) {
+  return std::min(
+      static_cast<int>(std::log(std::max(s.width, s.height) / (4.0 * patch_size)) / std::log(2.0) +
+                       0.5),
+      static_cast<int>(std::log(std::min(s.width, s.height) / patch_size) / std::log(2.0)));
+}
+
 }  // namespace
 
 FlowEstimator::FlowEstimator(cv::Size flow_size, FlowPreset preset)
@@ -46,6 +57,19 @@ FlowEstimator::FlowEstimator(cv::Size flow_size, FlowPreset preset)
     throw std::invalid_argument("flow size must be at least 16x16, got " +
                                 std::to_string(flow_size.width) + "x" +
                                 std::to_string(flow_size.height));
+  }
+  // DIS at scale s works on resize(input, input / 2^s, INTER_AREA) and builds the coarser levels
+  // from it; the same run from that image at scale 0 is bit for bit the same flow, if it has the
+  // same levels above it (DIS otherwise changes its patch size and scales to fit).
+  const int shift = dis_->getFinestScale();
+  const cv::Size finest(flow_size.width >> shift, flow_size.height >> shift);
+  const int patch = dis_->getPatchSize();
+  const int coarsest = dis_coarsest_scale(flow_size, patch);
+  if (shift > 0 && coarsest >= shift && finest.width > 0 && finest.height > 0 &&
+      dis_coarsest_scale(finest, patch) == coarsest - shift) {
+    finest_shift_ = shift;
+    finest_size_ = finest;
+    dis_->setFinestScale(0);
   }
 }
 
@@ -68,17 +92,42 @@ void FlowEstimator::to_flow_gray(const cv::Mat& frame, cv::Mat& gray) const {
   }
 }
 
-void FlowEstimator::run(FlowPair& out) {
+void FlowEstimator::calc(const cv::Mat& from, const cv::Mat& to, cv::Mat& flow) {
   // DIS uses a passed-in flow as the initial guess unless it is empty; start fresh each time.
-  out.forward.release();
-  out.backward.release();
-  dis_->calc(gray_prev_, gray_next_, out.forward);
-  dis_->calc(gray_next_, gray_prev_, out.backward);
+  // (`flow` itself is only written when DIS runs at the finest scale: its buffer is reused.)
+  if (finest_shift_ == 0) {
+    flow.release();
+    dis_->calc(from, to, flow);
+    return;
+  }
+  finest_flow_.release();
+  dis_->calc(from, to, finest_flow_);
+  // What DIS does after its finest scale: the flow in that level's pixels, scaled to the working
+  // size's pixels (a power of two: exact), then bilinearly to the working size.
+  cv::resize(finest_flow_ * static_cast<double>(1 << finest_shift_), flow, flow_size_, 0, 0,
+             cv::INTER_LINEAR);
+}
+
+void FlowEstimator::run(FlowPair& out) {
+  if (finest_shift_ == 0) {
+    calc(gray_prev_, gray_next_, out.forward);
+    calc(gray_next_, gray_prev_, out.backward);
+    return;
+  }
+  // The finest level's image of each frame, as DIS would make it (the previous frame's is kept
+  // from its push, like its gray image).
+  if (finest_prev_.empty()) {
+    cv::resize(gray_prev_, finest_prev_, finest_size_, 0, 0, cv::INTER_AREA);
+  }
+  cv::resize(gray_next_, finest_next_, finest_size_, 0, 0, cv::INTER_AREA);
+  calc(finest_prev_, finest_next_, out.forward);
+  calc(finest_next_, finest_prev_, out.backward);
 }
 
 FlowPair FlowEstimator::compute(const cv::Mat& prev, const cv::Mat& next) {
   to_flow_gray(prev, gray_prev_);
   to_flow_gray(next, gray_next_);
+  finest_prev_.release();
   have_prev_ = false;  // the buffers now hold these frames, not the stream's
   FlowPair out;
   run(out);
@@ -88,12 +137,14 @@ FlowPair FlowEstimator::compute(const cv::Mat& prev, const cv::Mat& next) {
 bool FlowEstimator::push(const cv::Mat& frame, FlowPair& out) {
   if (!have_prev_) {
     to_flow_gray(frame, gray_prev_);
+    finest_prev_.release();
     have_prev_ = true;
     return false;
   }
   to_flow_gray(frame, gray_next_);
   run(out);
   cv::swap(gray_prev_, gray_next_);
+  cv::swap(finest_prev_, finest_next_);
   return true;
 }
 

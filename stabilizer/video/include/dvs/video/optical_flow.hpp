@@ -28,6 +28,13 @@ struct FlowPair {
 // DIS optical flow (OpenCV) at a fixed working resolution (480x270 by default), forward and
 // backward. Frames of any size are converted to gray and resized once; the gray image of the
 // latest frame is kept so that a stream of frames costs one conversion per frame.
+//
+// DIS works from its finest scale up (1/4 of the working size for the ultrafast and fast presets,
+// 1/2 for medium) and only scales the flow up to the working size at the end, yet it builds and
+// fills buffers at the working size for every call. Where the two agree bit for bit (the finest
+// level's image is an area resize of the input; the level count follows from the size; see
+// optical_flow.cpp), the estimator hands DIS that finest image directly with a finest scale of 0
+// and scales the flow up itself: the same flow, at about half the cost.
 class FlowEstimator {
  public:
   explicit FlowEstimator(cv::Size flow_size = {480, 270},
@@ -47,10 +54,17 @@ class FlowEstimator {
   void to_flow_gray(const cv::Mat& frame, cv::Mat& gray) const;
   void run(FlowPair& out);
 
+  void calc(const cv::Mat& from, const cv::Mat& to, cv::Mat& flow);
+
   cv::Size flow_size_;
   cv::Ptr<cv::DISOpticalFlow> dis_;
+  int finest_shift_ = 0;  // > 0: DIS runs on the finest level's image, this many halvings down
+  cv::Size finest_size_;
   cv::Mat gray_prev_;
   cv::Mat gray_next_;
+  cv::Mat finest_prev_;
+  cv::Mat finest_next_;
+  cv::Mat finest_flow_;
   bool have_prev_ = false;
 };
 
