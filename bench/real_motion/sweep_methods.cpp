@@ -134,26 +134,27 @@ std::vector<core::Quat> run_method(const MethodSpec& m, const Clip& clip) {
       if (m.warmup_steps >= 0) {
         predictor->set_warmup_steps(m.warmup_steps);
       }
-      std::vector<float> zeros;
-      if (predictor->uses_flow()) {
-        zeros.assign(
-            static_cast<std::size_t>(4) * predictor->flow_width() * predictor->flow_height(), 0.0f);
-      }
+      // Zeroed flow and a frame without a pair pass an empty flow: the network's flow input is
+      // zeros (for a residual model too, not minus the rotation's flow).
+      const std::size_t flow_floats =
+          static_cast<std::size_t>(4) * predictor->flow_width() * predictor->flow_height();
+      predictor->set_frame_camera(clip.camera, clip.seq.readout_ns);
       for (std::size_t k = 0; k < clip.times.size(); ++k) {
-        std::span<const float> flow = zeros;
+        std::span<const float> flow;
         const int f = clip.frame_index[k];
         if (predictor->uses_flow() && m.flow_mode == "full") {
           if (!clip.seq.has_flow(static_cast<std::size_t>(f))) {
-            if (k == 0) {
-              flow = zeros;  // the first frame has no pair; dvs_run feeds zeros too
-            } else {
+            if (k != 0) {  // the first frame has no pair; dvs_run feeds no flow there too
               throw std::runtime_error(clip.name + ": no flow for frame " + std::to_string(f));
             }
           } else {
             flow = clip.seq.flows[static_cast<std::size_t>(f)];
-            if (flow.size() != zeros.size()) {
+            if (flow.size() != flow_floats) {
               throw std::runtime_error(clip.name + ": flow size differs from the model's (" +
                                        m.weights + ")");
+            }
+            if (k > 0 && clip.frame_index[k - 1] != f - 1) {
+              throw std::runtime_error(clip.name + ": scored frames are not consecutive");
             }
           }
         }

@@ -60,7 +60,7 @@ endif()
 # The conventions against tests/data/oracle-clip, a clip rendered outside dvs with a real gyro
 # recording: the true path is recovered and stabilizing lowers the measured image motion.
 dvs_add_test(video_oracle_tests
-  SOURCES oracle_clip_test.cpp
+  SOURCES oracle_clip_test.cpp rotation_flow_oracle_test.cpp
   LIBS dvs_video
   LABELS video)
 

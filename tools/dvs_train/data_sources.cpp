@@ -27,6 +27,11 @@ std::vector<core::TimeNs> centres(const std::vector<core::FrameTiming>& frames) 
   return out;
 }
 
+// One readout for the sequence (model::rotation_flow reads rows by it): the first frame's.
+core::TimeNs readout_of(const std::vector<core::FrameTiming>& frames) {
+  return frames.empty() ? 0 : frames.front().readout_ns;
+}
+
 void report_warnings(const core::Recording& r) {
   for (const auto& w : r.warnings) {
     std::cerr << "dvs_train: warning: " << w << "\n";
@@ -67,6 +72,7 @@ TrainSequence load_paper_folder(const std::string& folder, const FlowSettings& f
   seq.name = folder;
   seq.real = core::OrientationTrack::from_gyro(ds.log.gyro);
   seq.frame_times = centres(ds.log.frames);
+  seq.readout_ns = readout_of(ds.log.frames);
   seq.camera = core::losses::LossCamera::from(*ds.log.intrinsics);
   if (flow.w <= 0) {
     return seq;
@@ -229,6 +235,7 @@ TrainSequence load_gcsv_video(const std::string& gcsv, const std::string& video,
   }
   // Keep the contiguous run of frames inside the gyro; flows[k] stays the pair (k-1, k).
   const std::vector<core::TimeNs> all = centres(log.frames);
+  seq.readout_ns = readout_of(log.frames);
   std::size_t first = 0, last = all.size();
   while (first < last && all[first] < seq.real.front_time())
     ++first;

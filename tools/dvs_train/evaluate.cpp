@@ -82,7 +82,7 @@ int evaluate_model(const std::string& weights, const std::vector<EvalInput>& inp
       throw std::runtime_error(seq.name + ": fewer than 3 frames with a whole pose window");
     }
     std::vector<core::Quat> real, learned;
-    std::vector<float> zero_flow;
+    std::vector<float> zero_flow, residual;
     if (model.options().use_flow) {
       const auto& c = model.network().config();
       zero_flow.assign(static_cast<std::size_t>(c.in_channels) * c.in_h * c.in_w, 0.0f);
@@ -94,6 +94,15 @@ int evaluate_model(const std::string& weights, const std::vector<EvalInput>& inp
       for (std::size_t f = 0; model.options().use_flow && f < seq.frame_times.size(); ++f) {
         if (seq.frame_times[f] == times[k] && seq.has_flow(f)) {
           flow = seq.flows[f];
+          if (model.options().flow_input == core::model::FlowInputKind::kResidual) {
+            const auto& c = model.network().config();
+            residual.assign(flow.begin(), flow.end());
+            core::model::subtract_rotation_flow(seq.real,
+                                                {seq.frame_times[f - 1], seq.frame_times[f],
+                                                 seq.readout_ns, seq.camera.intrinsics()},
+                                                c.in_w, c.in_h, residual);
+            flow = residual;
+          }
           break;
         }
       }

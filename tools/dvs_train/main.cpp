@@ -121,6 +121,7 @@ int run(Args a) {
   config.code = a.code;
   core::training::TrainerOptions to;
   to.model.use_flow = !a.sensor_only;
+  to.model.flow_input = core::model::flow_input_kind_from_string(a.flow_input);
   to.model.history.past_real = a.past_real;
   to.model.history.future_real = a.future_real;
   config.pose_features = static_cast<int>(core::model::pose_feature_count(to.model.history));
@@ -142,6 +143,12 @@ int run(Args a) {
     }
     if (a.soft_threshold) {
       to.model.output.soft_threshold = *a.soft_threshold;
+    }
+    if (a.given.count("--flow-input") &&
+        core::model::flow_input_kind_from_string(a.flow_input) != to.model.flow_input) {
+      throw UsageError("--flow-input " + a.flow_input + " differs from the checkpoint's " +
+                       core::model::to_string(to.model.flow_input) + " (" + a.resume +
+                       "): a resumed run continues the checkpoint's model; drop --flow-input");
     }
     const auto it = resumed->header.find("train.update");
     if (it == resumed->header.end()) {

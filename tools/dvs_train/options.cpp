@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "dvs/core/model/rotation_flow.hpp"
 #include "dvs/core/training/gyro_corruption.hpp"
 #include "dvs/tools/cli.hpp"
 #include "dvs/video/optical_flow.hpp"
@@ -37,6 +38,10 @@ In a --config file, paper, phone and gcsv take lists (paper = ["a", "b"]); --cal
 Model:
   --flow-size WxH      flow input of the network (default 120x68; the reference is 480x270)
   --sensor-only        no flow input (the stage-2 model: zero flow code)
+  --flow-input KIND    raw (default): the measured flow; residual: the measured flow minus the
+                       flow the measured (possibly --gyro-corrupt-ed) rotation predicts between
+                       the two frames (rows at their own times); stored as model.flow_input, and
+                       dvs_run computes the same from its gyro
   --lstm-hidden A,B    LSTM sizes (default 512,512)   --fc-hidden N (default 256)
   --code N             flow code width (default 64)
   --past-real N        real poses before the frame in the input, 2..100 (10, the reference's)
@@ -160,6 +165,7 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
   std::string flow_size, lstm_hidden, stages;
   app.add_option("--flow-size", flow_size);
   app.add_flag("--sensor-only", a.sensor_only);
+  app.add_option("--flow-input", a.flow_input);
   app.add_option("--lstm-hidden", lstm_hidden);
   add_number(app, "--fc-hidden", a.fc_hidden, 1, 8192);
   add_number(app, "--code", a.code, 1, 8192);
@@ -277,6 +283,11 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
     if (a.evaluate.empty() && a.resume.empty() && a.stages[0] + a.stages[1] + a.stages[2] == 0) {
       throw UsageError("--stages " + stages +
                        ": no update in any stage would write untrained weights");
+    }
+    try {
+      core::model::flow_input_kind_from_string(a.flow_input);
+    } catch (const std::exception& e) {
+      throw UsageError(std::string("--flow-input: ") + e.what());
     }
     try {
       core::training::parse_gyro_corruption(a.gyro_corrupt);

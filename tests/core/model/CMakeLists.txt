@@ -1,5 +1,5 @@
 dvs_add_test(core_model_tests
-  SOURCES model_test.cpp
+  SOURCES model_test.cpp rotation_flow_test.cpp
   LIBS dvs_core
   LABELS core)
 

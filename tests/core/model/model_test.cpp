@@ -127,8 +127,32 @@ TEST(OnlineModel, StepsFeedTheVirtualQueueAndKeepUnitOutputs) {
       EXPECT_NEAR(angle_between(s.virtual_pose, s.delta * prev), 0.0, 1e-9);
     }
     if (use_flow) {
-      EXPECT_THROW(m.step(seq.real, seq.frame_times[41]), std::invalid_argument);
+      const std::vector<float> short_flow(seq.flows[41].size() - 1, 0.0f);
+      EXPECT_THROW(m.step(seq.real, seq.frame_times[41], short_flow), std::invalid_argument);
     }
+  }
+}
+
+// An empty flow is the zero input (a frame without a pair), so a residual model reads zeros there
+// too rather than minus the rotation's flow.
+TEST(OnlineModel, AnEmptyFlowIsZeros) {
+  training::SyntheticOptions so;
+  so.seconds = 3.0;
+  so.flow_w = 16;
+  so.flow_h = 16;
+  const training::TrainSequence seq = training::synthetic_sequence(so);
+  auto net_a = std::make_unique<engine::nn::Network>(tiny_config(16, 16));
+  auto net_b = std::make_unique<engine::nn::Network>(tiny_config(16, 16));
+  net_a->init(3);
+  net_b->init(3);
+  OnlineModel a(std::move(net_a), ModelOptions{});
+  OnlineModel b(std::move(net_b), ModelOptions{});
+  const std::vector<float> zeros(seq.flows[20].size(), 0.0f);
+  for (std::size_t k = 15; k < 25; ++k) {
+    const Quat qa = a.step(seq.real, seq.frame_times[k], {}).virtual_pose;
+    const Quat qb = b.step(seq.real, seq.frame_times[k], zeros).virtual_pose;
+    EXPECT_EQ(qa.x, qb.x);
+    EXPECT_EQ(qa.w, qb.w);
   }
 }
 

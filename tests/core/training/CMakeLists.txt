@@ -1,4 +1,4 @@
 dvs_add_test(core_training_tests
-  SOURCES training_test.cpp gyro_corruption_test.cpp
+  SOURCES training_test.cpp gyro_corruption_test.cpp residual_flow_training_test.cpp
   LIBS dvs_core
   LABELS core)

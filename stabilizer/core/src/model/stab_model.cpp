@@ -53,12 +53,17 @@ std::string exact_decimal(double v) {
 }  // namespace
 
 std::map<std::string, std::string> model_header(const ModelOptions& o) {
-  return {{"model.use_flow", o.use_flow ? "1" : "0"},
-          {"model.step_ns", std::to_string(o.history.step_ns)},
-          {"model.past_real", std::to_string(o.history.past_real)},
-          {"model.future_real", std::to_string(o.history.future_real)},
-          {"model.past_virtual", std::to_string(o.history.past_virtual)},
-          {"model.soft_threshold", exact_decimal(o.output.soft_threshold)}};
+  std::map<std::string, std::string> h{
+      {"model.use_flow", o.use_flow ? "1" : "0"},
+      {"model.step_ns", std::to_string(o.history.step_ns)},
+      {"model.past_real", std::to_string(o.history.past_real)},
+      {"model.future_real", std::to_string(o.history.future_real)},
+      {"model.past_virtual", std::to_string(o.history.past_virtual)},
+      {"model.soft_threshold", exact_decimal(o.output.soft_threshold)}};
+  if (o.flow_input != FlowInputKind::kRaw) {
+    h["model.flow_input"] = to_string(o.flow_input);
+  }
+  return h;
 }
 
 ModelOptions model_options_from_header(const std::map<std::string, std::string>& header) {
@@ -73,6 +78,13 @@ ModelOptions model_options_from_header(const std::map<std::string, std::string>&
   o.history.future_real = static_cast<int>(get("model.future_real", o.history.future_real));
   o.history.past_virtual = static_cast<int>(get("model.past_virtual", o.history.past_virtual));
   o.history.validate();
+  if (const auto fi = header.find("model.flow_input"); fi != header.end()) {
+    try {
+      o.flow_input = flow_input_kind_from_string(fi->second);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("model header: ") + e.what());
+    }
+  }
   // Files from before the key existed were made for the reference's inference threshold.
   const auto st = header.find("model.soft_threshold");
   o.output.soft_threshold =
@@ -212,6 +224,10 @@ void OnlineModel::reset() {
 OnlineModel::Step OnlineModel::step(const PoseSource& real, TimeNs t, std::span<const float> flow) {
   const engine::nn::NetworkConfig& cfg = net_->config();
   const std::size_t flow_floats = static_cast<std::size_t>(cfg.in_channels) * cfg.in_h * cfg.in_w;
+  if (options_.use_flow && flow.empty()) {
+    zero_flow_.assign(flow_floats, 0.0f);
+    flow = zero_flow_;
+  }
   if (options_.use_flow && flow.size() != flow_floats) {
     throw std::invalid_argument("OnlineModel::step: the model needs a flow input of " +
                                 std::to_string(flow_floats) + " floats, got " +

@@ -401,11 +401,10 @@ FrameOutput OnlineStabilizer::process(PendingFrame& f) {
   out.real_pose = r.q;
   out.look_ahead_complete =
       gyro_until_ && *gyro_until_ >= centre + predictor_->lookahead_ns() && r.inside();
-  std::span<const float> flow = f.flow;
-  if (predictor_->uses_flow() && flow.empty()) {
-    flow = zero_flow_;
-  }
-  Quat v = canonical(predictor_->predict(real, centre, flow));
+  // A frame without a flow (the first one) passes an empty flow: the model reads zeros, for a
+  // residual model too (zeros of the raw flow would become minus the rotation's flow there).
+  predictor_->set_frame_camera(options_.intrinsics, f.timing.readout_ns);
+  Quat v = canonical(predictor_->predict(real, centre, f.flow));
   if (horizon_) {
     feed_gravity();
     std::vector<Quat> future;

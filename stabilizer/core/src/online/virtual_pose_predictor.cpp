@@ -37,16 +37,36 @@ void LearnedPredictor::set_warmup_steps(int steps) {
   warmup_steps_ = steps;
 }
 
+void LearnedPredictor::set_frame_camera(const Intrinsics& camera, TimeNs readout_ns) {
+  camera_ = camera;
+  readout_ns_ = readout_ns;
+}
+
 Quat LearnedPredictor::predict(const PoseSource& real, TimeNs t, std::span<const float> flow) {
   if (!started_) {
     started_ = true;
     const TimeNs step = model_.options().history.step_ns;
-    warmup_flow_.assign(flow.size(), 0.0f);
     for (int k = warmup_steps_; k >= 1; --k) {
-      model_.step(real, t - k * step, warmup_flow_);
+      model_.step(real, t - k * step, {});  // zero flow
     }
   }
-  return model_.step(real, t, flow).virtual_pose;
+  std::span<const float> input = flow;
+  const model::ModelOptions& o = model_.options();
+  if (o.use_flow && o.flow_input == model::FlowInputKind::kResidual && !flow.empty()) {
+    if (!camera_) {
+      throw std::logic_error("LearnedPredictor: a residual-flow model needs set_frame_camera");
+    }
+    if (!prev_t_) {
+      input = {};  // no previous frame to pair with: nothing to subtract from, as no flow
+    } else {
+      residual_.assign(flow.begin(), flow.end());
+      model::subtract_rotation_flow(real, {*prev_t_, t, readout_ns_, *camera_}, flow_width(),
+                                    flow_height(), residual_);
+      input = residual_;
+    }
+  }
+  prev_t_ = t;
+  return model_.step(real, t, input).virtual_pose;
 }
 
 TimeNs LearnedPredictor::lookahead_ns() const {

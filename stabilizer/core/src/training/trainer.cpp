@@ -81,6 +81,9 @@ Trainer::Trainer(const engine::nn::NetworkConfig& config, const TrainerOptions& 
       model::pose_feature_count(options_.model.history)) {
     throw std::invalid_argument("Trainer: the network's pose_features does not match the history");
   }
+  if (options_.model.use_flow && options_.model.flow_input == model::FlowInputKind::kResidual) {
+    make_residual_flows(config);
+  }
   net_->init(options_.seed);
   for (int t = 0; t < options_.threads; ++t) {
     workers_.push_back(std::make_unique<Worker>(config));
@@ -89,6 +92,32 @@ Trainer::Trainer(const engine::nn::NetworkConfig& config, const TrainerOptions& 
 }
 
 Trainer::~Trainer() = default;
+
+void Trainer::make_residual_flows(const engine::nn::NetworkConfig& config) {
+  residual_flows_.resize(data_->size());
+  for (std::size_t q = 0; q < data_->size(); ++q) {
+    const TrainSequence& seq = (*data_)[q];
+    for (int track = 0; track < 2; ++track) {
+      // From the track the network sees (the corrupted one when corrupted), as dvs_run computes
+      // it from its gyro: what the measured rotation leaves unexplained.
+      const OrientationTrack& sensed = track == 0 ? seq.real : seq.measured;
+      if (sensed.empty()) {
+        continue;
+      }
+      std::vector<std::vector<float>>& out = residual_flows_[q][static_cast<std::size_t>(track)];
+      out.resize(seq.flows.size());
+      for (std::size_t k = 1; k < seq.flows.size() && k < seq.frame_times.size(); ++k) {
+        if (!seq.has_flow(k)) {
+          continue;
+        }
+        out[k] = seq.flows[k];
+        const model::FlowPairGeometry pair{seq.frame_times[k - 1], seq.frame_times[k],
+                                           seq.readout_ns, seq.camera.intrinsics()};
+        model::subtract_rotation_flow(sensed, pair, config.in_w, config.in_h, out[k]);
+      }
+    }
+  }
+}
 
 UpdateStats Trainer::update(std::span<const ClipRef> batch, int stage, std::uint64_t update_index) {
   return run(batch, stage, update_index, true, true);
@@ -205,7 +234,12 @@ UpdateStats Trainer::run(std::span<const ClipRef> batch, int stage, std::uint64_
                   "Trainer: " + seq.name + " has a flow of " + std::to_string(seq.flows[k].size()) +
                   " floats, the network takes " + std::to_string(flow_floats));
             }
-            std::memcpy(dst + i * flow_floats, seq.flows[k].data(), sizeof(float) * flow_floats);
+            const std::vector<float>& input =
+                mo.flow_input == model::FlowInputKind::kResidual
+                    ? residual_flows_[static_cast<std::size_t>(c.sequence)]
+                                     [sensed[i] == &seq.real ? 0 : 1][k]
+                    : seq.flows[k];
+            std::memcpy(dst + i * flow_floats, input.data(), sizeof(float) * flow_floats);
           }
         }
       }

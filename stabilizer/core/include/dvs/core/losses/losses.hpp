@@ -33,6 +33,9 @@ struct LossCamera {
   static LossCamera from(const Intrinsics& k) {
     return {k.fx, k.fy, k.cx, k.cy, double(k.width), double(k.height)};
   }
+  Intrinsics intrinsics() const {
+    return {fx, fy, cx, cy, static_cast<int>(width), static_cast<int>(height)};
+  }
 };
 
 // Each loss returns its value and writes dL/dΔq into *grad (overwritten; may be null).

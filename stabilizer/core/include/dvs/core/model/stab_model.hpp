@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "dvs/core/model/rotation_flow.hpp"
 #include "dvs/core/motion/pose_history.hpp"
 #include "dvs/core/motion/pose_queue.hpp"
 #include "dvs/engine/autodiff/tape.hpp"
@@ -23,12 +24,17 @@ struct ModelOptions {
   // false: the sensor-only model (the stage-2 model of §5): the flow code is all zeros, so the
   // encoder is never run and needs no flow; the rest of the network is unchanged.
   bool use_flow = true;
+  // What the flow input holds: the measured flow (raw) or the measured flow minus the flow the
+  // measured rotation predicts (residual, rotation_flow.hpp). The network sees it as given; the
+  // callers that build it (dvs_train's trainer, online::LearnedPredictor) read this.
+  FlowInputKind flow_input = FlowInputKind::kRaw;
   // The soft threshold is for inference only (training never applies it). dvs_train stores the
   // one it recommends in the weight file; reading a file without it gives the reference's 0.0006.
   OutputOptions output;
 };
 
 // The model's keys in a weight file's header ("model.*"), and back (missing keys: defaults).
+// "model.flow_input" is written only when it is not raw, so raw models' files stay as they were.
 std::map<std::string, std::string> model_header(const ModelOptions& options);
 ModelOptions model_options_from_header(const std::map<std::string, std::string>& header);
 
@@ -71,8 +77,9 @@ class OnlineModel {
     Quat virtual_pose;  // V_k, absolute (world → virtual camera)
     HistoryStatus status;
   };
-  // Step at frame centre time t (increasing). `flow` is the [4][h][w] input from flow_input, or
-  // empty for sensor-only models (required otherwise).
+  // Step at frame centre time t (increasing). `flow` is the [4][h][w] network input (from
+  // flow_input, minus rotation_flow for residual models), or empty: zeros for models that use a
+  // flow (no frame pair), ignored by sensor-only models.
   Step step(const PoseSource& real, TimeNs t, std::span<const float> flow = {});
   void reset();
 

@@ -29,6 +29,9 @@ class VirtualPosePredictor {
   virtual bool uses_flow() const { return false; }
   virtual int flow_width() const { return 0; }
   virtual int flow_height() const { return 0; }
+  // The frames' pinhole and readout, for predictors that relate the flow to the poses (a model
+  // with a residual flow input); the others ignore it. The stabilizer sets it before each frame.
+  virtual void set_frame_camera(const Intrinsics& /*camera*/, TimeNs /*readout_ns*/) {}
   virtual std::string name() const = 0;
 };
 
@@ -43,7 +46,12 @@ class LearnedPredictor final : public VirtualPosePredictor {
       const std::string& path, bool sensor_only,
       const std::optional<OutputOptions>& output = std::nullopt);
 
+  // For a residual model (model.flow_input=residual) a non-empty `flow` is the measured flow
+  // input between the previous predict()'s frame and this one; the rotation `real` predicts
+  // between those two frame centres (set_frame_camera: the pinhole and readout) is subtracted
+  // from it here, the same call dvs_train makes. An empty flow is zeros for either kind.
   Quat predict(const PoseSource& real, TimeNs t, std::span<const float> flow) override;
+  void set_frame_camera(const Intrinsics& camera, TimeNs readout_ns) override;
   TimeNs lookahead_ns() const override;
   TimeNs history_ns() const override;
   bool uses_flow() const override { return model_.options().use_flow; }
@@ -67,7 +75,10 @@ class LearnedPredictor final : public VirtualPosePredictor {
   model::OnlineModel model_;
   int warmup_steps_ = kDefaultWarmupSteps;
   bool started_ = false;
-  std::vector<float> warmup_flow_;
+  std::optional<Intrinsics> camera_;
+  TimeNs readout_ns_ = 0;
+  std::optional<TimeNs> prev_t_;  // the previous frame's centre (the flow pair's first frame)
+  std::vector<float> residual_;
 };
 
 // Classic EIS: the causal exponential smoother with look-ahead (core smoothing area).

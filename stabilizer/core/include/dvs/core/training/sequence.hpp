@@ -20,6 +20,9 @@ struct TrainSequence {
   // (trainer.cpp, "Gyro corruption").
   OrientationTrack measured;
   std::vector<TimeNs> frame_times;  // frame centre times, increasing
+  // Rolling-shutter readout of every frame (FrameTiming::readout_ns): the residual flow input
+  // (model::rotation_flow) reads each row at its own time.
+  TimeNs readout_ns = 0;
   losses::LossCamera camera;
   // flows[k] (k >= 1): the [4][flow_h][flow_w] network input between frames k−1 and k (see
   // model::flow_input); flows[0] and missing pairs are empty. Empty when there is no flow.

@@ -75,6 +75,7 @@ class Trainer {
                        bool augment = false);
 
  private:
+  void make_residual_flows(const engine::nn::NetworkConfig& config);
   struct Worker;
   UpdateStats run(std::span<const ClipRef> batch, int stage, std::uint64_t update_index, bool train,
                   bool augment);
@@ -84,6 +85,12 @@ class Trainer {
   std::unique_ptr<engine::nn::Network> net_;
   std::vector<std::unique_ptr<Worker>> workers_;
   std::unique_ptr<ResumableAdam> adam_;
+  // Residual flow inputs (model.flow_input=residual): [sequence][0 real, 1 measured][frame], the
+  // same for every update (the track a clip sees is one of the two, and the perturbation turns
+  // the world, which the frame-to-frame rotation does not see), so they are made once here
+  // instead of at every step (about 1.4 ms a frame pair, ten times a plain update's cost); the
+  // data must therefore not change after construction.
+  std::vector<std::array<std::vector<std::vector<float>>, 2>> residual_flows_;
 };
 
 }  // namespace dvs::core::training
