@@ -11,9 +11,12 @@
 
 #include "dvs/core/model/rotation_flow.hpp"
 #include "dvs/core/motion/orientation_track.hpp"
+#include "dvs/core/online/virtual_pose_predictor.hpp"
 #include "dvs/video/flow_features.hpp"
+#include "dvs/video/run_pipeline.hpp"
 #include "dvs/video/video_io.hpp"
 #include "dvs/video/video_recording.hpp"
+#include "test_util.hpp"
 
 namespace dvs::video {
 namespace {
@@ -97,6 +100,30 @@ TEST(RotationFlowOracle, DisFlowMinusTheGyrosRotationFlowLeavesLittle) {
   EXPECT_GT(s.negated, s.flow);
   // The rows' own times count: ignoring the 20 ms readout leaves more.
   EXPECT_LT(s.residual, s.global);
+}
+
+// dvs_run's pipeline hands a residual model the frames' camera and readout through every
+// wrapper around the predictor (a residual model without them refuses to run).
+TEST(RotationFlowOracle, DvsRunsPipelineRunsAResidualModel) {
+  core::RecordingHints hints;
+  hints.focal_px = kFocal;
+  const VideoRecording vr = open_video_recording(kClip, hints);
+  engine::nn::NetworkConfig c = core::model::network_config_for_flow(kH, kW);
+  c.lstm_hidden = {16, 16};
+  c.fc_hidden = 16;
+  c.code = 8;
+  auto net = std::make_unique<engine::nn::Network>(c);
+  net->init(2);
+  core::model::ModelOptions mo;
+  mo.flow_input = core::model::FlowInputKind::kResidual;
+  auto p = std::make_unique<core::online::LearnedPredictor>(
+      core::model::OnlineModel(std::move(net), mo));
+  RunOptions o;
+  o.zoom = 1.15;
+  const auto dir = testing::scratch("residual-run");
+  const RunResult r =
+      run_stabilizer(vr.source, vr.recording.log, dir / "residual.mp4", std::move(p), o);
+  EXPECT_EQ(r.real_path.size(), vr.recording.log.frames.size());
 }
 
 }  // namespace

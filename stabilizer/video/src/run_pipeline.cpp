@@ -53,6 +53,9 @@ class TimedPredictor final : public core::online::VirtualPosePredictor {
   bool uses_flow() const override { return inner_->uses_flow(); }
   int flow_width() const override { return inner_->flow_width(); }
   int flow_height() const override { return inner_->flow_height(); }
+  void set_frame_camera(const core::Intrinsics& camera, core::TimeNs readout_ns) override {
+    inner_->set_frame_camera(camera, readout_ns);
+  }
   std::string name() const override { return inner_->name(); }
 
  private:
