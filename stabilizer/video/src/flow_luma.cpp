@@ -238,31 +238,32 @@ bool divides(const cv::Mat& y, cv::Size size) {
 void flow_luma(const cv::Mat& y, LumaFormat f, cv::Size size, cv::Mat& gray) {
   check(y, f, size);
   gray.create(size, CV_8UC1);
-  if (divides(y, size)) {
+  // Runs kernel(plane, sample) with the plane's sample type (a value of it picks the type).
+  auto at_depth = [&](const cv::Mat& plane, auto kernel) {
     if (f.bits > 8) {
-      box_kernel<std::uint16_t>(y, f, size, gray);
+      kernel(plane, std::uint16_t{});
     } else {
-      box_kernel<std::uint8_t>(y, f, size, gray);
+      kernel(plane, std::uint8_t{});
     }
+  };
+  auto box = [&](const cv::Mat& plane, auto sample) {
+    box_kernel<decltype(sample)>(plane, f, size, gray);
+  };
+  if (divides(y, size)) {
+    at_depth(y, box);
     return;
   }
   if (shrinks(y, size)) {
-    if (f.bits > 8) {
-      area_kernel<std::uint16_t>(y, f, size, gray);
-    } else {
-      area_kernel<std::uint8_t>(y, f, size, gray);
-    }
+    at_depth(y, [&](const cv::Mat& plane, auto sample) {
+      area_kernel<decltype(sample)>(plane, f, size, gray);
+    });
     return;
   }
   // A size larger than the plane in some axis: OpenCV's resize (linear where it enlarges),
   // rounded to the plane's depth, then the level map.
   cv::Mat scaled;
   cv::resize(y, scaled, size, 0, 0, cv::INTER_AREA);
-  if (f.bits > 8) {
-    box_kernel<std::uint16_t>(scaled, f, size, gray);
-  } else {
-    box_kernel<std::uint8_t>(scaled, f, size, gray);
-  }
+  at_depth(scaled, box);
 }
 
 void flow_luma_reference(const cv::Mat& y, LumaFormat f, cv::Size size, cv::Mat& gray) {

@@ -20,6 +20,15 @@ engine::nn::NetworkConfig tiny_config(int flow_h, int flow_w) {
   return c;
 }
 
+// 3 s of synthetic motion with 16x16 flows, for the models of tiny_config(16, 16).
+training::TrainSequence flow_sequence() {
+  training::SyntheticOptions so;
+  so.seconds = 3.0;
+  so.flow_w = 16;
+  so.flow_h = 16;
+  return training::synthetic_sequence(so);
+}
+
 TEST(ModelConfig, ReferenceFlowSizeGivesTheReferenceEncoder) {
   const engine::nn::NetworkConfig c = network_config_for_flow(270, 480);
   EXPECT_EQ(c.conv_channels, (std::vector<int>{8, 16, 32, 64, 128}));
@@ -104,11 +113,7 @@ TEST(PoseFeatures, RealThenVirtualAndFallbackToReal) {
 }
 
 TEST(OnlineModel, StepsFeedTheVirtualQueueAndKeepUnitOutputs) {
-  training::SyntheticOptions so;
-  so.seconds = 3.0;
-  so.flow_w = 16;
-  so.flow_h = 16;
-  const training::TrainSequence seq = training::synthetic_sequence(so);
+  const training::TrainSequence seq = flow_sequence();
   for (bool use_flow : {true, false}) {
     auto net = std::make_unique<engine::nn::Network>(tiny_config(16, 16));
     net->init(3);
@@ -136,11 +141,7 @@ TEST(OnlineModel, StepsFeedTheVirtualQueueAndKeepUnitOutputs) {
 // An empty flow is the zero input (a frame without a pair), so a residual model reads zeros there
 // too rather than minus the rotation's flow.
 TEST(OnlineModel, AnEmptyFlowIsZeros) {
-  training::SyntheticOptions so;
-  so.seconds = 3.0;
-  so.flow_w = 16;
-  so.flow_h = 16;
-  const training::TrainSequence seq = training::synthetic_sequence(so);
+  const training::TrainSequence seq = flow_sequence();
   auto net_a = std::make_unique<engine::nn::Network>(tiny_config(16, 16));
   auto net_b = std::make_unique<engine::nn::Network>(tiny_config(16, 16));
   net_a->init(3);

@@ -6,39 +6,25 @@
 #include "dvs/core/training/gyro_corruption.hpp"
 #include "dvs/core/training/synthetic.hpp"
 #include "dvs/core/training/trainer.hpp"
+#include "tiny_training.hpp"
 
 namespace dvs::core::training {
 namespace {
 
-engine::nn::NetworkConfig tiny_config() {
-  engine::nn::NetworkConfig c = model::network_config_for_flow(16, 16);
-  c.lstm_hidden = {24, 24};
-  c.fc_hidden = 24;
-  c.code = 8;
-  return c;
-}
-
-// Two synthetic sequences with a corrupted measured track and a 20 ms readout; every flow is
-// `fill(sequence, frame)`.
+// The tiny data's two sequences with a corrupted measured track and a 20 ms readout; every flow
+// is `fill(sequence, frame)`.
 template <typename Fill>
 std::vector<TrainSequence> data_with(Fill fill) {
-  std::vector<TrainSequence> data;
-  for (std::uint64_t s = 1; s <= 2; ++s) {
-    SyntheticOptions o;
-    o.seconds = 3.0;
-    o.seed = s;
-    o.shake_deg = 2.0;
-    o.flow_w = 16;
-    o.flow_h = 16;
-    TrainSequence seq = synthetic_sequence(o);
+  std::vector<TrainSequence> data = tiny::data(true);
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    TrainSequence& seq = data[i];
     seq.readout_ns = 20'000'000;
-    seq.measured = corrupted_track(seq.real, parse_gyro_corruption("offset=30,noise=1"), s);
+    seq.measured = corrupted_track(seq.real, parse_gyro_corruption("offset=30,noise=1"), i + 1);
     for (std::size_t k = 1; k < seq.flows.size(); ++k) {
       if (seq.has_flow(k)) {
         fill(seq, k);
       }
     }
-    data.push_back(std::move(seq));
   }
   return data;
 }
@@ -53,22 +39,14 @@ void rotation_of(const TrainSequence& seq, const OrientationTrack& track, std::s
 // Totals and weights after a few stage-2 updates (no flow loss: only the network's input differs).
 std::pair<std::vector<double>, std::vector<float>> run(const std::vector<TrainSequence>& data,
                                                        model::FlowInputKind input) {
-  TrainerOptions o;
+  TrainerOptions o = tiny::options(true, 1);
   o.model.flow_input = input;
-  o.clip_length = 10;
-  o.threads = 1;
-  o.adam.lr = 2e-3f;
-  o.seed = 7;
   o.measured_probability = 1.0;
-  Trainer t(tiny_config(), o, &data);
+  Trainer t(tiny::config(), o, &data);
   const auto starts = clip_starts(data, 10, HistoryParams{}, true);
   std::vector<double> totals;
   for (std::uint64_t u = 0; u < 3; ++u) {
-    std::vector<ClipRef> b;
-    for (std::size_t i = 0; i < 4; ++i) {
-      b.push_back(starts[(u * 7 + i * 13) % starts.size()]);
-    }
-    totals.push_back(t.update(b, 2, u).total);
+    totals.push_back(t.update(tiny::batch_of(starts, 4, u), 2, u).total);
   }
   std::vector<float> w;
   for (const engine::Parameter* p : t.network().parameters()) {

@@ -4,54 +4,15 @@
 
 #include "dvs/core/training/gyro_corruption.hpp"
 #include "dvs/core/training/synthetic.hpp"
+#include "tiny_training.hpp"
 
 namespace dvs::core::training {
 namespace {
 
-engine::nn::NetworkConfig tiny_config() {
-  engine::nn::NetworkConfig c = model::network_config_for_flow(16, 16);
-  c.lstm_hidden = {24, 24};
-  c.fc_hidden = 24;
-  c.code = 8;
-  return c;
-}
-
-std::vector<TrainSequence> tiny_data(bool flow) {
-  std::vector<TrainSequence> data;
-  for (std::uint64_t s = 1; s <= 2; ++s) {
-    SyntheticOptions o;
-    o.seconds = 3.0;
-    o.seed = s;
-    o.shake_deg = 2.0;
-    if (flow) {
-      o.flow_w = 16;
-      o.flow_h = 16;
-    }
-    data.push_back(synthetic_sequence(o));
-  }
-  return data;
-}
-
-TrainerOptions tiny_options(bool use_flow, int threads) {
-  TrainerOptions o;
-  o.model.use_flow = use_flow;
-  o.clip_length = 10;
-  o.threads = threads;
-  o.adam.lr = 2e-3f;
-  o.seed = 7;
-  return o;
-}
-
-std::vector<ClipRef> batch_of(const std::vector<ClipRef>& starts, std::size_t n, std::size_t at) {
-  std::vector<ClipRef> b;
-  for (std::size_t i = 0; i < n; ++i) {
-    b.push_back(starts[(at * 7 + i * 13) % starts.size()]);
-  }
-  return b;
-}
+using tiny::batch_of;
 
 TEST(ClipStarts, RespectTheHistoryWindowAndFlows) {
-  const std::vector<TrainSequence> data = tiny_data(true);
+  const std::vector<TrainSequence> data = tiny::data(true);
   const HistoryParams hp;
   const auto starts = clip_starts(data, 10, hp, true);
   ASSERT_FALSE(starts.empty());
@@ -67,8 +28,8 @@ TEST(ClipStarts, RespectTheHistoryWindowAndFlows) {
 
 // The CI smoke test: a tiny network trained for a few updates; the loss must go down.
 void expect_loss_goes_down(bool use_flow, int stage) {
-  const std::vector<TrainSequence> data = tiny_data(use_flow || stage == 3);
-  Trainer trainer(tiny_config(), tiny_options(use_flow, 2), &data);
+  const std::vector<TrainSequence> data = tiny::data(use_flow || stage == 3);
+  Trainer trainer(tiny::config(), tiny::options(use_flow, 2), &data);
   const auto starts = clip_starts(data, 10, HistoryParams{}, stage == 3);
   const std::vector<ClipRef> probe = batch_of(starts, 4, 999);
   const double before = trainer.evaluate(probe, stage, 0).total;
@@ -89,10 +50,10 @@ TEST(TrainerSmoke, Stage3WithFlowLossGoesDown) {
 }
 
 TEST(Trainer, DeterministicFromTheSeedAndTheThreadSplitOnlyRoundsDifferently) {
-  const std::vector<TrainSequence> data = tiny_data(false);
+  const std::vector<TrainSequence> data = tiny::data(false);
   const auto starts = clip_starts(data, 10, HistoryParams{}, false);
   auto run = [&](int threads) {
-    Trainer t(tiny_config(), tiny_options(false, threads), &data);
+    Trainer t(tiny::config(), tiny::options(false, threads), &data);
     double last = 0.0;
     for (std::uint64_t u = 0; u < 3; ++u) {
       last = t.update(batch_of(starts, 4, u), 2, u).total;
@@ -108,14 +69,14 @@ TEST(Trainer, DeterministicFromTheSeedAndTheThreadSplitOnlyRoundsDifferently) {
 // The centring weight adds the centring loss in stages 2 and 3 only, so the stage-2 total grows
 // by exactly weight × centring and stage 1 is unchanged.
 TEST(Trainer, CentringWeightAddsItsTermInStage2Only) {
-  const std::vector<TrainSequence> data = tiny_data(false);
+  const std::vector<TrainSequence> data = tiny::data(false);
   const auto starts = clip_starts(data, 10, HistoryParams{}, false);
   const std::vector<ClipRef> probe = batch_of(starts, 4, 3);
-  TrainerOptions plain = tiny_options(false, 1);
+  TrainerOptions plain = tiny::options(false, 1);
   TrainerOptions late = plain;
   late.centring_weight = 3.0;
-  Trainer a(tiny_config(), plain, &data);
-  Trainer b(tiny_config(), late, &data);
+  Trainer a(tiny::config(), plain, &data);
+  Trainer b(tiny::config(), late, &data);
   const UpdateStats s2a = a.evaluate(probe, 2, 0);
   const UpdateStats s2b = b.evaluate(probe, 2, 0);
   EXPECT_EQ(s2a.terms[losses::kCentring], 0.0);
@@ -126,14 +87,14 @@ TEST(Trainer, CentringWeightAddsItsTermInStage2Only) {
 }
 
 TEST(Trainer, FlowWeightScalesTheStage3FlowTerm) {
-  const std::vector<TrainSequence> data = tiny_data(true);
+  const std::vector<TrainSequence> data = tiny::data(true);
   const auto starts = clip_starts(data, 10, HistoryParams{}, true);
   const std::vector<ClipRef> probe = batch_of(starts, 4, 2);
-  TrainerOptions ref = tiny_options(true, 1);
+  TrainerOptions ref = tiny::options(true, 1);
   TrainerOptions heavy = ref;
   heavy.flow_weight = 2.5;
-  Trainer a(tiny_config(), ref, &data);
-  Trainer b(tiny_config(), heavy, &data);
+  Trainer a(tiny::config(), ref, &data);
+  Trainer b(tiny::config(), heavy, &data);
   const UpdateStats sa = a.evaluate(probe, 3, 0);
   const UpdateStats sb = b.evaluate(probe, 3, 0);
   ASSERT_GT(sa.terms[losses::kFlow], 0.0);
@@ -146,15 +107,15 @@ TEST(Trainer, FlowWeightScalesTheStage3FlowTerm) {
 // The smoothness weights reach every stage's objective, and a wider protrusion band (the
 // margin a zoom-1.15 crop allows instead of the reference's 4 %) can only lower that term.
 TEST(Trainer, SmoothnessWeightsAndProtrusionBandReachTheObjective) {
-  const std::vector<TrainSequence> data = tiny_data(false);
+  const std::vector<TrainSequence> data = tiny::data(false);
   const auto starts = clip_starts(data, 10, HistoryParams{}, false);
   const std::vector<ClipRef> probe = batch_of(starts, 4, 3);
-  TrainerOptions ref = tiny_options(false, 1);
+  TrainerOptions ref = tiny::options(false, 1);
   TrainerOptions smooth = ref;
   smooth.c1_weight = 25.0;
   smooth.c2_weight = 1000.0;
-  Trainer a(tiny_config(), ref, &data);
-  Trainer b(tiny_config(), smooth, &data);
+  Trainer a(tiny::config(), ref, &data);
+  Trainer b(tiny::config(), smooth, &data);
   for (int stage : {1, 2}) {
     const UpdateStats sa = a.evaluate(probe, stage, 0);
     const UpdateStats sb = b.evaluate(probe, stage, 0);
@@ -168,8 +129,8 @@ TEST(Trainer, SmoothnessWeightsAndProtrusionBandReachTheObjective) {
   TrainerOptions wider = wide;
   wider.protrusion.inset = 0.0652;
   wider.protrusion.margin = 0.0;
-  Trainer c(tiny_config(), wide, &data);
-  Trainer d(tiny_config(), wider, &data);
+  Trainer c(tiny::config(), wide, &data);
+  Trainer d(tiny::config(), wider, &data);
   const double p_ref = c.evaluate(probe, 2, 0).terms[losses::kProtrusion];
   const double p_wide = d.evaluate(probe, 2, 0).terms[losses::kProtrusion];
   ASSERT_GT(p_ref, 0.0);
@@ -179,7 +140,7 @@ TEST(Trainer, SmoothnessWeightsAndProtrusionBandReachTheObjective) {
 // Gradient clipping: the Adam step sees the gradient scaled to the asked global norm; the stats
 // report the norm before clipping.
 TEST(Trainer, ClipGradNormScalesTheGlobalGradient) {
-  const std::vector<TrainSequence> data = tiny_data(false);
+  const std::vector<TrainSequence> data = tiny::data(false);
   const auto starts = clip_starts(data, 10, HistoryParams{}, false);
   const auto global_norm = [](engine::nn::Network& net) {
     double s = 0.0;
@@ -190,21 +151,21 @@ TEST(Trainer, ClipGradNormScalesTheGlobalGradient) {
     }
     return std::sqrt(s);
   };
-  TrainerOptions free_opts = tiny_options(false, 1);
-  Trainer free_run(tiny_config(), free_opts, &data);
+  TrainerOptions free_opts = tiny::options(false, 1);
+  Trainer free_run(tiny::config(), free_opts, &data);
   const UpdateStats a = free_run.update(batch_of(starts, 4, 0), 1, 0);
   ASSERT_GT(a.grad_norm, 0.0);
   EXPECT_NEAR(global_norm(free_run.network()), a.grad_norm, 1e-4 * a.grad_norm);
   TrainerOptions clipped_opts = free_opts;
   clipped_opts.clip_grad_norm = a.grad_norm / 10.0;
-  Trainer clipped(tiny_config(), clipped_opts, &data);
+  Trainer clipped(tiny::config(), clipped_opts, &data);
   const UpdateStats b = clipped.update(batch_of(starts, 4, 0), 1, 0);
   EXPECT_EQ(b.grad_norm, a.grad_norm);  // reported before clipping
   EXPECT_NEAR(global_norm(clipped.network()), a.grad_norm / 10.0, 1e-4 * a.grad_norm);
   // A bound above the norm changes nothing.
   TrainerOptions loose = free_opts;
   loose.clip_grad_norm = a.grad_norm * 2.0;
-  Trainer l(tiny_config(), loose, &data);
+  Trainer l(tiny::config(), loose, &data);
   l.update(batch_of(starts, 4, 0), 1, 0);
   EXPECT_EQ(global_norm(l.network()), global_norm(free_run.network()));
 }
@@ -212,12 +173,12 @@ TEST(Trainer, ClipGradNormScalesTheGlobalGradient) {
 // Gyro corruption off by default, bit for bit: no measured track, or one that no clip is drawn
 // onto, leaves every loss and weight as it was.
 TEST(Trainer, GyroCorruptionOffChangesNothing) {
-  std::vector<TrainSequence> data = tiny_data(true);
+  std::vector<TrainSequence> data = tiny::data(true);
   const auto starts = clip_starts(data, 10, HistoryParams{}, true);
   auto run = [&](const std::vector<TrainSequence>& d, double probability) {
-    TrainerOptions o = tiny_options(true, 1);
+    TrainerOptions o = tiny::options(true, 1);
     o.measured_probability = probability;
-    Trainer t(tiny_config(), o, &d);
+    Trainer t(tiny::config(), o, &d);
     std::vector<double> totals;
     for (std::uint64_t u = 0; u < 3; ++u) {
       totals.push_back(t.update(batch_of(starts, 4, u), 3, u).total);
@@ -247,16 +208,16 @@ TEST(Trainer, GyroCorruptionOffChangesNothing) {
 // E = V ⊗ M* ⊗ T, losses on Δq ⊗ G) must give the exact branch's losses and gradients (G =
 // identity), to rounding.
 TEST(Trainer, GyroCorruptionWithAnExactGyroMatchesTheExactBranch) {
-  std::vector<TrainSequence> data = tiny_data(true);
+  std::vector<TrainSequence> data = tiny::data(true);
   const auto starts = clip_starts(data, 10, HistoryParams{}, true);
   std::vector<TrainSequence> same = data;
   for (auto& s : same) {
     s.measured = s.real;
   }
   for (int stage : {1, 2, 3}) {
-    TrainerOptions o = tiny_options(true, 1);
+    TrainerOptions o = tiny::options(true, 1);
     o.centring_weight = 5.0;
-    Trainer a(tiny_config(), o, &data), b(tiny_config(), o, &same);
+    Trainer a(tiny::config(), o, &data), b(tiny::config(), o, &same);
     for (std::uint64_t u = 0; u < 3; ++u) {
       const UpdateStats sa = a.update(batch_of(starts, 4, u), stage, u);
       const UpdateStats sb = b.update(batch_of(starts, 4, u), stage, u);
@@ -306,8 +267,8 @@ TEST(Trainer, EffectiveStepGradientMatchesFiniteDifferences) {
 }
 
 TEST(Trainer, RefusesBadClipsAndStages) {
-  const std::vector<TrainSequence> data = tiny_data(false);
-  Trainer t(tiny_config(), tiny_options(false, 1), &data);
+  const std::vector<TrainSequence> data = tiny::data(false);
+  Trainer t(tiny::config(), tiny::options(false, 1), &data);
   const std::vector<ClipRef> bad{{5, 1}};
   EXPECT_THROW(t.update(bad, 1, 0), std::invalid_argument);
   const std::vector<ClipRef> good{{0, 20}};
@@ -321,7 +282,7 @@ namespace dvs::core::training {
 namespace {
 
 TEST(ResumableAdam, SameBitsAsTheEngineAdamAndResumesExactly) {
-  engine::nn::Network a(tiny_config()), b(tiny_config()), c(tiny_config());
+  engine::nn::Network a(tiny::config()), b(tiny::config()), c(tiny::config());
   a.init(1);
   b.init(1);
   c.init(1);

@@ -47,7 +47,8 @@ class FlowEstimator {
   // Flow between two arbitrary frames (BGR or gray, 8-bit). Restarts the push() stream.
   FlowPair compute(const cv::Mat& prev, const cv::Mat& next);
   // Streaming form: returns false for the first frame, then the flow between the previous frame
-  // pushed and this one.
+  // pushed and this one. `out`'s buffers are written in place when their size fits: clone a flow
+  // to keep it past the next push.
   bool push(const cv::Mat& frame, FlowPair& out);
 
  private:
