@@ -310,7 +310,7 @@ def main(work):
             xin = torch.full((1, net.fc2[0].shape[1]), 0.5)
             torch_ms[name] = median_ms(lambda: F.linear(xin, *net.fc2))
             torch_kernels[name] = torch_ops(lambda: F.linear(xin, *net.fc2))
-        elif name.startswith("step/forward_b"):
+        elif name.startswith("step/forward_b") and not name.startswith("step/forward_backward_b"):
             n = int(name.rsplit("_b", 1)[1])
             fl = torch.rand(n, cin, h, w) * 2 - 1
             po = torch.rand(n, npose) * 2 - 1
