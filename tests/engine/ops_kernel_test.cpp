@@ -690,6 +690,11 @@ TEST(ConvKernel, FusedReluMaxPoolBackwardMatchesReference) {
     conv3x3_relu_maxpool_backward_reference(s, k, x.data(), w.data(), y.data(), dy.data(),
                                             arg.data(), rdx.data(), rdw.data(), rdb.data());
     std::vector<float> scratch(conv3x3_relu_maxpool_backward_scratch_floats(s));
+    // Every level sums each weight gradient's terms in the same order (the 4-channel AVX-512
+    // path from a channels-last copy included), so dweight is the same, bit for bit, at every
+    // level with a fused multiply-add (SSE2 rounds the product first); the first such level's
+    // is kept to compare with.
+    std::vector<float> first_dw;
     for (simd::Level level : runnable_levels()) {
       for (bool with_dx : {true, false}) {
         SCOPED_TRACE(std::string(simd::level_name(level)) + (with_dx ? " with dx" : " no dx"));
@@ -708,6 +713,15 @@ TEST(ConvKernel, FusedReluMaxPoolBackwardMatchesReference) {
         }
         for (int i = 0; i < s.cout; ++i) {
           ASSERT_NEAR(db[i], rdb[i], bw) << "db " << i;
+        }
+        if (level == simd::Level::kSse2) {
+          continue;
+        }
+        if (first_dw.empty()) {
+          first_dw = dw;
+        }
+        for (std::size_t i = 0; i < dw.size(); ++i) {
+          ASSERT_EQ(dw[i], first_dw[i]) << "dw " << i << " cin=" << s.cin << " k=" << k;
         }
       }
     }

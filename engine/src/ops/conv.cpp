@@ -248,10 +248,22 @@ void conv3x3_relu_maxpool_forward(const Conv3x3Shape& s, int k, const float* x, 
   }
 }
 
+namespace {
+// Four input channels at AVX-512: a pooled row's input rows are copied channels-last once, and
+// each winner's neighbourhood row is then one 16-float vector instead of four 4-float ones.
+bool channels_last4_pays(const Conv3x3Shape& s, simd::Level level) {
+  return s.cin == 4 && level == simd::Level::kAvx512;
+}
+std::size_t channels_last4_floats(const Conv3x3Shape& s) {
+  return std::size_t(kernels::kConvMaxPool + 2) * s.w * 4;
+}
+}  // namespace
+
 std::size_t conv3x3_relu_maxpool_backward_scratch_floats(const Conv3x3Shape& s) {
   // A list bounds the windows of one pooled row, plus the vector a kernel may store past its end.
   const std::size_t row = std::size_t(s.w) + kernels::kConvListSlack;
-  return 2 * std::size_t(s.cout) * s.cin * 12 + 4 * row + 3 * 256;
+  return 2 * std::size_t(s.cout) * s.cin * 12 + 4 * row + 3 * 256 +
+         (s.cin == 4 ? channels_last4_floats(s) : 0);
 }
 
 // Each nonzero pooled gradient g at winner (yy, xx) adds g * x[ci][yy-1..yy+1][xx-1..xx+1] to
@@ -289,6 +301,8 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
   auto* wy = reinterpret_cast<std::int32_t*>(gl + 4 * list);   // winner's row,
   auto* wx = wy + 256;                                         // column,
   auto* wo = wx + 256;  // offset from the window's corner, per argmax value
+  const bool cl4 = dweight != nullptr && channels_last4_pays(s, level);
+  float* xcl = reinterpret_cast<float*>(wo + 256);  // [k + 2][w][4] (cl4 only)
   for (int a = 0; a < k * k; ++a) {
     wy[a] = a / k;
     wx[a] = a % k;
@@ -311,22 +325,33 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
     for (int oy = 0; oy < oh; ++oy) {
       // The next pooled row's new input rows, one cache line at a time: training reads x here
       // from memory a second time (it is the flow of every step for the first conv), and the
-      // winners' scattered reads of k rows of every channel defeat the hardware prefetcher.
-      for (int ci = 0; ci < cin; ++ci) {
-        for (int r = (oy + 1) * k + 1; r <= (oy + 1) * k + k && r < h; ++r) {
-          const float* row = xn + ci * plane + std::size_t(r) * w;
-          for (int x0 = 0; x0 < w; x0 += 16) {
-            __builtin_prefetch(row + x0);
-          }
+      // winners' scattered reads of k rows of every channel defeat the hardware prefetcher. The
+      // lines are spread over the output channels' passes: all at once, they fill the miss
+      // queue and the loop stalls on its own prefetches.
+      const int next0 = (oy + 1) * k + 1, next1 = std::min(h, (oy + 1) * k + k + 1);
+      const int lines_per_row = (w + 15) / 16;
+      const int lines = next1 > next0 ? cin * (next1 - next0) * lines_per_row : 0;
+      auto prefetch_part = [&](int part, int parts) {
+        for (int i = lines * part / parts; i < lines * (part + 1) / parts; ++i) {
+          const int row = i / lines_per_row;
+          const std::size_t off = std::size_t(row / (next1 - next0)) * plane +
+                                  std::size_t(next0 + row % (next1 - next0)) * w +
+                                  std::size_t(i % lines_per_row) * 16;
+          __builtin_prefetch(xn + off);
           if (dxn) {
-            float* drow = dxn + ci * plane + std::size_t(r) * w;
-            for (int x0 = 0; x0 < w; x0 += 16) {
-              __builtin_prefetch(drow + x0, 1);
-            }
+            __builtin_prefetch(dxn + off, 1);
           }
         }
+      };
+      // The rows that this pooled row's interior winners read (yy - 1 .. yy + 1).
+      const int cl_r0 = std::max(0, oy * k - 1), cl_r1 = std::min(h, oy * k + k + 1);
+      if (cl4) {
+        simd::with_level(level, [&](auto l) {
+          kernels::Conv<l.value>::pack_rows_channels_last4(xn, h, w, cl_r0, cl_r1 - cl_r0, xcl);
+        });
       }
       for (int co = 0; co < s.cout; ++co) {
+        prefetch_part(co, s.cout);
         const std::size_t base =
             (std::size_t(n) * s.cout + co) * pooled_plane + std::size_t(oy) * ow;
         float* acc_co = acc + std::size_t(co) * s.cin * 12;
@@ -373,7 +398,10 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
         if (count > 0) {
           simd::with_level(level, [&](auto l) {
             using K = kernels::Conv<l.value>;
-            if (dweight) {
+            if (cl4) {
+              K::sparse_weight_grad_cl4(xcl, w, static_cast<std::uint32_t>(cl_r0 * w), at, gl,
+                                        count, acc_co);
+            } else if (dweight) {
               K::sparse_weight_grad(s.cin, plane, s.w, xn, at, gl, count, acc_co);
             }
             if (dxn) {

@@ -582,6 +582,84 @@ void Conv<kLevel>::sparse_weight_grad(int cin, std::size_t plane, int cps, const
 }
 
 template <>
+void Conv<kLevel>::pack_rows_channels_last4(const float* x, int h, int w, int r0, int rows,
+                                            float* dst) {
+  const std::size_t plane = std::size_t(h) * w;
+  for (int r = 0; r < rows; ++r) {
+    const std::size_t src_row = std::size_t(r0 + r) * w;
+    float* out = dst + std::size_t(r) * w * 4;
+    int col = 0;
+#if defined(DVS_SIMD_ARCH_avx512)
+    // 16 columns of the 4 channels: a 4x4 transpose inside each 128-bit lane gives column
+    // 4L + j of lane L in u_j, then the lanes are regrouped so that vector q holds columns
+    // 4q .. 4q + 3.
+    for (; col + 16 <= w; col += 16) {
+      const __m512 a0 = _mm512_loadu_ps(x + src_row + col);
+      const __m512 a1 = _mm512_loadu_ps(x + plane + src_row + col);
+      const __m512 a2 = _mm512_loadu_ps(x + 2 * plane + src_row + col);
+      const __m512 a3 = _mm512_loadu_ps(x + 3 * plane + src_row + col);
+      const __m512 t0 = _mm512_unpacklo_ps(a0, a1), t1 = _mm512_unpackhi_ps(a0, a1);
+      const __m512 t2 = _mm512_unpacklo_ps(a2, a3), t3 = _mm512_unpackhi_ps(a2, a3);
+      const __m512d t0d = _mm512_castps_pd(t0), t1d = _mm512_castps_pd(t1);
+      const __m512d t2d = _mm512_castps_pd(t2), t3d = _mm512_castps_pd(t3);
+      const __m512 u0 = _mm512_castpd_ps(_mm512_unpacklo_pd(t0d, t2d));
+      const __m512 u1 = _mm512_castpd_ps(_mm512_unpackhi_pd(t0d, t2d));
+      const __m512 u2 = _mm512_castpd_ps(_mm512_unpacklo_pd(t1d, t3d));
+      const __m512 u3 = _mm512_castpd_ps(_mm512_unpackhi_pd(t1d, t3d));
+      const __m512 v0 = _mm512_shuffle_f32x4(u0, u1, 0x44), v1 = _mm512_shuffle_f32x4(u0, u1, 0xEE);
+      const __m512 v2 = _mm512_shuffle_f32x4(u2, u3, 0x44), v3 = _mm512_shuffle_f32x4(u2, u3, 0xEE);
+      float* o = out + std::size_t(col) * 4;
+      _mm512_storeu_ps(o, _mm512_shuffle_f32x4(v0, v2, 0x88));
+      _mm512_storeu_ps(o + 16, _mm512_shuffle_f32x4(v0, v2, 0xDD));
+      _mm512_storeu_ps(o + 32, _mm512_shuffle_f32x4(v1, v3, 0x88));
+      _mm512_storeu_ps(o + 48, _mm512_shuffle_f32x4(v1, v3, 0xDD));
+    }
+#endif
+    for (; col < w; ++col) {
+      for (int ci = 0; ci < 4; ++ci) {
+        out[std::size_t(col) * 4 + ci] = x[ci * plane + src_row + col];
+      }
+    }
+  }
+}
+
+template <>
+void Conv<kLevel>::sparse_weight_grad_cl4(const float* xcl, int w, std::uint32_t base,
+                                          const std::uint32_t* at, const float* g, int count,
+                                          float* acc) {
+  // Lane j * 4 + ci of the 16 floats of a neighbourhood row is column j of channel ci.
+  constexpr int kParts = 16 / V;
+  static_assert(kParts * V == 16);
+  const std::size_t r1 = std::size_t(w) * 4, r2 = 2 * r1;
+  FloatBatch a[3][kParts];
+  for (int r = 0; r < 3; ++r) {
+    for (int q = 0; q < kParts; ++q) {
+      a[r][q] = FloatBatch(0.0f);
+    }
+  }
+  for (int i = 0; i < count; ++i) {
+    const float* p = xcl + std::size_t(at[i] - base) * 4;
+    const FloatBatch gv(g[i]);
+    for (int q = 0; q < kParts; ++q) {
+      a[0][q] = xsimd::fma(gv, FloatBatch::load_unaligned(p + q * V), a[0][q]);
+      a[1][q] = xsimd::fma(gv, FloatBatch::load_unaligned(p + r1 + q * V), a[1][q]);
+      a[2][q] = xsimd::fma(gv, FloatBatch::load_unaligned(p + r2 + q * V), a[2][q]);
+    }
+  }
+  alignas(64) float lanes[16];
+  for (int r = 0; r < 3; ++r) {
+    for (int q = 0; q < kParts; ++q) {
+      a[r][q].store_aligned(lanes + q * V);
+    }
+    for (int j = 0; j < 4; ++j) {
+      for (int ci = 0; ci < 4; ++ci) {
+        acc[ci * 12 + r * 4 + j] += lanes[j * 4 + ci];
+      }
+    }
+  }
+}
+
+template <>
 void Conv<kLevel>::sparse_input_grad(int cin, std::size_t plane, int cps, float* dx,
                                      const std::uint32_t* at, const float* g, int count,
                                      const float* wrows) {

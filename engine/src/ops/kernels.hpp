@@ -61,6 +61,15 @@ struct Conv {
   // acc [cin][3][4] += g * x rows; dx += g * wrows ([cin][3][4], the 4th of each row zero).
   static void sparse_weight_grad(int cin, std::size_t plane, int cps, const float* xp,
                                  const std::uint32_t* at, const float* g, int count, float* acc);
+  // Four input channels (the first conv's flow): rows [r0, r0 + rows) of x [4][h][w] as
+  // dst [rows][w][4], so that the 4-column row of a neighbourhood holds every channel in 16
+  // consecutive floats; then sparse_weight_grad from that copy, the neighbourhood of winner i
+  // starting at float 4 * (at[i] - base) (base = r0 * w, row stride 4 * w). Same products in
+  // the same order as sparse_weight_grad: the same acc, bit for bit.
+  static void pack_rows_channels_last4(const float* x, int h, int w, int r0, int rows, float* dst);
+  static void sparse_weight_grad_cl4(const float* xcl, int w, std::uint32_t base,
+                                     const std::uint32_t* at, const float* g, int count,
+                                     float* acc);
   static void sparse_input_grad(int cin, std::size_t plane, int cps, float* dx,
                                 const std::uint32_t* at, const float* g, int count,
                                 const float* wrows);
