@@ -25,9 +25,10 @@ static_assert(kMaxStrip * V <= kConvMaxStripFloats);
 // first row winning ties.
 // A strip whose columns x0 - 1 .. x0 + S*V are inside the image reads the image itself when
 // a.x is set (same values, same order: the result is the padded path's, bit for bit).
-template <int CB, int S>
+template <int CB, int S, int Cin>
 inline void conv_strip(const ConvImage& a, int co0, int y, int x0, float* out,
                        std::size_t out_stride, int pool_row, float* rows) {
+  const int cin = Cin > 0 ? Cin : a.cin;
   const bool direct = a.x != nullptr && x0 >= 1 && x0 + S * V < a.w;
   const float* src = direct ? a.x : a.xpad;
   const std::size_t plane = direct ? std::size_t(a.h) * a.w : std::size_t(a.rows) * a.ps;
@@ -42,19 +43,20 @@ inline void conv_strip(const ConvImage& a, int co0, int y, int x0, float* out,
       acc[c][s] = b;
     }
   }
-  const std::size_t wstride = std::size_t(a.cin) * 9;
+  const std::size_t wstride = std::size_t(cin) * 9;
   const float* wbase = a.weight + std::size_t(co0) * wstride;
   // Taps that only ever read the zero border (the rows above the first and below the last
   // image row; the side columns of a one-pixel-wide image) add nothing: skip them.
   const int ky0 = y == 0 ? 1 : 0;
   const int ky1 = y == a.h - 1 ? 2 : 3;
-  const int kx0 = a.w == 1 ? 1 : 0;
-  const int kx1 = a.w == 1 ? 2 : 3;
-  for (int ci = 0; ci < a.cin; ++ci) {
+  const int kx0 = Cin > 0 || a.w > 1 ? 0 : 1;
+  const int kx1 = Cin > 0 || a.w > 1 ? 3 : 2;
+  for (int ci = 0; ci < cin; ++ci) {
     const float* xc = src + ci * plane;
     const float* wc = wbase + ci * 9;
     for (int ky = ky0; ky < ky1; ++ky) {
       const float* r = xc + (row_base + ky * rstride);
+#pragma GCC unroll 3
       for (int kx = kx0; kx < kx1; ++kx) {
         FloatBatch v[S];
         for (int s = 0; s < S; ++s) {
@@ -100,52 +102,70 @@ inline void conv_strip(const ConvImage& a, int co0, int y, int x0, float* out,
   }
 }
 
-// One output row (columns [0, width)) for a channel block into out (stride between channels).
+// Columns [x_begin, width) of one output row for a channel block into out (stride between
+// channels), in strips of S vectors from x_begin.
 template <int CB, int S>
 void conv_row(const ConvImage& a, int co0, int y, int width, float* out, std::size_t stride,
-              int pool_row, float* rows) {
-  for (int x0 = 0; x0 < width; x0 += S * V) {
-    conv_strip<CB, S>(a, co0, y, x0, out, stride, pool_row, rows);
+              int pool_row, float* rows, int x_begin) {
+  // The flow's four channels (the first conv, most of the encoder's work): the channel count and
+  // the column taps known at compile time, so the tap loop unrolls (2 % faster measured).
+  if (a.cin == 4 && a.w > 1) {
+    for (int x0 = x_begin; x0 < width; x0 += S * V) {
+      conv_strip<CB, S, 4>(a, co0, y, x0, out, stride, pool_row, rows);
+    }
+    return;
+  }
+  for (int x0 = x_begin; x0 < width; x0 += S * V) {
+    conv_strip<CB, S, 0>(a, co0, y, x0, out, stride, pool_row, rows);
   }
 }
 
 template <int S>
 void conv_row_any(const ConvImage& a, int cb, int co0, int y, int width, float* out,
-                  std::size_t stride, int pool_row, float* rows) {
+                  std::size_t stride, int pool_row, float* rows, int x_begin = 0) {
   switch (cb) {
     case 1:
-      return conv_row<1, S>(a, co0, y, width, out, stride, pool_row, rows);
+      return conv_row<1, S>(a, co0, y, width, out, stride, pool_row, rows, x_begin);
     case 2:
-      return conv_row<2, S>(a, co0, y, width, out, stride, pool_row, rows);
+      return conv_row<2, S>(a, co0, y, width, out, stride, pool_row, rows, x_begin);
     case 3:
-      return conv_row<3, S>(a, co0, y, width, out, stride, pool_row, rows);
+      return conv_row<3, S>(a, co0, y, width, out, stride, pool_row, rows, x_begin);
     case 4:
-      return conv_row<4, S>(a, co0, y, width, out, stride, pool_row, rows);
+      return conv_row<4, S>(a, co0, y, width, out, stride, pool_row, rows, x_begin);
 #if defined(DVS_SIMD_ARCH_avx512) || defined(DVS_SIMD_ARCH_neon64)
     case 5:
-      return conv_row<5, S>(a, co0, y, width, out, stride, pool_row, rows);
+      return conv_row<5, S>(a, co0, y, width, out, stride, pool_row, rows, x_begin);
     case 6:
-      return conv_row<6, S>(a, co0, y, width, out, stride, pool_row, rows);
+      return conv_row<6, S>(a, co0, y, width, out, stride, pool_row, rows, x_begin);
     case 7:
-      return conv_row<7, S>(a, co0, y, width, out, stride, pool_row, rows);
+      return conv_row<7, S>(a, co0, y, width, out, stride, pool_row, rows, x_begin);
     case 8:
-      return conv_row<8, S>(a, co0, y, width, out, stride, pool_row, rows);
+      return conv_row<8, S>(a, co0, y, width, out, stride, pool_row, rows, x_begin);
 #endif
     default:
       return;
   }
 }
 
-// Narrow images waste fewer lanes with shorter strips.
+// Full-length strips, then the rest of the row with the shortest strip that covers it (a row
+// of 7.5 vectors would otherwise compute 9). A column's sum is the same in any strip.
 void conv_row_dispatch(const ConvImage& a, int cb, int co0, int y, int width, float* out,
                        std::size_t stride, int pool_row = -1, float* rows = nullptr) {
-  const int vectors = (width + V - 1) / V;
-  if (vectors >= kMaxStrip) {
-    conv_row_any<kMaxStrip>(a, cb, co0, y, width, out, stride, pool_row, rows);
-  } else if (vectors == 2) {
-    conv_row_any<2>(a, cb, co0, y, width, out, stride, pool_row, rows);
-  } else {
-    conv_row_any<1>(a, cb, co0, y, width, out, stride, pool_row, rows);
+  constexpr int full_strip = kMaxStrip * V;
+  const int full = width / full_strip * full_strip;
+  if (full > 0) {
+    conv_row_any<kMaxStrip>(a, cb, co0, y, full, out, stride, pool_row, rows);
+  }
+  static_assert(kMaxStrip == 3, "one case per strip length below");
+  switch ((width - full + V - 1) / V) {
+    case 1:
+      return conv_row_any<1>(a, cb, co0, y, width, out, stride, pool_row, rows, full);
+    case 2:
+      return conv_row_any<2>(a, cb, co0, y, width, out, stride, pool_row, rows, full);
+    case 3:
+      return conv_row_any<3>(a, cb, co0, y, width, out, stride, pool_row, rows, full);
+    default:
+      return;
   }
 }
 
