@@ -199,6 +199,33 @@ TEST(Network, SimdBackendMatchesReferenceBackend) {
   }
 }
 
+// A batch goes through the conv stages one sample at a time (views of the flow's rows, then the
+// features stacked): each sample's code must be the one it gets alone.
+TEST(Network, BatchEncodesEverySampleAsAlone) {
+  Network net(small_config());
+  net.init(4);
+  const NetworkConfig& c = net.config();
+  const int n = 3;
+  const std::size_t sample = std::size_t(c.in_channels) * c.in_h * c.in_w;
+  TestRng rng(12);
+  const std::vector<float> flow = rng.vec(n * sample);
+  for (simd::Level level : testing::runnable_levels()) {
+    Tape tape(true, Backend{level, false});
+    const Var batch =
+        net.encode(tape, tape.constant(flow.data(), Shape::nchw(n, c.in_channels, c.in_h, c.in_w)));
+    ASSERT_EQ(tape.shape(batch).to_string(), Shape::nc(n, c.code).to_string());
+    for (int i = 0; i < n; ++i) {
+      const Var alone = net.encode(
+          tape,
+          tape.constant(flow.data() + i * sample, Shape::nchw(1, c.in_channels, c.in_h, c.in_w)));
+      for (int j = 0; j < c.code; ++j) {
+        EXPECT_NEAR(tape.data(batch)[i * c.code + j], tape.data(alone)[j], 1e-6)
+            << simd::level_name(level) << " sample " << i << " feature " << j;
+      }
+    }
+  }
+}
+
 TEST(Network, SameSeedSingleThreadIsBitIdentical) {
   std::vector<float> first;
   for (int run = 0; run < 2; ++run) {

@@ -128,5 +128,58 @@ TEST(TapeGradient, FusedConvReluPoolNodeMatchesFiniteDifferences) {
   }
 }
 
+// Tape::rows (a view whose gradient is part of its root's) and stack_rows, as the batched
+// encoder uses them: a row used twice accumulates, an unused row gets nothing, and a view of a
+// reshaped value lands in the right place of the root's gradient.
+TEST(TapeGradient, RowViewsAndStackRowsMatchFiniteDifferences) {
+  TestRng rng(8);
+  std::vector<float> a = rng.vec(4 * 3), b = rng.vec(2 * 6);
+  const std::vector<float> r = rng.vec(6 * 3);
+  auto build = [&](Tape& tape, Var* va, Var* vb) {
+    *va = tape.make(Shape::nc(4, 3), true);
+    *vb = tape.make(Shape::nc(2, 6), true);
+    std::memcpy(tape.mutable_data(*va), a.data(), a.size() * sizeof(float));
+    std::memcpy(tape.mutable_data(*vb), b.data(), b.size() * sizeof(float));
+    const Var b_rows = tape.reshape(*vb, Shape::nc(4, 3));  // b's second row is rows 2..3
+    return stack_rows(tape, {tape.rows(*va, 2, 2), tape.rows(*va, 0, 1), tape.rows(b_rows, 3, 1),
+                             tape.rows(*va, 3, 1), tape.rows(b_rows, 0, 1)});
+  };
+  auto loss_of = [&](Tape& tape, Var y) {
+    EXPECT_EQ(tape.shape(y).to_string(), Shape::nc(6, 3).to_string());
+    double s = 0.0;
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      s += double(tape.data(y)[i]) * r[i];
+    }
+    return s;
+  };
+  Tape tape;
+  Var va, vb;
+  const Var y = build(tape, &va, &vb);
+  std::memcpy(tape.grad(y), r.data(), r.size() * sizeof(float));
+  tape.backward();
+  const std::vector<float> da(tape.grad_or_null(va), tape.grad_or_null(va) + a.size());
+  const std::vector<float> db(tape.grad_or_null(vb), tape.grad_or_null(vb) + b.size());
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_EQ(da[3 + j], 0.0f) << "row 1 of a is not used";
+    EXPECT_EQ(da[9 + j], r[3 + j] + r[12 + j]) << "row 3 of a is used twice";
+    EXPECT_EQ(db[9 + j], r[9 + j]) << "b's last three floats are stacked fourth";
+    EXPECT_EQ(db[j], r[15 + j]) << "b's first three floats are stacked last";
+  }
+  auto loss = [&] {
+    Tape probe;
+    Var pa, pb;
+    return loss_of(probe, build(probe, &pa, &pb));
+  };
+  expect_gradient_scaled("da", a.data(), a.size(), da, loss, 1e-2f, 1e-4);
+  expect_gradient_scaled("db", b.data(), b.size(), db, loss, 1e-2f, 1e-4);
+
+  Tape bad;
+  const Var v = bad.make(Shape::nc(2, 3), true);
+  EXPECT_THROW(bad.rows(v, 1, 2), std::invalid_argument);
+  EXPECT_THROW(bad.rows(v, -1, 1), std::invalid_argument);
+  EXPECT_THROW(stack_rows(bad, {v, bad.make(Shape::nc(1, 4), true)}), std::invalid_argument);
+  EXPECT_THROW(stack_rows(bad, {}), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace dvs::engine::nn

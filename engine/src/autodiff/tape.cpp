@@ -59,6 +59,23 @@ Var Tape::reshape(Var v, const Shape& shape) {
   return Var{static_cast<int>(values_.size() - 1)};
 }
 
+Var Tape::rows(Var v, std::int64_t first, std::int64_t count) {
+  const Value src = values_[idx(v)];
+  if (src.shape.rank < 1 || first < 0 || count < 1 || first + count > src.shape[0]) {
+    throw std::invalid_argument("Tape::rows: rows [" + std::to_string(first) + ", " +
+                                std::to_string(first + count) + ") of " + src.shape.to_string());
+  }
+  Value a = src;
+  a.shape.dims[0] = count;
+  const std::size_t row = static_cast<std::size_t>(src.shape.numel() / src.shape[0]);
+  a.data = src.data + static_cast<std::size_t>(first) * row;
+  a.offset = src.offset + static_cast<std::size_t>(first) * row;
+  a.alias_of = v.id;
+  a.grad = nullptr;
+  values_.push_back(a);
+  return Var{static_cast<int>(values_.size() - 1)};
+}
+
 float* Tape::mutable_data(Var v) {
   Value& val = values_[idx(v)];
   if (val.external) {
@@ -68,18 +85,21 @@ float* Tape::mutable_data(Var v) {
 }
 
 float* Tape::grad(Var v) {
-  Value& val = values_[static_cast<std::size_t>(root(static_cast<int>(idx(v))))];
+  const std::size_t offset = values_[idx(v)].offset;
+  Value& val = values_[static_cast<std::size_t>(root(v.id))];
   if (!val.requires_grad) {
     throw std::logic_error("Tape::grad: value does not require grad");
   }
   if (val.grad == nullptr) {
     val.grad = arena_.alloc_zeroed(static_cast<std::size_t>(val.shape.numel()));
   }
-  return val.grad;
+  return val.grad + offset;
 }
 
 const float* Tape::grad_or_null(Var v) const {
-  return values_[static_cast<std::size_t>(root(static_cast<int>(idx(v))))].grad;
+  const std::size_t offset = values_[idx(v)].offset;
+  const float* g = values_[static_cast<std::size_t>(root(v.id))].grad;
+  return g ? g + offset : nullptr;
 }
 
 void Tape::record(const TapeNode& node) {

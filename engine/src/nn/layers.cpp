@@ -215,6 +215,23 @@ void concat_backward_node(Tape& tape, const TapeNode& node) {
                        tape.backend().level);
 }
 
+// node.saved holds the parts' ids, node.iarg their count.
+void stack_rows_backward_node(Tape& tape, const TapeNode& node) {
+  const float* gy = tape.grad_or_null(Var{node.out[0]});
+  const int* parts = static_cast<const int*>(node.saved);
+  for (int i = 0; i < node.iarg; ++i) {
+    const Var p{parts[i]};
+    const std::size_t n = static_cast<std::size_t>(tape.shape(p).numel());
+    if (needs_grad(tape, p)) {
+      float* g = tape.grad(p);
+      for (std::size_t j = 0; j < n; ++j) {
+        g[j] += gy[j];
+      }
+    }
+    gy += n;
+  }
+}
+
 void normalize_backward_node(Tape& tape, const TapeNode& node) {
   const Var q{node.in[0]}, y{node.out[0]};
   if (!needs_grad(tape, q)) {
@@ -525,6 +542,43 @@ Var concat(Tape& tape, Var a, Var b) {
   node.in[1] = b.id;
   node.out[0] = y.id;
   if (tape.requires_grad(y)) {
+    tape.record(node);
+  }
+  return y;
+}
+
+Var stack_rows(Tape& tape, const std::vector<Var>& parts) {
+  expect(!parts.empty(), [] { return std::string("stack_rows: no parts"); });
+  const Shape& s0 = tape.shape(parts[0]);
+  const std::int64_t f = s0.numel() / s0[0];
+  std::int64_t rows = 0;
+  bool grad = false;
+  for (Var p : parts) {
+    const Shape& s = tape.shape(p);
+    expect(s.numel() == s[0] * f, [&] {
+      return "stack_rows: parts of " + std::to_string(f) + " features per row, got " +
+             s.to_string();
+    });
+    rows += s[0];
+    grad = grad || tape.requires_grad(p);
+  }
+  const Var y = tape.make(Shape::nc(rows, f), grad);
+  float* out = tape.mutable_data(y);
+  for (Var p : parts) {
+    const std::size_t n = static_cast<std::size_t>(tape.shape(p).numel());
+    std::memcpy(out, tape.data(p), n * sizeof(float));
+    out += n;
+  }
+  if (tape.requires_grad(y) && tape.recording()) {
+    TapeNode node;
+    node.backward = stack_rows_backward_node;
+    node.out[0] = y.id;
+    int* ids = tape.saved_as<int>(parts.size());
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+      ids[i] = parts[i].id;
+    }
+    node.saved = ids;
+    node.iarg = static_cast<int>(parts.size());
     tape.record(node);
   }
   return y;

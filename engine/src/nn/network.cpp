@@ -222,7 +222,7 @@ Network::State Network::zero_state(Tape& tape, int n) const {
   return s;
 }
 
-Var Network::encode(Tape& tape, Var flow) const {
+Var Network::conv_features(Tape& tape, Var flow) const {
   Var x = flow;
   const std::size_t stages = convs.size();
   for (std::size_t i = 0; i + 1 < stages; ++i) {
@@ -231,8 +231,23 @@ Var Network::encode(Tape& tape, Var flow) const {
   }
   x = convs[stages - 1].forward(tape, x, true);
   const Shape& s = tape.shape(x);
-  x = tape.reshape(x, Shape::nc(s[0], s.numel() / s[0]));
-  return code_fc.forward(tape, x, true);
+  return tape.reshape(x, Shape::nc(s[0], s.numel() / s[0]));
+}
+
+Var Network::encode(Tape& tape, Var flow) const {
+  const std::int64_t n = tape.shape(flow)[0];
+  if (n == 1) {
+    return code_fc.forward(tape, conv_features(tape, flow), true);
+  }
+  // One sample at a time through the conv stages: each stage then reads its input while it is
+  // still in cache, and so does the backward (which walks the nodes in reverse). A batch-wide
+  // stage's output (4 MB for the first at batch 16) would go through memory in between.
+  std::vector<Var> features;
+  features.reserve(static_cast<std::size_t>(n));
+  for (std::int64_t i = 0; i < n; ++i) {
+    features.push_back(conv_features(tape, tape.rows(flow, i, 1)));
+  }
+  return code_fc.forward(tape, stack_rows(tape, features), true);
 }
 
 Var Network::step(Tape& tape, Var flow, Var poses, State& state) const {

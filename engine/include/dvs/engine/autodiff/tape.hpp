@@ -74,6 +74,9 @@ class Tape {
   Var make_zeroed(const Shape& shape, bool requires_grad);
   // The same data (and gradient) seen with another shape of the same size.
   Var reshape(Var v, const Shape& shape);
+  // Rows [first, first + count) of v's first dimension: a view of the same data, whose gradient
+  // is that part of v's gradient.
+  Var rows(Var v, std::int64_t first, std::int64_t count);
 
   const float* data(Var v) const { return values_[idx(v)].data; }
   float* mutable_data(Var v);
@@ -127,6 +130,7 @@ class Tape {
     bool requires_grad = false;
     bool external = false;
     int alias_of = -1;
+    std::size_t offset = 0;  // of a view's data and gradient in its root's, in floats
   };
   std::size_t idx(Var v) const;
   int root(int id) const;

@@ -79,6 +79,8 @@ class LstmCell {
 Var relu(Tape& tape, Var x);
 Var maxpool(Tape& tape, Var x, int k);  // NCHW
 Var concat(Tape& tape, Var a, Var b);   // [n][a] ++ [n][b]
+// The rows of every part, in order, as one [sum of n_i][f] (each part [n_i][...] of f per row).
+Var stack_rows(Tape& tape, const std::vector<Var>& parts);
 Var quat_normalize(Tape& tape, Var q);  // [n][4]
 
 }  // namespace dvs::engine::nn

@@ -61,6 +61,9 @@ class Network {
   Linear fc2;
 
  private:
+  // The conv stages of flow [n][...]: [n][encoder_features].
+  Var conv_features(Tape& tape, Var flow) const;
+
   NetworkConfig config_;
 };
 
