@@ -376,6 +376,8 @@ void register_steps(Bench& b) {
               tape, tape.constant(in.flow.data(), Shape::nchw(n, c.in_channels, c.in_h, c.in_w)),
               tape.constant(in.poses.data(), Shape::nc(n, c.pose_features)), state);
           if (train) {
+            // Fresh gradients per step, as PyTorch's side sets grad = None.
+            b.net.zero_grad();
             float* g = tape.grad(q);
             for (int i = 0; i < n * 4; ++i) {
               g[i] = 1.0f;

@@ -28,7 +28,7 @@ struct Model {
   void set_grad(int step) {
     for (Parameter* p : params())
       for (std::int64_t i = 0; i < p->value.numel(); ++i)
-        p->grad[i] = p->value[i] * p->value[i] - 0.2f + 0.05f * std::sin(float(step + i));
+        p->grad()[i] = p->value[i] * p->value[i] - 0.2f + 0.05f * std::sin(float(step + i));
   }
   std::vector<float> weights() const {
     std::vector<float> w(a.value.data(), a.value.data() + a.value.numel());

@@ -121,7 +121,7 @@ TEST(Network, WholeNetworkGradientMatchesFiniteDifferencesOverUnrolledSteps) {
   run_clip(net, tape, clip, true);
   std::vector<std::vector<float>> analytic;
   for (Parameter* p : net.parameters()) {
-    analytic.emplace_back(p->grad.data(), p->grad.data() + p->grad.numel());
+    analytic.emplace_back(p->grad().data(), p->grad().data() + p->grad().numel());
   }
   Tape probe(false, Backend{simd::best_level(), true});
   auto loss = [&] { return run_clip(net, probe, clip, false); };
@@ -157,7 +157,7 @@ TEST(Network, WholeNetworkSimdGradientMatchesFiniteDifferences) {
     run_clip(net, tape, clip, true);
     std::vector<std::vector<float>> analytic;
     for (Parameter* p : net.parameters()) {
-      analytic.emplace_back(p->grad.data(), p->grad.data() + p->grad.numel());
+      analytic.emplace_back(p->grad().data(), p->grad().data() + p->grad().numel());
     }
     Tape probe(false, Backend{level, false});
     std::size_t i = 0;
@@ -183,15 +183,15 @@ TEST(Network, SimdBackendMatchesReferenceBackend) {
   const double ref_loss = run_clip(net, ref_tape, clip, true);
   std::vector<std::vector<float>> ref_grads;
   for (Parameter* p : net.parameters()) {
-    ref_grads.emplace_back(p->grad.data(), p->grad.data() + p->grad.numel());
+    ref_grads.emplace_back(p->grad().data(), p->grad().data() + p->grad().numel());
   }
   for (simd::Level level : testing::runnable_levels()) {
     Tape tape(true, Backend{level, false});
     EXPECT_NEAR(run_clip(net, tape, clip, true), ref_loss, 1e-4) << simd::level_name(level);
     std::size_t i = 0;
     for (Parameter* p : net.parameters()) {
-      for (std::int64_t k = 0; k < p->grad.numel(); ++k) {
-        ASSERT_NEAR(p->grad[k], ref_grads[i][k], 1e-4 * (1 + std::abs(ref_grads[i][k])))
+      for (std::int64_t k = 0; k < p->grad().numel(); ++k) {
+        ASSERT_NEAR(p->grad()[k], ref_grads[i][k], 1e-4 * (1 + std::abs(ref_grads[i][k])))
             << simd::level_name(level) << " " << p->name << " " << k;
       }
       ++i;
@@ -226,6 +226,53 @@ TEST(Network, BatchEncodesEverySampleAsAlone) {
   }
 }
 
+// zero_grad() only marks the gradients zero; the LSTM's weight-gradient product then stores
+// instead of adding. Without it, a second backward must add to the first (every parameter
+// twice its single-run gradient), and after it the gradients must be the single run's again.
+TEST(Network, GradientsAccumulateUntilZeroed) {
+  Network net(small_config());
+  net.init(8);
+  const Clip clip = make_clip(net.config(), 2, 3, 5);
+  for (simd::Level level : testing::runnable_levels()) {
+    Tape tape(true, Backend{level, false});
+    run_clip(net, tape, clip, true);  // zeroes first
+    std::vector<std::vector<float>> once;
+    for (Parameter* p : net.parameters()) {
+      once.emplace_back(p->grad().data(), p->grad().data() + p->grad().numel());
+    }
+    // The same backward again without zero_grad().
+    tape.clear();
+    auto state = net.zero_state(tape, clip.n);
+    const NetworkConfig& c = net.config();
+    std::vector<Var> outs;
+    for (int t = 0; t < clip.steps; ++t) {
+      outs.push_back(net.step(
+          tape,
+          tape.constant(clip.flow[t].data(), Shape::nchw(clip.n, c.in_channels, c.in_h, c.in_w)),
+          tape.constant(clip.poses[t].data(), Shape::nc(clip.n, c.pose_features)), state));
+      std::memcpy(tape.grad(outs[t]), clip.weights[t].data(), clip.weights[t].size() * 4);
+    }
+    tape.backward();
+    std::size_t i = 0;
+    for (Parameter* p : net.parameters()) {
+      for (std::int64_t k = 0; k < p->grad().numel(); ++k) {
+        ASSERT_NEAR(p->grad()[k], 2.0f * once[i][k], 1e-6 * (1 + std::abs(once[i][k])))
+            << simd::level_name(level) << " " << p->name << " " << k;
+      }
+      ++i;
+    }
+    run_clip(net, tape, clip, true);
+    i = 0;
+    for (Parameter* p : net.parameters()) {
+      for (std::int64_t k = 0; k < p->grad().numel(); ++k) {
+        ASSERT_EQ(p->grad()[k], once[i][k])
+            << simd::level_name(level) << " " << p->name << " " << k;
+      }
+      ++i;
+    }
+  }
+}
+
 TEST(Network, SameSeedSingleThreadIsBitIdentical) {
   std::vector<float> first;
   for (int run = 0; run < 2; ++run) {
@@ -237,7 +284,7 @@ TEST(Network, SameSeedSingleThreadIsBitIdentical) {
     std::vector<float> all{static_cast<float>(loss)};
     for (Parameter* p : net.parameters()) {
       all.insert(all.end(), p->value.data(), p->value.data() + p->value.numel());
-      all.insert(all.end(), p->grad.data(), p->grad.data() + p->grad.numel());
+      all.insert(all.end(), p->grad().data(), p->grad().data() + p->grad().numel());
     }
     if (run == 0) {
       first = all;
@@ -257,7 +304,7 @@ TEST(Network, WorkerThreadsOnTheirOwnNetworksAreBitIdenticalToSequentialRuns) {
   auto gradients = [](Network& net, double loss) {
     std::vector<float> all{static_cast<float>(loss)};
     for (Parameter* p : net.parameters()) {
-      all.insert(all.end(), p->grad.data(), p->grad.data() + p->grad.numel());
+      all.insert(all.end(), p->grad().data(), p->grad().data() + p->grad().numel());
     }
     return all;
   };
@@ -301,8 +348,8 @@ TEST(Network, LongSequenceBackwardHasNoDepthLimit) {
   EXPECT_GE(tape.node_count(), std::size_t(steps) * 10);
   double norm = 0.0;
   for (Parameter* p : net.parameters()) {
-    for (std::int64_t k = 0; k < p->grad.numel(); ++k) {
-      norm += double(p->grad[k]) * p->grad[k];
+    for (std::int64_t k = 0; k < p->grad().numel(); ++k) {
+      norm += double(p->grad()[k]) * p->grad()[k];
     }
   }
   EXPECT_TRUE(std::isfinite(norm));

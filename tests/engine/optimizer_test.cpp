@@ -11,7 +11,7 @@ namespace {
 Parameter scalar(float w, float g) {
   Parameter p("p", Shape({1}));
   p.value[0] = w;
-  p.grad[0] = g;
+  p.grad()[0] = g;
   return p;
 }
 
@@ -21,7 +21,7 @@ TEST(Adam, FirstStepsMatchHandComputedPyTorchRule) {
   adam.step();
   // Step 1: m_hat = g, v_hat = g^2, so the update is lr * sign(g).
   EXPECT_NEAR(p.value[0], 0.9f, 1e-6);
-  p.grad[0] = -0.25f;
+  p.grad()[0] = -0.25f;
   adam.step();
   const double m = 0.9 * 0.05 + 0.1 * -0.25, v = 0.999 * 0.00025 + 0.001 * 0.0625;
   const double expect = 0.9 - 0.1 * (m / (1 - 0.81)) / (std::sqrt(v / (1 - 0.998001)) + 1e-8);
@@ -60,7 +60,7 @@ TEST(Optimizers, MinimiseAQuadratic) {
     Sgd sgd({&p}, {0.05f, 0.5f, 0.0f});
     for (int it = 0; it < 400; ++it) {
       for (int i = 0; i < 3; ++i) {
-        p.grad[i] = 2 * (p.value[i] - 0.5f);  // d/dw (w - 0.5)^2
+        p.grad()[i] = 2 * (p.value[i] - 0.5f);  // d/dw (w - 0.5)^2
       }
       kind == 2 ? sgd.step() : adam.step();
     }
@@ -73,10 +73,10 @@ TEST(Optimizers, MinimiseAQuadratic) {
 TEST(ClipGradNorm, ScalesOnlyAboveTheLimit) {
   Parameter a = scalar(0, 3.0f), b = scalar(0, 4.0f);
   EXPECT_NEAR(clip_grad_norm({&a, &b}, 10.0), 5.0, 1e-12);
-  EXPECT_EQ(a.grad[0], 3.0f);
+  EXPECT_EQ(a.grad()[0], 3.0f);
   EXPECT_NEAR(clip_grad_norm({&a, &b}, 1.0), 5.0, 1e-12);
-  EXPECT_NEAR(a.grad[0], 0.6f, 1e-7);
-  EXPECT_NEAR(b.grad[0], 0.8f, 1e-7);
+  EXPECT_NEAR(a.grad()[0], 0.6f, 1e-7);
+  EXPECT_NEAR(b.grad()[0], 0.8f, 1e-7);
 }
 
 }  // namespace

@@ -66,17 +66,17 @@ void check_conv_node(const ConvCase& k, const Backend& backend) {
   const std::size_t ny = static_cast<std::size_t>(tape.shape(y).numel());
   const std::vector<float> r = rng.vec(ny);
   std::memcpy(tape.grad(y), r.data(), ny * sizeof(float));
-  conv.weight.grad.fill(0.0f);
-  conv.bias.grad.fill(0.0f);
+  conv.weight.zero_grad();
+  conv.bias.zero_grad();
   tape.backward();
   std::vector<float> dx;
   if (k.input_grad) {
     dx.assign(tape.grad_or_null(in), tape.grad_or_null(in) + x.size());
   }
-  const std::vector<float> dw(conv.weight.grad.data(),
-                              conv.weight.grad.data() + conv.weight.grad.numel());
-  const std::vector<float> db(conv.bias.grad.data(),
-                              conv.bias.grad.data() + conv.bias.grad.numel());
+  const std::vector<float> dw(conv.weight.grad().data(),
+                              conv.weight.grad().data() + conv.weight.grad().numel());
+  const std::vector<float> db(conv.bias.grad().data(),
+                              conv.bias.grad().data() + conv.bias.grad().numel());
 
   Tape probe(false, backend);
   auto loss = [&] {

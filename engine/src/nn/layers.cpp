@@ -54,11 +54,11 @@ void conv_backward(Tape& tape, const TapeNode& node) {
   float* dx = grad_if(tape, x);
   if (tape.backend().reference) {
     ops::conv3x3_backward_reference(s, tape.data(x), layer.weight.value.data(), dy, dx,
-                                    layer.weight.grad.data(), layer.bias.grad.data());
+                                    layer.weight.grad().data(), layer.bias.grad().data());
   } else {
     float* scratch = tape.temp(ops::conv3x3_backward_scratch_floats(s));
     ops::conv3x3_backward(s, tape.data(x), layer.weight.value.data(), dy, dx,
-                          layer.weight.grad.data(), layer.bias.grad.data(), scratch,
+                          layer.weight.grad().data(), layer.bias.grad().data(), scratch,
                           tape.backend().level);
   }
 }
@@ -72,15 +72,15 @@ void conv_pool_backward(Tape& tape, const TapeNode& node) {
   const auto* argmax = static_cast<const std::uint8_t*>(node.saved);
   float* dx = grad_if(tape, x);  // null for the first conv: its input is the flow
   if (tape.backend().reference) {
-    ops::conv3x3_relu_maxpool_backward_reference(s, k, tape.data(x), layer.weight.value.data(),
-                                                 tape.data(y), tape.grad_or_null(y), argmax, dx,
-                                                 layer.weight.grad.data(), layer.bias.grad.data());
+    ops::conv3x3_relu_maxpool_backward_reference(
+        s, k, tape.data(x), layer.weight.value.data(), tape.data(y), tape.grad_or_null(y), argmax,
+        dx, layer.weight.grad().data(), layer.bias.grad().data());
     return;
   }
   float* scratch = tape.temp(ops::conv3x3_relu_maxpool_backward_scratch_floats(s));
   ops::conv3x3_relu_maxpool_backward(s, k, tape.data(x), layer.weight.value.data(), tape.data(y),
-                                     tape.grad_or_null(y), argmax, dx, layer.weight.grad.data(),
-                                     layer.bias.grad.data(), scratch, tape.backend().level);
+                                     tape.grad_or_null(y), argmax, dx, layer.weight.grad().data(),
+                                     layer.bias.grad().data(), scratch, tape.backend().level);
 }
 
 // ---- linear (+ ReLU) ----
@@ -100,10 +100,11 @@ void linear_backward(Tape& tape, const TapeNode& node) {
   float* dx = grad_if(tape, x);
   if (tape.backend().reference) {
     ops::linear_backward_reference(s, tape.data(x), layer.weight.value.data(), dy, dx,
-                                   layer.weight.grad.data(), layer.bias.grad.data());
+                                   layer.weight.grad().data(), layer.bias.grad().data());
   } else {
     ops::linear_backward(s, tape.data(x), layer.weight.value.data(), dy, dx,
-                         layer.weight.grad.data(), layer.bias.grad.data(), tape.backend().level);
+                         layer.weight.grad().data(), layer.bias.grad().data(),
+                         tape.backend().level);
   }
 }
 
@@ -152,8 +153,19 @@ void lstm_weight_gradients(Tape& tape, const void* key) {
     std::memcpy(hs + r * l.hidden, tape.data(Var{node.in[1]}), n * l.hidden * sizeof(float));
     r += n;
   }
-  ops::lstm_backward_weights(s, dg, xs, hs, l.w_ih.grad.data(), l.w_hh.grad.data(),
-                             l.b_ih.grad.data(), l.b_hh.grad.data(), scratch, tape.backend().level);
+  // Both weight gradients stored or both added: zero_grad() (the training loop's, per update)
+  // leaves every parameter pending alike; otherwise the pending one is zeroed here.
+  bool store_ih = false, store_hh = false;
+  float* dw_ih = l.w_ih.grad_for_overwrite(&store_ih);
+  float* dw_hh = l.w_hh.grad_for_overwrite(&store_hh);
+  if (store_ih != store_hh) {
+    std::memset(
+        store_ih ? dw_ih : dw_hh, 0,
+        static_cast<std::size_t>((store_ih ? l.w_ih : l.w_hh).value.numel()) * sizeof(float));
+  }
+  ops::lstm_backward_weights(s, dg, xs, hs, dw_ih, dw_hh, l.b_ih.grad().data(),
+                             l.b_hh.grad().data(), scratch, tape.backend().level,
+                             store_ih && store_hh);
 }
 
 void lstm_backward(Tape& tape, const TapeNode& node) {
@@ -172,8 +184,8 @@ void lstm_backward(Tape& tape, const TapeNode& node) {
     float* scratch = tape.temp(std::size_t(s.n) * 4 * s.hidden);
     ops::lstm_backward_reference(s, tape.data(x), tape.data(h), tape.data(c), l.w_ih.value.data(),
                                  l.w_hh.value.data(), gates, tape.data(c_out), ghy, gcy, dx, dh, dc,
-                                 l.w_ih.grad.data(), l.w_hh.grad.data(), l.b_ih.grad.data(),
-                                 l.b_hh.grad.data(), scratch);
+                                 l.w_ih.grad().data(), l.w_hh.grad().data(), l.b_ih.grad().data(),
+                                 l.b_hh.grad().data(), scratch);
     return;
   }
   // Gate gradients and input gradients now; the weight gradients of every step at the end.

@@ -209,7 +209,7 @@ std::vector<Parameter*> Network::parameters() {
 
 void Network::zero_grad() {
   for (Parameter* p : parameters()) {
-    p->grad.fill(0.0f);
+    p->zero_grad();
   }
 }
 

@@ -1,4 +1,6 @@
 // Compiled once per instruction set by dvs_add_simd_kernels (see arch.hpp for the rules).
+#include <algorithm>
+
 #include "dvs/engine/simd/arch.hpp"
 #include "kernels.hpp"
 
@@ -18,11 +20,12 @@ constexpr int kMr = 4;
 constexpr int kNr = 3;
 #endif
 
-// C[i0 + i][j0 + r*V + l] += sum_k A(i0 + i, k) B[k][j0 + r*V + l]; only the first `cols`
-// columns of the tile are stored (the others are lanes of a packed, zero-padded tail).
+// C[i0 + i][j0 + r*V + l] += (or =, without `accumulate`) sum_k A(i0 + i, k) B[k][j0 + r*V + l];
+// only the first `cols` columns of the tile are stored (the others are lanes of a packed,
+// zero-padded tail).
 template <int MR, int NR>
 void tile(int depth, const float* a, std::size_t a_row, std::size_t a_col, const float* b,
-          std::size_t ldb, float* c, std::size_t ldc, int cols) {
+          std::size_t ldb, float* c, std::size_t ldc, int cols, bool accumulate) {
   FloatBatch acc[MR][NR];
   for (int i = 0; i < MR; ++i) {
     for (int r = 0; r < NR; ++r) {
@@ -69,12 +72,13 @@ void tile(int depth, const float* a, std::size_t a_row, std::size_t a_col, const
     for (int r = 0; r < NR; ++r) {
       const int col = r * V;
       if (col + V <= cols) {
-        (FloatBatch::load_unaligned(ci + col) + acc[i][r]).store_unaligned(ci + col);
+        (accumulate ? FloatBatch::load_unaligned(ci + col) + acc[i][r] : acc[i][r])
+            .store_unaligned(ci + col);
       } else {
         alignas(64) float tmp[kGemmMaxLanes];
         acc[i][r].store_aligned(tmp);
         for (int l = 0; l < cols - col; ++l) {
-          ci[col + l] += tmp[l];
+          ci[col + l] = accumulate ? ci[col + l] + tmp[l] : tmp[l];
         }
       }
     }
@@ -83,26 +87,27 @@ void tile(int depth, const float* a, std::size_t a_row, std::size_t a_col, const
 
 template <int NR>
 void column_panel(int m, int depth, const float* a, std::size_t a_row, std::size_t a_col,
-                  const float* b, std::size_t ldb, float* c, std::size_t ldc, int cols) {
+                  const float* b, std::size_t ldb, float* c, std::size_t ldc, int cols,
+                  bool accumulate) {
   int i0 = 0;
   for (; i0 + kMr <= m; i0 += kMr) {
     tile<kMr, NR>(depth, a + std::size_t(i0) * a_row, a_row, a_col, b, ldb,
-                  c + std::size_t(i0) * ldc, ldc, cols);
+                  c + std::size_t(i0) * ldc, ldc, cols, accumulate);
   }
   const float* ai = a + std::size_t(i0) * a_row;
   float* ci = c + std::size_t(i0) * ldc;
   switch (m - i0) {
     case 1:
-      return tile<1, NR>(depth, ai, a_row, a_col, b, ldb, ci, ldc, cols);
+      return tile<1, NR>(depth, ai, a_row, a_col, b, ldb, ci, ldc, cols, accumulate);
     case 2:
-      return tile<2, NR>(depth, ai, a_row, a_col, b, ldb, ci, ldc, cols);
+      return tile<2, NR>(depth, ai, a_row, a_col, b, ldb, ci, ldc, cols, accumulate);
     case 3:
-      return tile<3, NR>(depth, ai, a_row, a_col, b, ldb, ci, ldc, cols);
+      return tile<3, NR>(depth, ai, a_row, a_col, b, ldb, ci, ldc, cols, accumulate);
 #if defined(DVS_SIMD_ARCH_avx512) || defined(DVS_SIMD_ARCH_neon64)
     case 4:
-      return tile<4, NR>(depth, ai, a_row, a_col, b, ldb, ci, ldc, cols);
+      return tile<4, NR>(depth, ai, a_row, a_col, b, ldb, ci, ldc, cols, accumulate);
     case 5:
-      return tile<5, NR>(depth, ai, a_row, a_col, b, ldb, ci, ldc, cols);
+      return tile<5, NR>(depth, ai, a_row, a_col, b, ldb, ci, ldc, cols, accumulate);
 #endif
     default:
       return;
@@ -112,10 +117,20 @@ void column_panel(int m, int depth, const float* a, std::size_t a_row, std::size
 }  // namespace
 
 template <>
-void Gemm<kLevel>::accumulate(int m, int n, int depth, const float* a, std::size_t a_row,
-                              std::size_t a_col, const float* b, std::size_t ldb, float* c,
-                              std::size_t ldc, float* scratch) {
-  if (m <= 0 || n <= 0 || depth <= 0) {
+void Gemm<kLevel>::product(int m, int n, int depth, const float* a, std::size_t a_row,
+                           std::size_t a_col, const float* b, std::size_t ldb, float* c,
+                           std::size_t ldc, float* scratch, bool accumulate) {
+  if (m <= 0 || n <= 0) {
+    return;
+  }
+  if (!accumulate && (depth <= 0 || (depth > 2 && m == 1))) {
+    // An empty sum, or one row of C (small): zero it and accumulate.
+    for (int i = 0; i < m; ++i) {
+      std::fill(c + std::size_t(i) * ldc, c + std::size_t(i) * ldc + n, 0.0f);
+    }
+    accumulate = true;
+  }
+  if (depth <= 0) {
     return;
   }
   if (depth <= 2) {
@@ -128,8 +143,8 @@ void Gemm<kLevel>::accumulate(int m, int n, int depth, const float* a, std::size
       const float* b1 = depth == 2 ? b + ldb : b;
       int j = 0;
       for (; j + V <= n; j += V) {
-        FloatBatch v =
-            xsimd::fma(a0, FloatBatch::load_unaligned(b + j), FloatBatch::load_unaligned(ci + j));
+        const FloatBatch old = accumulate ? FloatBatch::load_unaligned(ci + j) : FloatBatch(0.0f);
+        FloatBatch v = xsimd::fma(a0, FloatBatch::load_unaligned(b + j), old);
         if (depth == 2) {
           v = xsimd::fma(a1, FloatBatch::load_unaligned(b1 + j), v);
         }
@@ -138,7 +153,8 @@ void Gemm<kLevel>::accumulate(int m, int n, int depth, const float* a, std::size
       const float s0 = a[std::size_t(i) * a_row];
       const float s1 = depth == 2 ? a[std::size_t(i) * a_row + a_col] : 0.0f;
       for (; j < n; ++j) {
-        ci[j] += depth == 2 ? s0 * b[j] + s1 * b1[j] : s0 * b[j];
+        const float old = accumulate ? ci[j] : 0.0f;
+        ci[j] = old + (depth == 2 ? s0 * b[j] + s1 * b1[j] : s0 * b[j]);
       }
     }
     return;
@@ -200,14 +216,16 @@ void Gemm<kLevel>::accumulate(int m, int n, int depth, const float* a, std::size
     float* cr = c + std::size_t(r0) * ldc;
     int v0 = 0;
     for (; v0 + kNr <= full; v0 += kNr) {
-      column_panel<kNr>(rows, depth, ar, a_row, a_col, b + v0 * V, ldb, cr + v0 * V, ldc, kNr * V);
+      column_panel<kNr>(rows, depth, ar, a_row, a_col, b + v0 * V, ldb, cr + v0 * V, ldc, kNr * V,
+                        accumulate);
     }
     for (; v0 < full; ++v0) {
-      column_panel<1>(rows, depth, ar, a_row, a_col, b + v0 * V, ldb, cr + v0 * V, ldc, V);
+      column_panel<1>(rows, depth, ar, a_row, a_col, b + v0 * V, ldb, cr + v0 * V, ldc, V,
+                      accumulate);
     }
     if (tail > 0) {
       column_panel<1>(rows, depth, ar, a_row, a_col, scratch, std::size_t(V), cr + full * V, ldc,
-                      tail);
+                      tail, accumulate);
     }
   };
   // A shallow product (a per-step weight gradient: depth = the batch) is bound by the traffic

@@ -136,14 +136,15 @@ inline constexpr int kGemmMaxLanes = 16;
 
 template <simd::Level L>
 struct Gemm {
-  // C[i][j] += sum_k A(i, k) B[k][j] for i < m, j < n, k < depth, with A(i, k) =
+  // C[i][j] += (or =, without `accumulate`) sum_k A(i, k) B[k][j] for i < m, j < n, k < depth,
+  // with A(i, k) =
   // a[i * a_row + k * a_col] (a_col = 1: A row-major; a_row = 1: A stored transposed, as the
   // gate gradients are for a weight gradient) and B row-major with stride ldb. Register tiles of
   // C are accumulated over the whole depth; B's last partial vector of columns is packed into
   // `scratch` (depth * kGemmMaxLanes floats), so no row is read past column n.
-  static void accumulate(int m, int n, int depth, const float* a, std::size_t a_row,
-                         std::size_t a_col, const float* b, std::size_t ldb, float* c,
-                         std::size_t ldc, float* scratch);
+  static void product(int m, int n, int depth, const float* a, std::size_t a_row, std::size_t a_col,
+                      const float* b, std::size_t ldb, float* c, std::size_t ldc, float* scratch,
+                      bool accumulate);
 };
 
 }  // namespace dvs::engine::kernels

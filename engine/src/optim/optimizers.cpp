@@ -30,7 +30,7 @@ void Adam::step() {
   for (std::size_t k = 0; k < params_.size(); ++k) {
     Parameter& p = *params_[k];
     float* w = p.value.data();
-    const float* g = p.grad.data();
+    const float* g = p.grad().data();
     float* m = m_[k].data();
     float* v = v_[k].data();
     for (std::int64_t i = 0; i < p.value.numel(); ++i) {
@@ -102,7 +102,7 @@ void Sgd::step() {
   for (std::size_t k = 0; k < params_.size(); ++k) {
     Parameter& p = *params_[k];
     float* w = p.value.data();
-    const float* g = p.grad.data();
+    const float* g = p.grad().data();
     float* b = buf_[k].data();
     for (std::int64_t i = 0; i < p.value.numel(); ++i) {
       const float gi = g[i] + o.weight_decay * w[i];
@@ -117,16 +117,16 @@ void Sgd::step() {
 double clip_grad_norm(const std::vector<Parameter*>& params, double max_norm) {
   double sum = 0.0;
   for (const Parameter* p : params) {
-    for (std::int64_t i = 0; i < p->grad.numel(); ++i) {
-      sum += double(p->grad[i]) * p->grad[i];
+    for (std::int64_t i = 0; i < p->grad().numel(); ++i) {
+      sum += double(p->grad()[i]) * p->grad()[i];
     }
   }
   const double norm = std::sqrt(sum);
   if (norm > max_norm && norm > 0.0) {
     const float scale = static_cast<float>(max_norm / norm);
     for (Parameter* p : params) {
-      float* g = p->grad.data();
-      for (std::int64_t i = 0; i < p->grad.numel(); ++i) {
+      float* g = p->grad().data();
+      for (std::int64_t i = 0; i < p->grad().numel(); ++i) {
         g[i] *= scale;
       }
     }

@@ -145,8 +145,8 @@ TEST(Trainer, ClipGradNormScalesTheGlobalGradient) {
   const auto global_norm = [](engine::nn::Network& net) {
     double s = 0.0;
     for (const engine::Parameter* p : net.parameters()) {
-      for (std::int64_t i = 0; i < p->grad.numel(); ++i) {
-        s += double(p->grad[i]) * p->grad[i];
+      for (std::int64_t i = 0; i < p->grad().numel(); ++i) {
+        s += double(p->grad()[i]) * p->grad()[i];
       }
     }
     return std::sqrt(s);
@@ -292,8 +292,8 @@ TEST(ResumableAdam, SameBitsAsTheEngineAdamAndResumesExactly) {
   auto fill_grads = [](engine::nn::Network& n, int step) {
     int i = 0;
     for (engine::Parameter* p : n.parameters()) {
-      for (std::int64_t j = 0; j < p->grad.numel(); ++j) {
-        p->grad[j] = std::sin(0.37f * static_cast<float>(j + 11 * i + 101 * step));
+      for (std::int64_t j = 0; j < p->grad().numel(); ++j) {
+        p->grad()[j] = std::sin(0.37f * static_cast<float>(j + 11 * i + 101 * step));
       }
       ++i;
     }

@@ -399,11 +399,11 @@ UpdateStats Trainer::run(std::span<const ClipRef> batch, int stage, std::uint64_
   if (train) {
     // Fixed-order sum of the workers' gradients into the master.
     for (std::size_t i = 0; i < master.size(); ++i) {
-      float* g = master[i]->grad.data();
-      const std::size_t count = static_cast<std::size_t>(master[i]->grad.numel());
+      float* g = master[i]->grad().data();
+      const std::size_t count = static_cast<std::size_t>(master[i]->grad().numel());
       std::memset(g, 0, sizeof(float) * count);
       for (std::size_t t = 0; t < parts; ++t) {
-        const float* wg = workers_[t]->net.parameters()[i]->grad.data();
+        const float* wg = workers_[t]->net.parameters()[i]->grad().data();
         for (std::size_t j = 0; j < count; ++j) {
           g[j] += wg[j];
         }

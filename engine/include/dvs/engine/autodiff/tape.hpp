@@ -17,11 +17,43 @@ namespace dvs::engine {
 struct Parameter {
   std::string name;
   Tensor value;
-  Tensor grad;
   std::uint64_t version = 0;
 
   Parameter() = default;
-  Parameter(std::string n, const Shape& shape) : name(std::move(n)), value(shape), grad(shape) {}
+  Parameter(std::string n, const Shape& shape) : name(std::move(n)), value(shape), grad_(shape) {}
+
+  // The gradient, for reading or accumulating (+=).
+  Tensor& grad() {
+    materialize_zero();
+    return grad_;
+  }
+  const Tensor& grad() const {
+    materialize_zero();
+    return grad_;
+  }
+  // Zeroes the gradient without touching its memory (as PyTorch's grad = None): the next
+  // grad() zeroes it, or a backward op that writes all of it (grad_for_overwrite) stores
+  // instead of accumulating. The LSTM weight gradients are 14 MB at the design's size, so the
+  // zeroing and the read half of += cost a memory pass each on every update.
+  void zero_grad() { zero_pending_ = true; }
+  // The gradient memory for an op that writes every element: *overwrite says whether it must
+  // store (the gradient is zero, its memory stale) rather than accumulate.
+  float* grad_for_overwrite(bool* overwrite) {
+    *overwrite = zero_pending_;
+    zero_pending_ = false;
+    return grad_.data();
+  }
+
+ private:
+  // Logically const: a pending zero is the gradient's value whether or not it is in memory.
+  void materialize_zero() const {
+    if (zero_pending_) {
+      grad_.fill(0.0f);
+      zero_pending_ = false;
+    }
+  }
+  mutable Tensor grad_;
+  mutable bool zero_pending_ = false;
 };
 
 // A value on the tape (an index; cheap to copy).

@@ -24,5 +24,10 @@ std::size_t gemm_scratch_floats(const GemmShape& s);
 void gemm_accumulate(const GemmShape& s, const float* a, std::size_t a_row, std::size_t a_col,
                      const float* b, std::size_t ldb, float* c, std::size_t ldc, float* scratch,
                      simd::Level level = simd::best_level());
+// C = A B: the same products, stored instead of added (C's old contents are never read), for a
+// gradient that is zero before this op (a weight gradient after zero_grad()).
+void gemm_store(const GemmShape& s, const float* a, std::size_t a_row, std::size_t a_col,
+                const float* b, std::size_t ldb, float* c, std::size_t ldc, float* scratch,
+                simd::Level level = simd::best_level());
 
 }  // namespace dvs::engine::ops
