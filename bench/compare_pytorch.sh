@@ -41,4 +41,4 @@ trap 'rm -rf "$work"' EXIT
 OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 \
   MALLOC_MMAP_MAX_=0 MALLOC_TRIM_THRESHOLD_=1000000000000 \
   LD_LIBRARY_PATH=${blas_dir}${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH} \
-  /usr/bin/python3 bench/pytorch/compare.py "$work"
+  /usr/bin/python3 bench/pytorch/compare.py "$work" "$bin"

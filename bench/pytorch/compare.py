@@ -1,7 +1,8 @@
 """Side-by-side of bench_engine_layers against PyTorch on the identical layers and weights.
 
-Usage: compare.py WORKDIR   (WORKDIR holds weights.dvsw, the inputs and our outputs written by
-`bench_engine_layers --export=WORKDIR`, and ours.json, its Google Benchmark JSON output).
+Usage: compare.py WORKDIR [BENCH_BIN]   (WORKDIR holds weights.dvsw, the inputs and our outputs
+written by `bench_engine_layers --export=WORKDIR`, and ours.json, its Google Benchmark JSON
+output; with BENCH_BIN, that binary, the whole-step rows are also timed in interleaved rounds).
 Times are per-call thread CPU time (the machine is shared), median of 5 repetitions, 1 thread.
 
 The framework kernels behind PyTorch's ops (the profiler lists the ops per layer at the end):
@@ -16,6 +17,7 @@ printed first (bench/compare_pytorch.sh sets them; see there why).
 import json
 import os
 import statistics
+import subprocess
 import sys
 import time
 
@@ -198,7 +200,41 @@ def setup_lines():
                "  <- large blocks are fresh mmaps: b16 times include page faults")]
 
 
-def main(work):
+def ours_row_ms(bench_bin, name, reps=3):
+    """One fresh run of our benchmark binary for one row: the median ms of `reps` repetitions."""
+    out = subprocess.run(
+        [bench_bin, f"--benchmark_filter=^{name}$", f"--benchmark_repetitions={reps}",
+         "--benchmark_min_time=0.3", "--benchmark_format=json", "--peak_seconds=0.05"],
+        check=True, capture_output=True, text=True,
+        env={k: v for k, v in os.environ.items() if not k.startswith("MALLOC_")}).stdout
+    rows = [b for b in json.loads(out[out.index("{"):])["benchmarks"]
+            if b.get("aggregate_name") == "median"]
+    return rows[0]["ms"]
+
+
+def interleaved_step_ratios(bench_bin, step_fns, rounds=5):
+    """The machine's speed drifts by ~20 % over minutes (other guests on the host), and the main
+    table times all of our rows before any of PyTorch's. For the whole-step rows, each round times
+    ours then PyTorch's back to back, so both sides see the same machine; the ratio is taken per
+    round and its median and range reported."""
+    print()
+    print(f"Whole step, interleaved: {rounds} rounds of (ours, PyTorch) back to back, "
+          "ratio per round:")
+    print(f"{'row':28s} {'ours ms (median)':>17s} {'PyTorch ms':>11s} {'ratio median':>13s} "
+          f"{'min':>6s} {'max':>6s}")
+    for name, fn in step_fns.items():
+        ours, theirs, ratios = [], [], []
+        for _ in range(rounds):
+            o = ours_row_ms(bench_bin, name)
+            t = median_ms(fn, reps=3)
+            ours.append(o)
+            theirs.append(t)
+            ratios.append(t / o)
+        print(f"{name:28s} {statistics.median(ours):17.3f} {statistics.median(theirs):11.3f} "
+              f"{statistics.median(ratios):12.2f}x {min(ratios):5.2f}x {max(ratios):5.2f}x")
+
+
+def main(work, bench_bin=None):
     header, tensors = dvsw.read(os.path.join(work, "weights.dvsw"))
     net = Net(header, tensors)
     cin, h, w = int(header["in_channels"]), int(header["in_h"]), int(header["in_w"])
@@ -243,6 +279,7 @@ def main(work):
                 ours_gflops[b["run_name"]] = b["GFLOP/s"]
     torch_ms = {}
     torch_kernels = {}
+    step_fns = {}  # the whole-step rows' PyTorch calls, for the interleaved rounds
     for name in ours_ms:
         parts = name.split("/")
         if parts[0] == "backward":
@@ -314,7 +351,8 @@ def main(work):
             n = int(name.rsplit("_b", 1)[1])
             fl = torch.rand(n, cin, h, w) * 2 - 1
             po = torch.rand(n, npose) * 2 - 1
-            torch_ms[name] = median_ms(lambda fl=fl, po=po, n=n: net.step(fl, po, net.zero_state(n)))
+            step_fns[name] = lambda fl=fl, po=po, n=n: net.step(fl, po, net.zero_state(n))
+            torch_ms[name] = median_ms(step_fns[name])
         elif name.startswith("step/forward_backward_b"):
             n = int(name.rsplit("_b", 1)[1])
             fl = torch.rand(n, cin, h, w) * 2 - 1
@@ -329,6 +367,7 @@ def main(work):
                     q, _ = net.step(fl, po, net.zero_state(n))
                     q.sum().backward()
 
+            step_fns[name] = train_step
             torch_ms[name] = median_ms(train_step)
             torch_kernels[name] = torch_ops(train_step)
     peak = max(peaks) if peaks else float("nan")
@@ -362,6 +401,8 @@ def main(work):
             print(f"{b16}: ours {ours_ms[b16] / (16 * ours_ms[b1]):.2f} x 16 x b1, PyTorch "
                   f"{torch_ms[b16] / (16 * torch_ms[b1]):.2f} x 16 x b1; ours against 16 x "
                   f"PyTorch's b1: {16 * torch_ms[b1] / ours_ms[b16]:.2f}x")
+    if bench_bin and step_fns:
+        interleaved_step_ratios(bench_bin, step_fns)
     print()
     print("What each side runs per layer (ours: our ops; PyTorch: the ops its profiler records):")
     for name in ours_ms:
@@ -373,4 +414,4 @@ def main(work):
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1]))
+    sys.exit(main(sys.argv[1], sys.argv[2] if len(sys.argv) > 2 else None))

@@ -620,38 +620,43 @@ TEST(LstmKernel, PackedInputGradientMatchesReference) {
 }
 
 // gemm_store must write every element of C from the product alone: C starts as NaN, which any
-// read of the old contents would carry into the result.
+// read of the old contents would carry into the result. Rows of C both unaligned and 64-byte
+// aligned (where whole vectors take streaming stores).
 TEST(GemmKernel, StoreWritesEveryElementWithoutReadingC) {
   TestRng rng(73);
   const std::vector<GemmShape> shapes = {{1, 1, 1},  {1, 156, 2048}, {16, 156, 64}, {7, 33, 5},
                                          {6, 64, 2}, {5, 17, 1},     {13, 48, 31},  {1, 20, 7},
-                                         {3, 9, 0},  {2048, 40, 16}};
+                                         {3, 9, 0},  {2048, 40, 16}, {50, 512, 16}};
   for (const GemmShape& s : shapes) {
-    const std::size_t lda = std::size_t(s.m) + 3, ldb = std::size_t(s.n) + 2;
-    const std::size_t ldc = std::size_t(s.n) + 5;
-    const auto a = rng.vec(lda * std::max(1, s.depth));
-    const auto b = rng.vec(ldb * std::max(1, s.depth));
-    std::vector<float> ref(ldc * s.m, 0.0f);
-    gemm_accumulate_reference(s, a.data(), 1, lda, b.data(), ldb, ref.data(), ldc);
-    const double tol = accumulation_bound(s.depth + 1.0, s.depth + 1.0);
-    for (simd::Level level : runnable_levels()) {
-      std::vector<float> c(ldc * s.m, std::numeric_limits<float>::quiet_NaN());
-      for (int i = 0; i < s.m; ++i) {
-        for (std::size_t j = std::size_t(s.n); j < ldc; ++j) {
-          c[std::size_t(i) * ldc + j] = -7.0f;
+    for (bool aligned : {false, true}) {
+      const std::size_t lda = std::size_t(s.m) + 3, ldb = std::size_t(s.n) + 2;
+      const std::size_t ldc = aligned ? (std::size_t(s.n) + 15) / 16 * 16 : std::size_t(s.n) + 5;
+      const auto a = rng.vec(lda * std::max(1, s.depth));
+      const auto b = rng.vec(ldb * std::max(1, s.depth));
+      std::vector<float> ref(ldc * s.m, 0.0f);
+      gemm_accumulate_reference(s, a.data(), 1, lda, b.data(), ldb, ref.data(), ldc);
+      const double tol = accumulation_bound(s.depth + 1.0, s.depth + 1.0);
+      for (simd::Level level : runnable_levels()) {
+        AlignedFloats buffer = aligned_alloc_floats(ldc * s.m);
+        float* c = buffer.get();
+        std::fill(c, c + ldc * s.m, std::numeric_limits<float>::quiet_NaN());
+        for (int i = 0; i < s.m; ++i) {
+          for (std::size_t j = std::size_t(s.n); j < ldc; ++j) {
+            c[std::size_t(i) * ldc + j] = -7.0f;
+          }
         }
-      }
-      std::vector<float> scratch(gemm_scratch_floats(s));
-      gemm_store(s, a.data(), 1, lda, b.data(), ldb, c.data(), ldc, scratch.data(), level);
-      for (int i = 0; i < s.m; ++i) {
-        for (std::size_t j = 0; j < ldc; ++j) {
-          const std::size_t at = std::size_t(i) * ldc + j;
-          if (j < std::size_t(s.n)) {
-            ASSERT_NEAR(c[at], ref[at], tol)
-                << simd::level_name(level) << " m=" << s.m << " n=" << s.n << " depth=" << s.depth
-                << " " << i << "," << j;
-          } else {
-            ASSERT_EQ(c[at], -7.0f) << "wrote past column n";
+        std::vector<float> scratch(gemm_scratch_floats(s));
+        gemm_store(s, a.data(), 1, lda, b.data(), ldb, c, ldc, scratch.data(), level);
+        for (int i = 0; i < s.m; ++i) {
+          for (std::size_t j = 0; j < ldc; ++j) {
+            const std::size_t at = std::size_t(i) * ldc + j;
+            if (j < std::size_t(s.n)) {
+              ASSERT_NEAR(c[at], ref[at], tol)
+                  << simd::level_name(level) << " m=" << s.m << " n=" << s.n << " depth=" << s.depth
+                  << " " << i << "," << j;
+            } else {
+              ASSERT_EQ(c[at], -7.0f) << "wrote past column n";
+            }
           }
         }
       }

@@ -1,5 +1,6 @@
 // Compiled once per instruction set by dvs_add_simd_kernels (see arch.hpp for the rules).
 #include <algorithm>
+#include <cstdint>
 
 #include "dvs/engine/simd/arch.hpp"
 #include "kernels.hpp"
@@ -23,6 +24,26 @@ constexpr int kNr = 3;
 // C[i0 + i][j0 + r*V + l] += (or =, without `accumulate`) sum_k A(i0 + i, k) B[k][j0 + r*V + l];
 // only the first `cols` columns of the tile are stored (the others are lanes of a packed,
 // zero-padded tail).
+// A stored (not accumulated) vector of C: where it is a whole aligned vector, a streaming
+// store. C is then written without first being read into cache (a 14 MB weight gradient would
+// otherwise be read from memory only to be overwritten) and is not read again until the
+// optimizer's step. Gemm::product fences after its last tile. (Only the tiles: the rank-1 and
+// rank-2 path of a batch-1 step measured 5 % slower with it, its C then being in cache.)
+inline void store_result(float* p, const FloatBatch& v) {
+#if defined(DVS_SIMD_ARCH_avx512)
+  if ((reinterpret_cast<std::uintptr_t>(p) & 63) == 0) {
+    _mm512_stream_ps(p, v);
+    return;
+  }
+#elif defined(DVS_SIMD_ARCH_avx2)
+  if ((reinterpret_cast<std::uintptr_t>(p) & 31) == 0) {
+    _mm256_stream_ps(p, v);
+    return;
+  }
+#endif
+  v.store_unaligned(p);
+}
+
 template <int MR, int NR>
 void tile(int depth, const float* a, std::size_t a_row, std::size_t a_col, const float* b,
           std::size_t ldb, float* c, std::size_t ldc, int cols, bool accumulate) {
@@ -72,8 +93,11 @@ void tile(int depth, const float* a, std::size_t a_row, std::size_t a_col, const
     for (int r = 0; r < NR; ++r) {
       const int col = r * V;
       if (col + V <= cols) {
-        (accumulate ? FloatBatch::load_unaligned(ci + col) + acc[i][r] : acc[i][r])
-            .store_unaligned(ci + col);
+        if (accumulate) {
+          (FloatBatch::load_unaligned(ci + col) + acc[i][r]).store_unaligned(ci + col);
+        } else {
+          store_result(ci + col, acc[i][r]);
+        }
       } else {
         alignas(64) float tmp[kGemmMaxLanes];
         acc[i][r].store_aligned(tmp);
@@ -238,6 +262,11 @@ void Gemm<kLevel>::product(int m, int n, int depth, const float* a, std::size_t 
   } else {
     panels(0, m);
   }
+#if defined(DVS_SIMD_ARCH_avx512) || defined(DVS_SIMD_ARCH_avx2)
+  if (!accumulate) {
+    _mm_sfence();  // the streaming stores are weakly ordered: complete them before returning
+  }
+#endif
 }
 
 }  // namespace dvs::engine::kernels
