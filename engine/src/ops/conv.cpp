@@ -208,6 +208,11 @@ void conv3x3_relu_maxpool_forward(const Conv3x3Shape& s, int k, const float* x, 
         const int py1 = std::min(oh, py0 + band);
         img.row0 = py0 * k;
         img.rows = (py1 - py0) * k + 2;
+        // The next band's new image rows come from memory (the flow of every step is read
+        // once): fetched while this band computes, not when its edges are copied.
+        const int next0 = py1 * k + 1, next1 = std::min(s.h, std::min(oh, py1 + band) * k + 1);
+        img.prefetch = next1 > next0 ? xn + std::size_t(next0) * s.w : nullptr;
+        img.prefetch_rows = next1 - next0;
         pad_row_edges(xn, s.cin, s.h, s.w, img.row0, img.rows, xpad);
         simd::with_level(
             level, [&](auto l) { kernels::Conv<l.value>::forward_pool(img, k, py0, py1, yn, an); });

@@ -288,17 +288,37 @@ void Conv<kLevel>::forward(const ConvImage& a, float* y, bool relu, bool accumul
 }
 
 namespace {
+// Part `part` of `parts` of the rows a.prefetch names, one 64-byte line at a time. Spread over
+// the calls: issued all at once, they would fill the miss queue and stall the loop.
+void prefetch_part(const ConvImage& a, int part, int parts) {
+  if (a.prefetch == nullptr || a.prefetch_rows <= 0) {
+    return;
+  }
+  const int lines_per_row = (a.w + 15) / 16;
+  const int lines = a.cin * a.prefetch_rows * lines_per_row;
+  const std::size_t plane = std::size_t(a.h) * a.w;
+  for (int i = lines * part / parts; i < lines * (part + 1) / parts; ++i) {
+    const int row = i / lines_per_row;
+    const int c = row / a.prefetch_rows, r = row % a.prefetch_rows;
+    __builtin_prefetch(a.prefetch + c * plane + std::size_t(r) * a.w + (i % lines_per_row) * 16, 0,
+                       2);
+  }
+}
+
 // Inference form of forward_pool (no argmax): the column maxima accumulate in the row buffer
 // as the window's rows are computed (see conv_strip), then one pass takes each window's maximum.
 void forward_pool_max_only(const ConvImage& a, int k, int py0, int py1, float* y) {
   const int oh = a.h / k, ow = a.w / k;
   const int width = ow * k;
   const std::size_t channel_stride = a.ps;
+  const int parts = (py1 - py0) * ((a.cout + kBlock - 1) / kBlock) * k;
+  int part = 0;
   for (int py = py0; py < py1; ++py) {
     for (int co0 = 0; co0 < a.cout; co0 += kBlock) {
       const int cb = min_int(kBlock, a.cout - co0);
       for (int r = 0; r < k; ++r) {
         conv_row_dispatch(a, cb, co0, py * k + r, width, a.rowbuf, channel_stride, r);
+        prefetch_part(a, part++, parts);
       }
       for (int c = 0; c < cb; ++c) {
         float* vmax = a.rowbuf + c * channel_stride;
@@ -428,11 +448,14 @@ void Conv<kLevel>::forward_pool(const ConvImage& a, int k, int py0, int py1, flo
   const std::size_t channel_stride = a.ps;
   float* maxima = a.rowbuf;
   float* from_row = a.rowbuf + std::size_t(kConvMaxBlock) * a.ps;
+  const int parts = (py1 - py0) * ((a.cout + kBlock - 1) / kBlock) * k;
+  int part = 0;
   for (int py = py0; py < py1; ++py) {
     for (int co0 = 0; co0 < a.cout; co0 += kBlock) {
       const int cb = min_int(kBlock, a.cout - co0);
       for (int r = 0; r < k; ++r) {
         conv_row_dispatch(a, cb, co0, py * k + r, width, maxima, channel_stride, r, from_row);
+        prefetch_part(a, part++, parts);
       }
       for (int c = 0; c < cb; ++c) {
         float* vmax = maxima + c * channel_stride;

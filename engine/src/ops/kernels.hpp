@@ -28,6 +28,11 @@ struct ConvImage {
   // left and right edge read it directly, and xpad need only hold the kConvMaxStripFloats + 2
   // padded columns at either side of each row (the edge strips read those).
   const float* x = nullptr;
+  // Image rows that a later call will read ([cin][h][w] planes from `prefetch`, `prefetch_rows`
+  // rows each), or null: forward_pool prefetches them into L2 a part after each row it
+  // computes, so the next band's rows arrive while this band computes.
+  const float* prefetch = nullptr;
+  int prefetch_rows = 0;
 };
 // Output columns of one strip of the direct kernels, at most (kMaxStrip vectors of 16 lanes).
 inline constexpr int kConvMaxStripFloats = 48;
