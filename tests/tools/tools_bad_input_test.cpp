@@ -202,17 +202,18 @@ TEST(DvsTrainResume, ContinuesTheCheckpointsSchedule) {
   fs::remove_all(dir);
 }
 
-// Gradient clipping says when it clips; the gyro corruption is reported, stored in the
-// checkpoint and kept by a resumed run.
+// Gradient clipping says when it clips; the gyro corruption and AdamW are reported, stored in
+// the checkpoint and kept by a resumed run.
 TEST(DvsTrainClipAndCorruption, LoggedAndKeptOnResume) {
   const auto dir = scratch_dir();
   const std::string out = (dir / "w.dvsw").string();
   const std::vector<std::string> common = tiny_train_args(out);
   std::vector<std::string> first = common;
   first.insert(first.end(), {"--stages", "2,1,0", "--max-updates", "2", "--clip-grad-norm", "1e-9",
-                             "--gyro-corrupt", "offset=20,noise=0.5,seed=3"});
+                             "--gyro-corrupt", "offset=20,noise=0.5,seed=3", "--adamw"});
   const ToolRun a = run_tool(DVS_TRAIN_EXE, first, dir);
   ASSERT_EQ(a.status, 0) << a.err;
+  EXPECT_NE(a.out.find("optimizer: AdamW, decoupled weight decay"), std::string::npos) << a.out;
   EXPECT_NE(a.out.find("gyro corruption: noise=0.5,bias=0,walk=0,offset=20,seed=3,prob=1"),
             std::string::npos)
       << a.out;
@@ -226,6 +227,8 @@ TEST(DvsTrainClipAndCorruption, LoggedAndKeptOnResume) {
   EXPECT_NE(b.out.find("gyro corruption: noise=0.5,bias=0,walk=0,offset=20,seed=3,prob=1"),
             std::string::npos)
       << b.out;
+  EXPECT_NE(b.out.find("optimizer: AdamW, decoupled weight decay"), std::string::npos)
+      << "the resumed run keeps the checkpoint's optimizer: " << b.out;
   EXPECT_NE(b.out.find("in 1 of 1 updates"), std::string::npos) << b.out;
   resume.insert(resume.end(), {"--gyro-corrupt", "offset=5"});
   expect_usage_error(DVS_TRAIN_EXE, resume, dir, "--gyro-corrupt");

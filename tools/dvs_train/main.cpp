@@ -102,8 +102,10 @@ void adopt_schedule(const engine::io::WeightFile& checkpoint, const std::string&
         real(a.protrusion_inset));
   adopt("train.protrusion_margin", "--protrusion-margin", fmt(a.protrusion_margin),
         real(a.protrusion_margin));
-  // Written only by runs that set them, so older checkpoints resume with both off.
+  // Written only by runs that set them, so older checkpoints resume with them off.
   adopt("train.clip_grad", "--clip-grad", fmt(a.clip_grad), real(a.clip_grad));
+  adopt("train.adamw", "--adamw", a.adamw ? "1" : "0",
+        [&](const std::string& v) { a.adamw = v == "1"; });
   adopt("train.gyro_corrupt", "--gyro-corrupt",
         a.gyro_corrupt.empty()
             ? std::string()
@@ -252,6 +254,7 @@ int run(Args a) {
   to.threads = a.threads;
   to.adam.lr = static_cast<float>(a.lr);
   to.adam.weight_decay = static_cast<float>(a.wd);
+  to.adam.decoupled = a.adamw;
   to.perturb_deg = a.perturb;
   to.centring_weight = a.centring;
   to.centring_sigma_steps = a.centring_sigma;
@@ -279,6 +282,8 @@ int run(Args a) {
   }
   std::cout << "clips: " << sensor_clips.size() << " (sensor), " << flow_clips.size()
             << " (with flow), " << with_flow << " sequences with flow\n";
+  std::cout << "optimizer: " << (a.adamw ? "AdamW, decoupled" : "Adam, L2") << " weight decay "
+            << fmt(a.wd) << ", lr " << fmt(a.lr) << "\n";
 
   core::training::Trainer trainer(config, to, &data);
   if (resumed) {
@@ -343,6 +348,9 @@ int run(Args a) {
     extra["train.protrusion_margin"] = fmt(a.protrusion_margin);
     if (a.clip_grad > 0.0) {
       extra["train.clip_grad"] = fmt(a.clip_grad);
+    }
+    if (a.adamw) {
+      extra["train.adamw"] = "1";
     }
     if (corruption.enabled()) {
       extra["train.gyro_corrupt"] = core::training::to_string(corruption);

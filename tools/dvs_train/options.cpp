@@ -53,6 +53,11 @@ Training:
                        flows
   --batch N (16, 1..4096)  --clip N (50, 2..100000)  --threads N (2, 1..1024)
   --lr X (1e-4, in (0, 1], halved half-way)  --wd X (1e-4, Adam L2, 0..1)
+  --adamw              decoupled weight decay (AdamW: w -= lr * wd * w after the Adam step)
+                       instead of the reference's L2 term in the gradient: Adam divides that
+                       term by the weight's own gradient scale, so where gradients are small
+                       (the flow encoder's) it dominates and each step moves the weight about
+                       lr toward zero
   --perturb-deg X (6, 0..90)  --seed N (1)
   --clip-grad X        (alias --clip-grad-norm) clip the global L2 norm of the gradient over all
                        parameters to X before each Adam step (0 = off, the default); the
@@ -90,8 +95,8 @@ Output:
                        N updates (default 50) and at the end
   --max-updates N      stop after N updates in this run (checkpointed; --resume continues)
   --resume FILE        continue from a checkpoint: its weights, Adam moments (FILE.adam) and
-                       schedule: --stages, --batch, --clip, --seed, --lr, --wd, --centring,
-                       --centring-sigma, --flow-weight, --c1-weight, --c2-weight, the
+                       schedule: --stages, --batch, --clip, --seed, --lr, --wd, --adamw,
+                       --centring, --centring-sigma, --flow-weight, --c1-weight, --c2-weight, the
                        protrusion pair, --clip-grad and --gyro-corrupt come from the checkpoint
                        (one given with another value is refused)
   --flow-cache DIR     cache of shrunk flows (default .dvs_flow_cache); video flows are keyed by
@@ -178,6 +183,7 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
   add_number(app, "--stride", a.stride, 1, 1000000);
   add_number(app, "--lr", a.lr, 1e-12, 1);
   add_number(app, "--wd", a.wd, 0, 1);
+  app.add_flag("--adamw", a.adamw);
   add_number(app, "--centring", a.centring, 0, 1e6);
   add_number(app, "--centring-sigma", a.centring_sigma, 0.01, 1e4);
   add_number(app, "--flow-weight", a.flow_weight, 0, 1e6);

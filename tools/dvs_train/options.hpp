@@ -25,6 +25,7 @@ struct Args {
   int synthetic = 0;
   int flow_w = 120, flow_h = 68;
   bool sensor_only = false;
+  bool adamw = false;              // decoupled weight decay (AdamW) instead of Adam's L2 term
   std::string flow_input = "raw";  // model::FlowInputKind's name: raw | residual
   std::vector<int> lstm_hidden{512, 512};
   int fc_hidden = 256, code = 64;
