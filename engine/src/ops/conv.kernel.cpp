@@ -294,12 +294,12 @@ void prefetch_part(const ConvImage& a, int part, int parts) {
   if (a.prefetch == nullptr || a.prefetch_rows <= 0) {
     return;
   }
-  const int lines_per_row = (a.w + 15) / 16;
-  const int lines = a.cin * a.prefetch_rows * lines_per_row;
+  const std::int64_t lines_per_row = (a.w + 15) / 16;
+  const std::int64_t lines = std::int64_t(a.cin) * a.prefetch_rows * lines_per_row;
   const std::size_t plane = std::size_t(a.h) * a.w;
-  for (int i = lines * part / parts; i < lines * (part + 1) / parts; ++i) {
-    const int row = i / lines_per_row;
-    const int c = row / a.prefetch_rows, r = row % a.prefetch_rows;
+  for (std::int64_t i = lines * part / parts; i < lines * (part + 1) / parts; ++i) {
+    const std::int64_t row = i / lines_per_row;
+    const std::int64_t c = row / a.prefetch_rows, r = row % a.prefetch_rows;
     __builtin_prefetch(a.prefetch + c * plane + std::size_t(r) * a.w + (i % lines_per_row) * 16, 0,
                        2);
   }

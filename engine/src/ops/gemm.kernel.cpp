@@ -21,9 +21,6 @@ constexpr int kMr = 4;
 constexpr int kNr = 3;
 #endif
 
-// C[i0 + i][j0 + r*V + l] += (or =, without `accumulate`) sum_k A(i0 + i, k) B[k][j0 + r*V + l];
-// only the first `cols` columns of the tile are stored (the others are lanes of a packed,
-// zero-padded tail).
 // A stored (not accumulated) vector of C: where it is a whole aligned vector, a streaming
 // store. C is then written without first being read into cache (a 14 MB weight gradient would
 // otherwise be read from memory only to be overwritten) and is not read again until the
@@ -44,6 +41,9 @@ inline void store_result(float* p, const FloatBatch& v) {
   v.store_unaligned(p);
 }
 
+// C[i0 + i][j0 + r*V + l] += (or =, without `accumulate`) sum_k A(i0 + i, k) B[k][j0 + r*V + l];
+// only the first `cols` columns of the tile are stored (the others are lanes of a packed,
+// zero-padded tail).
 template <int MR, int NR>
 void tile(int depth, const float* a, std::size_t a_row, std::size_t a_col, const float* b,
           std::size_t ldb, float* c, std::size_t ldc, int cols, bool accumulate) {
