@@ -52,11 +52,13 @@ Clip make_clip(const NetworkConfig& c, int n, int steps, std::uint64_t seed) {
 }
 
 // Runs the clip; loss = sum_t <weights_t, q_t>. With `backward`, leaves gradients in the
-// network's parameters (zeroed first).
-double run_clip(Network& net, Tape& tape, const Clip& clip, bool backward) {
+// network's parameters (zeroed first unless `zero_first` is false: then they add up).
+double run_clip(Network& net, Tape& tape, const Clip& clip, bool backward, bool zero_first = true) {
   const NetworkConfig& c = net.config();
   tape.clear();
-  net.zero_grad();
+  if (zero_first) {
+    net.zero_grad();
+  }
   auto state = net.zero_state(tape, clip.n);
   std::vector<Var> outs;
   for (int t = 0; t < clip.steps; ++t) {
@@ -79,6 +81,15 @@ double run_clip(Network& net, Tape& tape, const Clip& clip, bool backward) {
     tape.backward();
   }
   return loss;
+}
+
+// Every parameter's gradient, copied, in parameters() order.
+std::vector<std::vector<float>> gradient_copies(Network& net) {
+  std::vector<std::vector<float>> out;
+  for (Parameter* p : net.parameters()) {
+    out.emplace_back(p->grad().data(), p->grad().data() + p->grad().numel());
+  }
+  return out;
 }
 
 // Step and tolerance per tensor. Away from the encoder a large step keeps the float rounding of
@@ -119,10 +130,7 @@ TEST(Network, WholeNetworkGradientMatchesFiniteDifferencesOverUnrolledSteps) {
   const Clip clip = make_clip(net.config(), 2, 3, 99);
   Tape tape(true, Backend{simd::best_level(), true});
   run_clip(net, tape, clip, true);
-  std::vector<std::vector<float>> analytic;
-  for (Parameter* p : net.parameters()) {
-    analytic.emplace_back(p->grad().data(), p->grad().data() + p->grad().numel());
-  }
+  const std::vector<std::vector<float>> analytic = gradient_copies(net);
   Tape probe(false, Backend{simd::best_level(), true});
   auto loss = [&] { return run_clip(net, probe, clip, false); };
   // Every parameter tensor on its own scale (see expect_gradient_scaled): a zero, sign-flipped or
@@ -155,10 +163,7 @@ TEST(Network, WholeNetworkSimdGradientMatchesFiniteDifferences) {
   for (simd::Level level : testing::runnable_levels()) {
     Tape tape(true, Backend{level, false});
     run_clip(net, tape, clip, true);
-    std::vector<std::vector<float>> analytic;
-    for (Parameter* p : net.parameters()) {
-      analytic.emplace_back(p->grad().data(), p->grad().data() + p->grad().numel());
-    }
+    const std::vector<std::vector<float>> analytic = gradient_copies(net);
     Tape probe(false, Backend{level, false});
     std::size_t i = 0;
     for (Parameter* p : net.parameters()) {
@@ -181,10 +186,7 @@ TEST(Network, SimdBackendMatchesReferenceBackend) {
   const Clip clip = make_clip(net.config(), 3, 4, 7);
   Tape ref_tape(true, Backend{simd::best_level(), true});
   const double ref_loss = run_clip(net, ref_tape, clip, true);
-  std::vector<std::vector<float>> ref_grads;
-  for (Parameter* p : net.parameters()) {
-    ref_grads.emplace_back(p->grad().data(), p->grad().data() + p->grad().numel());
-  }
+  const std::vector<std::vector<float>> ref_grads = gradient_copies(net);
   for (simd::Level level : testing::runnable_levels()) {
     Tape tape(true, Backend{level, false});
     EXPECT_NEAR(run_clip(net, tape, clip, true), ref_loss, 1e-4) << simd::level_name(level);
@@ -235,24 +237,9 @@ TEST(Network, GradientsAccumulateUntilZeroed) {
   const Clip clip = make_clip(net.config(), 2, 3, 5);
   for (simd::Level level : testing::runnable_levels()) {
     Tape tape(true, Backend{level, false});
-    run_clip(net, tape, clip, true);  // zeroes first
-    std::vector<std::vector<float>> once;
-    for (Parameter* p : net.parameters()) {
-      once.emplace_back(p->grad().data(), p->grad().data() + p->grad().numel());
-    }
-    // The same backward again without zero_grad().
-    tape.clear();
-    auto state = net.zero_state(tape, clip.n);
-    const NetworkConfig& c = net.config();
-    std::vector<Var> outs;
-    for (int t = 0; t < clip.steps; ++t) {
-      outs.push_back(net.step(
-          tape,
-          tape.constant(clip.flow[t].data(), Shape::nchw(clip.n, c.in_channels, c.in_h, c.in_w)),
-          tape.constant(clip.poses[t].data(), Shape::nc(clip.n, c.pose_features)), state));
-      std::memcpy(tape.grad(outs[t]), clip.weights[t].data(), clip.weights[t].size() * 4);
-    }
-    tape.backward();
+    run_clip(net, tape, clip, true);
+    const std::vector<std::vector<float>> once = gradient_copies(net);
+    run_clip(net, tape, clip, true, /*zero_first=*/false);
     std::size_t i = 0;
     for (Parameter* p : net.parameters()) {
       for (std::int64_t k = 0; k < p->grad().numel(); ++k) {

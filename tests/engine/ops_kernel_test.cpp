@@ -619,6 +619,23 @@ TEST(LstmKernel, PackedInputGradientMatchesReference) {
   }
 }
 
+// C [m][ldc] after a product: its first n columns within tol of ref, the rest (past column n)
+// as they were, `before`.
+void expect_product(const float* c, const std::vector<float>& ref, const std::vector<float>& before,
+                    const GemmShape& s, std::size_t ldc, double tol, const std::string& what) {
+  for (int i = 0; i < s.m; ++i) {
+    for (std::size_t j = 0; j < ldc; ++j) {
+      const std::size_t at = std::size_t(i) * ldc + j;
+      if (j < std::size_t(s.n)) {
+        ASSERT_NEAR(c[at], ref[at], tol)
+            << what << " m=" << s.m << " n=" << s.n << " depth=" << s.depth << " " << i << "," << j;
+      } else {
+        ASSERT_EQ(c[at], before[at]) << what << ": wrote past column n";
+      }
+    }
+  }
+}
+
 // gemm_store must write every element of C from the product alone: C starts as NaN, which any
 // read of the old contents would carry into the result. Rows of C both unaligned and 64-byte
 // aligned (where whole vectors take streaming stores).
@@ -637,28 +654,21 @@ TEST(GemmKernel, StoreWritesEveryElementWithoutReadingC) {
       gemm_accumulate_reference(s, a.data(), 1, lda, b.data(), ldb, ref.data(), ldc);
       const double tol = accumulation_bound(s.depth + 1.0, s.depth + 1.0);
       for (simd::Level level : runnable_levels()) {
-        AlignedFloats buffer = aligned_alloc_floats(ldc * s.m);
-        float* c = buffer.get();
-        std::fill(c, c + ldc * s.m, std::numeric_limits<float>::quiet_NaN());
+        // NaN where the product goes, -7 past column n (which must stay).
+        std::vector<float> before(ldc * s.m, std::numeric_limits<float>::quiet_NaN());
         for (int i = 0; i < s.m; ++i) {
           for (std::size_t j = std::size_t(s.n); j < ldc; ++j) {
-            c[std::size_t(i) * ldc + j] = -7.0f;
+            before[std::size_t(i) * ldc + j] = -7.0f;
           }
         }
+        AlignedFloats buffer = aligned_alloc_floats(ldc * s.m);
+        float* c = buffer.get();
+        std::copy(before.begin(), before.end(), c);
         std::vector<float> scratch(gemm_scratch_floats(s));
         gemm_store(s, a.data(), 1, lda, b.data(), ldb, c, ldc, scratch.data(), level);
-        for (int i = 0; i < s.m; ++i) {
-          for (std::size_t j = 0; j < ldc; ++j) {
-            const std::size_t at = std::size_t(i) * ldc + j;
-            if (j < std::size_t(s.n)) {
-              ASSERT_NEAR(c[at], ref[at], tol)
-                  << simd::level_name(level) << " m=" << s.m << " n=" << s.n << " depth=" << s.depth
-                  << " " << i << "," << j;
-            } else {
-              ASSERT_EQ(c[at], -7.0f) << "wrote past column n";
-            }
-          }
-        }
+        ASSERT_NO_FATAL_FAILURE(expect_product(
+            c, ref, before, s, ldc, tol,
+            std::string(simd::level_name(level)) + " aligned=" + std::to_string(aligned)));
       }
     }
   }
@@ -687,18 +697,9 @@ TEST(GemmKernel, MatchesReferenceForBothLayoutsOfA) {
         std::vector<float> scratch(gemm_scratch_floats(s));
         gemm_accumulate(s, a.data(), a_row, a_col, b.data(), ldb, c.data(), ldc, scratch.data(),
                         level);
-        for (int i = 0; i < s.m; ++i) {
-          for (std::size_t j = 0; j < ldc; ++j) {
-            const std::size_t at = std::size_t(i) * ldc + j;
-            if (j < std::size_t(s.n)) {
-              ASSERT_NEAR(c[at], ref[at], tol)
-                  << simd::level_name(level) << " m=" << s.m << " n=" << s.n << " depth=" << s.depth
-                  << " transposed=" << transposed << " " << i << "," << j;
-            } else {
-              ASSERT_EQ(c[at], c0[at]) << "wrote past column n";
-            }
-          }
-        }
+        ASSERT_NO_FATAL_FAILURE(expect_product(
+            c.data(), ref, c0, s, ldc, tol,
+            std::string(simd::level_name(level)) + " transposed=" + std::to_string(transposed)));
       }
     }
   }

@@ -153,19 +153,13 @@ void lstm_weight_gradients(Tape& tape, const void* key) {
     std::memcpy(hs + r * l.hidden, tape.data(Var{node.in[1]}), n * l.hidden * sizeof(float));
     r += n;
   }
-  // Both weight gradients stored or both added: zero_grad() (the training loop's, per update)
-  // leaves every parameter pending alike; otherwise the pending one is zeroed here.
+  // A weight gradient left zero by zero_grad() is stored, not added to.
   bool store_ih = false, store_hh = false;
   float* dw_ih = l.w_ih.grad_for_overwrite(&store_ih);
   float* dw_hh = l.w_hh.grad_for_overwrite(&store_hh);
-  if (store_ih != store_hh) {
-    std::memset(
-        store_ih ? dw_ih : dw_hh, 0,
-        static_cast<std::size_t>((store_ih ? l.w_ih : l.w_hh).value.numel()) * sizeof(float));
-  }
   ops::lstm_backward_weights(s, dg, xs, hs, dw_ih, dw_hh, l.b_ih.grad().data(),
-                             l.b_hh.grad().data(), scratch, tape.backend().level,
-                             store_ih && store_hh);
+                             l.b_hh.grad().data(), scratch, tape.backend().level, store_ih,
+                             store_hh);
 }
 
 void lstm_backward(Tape& tape, const TapeNode& node) {

@@ -121,17 +121,18 @@ std::size_t lstm_backward_weights_scratch_floats(const LstmShape& s) {
 
 void lstm_backward_weights(const LstmShape& s, const float* dgates, const float* x, const float* h,
                            float* dw_ih, float* dw_hh, float* db_ih, float* db_hh, float* scratch,
-                           simd::Level level, bool store_dw) {
+                           simd::Level level, bool store_dw_ih, bool store_dw_hh) {
   const std::size_t G = 4 * std::size_t(s.hidden);
-  const auto product = store_dw ? gemm_store : gemm_accumulate;
   if (dw_ih) {
-    product(GemmShape{4 * s.hidden, s.in, s.n}, dgates, 1, G, x, std::size_t(s.in), dw_ih,
-            std::size_t(s.in), scratch, level);
+    (store_dw_ih ? gemm_store : gemm_accumulate)(GemmShape{4 * s.hidden, s.in, s.n}, dgates, 1, G,
+                                                 x, std::size_t(s.in), dw_ih, std::size_t(s.in),
+                                                 scratch, level);
     fault::negate_if("lstm_weights", dw_ih, G * std::size_t(s.in));
   }
   if (dw_hh) {
-    product(GemmShape{4 * s.hidden, s.hidden, s.n}, dgates, 1, G, h, std::size_t(s.hidden), dw_hh,
-            std::size_t(s.hidden), scratch, level);
+    (store_dw_hh ? gemm_store : gemm_accumulate)(GemmShape{4 * s.hidden, s.hidden, s.n}, dgates, 1,
+                                                 G, h, std::size_t(s.hidden), dw_hh,
+                                                 std::size_t(s.hidden), scratch, level);
   }
   if (db_ih || db_hh) {
     for (int r = 0; r < s.n; ++r) {

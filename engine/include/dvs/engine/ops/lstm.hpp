@@ -64,8 +64,8 @@ void lstm_backward(const LstmShape& s, const float* x, const float* h, const flo
 // clip, lstm_backward_weights adds the parameter gradients of all steps from the stacked rows
 // (s.n = the number of rows: steps x batch): dW_ih += dG^T X, dW_hh += dG^T H, db += the column
 // sums of dG, each one product over the whole clip instead of a rank-n update per step. With
-// `store_dw` (the weight gradients were zero: Parameter::zero_grad), dW_ih and dW_hh are
-// written (=) instead, and their old contents never read.
+// `store_dw_ih` / `store_dw_hh` (that gradient was zero: Parameter::zero_grad), dW_ih / dW_hh
+// is written (=) instead, its old contents never read.
 // `packed` (nullable: the forward's packed copy of the same weights): a batch of one or two rows
 // takes dx from it (one pass over W_ih per row, which the forward has just read) instead of
 // from w_ih.
@@ -78,6 +78,7 @@ void lstm_backward_inputs(const LstmShape& s, const float* w_ih, const float* w_
 std::size_t lstm_backward_weights_scratch_floats(const LstmShape& s);
 void lstm_backward_weights(const LstmShape& s, const float* dgates, const float* x, const float* h,
                            float* dw_ih, float* dw_hh, float* db_ih, float* db_hh, float* scratch,
-                           simd::Level level = simd::best_level(), bool store_dw = false);
+                           simd::Level level = simd::best_level(), bool store_dw_ih = false,
+                           bool store_dw_hh = false);
 
 }  // namespace dvs::engine::ops
