@@ -30,6 +30,7 @@ add_library(dvs_engine ${DVS_LIBRARY_TYPE}
 dvs_add_simd_kernels(dvs_engine
   src/kernels/dot.kernel.cpp
   src/ops/conv.kernel.cpp
+  src/ops/conv_sparse.kernel.cpp
   src/ops/pool.kernel.cpp
   src/ops/elementwise.kernel.cpp
   src/ops/linear.kernel.cpp

@@ -708,10 +708,24 @@ TEST(GemmKernel, MatchesReferenceForBothLayoutsOfA) {
 TEST(ConvKernel, FusedReluMaxPoolBackwardMatchesReference) {
   TestRng rng(73);
   std::vector<std::pair<Conv3x3Shape, int>> cases = {
-      {{1, 3, 5, 8, 8}, 4},   {{2, 4, 8, 9, 17}, 4},  {{1, 2, 3, 7, 33}, 2},
-      {{1, 5, 9, 12, 20}, 3}, {{1, 1, 1, 4, 4}, 4},   {{1, 8, 16, 16, 30}, 4},
-      {{2, 7, 33, 4, 7}, 4},  {{1, 3, 40, 9, 11}, 2}, {{1, 32, 64, 4, 7}, 4},
-      {{1, 2, 2, 5, 5}, 1},   {{1, 4, 8, 9, 70}, 4},  {{1, 3, 4, 9, 90}, 4},
+      {{1, 3, 5, 8, 8}, 4},
+      {{2, 4, 8, 9, 17}, 4},
+      {{1, 2, 3, 7, 33}, 2},
+      {{1, 5, 9, 12, 20}, 3},
+      {{1, 1, 1, 4, 4}, 4},
+      {{1, 8, 16, 16, 30}, 4},
+      {{2, 7, 33, 4, 7}, 4},
+      {{1, 3, 40, 9, 11}, 2},
+      {{1, 32, 64, 4, 7}, 4},
+      {{1, 2, 2, 5, 5}, 1},
+      {{1, 4, 8, 9, 70}, 4},
+      {{1, 3, 4, 9, 90}, 4},
+      // Eight channels (summed channels-last at AVX-512): bands that overlap by two rows, rows
+      // below the last window, columns past the last 8-column block, one pixel per window.
+      {{2, 8, 5, 19, 43}, 3},
+      {{1, 8, 6, 13, 21}, 2},
+      {{1, 8, 4, 6, 11}, 1},
+      {{1, 8, 16, 35, 64}, 4},
   };
   if (!testing::light_mode()) {
     cases.push_back({{2, 4, 8, 27, 48}, 4});

@@ -262,13 +262,24 @@ bool channels_last4_pays(const Conv3x3Shape& s, simd::Level level) {
 std::size_t channels_last4_floats(const Conv3x3Shape& s) {
   return std::size_t(kernels::kConvMaxPool + 2) * s.w * 4;
 }
+// Eight input channels at AVX-512 (the second conv): the same copy of x for the weight
+// gradient, and the input gradient summed channels-last in a band of a pooled row's rows (a
+// winner's neighbourhood row is 2 vectors, not 8 of 4 floats), added to dx when a later band
+// can no longer reach those rows.
+bool channels_last8_pays(const Conv3x3Shape& s, simd::Level level) {
+  return s.cin == 8 && level == simd::Level::kAvx512;
+}
+std::size_t channels_last8_floats(const Conv3x3Shape& s) {
+  return std::size_t(kernels::kConvMaxPool + 2) * s.w * 8;
+}
 }  // namespace
 
 std::size_t conv3x3_relu_maxpool_backward_scratch_floats(const Conv3x3Shape& s) {
   // A list bounds the windows of one pooled row, plus the vector a kernel may store past its end.
   const std::size_t row = std::size_t(s.w) + kernels::kConvListSlack;
   return 2 * std::size_t(s.cout) * s.cin * 12 + 4 * row + 3 * 256 +
-         (s.cin == 4 ? channels_last4_floats(s) : 0);
+         (s.cin == 4 ? channels_last4_floats(s) : 0) +
+         (s.cin == 8 ? 2 * channels_last8_floats(s) + std::size_t(s.cout) * 96 : 0);
 }
 
 // Each nonzero pooled gradient g at winner (yy, xx) adds g * x[ci][yy-1..yy+1][xx-1..xx+1] to
@@ -307,7 +318,10 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
   auto* wx = wy + 256;                                         // column,
   auto* wo = wx + 256;  // offset from the window's corner, per argmax value
   const bool cl4 = dweight != nullptr && channels_last4_pays(s, level);
-  float* xcl = reinterpret_cast<float*>(wo + 256);  // [k + 2][w][4] (cl4 only)
+  float* xcl = reinterpret_cast<float*>(wo + 256);  // [k + 2][w][4] (cl4), [k + 2][w][8] (cl8)
+  const bool cl8 = channels_last8_pays(s, level);
+  float* dxcl = cl8 ? xcl + channels_last8_floats(s) : nullptr;  // [k + 2][w][8]
+  float* wcl = cl8 ? dxcl + channels_last8_floats(s) : nullptr;  // [cout][3][4][8]
   for (int a = 0; a < k * k; ++a) {
     wy[a] = a / k;
     wx[a] = a % k;
@@ -322,11 +336,30 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
       }
     }
   }
+  if (cl8 && dx) {
+    for (int co = 0; co < s.cout; ++co) {
+      for (int ky = 0; ky < 3; ++ky) {
+        for (int j = 0; j < 4; ++j) {
+          for (int ci = 0; ci < 8; ++ci) {
+            wcl[co * 96 + ky * 32 + j * 8 + ci] =
+                j < 3 ? weight[(std::size_t(co) * 8 + ci) * 9 + ky * 3 + j] : 0.0f;
+          }
+        }
+      }
+    }
+  }
   std::memset(acc, 0, wsize * sizeof(float));
   const std::size_t pooled_plane = std::size_t(oh) * ow;
   for (int n = 0; n < s.n; ++n) {
     const float* xn = x + std::size_t(n) * s.cin * plane;
     float* dxn = dx ? dx + std::size_t(n) * s.cin * plane : nullptr;
+    // Rows [band0, band1) of this image's input gradient are in dxcl (cl8 with dx).
+    int band0 = 0, band1 = 0;
+    auto flush_band = [&](int r1) {
+      simd::with_level(level, [&](auto l) {
+        kernels::Conv<l.value>::unpack_add_rows_channels_last8(dxcl, h, w, band0, r1 - band0, dxn);
+      });
+    };
     for (int oy = 0; oy < oh; ++oy) {
       // The next pooled row's new input rows, one cache line at a time: training reads x here
       // from memory a second time (it is the flow of every step for the first conv), and the
@@ -354,6 +387,26 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
         simd::with_level(level, [&](auto l) {
           kernels::Conv<l.value>::pack_rows_channels_last4(xn, h, w, cl_r0, cl_r1 - cl_r0, xcl);
         });
+      }
+      if (cl8 && dweight) {
+        simd::with_level(level, [&](auto l) {
+          kernels::Conv<l.value>::pack_rows_channels_last8(xn, h, w, cl_r0, cl_r1 - cl_r0, xcl);
+        });
+      }
+      if (cl8 && dxn) {
+        // Rows above this band are final; the rows it shares with the last band move up.
+        const int kept = std::max(0, band1 - cl_r0);
+        if (cl_r0 > band0) {
+          flush_band(std::min(cl_r0, band1));
+          if (kept > 0) {
+            std::memmove(dxcl, dxcl + std::size_t(cl_r0 - band0) * w * 8,
+                         std::size_t(kept) * w * 8 * sizeof(float));
+          }
+        }
+        std::memset(dxcl + std::size_t(kept) * w * 8, 0,
+                    std::size_t(cl_r1 - cl_r0 - kept) * w * 8 * sizeof(float));
+        band0 = cl_r0;
+        band1 = cl_r1;
       }
       for (int co = 0; co < s.cout; ++co) {
         prefetch_part(co, s.cout);
@@ -403,13 +456,17 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
         if (count > 0) {
           simd::with_level(level, [&](auto l) {
             using K = kernels::Conv<l.value>;
+            const auto band_base = static_cast<std::uint32_t>(cl_r0 * w);
             if (cl4) {
-              K::sparse_weight_grad_cl4(xcl, w, static_cast<std::uint32_t>(cl_r0 * w), at, gl,
-                                        count, acc_co);
+              K::sparse_weight_grad_cl4(xcl, w, band_base, at, gl, count, acc_co);
+            } else if (cl8 && dweight) {
+              K::sparse_weight_grad_cl8(xcl, w, band_base, at, gl, count, acc_co);
             } else if (dweight) {
               K::sparse_weight_grad(s.cin, plane, s.w, xn, at, gl, count, acc_co);
             }
-            if (dxn) {
+            if (dxn && cl8) {
+              K::sparse_input_grad_cl8(dxcl, w, band_base, at, gl, count, wcl + co * 96);
+            } else if (dxn) {
               K::sparse_input_grad(s.cin, plane, s.w, dxn, at, gl, count, wc);
             }
           });
@@ -431,7 +488,9 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
               const std::size_t pix = std::size_t(iy) * w + ix;
               for (int ci = 0; ci < cin; ++ci) {
                 acc_co[ci * 12 + ky * 4 + kx] += g * xn[ci * plane + pix];
-                if (dxn) {
+                if (dxn && cl8) {
+                  dxcl[(pix - std::size_t(cl_r0) * w) * 8 + ci] += g * wc[ci * 12 + ky * 4 + kx];
+                } else if (dxn) {
                   dxn[ci * plane + pix] += g * wc[ci * 12 + ky * 4 + kx];
                 }
               }
@@ -439,6 +498,9 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
           }
         }
       }
+    }
+    if (cl8 && dxn && band1 > band0) {
+      flush_band(band1);
     }
   }
   if (dweight) {

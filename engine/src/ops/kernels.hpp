@@ -78,6 +78,19 @@ struct Conv {
   static void sparse_input_grad(int cin, std::size_t plane, int cps, float* dx,
                                 const std::uint32_t* at, const float* g, int count,
                                 const float* wrows);
+  // Eight input channels: x rows [r0, r0 + rows) as dst [rows][w][8] (a neighbourhood row is
+  // 32 consecutive floats), and back: x rows += src. sparse_weight_grad_cl8 is
+  // sparse_weight_grad_cl4 for that copy (bit for bit sparse_weight_grad's acc again);
+  // sparse_input_grad_cl8 is sparse_input_grad into dxcl of that layout, with wcl [3][4][8]
+  // (row, column, channel; the 4th column zero).
+  static void pack_rows_channels_last8(const float* x, int h, int w, int r0, int rows, float* dst);
+  static void unpack_add_rows_channels_last8(const float* src, int h, int w, int r0, int rows,
+                                             float* x);
+  static void sparse_weight_grad_cl8(const float* xcl, int w, std::uint32_t base,
+                                     const std::uint32_t* at, const float* g, int count,
+                                     float* acc);
+  static void sparse_input_grad_cl8(float* dxcl, int w, std::uint32_t base, const std::uint32_t* at,
+                                    const float* g, int count, const float* wcl);
   // The list of one pooled row's live windows [lo, hi) of one output channel (all of them away
   // from the border): in order of ox, for each window with y[ox] > 0 and dy[ox] != 0, at[] =
   // corner + ox * k + wo[argmax[ox]] (wo: the winner's offset from its window's corner, per
