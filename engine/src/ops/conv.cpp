@@ -355,9 +355,11 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
     float* dxn = dx ? dx + std::size_t(n) * s.cin * plane : nullptr;
     // Rows [band0, band1) of this image's input gradient are in dxcl (cl8 with dx).
     int band0 = 0, band1 = 0;
-    auto flush_band = [&](int r1) {
-      simd::with_level(level, [&](auto l) {
-        kernels::Conv<l.value>::unpack_add_rows_channels_last8(dxcl, h, w, band0, r1 - band0, dxn);
+    // By value: a local captured by reference escapes, and the hot loop's stores through the
+    // winner lists would then reload it (measured: the first conv's backward 3 % slower).
+    auto flush_band = [dxcl, h, w, dxn, level](int r0, int r1) {
+      simd::with_level(level, [=](auto l) {
+        kernels::Conv<l.value>::unpack_add_rows_channels_last8(dxcl, h, w, r0, r1 - r0, dxn);
       });
     };
     for (int oy = 0; oy < oh; ++oy) {
@@ -397,7 +399,7 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
         // Rows above this band are final; the rows it shares with the last band move up.
         const int kept = std::max(0, band1 - cl_r0);
         if (cl_r0 > band0) {
-          flush_band(std::min(cl_r0, band1));
+          flush_band(band0, std::min(cl_r0, band1));
           if (kept > 0) {
             std::memmove(dxcl, dxcl + std::size_t(cl_r0 - band0) * w * 8,
                          std::size_t(kept) * w * 8 * sizeof(float));
@@ -471,6 +473,9 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
             }
           });
         }
+        // The border winners' input gradient: into the band (cl8) or dx, one addressing rule.
+        float* bdx = dxn == nullptr ? nullptr : cl8 ? dxcl - std::ptrdiff_t(cl_r0) * w * 8 : dxn;
+        const std::size_t pix_step = cl8 ? 8 : 1, ci_step = cl8 ? 1 : plane;
         for (int b = 0; b < border; ++b) {
           const int yy = static_cast<int>(pb[b] / std::uint32_t(w));
           const int xx = static_cast<int>(pb[b] % std::uint32_t(w));
@@ -488,10 +493,8 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
               const std::size_t pix = std::size_t(iy) * w + ix;
               for (int ci = 0; ci < cin; ++ci) {
                 acc_co[ci * 12 + ky * 4 + kx] += g * xn[ci * plane + pix];
-                if (dxn && cl8) {
-                  dxcl[(pix - std::size_t(cl_r0) * w) * 8 + ci] += g * wc[ci * 12 + ky * 4 + kx];
-                } else if (dxn) {
-                  dxn[ci * plane + pix] += g * wc[ci * 12 + ky * 4 + kx];
+                if (bdx) {
+                  bdx[pix * pix_step + ci * ci_step] += g * wc[ci * 12 + ky * 4 + kx];
                 }
               }
             }
@@ -500,7 +503,7 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
       }
     }
     if (cl8 && dxn && band1 > band0) {
-      flush_band(band1);
+      flush_band(band0, band1);
     }
   }
   if (dweight) {
