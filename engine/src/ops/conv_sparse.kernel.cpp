@@ -116,14 +116,17 @@ void Conv<kLevel>::pack_rows_channels_last4(const float* x, int h, int w, int r0
   }
 }
 
-template <>
-void Conv<kLevel>::sparse_weight_grad_cl4(const float* xcl, int w, std::uint32_t base,
-                                          const std::uint32_t* at, const float* g, int count,
-                                          float* acc) {
-  // Lane j * 4 + ci of the 16 floats of a neighbourhood row is column j of channel ci.
-  constexpr int kParts = 16 / V;
-  static_assert(kParts * V == 16);
-  const std::size_t r1 = std::size_t(w) * 4, r2 = 2 * r1;
+namespace {
+// sparse_weight_grad from a channels-last copy of C channels: lane j * C + ci of the 4 * C floats
+// of a neighbourhood row is column j of channel ci.
+template <int C>
+void sparse_weight_grad_channels_last(const float* xcl, int w, std::uint32_t base,
+                                      const std::uint32_t* at, const float* g, int count,
+                                      float* acc) {
+  constexpr int kRow = 4 * C;
+  constexpr int kParts = kRow / V;
+  static_assert(kParts * V == kRow);
+  const std::size_t r1 = std::size_t(w) * C, r2 = 2 * r1;
   FloatBatch a[3][kParts];
   for (int r = 0; r < 3; ++r) {
     for (int q = 0; q < kParts; ++q) {
@@ -131,7 +134,7 @@ void Conv<kLevel>::sparse_weight_grad_cl4(const float* xcl, int w, std::uint32_t
     }
   }
   for (int i = 0; i < count; ++i) {
-    const float* p = xcl + std::size_t(at[i] - base) * 4;
+    const float* p = xcl + std::size_t(at[i] - base) * C;
     const FloatBatch gv(g[i]);
     for (int q = 0; q < kParts; ++q) {
       a[0][q] = xsimd::fma(gv, FloatBatch::load_unaligned(p + q * V), a[0][q]);
@@ -139,17 +142,25 @@ void Conv<kLevel>::sparse_weight_grad_cl4(const float* xcl, int w, std::uint32_t
       a[2][q] = xsimd::fma(gv, FloatBatch::load_unaligned(p + r2 + q * V), a[2][q]);
     }
   }
-  alignas(64) float lanes[16];
+  alignas(64) float lanes[kRow];
   for (int r = 0; r < 3; ++r) {
     for (int q = 0; q < kParts; ++q) {
       a[r][q].store_aligned(lanes + q * V);
     }
     for (int j = 0; j < 4; ++j) {
-      for (int ci = 0; ci < 4; ++ci) {
-        acc[ci * 12 + r * 4 + j] += lanes[j * 4 + ci];
+      for (int ci = 0; ci < C; ++ci) {
+        acc[ci * 12 + r * 4 + j] += lanes[j * C + ci];
       }
     }
   }
+}
+}  // namespace
+
+template <>
+void Conv<kLevel>::sparse_weight_grad_cl4(const float* xcl, int w, std::uint32_t base,
+                                          const std::uint32_t* at, const float* g, int count,
+                                          float* acc) {
+  sparse_weight_grad_channels_last<4>(xcl, w, base, at, g, count, acc);
 }
 
 template <>
@@ -256,36 +267,7 @@ template <>
 void Conv<kLevel>::sparse_weight_grad_cl8(const float* xcl, int w, std::uint32_t base,
                                           const std::uint32_t* at, const float* g, int count,
                                           float* acc) {
-  // Lane j * 8 + ci of the 32 floats of a neighbourhood row is column j of channel ci.
-  constexpr int kParts = 32 / V;
-  static_assert(kParts * V == 32);
-  const std::size_t r1 = std::size_t(w) * 8, r2 = 2 * r1;
-  FloatBatch a[3][kParts];
-  for (int r = 0; r < 3; ++r) {
-    for (int q = 0; q < kParts; ++q) {
-      a[r][q] = FloatBatch(0.0f);
-    }
-  }
-  for (int i = 0; i < count; ++i) {
-    const float* p = xcl + std::size_t(at[i] - base) * 8;
-    const FloatBatch gv(g[i]);
-    for (int q = 0; q < kParts; ++q) {
-      a[0][q] = xsimd::fma(gv, FloatBatch::load_unaligned(p + q * V), a[0][q]);
-      a[1][q] = xsimd::fma(gv, FloatBatch::load_unaligned(p + r1 + q * V), a[1][q]);
-      a[2][q] = xsimd::fma(gv, FloatBatch::load_unaligned(p + r2 + q * V), a[2][q]);
-    }
-  }
-  alignas(64) float lanes[32];
-  for (int r = 0; r < 3; ++r) {
-    for (int q = 0; q < kParts; ++q) {
-      a[r][q].store_aligned(lanes + q * V);
-    }
-    for (int j = 0; j < 4; ++j) {
-      for (int ci = 0; ci < 8; ++ci) {
-        acc[ci * 12 + r * 4 + j] += lanes[j * 8 + ci];
-      }
-    }
-  }
+  sparse_weight_grad_channels_last<8>(xcl, w, base, at, g, count, acc);
 }
 
 template <>
