@@ -51,6 +51,27 @@ __m512i blend_taps(__m512i top, __m512i bottom, __m512i fx, __m512i fy) {
       2 * F);
 }
 
+// The smaller of lanes 0 and 15. Along an output row the coordinates are monotonic within a
+// mesh cell, so this is usually the lanes' minimum; where it is not, some lane lies below the
+// window, the window test fails and the gathers run instead, so the result is exact either way.
+int end_lanes_min(__m512i v) {
+  const int first = _mm_cvtsi128_si32(_mm512_castsi512_si128(v));
+  const int last = _mm_extract_epi32(_mm512_extracti32x4_epi32(v, 3), 3);
+  return first < last ? first : last;
+}
+
+// The same blend for 8-bit taps, where every intermediate fits a signed word: each multiply-add
+// pair gives p0 * (2^F - f) + p1 * f = p0 * 2^F + (p1 - p0) * f, the reference's sum exactly.
+__m512i blend_byte_taps(__m512i top, __m512i bottom, __m512i fx, __m512i fy) {
+  const __m512i full = _mm512_set1_epi32(1 << F);
+  const __m512i wx = _mm512_or_si512(_mm512_sub_epi32(full, fx), _mm512_slli_epi32(fx, 16));
+  const __m512i wy = _mm512_or_si512(_mm512_sub_epi32(full, fy), _mm512_slli_epi32(fy, 16));
+  const __m512i t = _mm512_madd_epi16(top, wx);
+  const __m512i b = _mm512_madd_epi16(bottom, wx);
+  const __m512i v = _mm512_madd_epi16(_mm512_or_si512(t, _mm512_slli_epi32(b, 16)), wy);
+  return _mm512_srai_epi32(_mm512_add_epi32(v, _mm512_set1_epi32(1 << (2 * F - 1))), 2 * F);
+}
+
 // 16 lanes. Fast path: the 16 taps' rows span at most two neighbouring rows and their columns
 // fit in one 32-sample window, so three row loads and word permutes replace the gathers.
 // Next: gathers (any position at least one window from the right and bottom edge). Else scalar.
@@ -77,8 +98,8 @@ void sample_avx512(const SourcePlane& p, const float* sx, const float* sy, int n
     const __m512i fx = _mm512_and_si512(xf, frac_mask);
     const __m512i fy = _mm512_and_si512(yf, frac_mask);
     __m512i top, bottom;
-    const int x0 = _mm512_reduce_min_epi32(ix);
-    const int y0 = _mm512_reduce_min_epi32(iy);
+    const int x0 = end_lanes_min(ix);
+    const int y0 = end_lanes_min(iy);
     const __m512i dx = _mm512_sub_epi32(ix, _mm512_set1_epi32(x0));
     const __m512i dy = _mm512_sub_epi32(iy, _mm512_set1_epi32(y0));
     const bool windowed = x0 >= 0 && x0 <= p.width - 32 && y0 >= 0 && y0 <= p.height - 3 &&
@@ -122,7 +143,12 @@ void sample_avx512(const SourcePlane& p, const float* sx, const float* sy, int n
         bottom = byte_taps_to_words(bottom);
       }
     }
-    const __m512i v = blend_taps(top, bottom, fx, fy);
+    __m512i v;
+    if constexpr (kSize == 1) {
+      v = blend_byte_taps(top, bottom, fx, fy);
+    } else {
+      v = blend_taps(top, bottom, fx, fy);
+    }
     if constexpr (kSize == 1) {
       _mm_storeu_si128(reinterpret_cast<__m128i*>(out + k), _mm512_cvtepi32_epi8(v));
     } else {
@@ -158,12 +184,22 @@ __m256i blend_taps(__m256i top, __m256i bottom, __m256i fx, __m256i fy) {
       2 * F);
 }
 
-// The lane-wise minimum of 8 int32 lanes.
-int horizontal_min(__m256i v) {
-  __m128i m = _mm_min_epi32(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1));
-  m = _mm_min_epi32(m, _mm_shuffle_epi32(m, 0x4e));
-  m = _mm_min_epi32(m, _mm_shuffle_epi32(m, 0xb1));
-  return _mm_cvtsi128_si32(m);
+// The 8-bit blend through word multiply-adds, as blend_byte_taps at AVX-512 explains.
+__m256i blend_byte_taps(__m256i top, __m256i bottom, __m256i fx, __m256i fy) {
+  const __m256i full = _mm256_set1_epi32(1 << F);
+  const __m256i wx = _mm256_or_si256(_mm256_sub_epi32(full, fx), _mm256_slli_epi32(fx, 16));
+  const __m256i wy = _mm256_or_si256(_mm256_sub_epi32(full, fy), _mm256_slli_epi32(fy, 16));
+  const __m256i t = _mm256_madd_epi16(top, wx);
+  const __m256i b = _mm256_madd_epi16(bottom, wx);
+  const __m256i v = _mm256_madd_epi16(_mm256_or_si256(t, _mm256_slli_epi32(b, 16)), wy);
+  return _mm256_srai_epi32(_mm256_add_epi32(v, _mm256_set1_epi32(1 << (2 * F - 1))), 2 * F);
+}
+
+// The smaller of lanes 0 and 7: end_lanes_min at AVX-512 says why that is enough.
+int end_lanes_min(__m256i v) {
+  const int first = _mm_cvtsi128_si32(_mm256_castsi256_si128(v));
+  const int last = _mm256_extract_epi32(v, 7);
+  return first < last ? first : last;
 }
 
 // Samples x0 .. x0 + 7 of a row as 32-bit lanes, each holding sample i (low word) and sample
@@ -211,8 +247,8 @@ void sample_avx2(const SourcePlane& p, const float* sx, const float* sy, int n, 
     const __m256i yf = _mm256_cvtps_epi32(_mm256_mul_ps(_mm256_loadu_ps(sy + k), scale));
     const __m256i ix = _mm256_srai_epi32(xf, F);
     const __m256i iy = _mm256_srai_epi32(yf, F);
-    const int x0 = horizontal_min(ix);
-    const int y0 = horizontal_min(iy);
+    const int x0 = end_lanes_min(ix);
+    const int y0 = end_lanes_min(iy);
     const __m256i dx = _mm256_sub_epi32(ix, _mm256_set1_epi32(x0));
     const __m256i dy = _mm256_sub_epi32(iy, _mm256_set1_epi32(y0));
     __m256i top, bottom;
@@ -241,7 +277,12 @@ void sample_avx2(const SourcePlane& p, const float* sx, const float* sy, int n, 
     }
     const __m256i fx = _mm256_and_si256(xf, frac_mask);
     const __m256i fy = _mm256_and_si256(yf, frac_mask);
-    const __m256i v = blend_taps(top, bottom, fx, fy);
+    __m256i v;
+    if constexpr (kSize == 1) {
+      v = blend_byte_taps(top, bottom, fx, fy);
+    } else {
+      v = blend_taps(top, bottom, fx, fy);
+    }
     // Narrow the 8 lanes (each within the sample's range) in order.
     const __m256i words = _mm256_permute4x64_epi64(_mm256_packus_epi32(v, v), 0x08);
     if constexpr (kSize == 1) {
