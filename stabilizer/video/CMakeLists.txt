@@ -2,6 +2,7 @@
 # libavcodec, libswscale, libavutil); optical flow, rendering, metrics and plots through OpenCV.
 add_library(dvs_video ${DVS_LIBRARY_TYPE}
   src/av_util.cpp
+  src/decoder_frame_pool.cpp
   src/output_file.cpp
   src/video_probe.cpp
   src/video_timestamps.cpp

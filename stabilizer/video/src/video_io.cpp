@@ -15,6 +15,7 @@
 #include <system_error>
 
 #include "av_util.hpp"
+#include "decoder_frame_pool.hpp"
 
 namespace dvs::video {
 
@@ -154,6 +155,7 @@ struct VideoReader::Impl {
   // Video file.
   av::InputFormat fmt;
   int vi = -1;
+  av::DecoderFramePool frame_pool;  // before dec: it outlives the decoder's threads
   av::CodecContext dec;
   av::Packet pkt;
   av::Frame frame;
@@ -223,6 +225,7 @@ VideoReader::VideoReader(const VideoSource& source, ReadOptions options)
   m.dec->thread_count = 0;  // FFmpeg picks (one per core)
   m.dec->thread_type = FF_THREAD_FRAME | FF_THREAD_SLICE;
   m.dec->pkt_timebase = st->time_base;
+  m.frame_pool.install(m.dec.get());
   const int err = avcodec_open2(m.dec.get(), codec, nullptr);
   if (err < 0) {
     throw VideoError(path_.string() + ": cannot open the " + info_.codec_name + " decoder (" +
