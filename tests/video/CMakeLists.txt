@@ -13,10 +13,11 @@ dvs_add_test(video_layer_tests
 # Video I/O through FFmpeg's libraries (clips made with them at test time: av_test_clip.hpp) and
 # the never-lose-a-file rules (same-file refusals, policy, signals, full disk).
 dvs_add_test(video_av_io_tests
-  SOURCES av_io_test.cpp output_file_test.cpp decoder_frame_pool_test.cpp
+  SOURCES av_io_test.cpp output_file_test.cpp decoder_frame_pool_test.cpp image_codec_test.cpp
   LIBS dvs_video PkgConfig::DVS_LIBAV
   LABELS video)
-# decoder_frame_pool_test.cpp tests a private part of dvs_video against FFmpeg's own buffers.
+# decoder_frame_pool_test.cpp and image_codec_test.cpp test private parts of dvs_video against
+# FFmpeg's own buffers and OpenCV's image codecs.
 target_include_directories(video_av_io_tests PRIVATE ${PROJECT_SOURCE_DIR}/stabilizer/video/src)
 if(TARGET dvs_run)
   dvs_add_test(video_dvs_run_output_tests

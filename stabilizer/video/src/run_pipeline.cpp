@@ -8,7 +8,6 @@
 #include <deque>
 #include <exception>
 #include <iomanip>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <sstream>
@@ -26,6 +25,7 @@
 #include "dvs/video/path_plot.hpp"
 #include "dvs/video/run_queue.hpp"
 #include "dvs/video/video_timestamps.hpp"
+#include "image_codec.hpp"
 
 namespace dvs::video {
 
@@ -73,11 +73,7 @@ std::string plot_bytes(const std::filesystem::path& path, const core::smoothing:
   std::vector<PlotSeries> series{path_series(real, ref, t0, "real", cv::Scalar(60, 60, 220)),
                                  path_series(virt, ref, t0, "virtual", cv::Scalar(200, 120, 0))};
   const cv::Mat img = plot_series(series, "camera rotation, real vs virtual", "degrees");
-  std::vector<uchar> buf;
-  if (!cv::imencode(path.extension().string(), img, buf)) {
-    throw VideoError(path.string() + ": cannot encode the plot");
-  }
-  return {buf.begin(), buf.end()};
+  return write_png_bytes(img);
 }
 
 // Runs `body` on a thread and keeps its exception for the caller.
@@ -161,7 +157,7 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
         check_output_target(o.path, policy);
       }
     }
-    if (!options.plot_png.empty() && !cv::haveImageWriter(options.plot_png.string())) {
+    if (!options.plot_png.empty() && !is_png_path(options.plot_png)) {
       throw VideoError(options.plot_png.string() + ": unknown image format for the extension '" +
                        options.plot_png.extension().string() + "' (use .png)");
     }

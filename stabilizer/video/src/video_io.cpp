@@ -9,13 +9,13 @@
 #include <cstring>
 #include <iterator>
 #include <memory>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <system_error>
 
 #include "av_util.hpp"
 #include "decoder_frame_pool.hpp"
+#include "image_codec.hpp"
 
 namespace dvs::video {
 
@@ -188,12 +188,7 @@ VideoReader::VideoReader(const VideoSource& source, ReadOptions options)
     if (!(source.images_fps > 0.0)) {
       throw VideoError(source.describe() + ": image sequence rate must be positive");
     }
-    const cv::Mat first = cv::imread(path_.string(), cv::IMREAD_COLOR);
-    if (first.empty()) {
-      std::error_code ec;
-      throw VideoError(path_.string() + (fs::exists(path_, ec) ? ": cannot be read as an image"
-                                                               : ": no such image file"));
-    }
+    const cv::Mat first = read_image_bgr(path_);
     info_.width = first.cols;
     info_.height = first.rows;
     info_.fps = source.images_fps;
@@ -255,13 +250,8 @@ bool VideoReader::read(cv::Mat& out) {
       return false;
     }
     const fs::path& p = m.images[m.next_image];
-    cv::Mat bgr = m.next_image == 0 ? m.image : cv::imread(p.string(), cv::IMREAD_COLOR);
+    cv::Mat bgr = m.next_image == 0 ? m.image : read_image_bgr(p);
     m.image.release();
-    if (bgr.empty()) {
-      std::error_code ec;
-      throw VideoError(p.string() + (fs::exists(p, ec) ? ": cannot be read as an image"
-                                                       : ": no such image file"));
-    }
     if (bgr.cols != info_.width || bgr.rows != info_.height) {
       throw VideoError(p.string() + ": is " + std::to_string(bgr.cols) + "x" +
                        std::to_string(bgr.rows) + ", the sequence's first image " +

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 
 #include "dvs/core/sensors/paper_dataset.hpp"
 #include "dvs/video/video_timestamps.hpp"
+#include "image_codec.hpp"
 
 namespace dvs::video {
 namespace {
@@ -54,10 +54,7 @@ VideoRecording open_video_recording(const std::string& path, core::RecordingHint
             static_cast<double>(fr.back().t_start_ns - fr.front().t_start_ns);
     }
     out.source = VideoSource::image_sequence(std::move(files), fps);
-    const cv::Mat first = cv::imread(r.frame_images.front(), cv::IMREAD_COLOR);
-    if (first.empty()) {
-      throw VideoError(r.frame_images.front() + ": cannot be read as an image");
-    }
+    const cv::Mat first = read_image_bgr(r.frame_images.front());
     out.info.width = first.cols;
     out.info.height = first.rows;
     out.info.fps = fps;
