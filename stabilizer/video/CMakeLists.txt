@@ -10,6 +10,7 @@ add_library(dvs_video ${DVS_LIBRARY_TYPE}
   src/video_io.cpp
   src/optical_flow.cpp
   src/flow_features.cpp
+  src/coarse_flow_input.cpp
   src/flow_luma.cpp
   src/mesh_render.cpp
   src/i420_planes.cpp

@@ -5,6 +5,7 @@ dvs_add_test(video_probe_tests
 
 dvs_add_test(video_layer_tests
   SOURCES video_io_test.cpp mesh_render_test.cpp optical_flow_test.cpp flow_luma_test.cpp
+          coarse_flow_input_test.cpp
           i420_render_test.cpp plane_warp_test.cpp
           homography_metrics_test.cpp path_metrics_test.cpp
   LIBS dvs_video

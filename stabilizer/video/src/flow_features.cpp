@@ -54,7 +54,13 @@ FlowFeatures::FlowFeatures(const FlowFeatureOptions& options, cv::Size frame_siz
       model_h_(options.model_h),
       frame_size_(frame_size),
       ois_(std::move(ois)),
-      estimator_(make_estimator(options)) {}
+      estimator_(make_estimator(options)) {
+  if (!ois_ && estimator_.finest_shift() > 0) {
+    estimator_.keep_finest_level(true);
+    coarse_.emplace(estimator_.finest_size(), estimator_.flow_size(), cv::Size(model_w_, model_h_),
+                    estimator_.finest_shift());
+  }
+}
 
 bool FlowFeatures::push(const cv::Mat& frame, const core::FrameTiming& timing,
                         std::span<float> out) {
@@ -65,6 +71,10 @@ bool FlowFeatures::push(const cv::Mat& frame, const core::FrameTiming& timing,
   if (out.size() != input_size()) {
     throw std::invalid_argument("flow features: the output holds " + std::to_string(out.size()) +
                                 " floats, expected " + std::to_string(input_size()));
+  }
+  if (coarse_) {
+    coarse_->apply(pair_.forward, pair_.backward, out);
+    return true;
   }
   if (ois_) {
     remove_ois_motion(pair_.forward, prev, timing, frame_size_, ois_);

@@ -100,6 +100,11 @@ void FlowEstimator::calc(const cv::Mat& from, const cv::Mat& to, cv::Mat& flow) 
     dis_->calc(from, to, flow);
     return;
   }
+  if (keep_finest_) {
+    flow.release();
+    dis_->calc(from, to, flow);
+    return;
+  }
   finest_flow_.release();
   dis_->calc(from, to, finest_flow_);
   // What DIS does after its finest scale: the flow in that level's pixels, scaled to the working

@@ -141,7 +141,6 @@ void flow_input(std::span<const float> forward_uv, std::span<const float> backwa
                                 "x" + std::to_string(src_h) + " -> " + std::to_string(w) + "x" +
                                 std::to_string(h));
   }
-  auto clean = [](float v) { return std::isfinite(v) && std::abs(v) < 1e9f ? v : 0.0f; };
   const std::span<const float> flows[2] = {forward_uv, backward_uv};
   for (int f = 0; f < 2; ++f) {
     for (int y = 0; y < h; ++y) {
@@ -152,8 +151,8 @@ void flow_input(std::span<const float> forward_uv, std::span<const float> backwa
         for (int yy = y0; yy < y1; ++yy) {
           for (int xx = x0; xx < x1; ++xx) {
             const std::size_t i = 2 * (static_cast<std::size_t>(yy) * src_w + xx);
-            su += clean(flows[f][i]);
-            sv += clean(flows[f][i + 1]);
+            su += finite_flow_or_zero(flows[f][i]);
+            sv += finite_flow_or_zero(flows[f][i + 1]);
           }
         }
         const double n = static_cast<double>((y1 - y0) * (x1 - x0));

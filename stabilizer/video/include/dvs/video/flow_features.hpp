@@ -2,9 +2,11 @@
 
 #include <cstddef>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <span>
 
 #include "dvs/core/sensors/sensor_log.hpp"
+#include "dvs/video/coarse_flow_input.hpp"
 #include "dvs/video/flow_luma.hpp"
 #include "dvs/video/optical_flow.hpp"
 #include "dvs/video/video_io.hpp"
@@ -32,7 +34,8 @@ struct FlowFeatureOptions {
 };
 
 // Streams decoded frames: DIS forward and backward flow between consecutive frames, OIS lens
-// motion removed with the frames' row times, then model::flow_input to the network's size.
+// motion removed with the frames' row times, then model::flow_input to the network's size
+// (without OIS, CoarseFlowInput from DIS's finest level: the same sums, folded).
 class FlowFeatures {
  public:
   // `ois` may be empty (no OIS removal).
@@ -56,6 +59,9 @@ class FlowFeatures {
   cv::Size frame_size_;
   OisSampler ois_;
   FlowEstimator estimator_;
+  // Without OIS (whose removal needs the working-size flow), the model input is made from DIS's
+  // finest level directly.
+  std::optional<CoarseFlowInput> coarse_;
   core::FrameTiming prev_timing_;
   FlowPair pair_;
   cv::Mat gray_;

@@ -51,6 +51,15 @@ class FlowEstimator {
   // to keep it past the next push.
   bool push(const cv::Mat& frame, FlowPair& out);
 
+  // How many halvings below the working size DIS's finest level is here (0: DIS runs at the
+  // working size and no coarser flow exists), and that level's size.
+  int finest_shift() const { return finest_shift_; }
+  cv::Size finest_size() const { return finest_size_; }
+  // With true (and finest_shift() > 0), compute() and push() hand out each flow at the finest
+  // level in that level's pixels, before DIS's last step (x 2^shift, bilinear to the working
+  // size): for a caller that folds that step into its own (CoarseFlowInput).
+  void keep_finest_level(bool keep) { keep_finest_ = keep && finest_shift_ > 0; }
+
  private:
   void to_flow_gray(const cv::Mat& frame, cv::Mat& gray) const;
   void run(FlowPair& out);
@@ -67,6 +76,7 @@ class FlowEstimator {
   cv::Mat finest_next_;
   cv::Mat finest_flow_;
   bool have_prev_ = false;
+  bool keep_finest_ = false;
 };
 
 // Lens (OIS) offset in pixels of the full frame at a time on the gyro clock (x right, y down).

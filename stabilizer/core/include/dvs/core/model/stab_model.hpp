@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cmath>
 #include <map>
 #include <memory>
 #include <optional>
@@ -48,6 +49,12 @@ engine::nn::NetworkConfig network_config_for_flow(int h, int w);
 HistoryStatus pose_features(const PoseSource& real, const PoseSource& virtual_poses, TimeNs t,
                             const HistoryParams& params, std::span<float> out);
 std::size_t pose_feature_count(const HistoryParams& params);
+
+// flow_input's rule for one flow sample: not finite, or larger than 1e9 (Middlebury "unknown"),
+// is zero motion.
+inline float finite_flow_or_zero(float v) {
+  return std::isfinite(v) && std::abs(v) < 1e9f ? v : 0.0f;
+}
 
 // The network's flow input [4][h][w] from forward and backward flows given as interleaved (u, v)
 // pixels of a src_w×src_h flow image: each flow is normalized by its image size (u/src_w,
