@@ -314,6 +314,38 @@ TEST(VideoReader, PlanesAreTheFramesReadGives) {
   fs::remove_all(dir);
 }
 
+TEST(VideoReader, OneDecoderThreadReadsWhatFfmpegsThreadsRead) {
+  const auto dir = testing::scratch("av_decoder_threads");
+  const cv::Size size(96, 64);
+  EncodeOptions eo;
+  eo.codec = Codec::kH264;
+  {
+    VideoWriter w(dir / "clip.mp4", size, 25.0, eo);
+    for (int i = 0; i < 20; ++i)
+      w.write(testing::textured_image(size, 30 + i));
+    w.close();
+  }
+  std::vector<std::vector<cv::Mat>> runs;
+  for (const int threads : {0, 1, 3}) {
+    ReadOptions ro;
+    ro.layout = PixelLayout::kI420;
+    ro.decoder_threads = threads;
+    VideoReader r(VideoSource(dir / "clip.mp4"), ro);
+    runs.emplace_back();
+    cv::Mat f;
+    while (r.read(f))
+      runs.back().push_back(f.clone());
+  }
+  ASSERT_EQ(runs[0].size(), 20u);
+  for (std::size_t t = 1; t < runs.size(); ++t) {
+    ASSERT_EQ(runs[t].size(), runs[0].size()) << "run " << t;
+    for (std::size_t k = 0; k < runs[0].size(); ++k)
+      EXPECT_EQ(cv::norm(runs[t][k], runs[0][k], cv::NORM_INF), 0.0)
+          << "run " << t << ", frame " << k;
+  }
+  fs::remove_all(dir);
+}
+
 TEST(VideoReader, ImageSequenceAtItsNominalRate) {
   const auto dir = testing::scratch("av_images");
   std::vector<fs::path> files;

@@ -168,6 +168,7 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
   read_options.layout = PixelLayout::kI420;
   read_options.keep_depth =
       options.keep_depth && forced != "yuv420p" && options.encode.codec != Codec::kMp4v;
+  read_options.decoder_threads = options.threaded ? 1 : 0;  // the pipeline's own decode thread
   VideoReader reader(input, read_options);
   const cv::Size size(reader.info().width, reader.info().height);
   const double fps = reader.info().fps > 0.0 ? reader.info().fps : 30.0;

@@ -217,7 +217,7 @@ VideoReader::VideoReader(const VideoSource& source, ReadOptions options)
   if (!m.dec || avcodec_parameters_to_context(m.dec.get(), st->codecpar) < 0) {
     throw VideoError(path_.string() + ": cannot set up the " + info_.codec_name + " decoder");
   }
-  m.dec->thread_count = 0;  // FFmpeg picks (one per core)
+  m.dec->thread_count = std::max(0, options.decoder_threads);
   m.dec->thread_type = FF_THREAD_FRAME | FF_THREAD_SLICE;
   m.dec->pkt_timebase = st->time_base;
   m.frame_pool.install(m.dec.get());

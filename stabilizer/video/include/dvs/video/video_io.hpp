@@ -51,6 +51,11 @@ struct ReadOptions {
   PixelLayout layout = PixelLayout::kBgr;
   // kI420 only: deliver streams deeper than 8 bits as CV_16UC1 at their own depth (else 8-bit).
   bool keep_depth = false;
+  // The decoder's threads: 0 lets FFmpeg pick (frame threads, one per core and one more).
+  // dvs_run's pipeline, which decodes on a thread of its own beside flow, render and encode, asks
+  // for 1: on 2 cores FFmpeg's extra threads only compete with those stages and keep more frames
+  // in flight (its 10 s 1080p30 bench clip: 6 % faster at ultrafast, 2 % at veryfast).
+  int decoder_threads = 0;
 };
 
 // Sequential frame reader. Frames come as stored (never auto-rotated: info().rotation_deg says how
