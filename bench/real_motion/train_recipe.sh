@@ -3,9 +3,11 @@
 # recipe (60x34 flow, LSTM 128/128, FC 64, stages 1500/2500/1500, centring 100 / sigma 10, flow
 # weight 10, one thread) on render_clips.sh's 640x360 train split, with --clip-grad 10, plus
 # whatever is given after NAME (e.g. --wd 0 --gyro-corrupt ...,prob=0.25 --seed 3). About 9
-# minutes on one core for the synthetic clips, more with the real-gyro ones (flows cached).
+# minutes on one core for the synthetic clips, 13-18 with the real-gyro ones (flows cached in
+# WORK_DIR/flow-cache, shared with the sweeps). weights/train_real_motion.sh is the DATA=all set
+# without --clip-grad, the clips in another order (the 2026-12-17 retrain).
 #
-# usage: bench/real_motion/train_recipe.sh [BUILD_DIR] WORK_DIR NAME [dvs_train options...]
+# usage: bench/real_motion/train_recipe.sh BUILD_DIR WORK_DIR NAME [dvs_train options...]
 #   env DATA=synthetic (the 18 synthetic clips, as every recipe in weights/README.md up to the
 #       tenth session) | all (every train clip: the real-gyro takes, the phone capture and the
 #       synthetic clips)
@@ -14,7 +16,7 @@
 set -euo pipefail
 here=$(cd "$(dirname "$0")/../.." && pwd)
 if [[ $# -lt 3 ]]; then
-  sed -n 2,13p "$0" >&2
+  sed -n 2,15p "$0" >&2
   exit 2
 fi
 build=$(cd "$1" && pwd)
@@ -48,9 +50,10 @@ for d in "${data[@]}"; do
 done
 
 mkdir -p "$work/models"
-cd "$work"  # the flow cache (.dvs_flow_cache) is shared by every model of this folder
+cd "$work"
 "$train" "${data[@]}" --flow-size 60x34 --lstm-hidden 128,128 --fc-hidden 64 \
   --stages 1500,2500,1500 --centring 100 --centring-sigma 10 --flow-weight 10 --threads 1 \
-  --checkpoint-every 500 --clip-grad 10 "$@" --out "models/$name.dvsw" 2>&1 |
+  --checkpoint-every 500 --clip-grad 10 --flow-cache "$work/flow-cache" "$@" \
+  --out "models/$name.dvsw" 2>&1 |
   tee "models/$name.log"
 echo "train_recipe.sh: $work/models/$name.dvsw" >&2
