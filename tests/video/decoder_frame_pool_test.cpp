@@ -15,6 +15,7 @@ extern "C" {
 #include <string>
 #include <vector>
 
+#include "av_util.hpp"
 #include "decoder_frame_pool.hpp"
 #include "dvs/video/video_io.hpp"
 #include "test_util.hpp"
@@ -24,13 +25,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct FrameFree {
-  void operator()(AVFrame* f) const { av_frame_free(&f); }
-};
-using FramePtr = std::unique_ptr<AVFrame, FrameFree>;
-
 // Every frame of `path`'s video, decoded with FFmpeg's default buffers or with the pool.
-std::vector<FramePtr> decode_all(const fs::path& path, bool pooled) {
+std::vector<av::Frame> decode_all(const fs::path& path, bool pooled) {
   std::size_t mapped = 0;
   AVFormatContext* fmt = nullptr;
   EXPECT_EQ(avformat_open_input(&fmt, path.c_str(), nullptr, nullptr), 0) << path;
@@ -46,11 +42,11 @@ std::vector<FramePtr> decode_all(const fs::path& path, bool pooled) {
     pool->install(dec);
   }
   EXPECT_EQ(avcodec_open2(dec, codec, nullptr), 0);
-  std::vector<FramePtr> frames;
+  std::vector<av::Frame> frames;
   AVPacket* pkt = av_packet_alloc();
   auto receive = [&] {
     for (;;) {
-      FramePtr f(av_frame_alloc());
+      av::Frame f = av::make_frame();
       if (avcodec_receive_frame(dec, f.get()) < 0)
         return;
       frames.push_back(std::move(f));
@@ -111,8 +107,8 @@ TEST(DecoderFramePool, FramesEqualFfmpegsOwnBuffersAndOutliveThePool) {
         w.write(testing::textured_image(c.size, 80 + i));
       w.close();
     }
-    const std::vector<FramePtr> plain = decode_all(dir / c.name, false);
-    const std::vector<FramePtr> pooled = decode_all(dir / c.name, true);
+    const std::vector<av::Frame> plain = decode_all(dir / c.name, false);
+    const std::vector<av::Frame> pooled = decode_all(dir / c.name, true);
     ASSERT_EQ(plain.size(), 12u) << c.name;
     ASSERT_EQ(pooled.size(), plain.size()) << c.name;
     for (std::size_t k = 0; k < plain.size(); ++k) {

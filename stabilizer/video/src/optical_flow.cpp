@@ -95,12 +95,8 @@ void FlowEstimator::to_flow_gray(const cv::Mat& frame, cv::Mat& gray) const {
 void FlowEstimator::calc(const cv::Mat& from, const cv::Mat& to, cv::Mat& flow) {
   // DIS uses a passed-in flow as the initial guess unless it is empty; start fresh each time.
   // (`flow` itself is only written when DIS runs at the finest scale: its buffer is reused.)
-  if (finest_shift_ == 0) {
-    flow.release();
-    dis_->calc(from, to, flow);
-    return;
-  }
-  if (keep_finest_) {
+  // Without a finer level, or when the caller takes the finest level's flow, DIS's output is it.
+  if (finest_shift_ == 0 || keep_finest_) {
     flow.release();
     dis_->calc(from, to, flow);
     return;
