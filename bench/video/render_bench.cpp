@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 #include <string>
+#include <vector>
 
 #include "dvs/engine/simd/level.hpp"
 #include "dvs/video/flow_luma.hpp"
@@ -149,6 +150,31 @@ void BM_RenderI420(benchmark::State& state) {
   state.SetLabel(banded ? "dvs plane warp, banded" : "whole-frame maps + cv::remap");
 }
 BENCHMARK(BM_RenderI420)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// BM_RenderI420's banded render with the source cycling through `range(0)` distinct frames, so
+// that with 16 (50 MB) every source comes cold from memory as dvs_run's decoded frames do.
+void BM_RenderI420Sources(benchmark::State& state) {
+  dvs::video::RenderOptions luma, chroma;
+  luma.border_value = cv::Scalar::all(16);
+  chroma.border_value = cv::Scalar::all(128);
+  dvs::video::I420Renderer r(k1080, luma, chroma);
+  std::vector<cv::Mat> in(static_cast<std::size_t>(state.range(0)));
+  cv::Mat first;
+  cv::cvtColor(frame(k1080, 1), first, cv::COLOR_BGR2YUV_I420);
+  for (cv::Mat& m : in) {
+    m = first.clone();
+  }
+  cv::Mat out;
+  dvs::video::WarpGrid g = mild_grid();
+  g.span = dvs::video::GridSpan::kFrameEdges;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    r.render(g, in[k], out);
+    k = (k + 1) % in.size();
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_RenderI420Sources)->Arg(1)->Arg(16)->Unit(benchmark::kMillisecond);
 
 // The 1080p luma plane through dvs's plane warp at each SIMD level this CPU runs (and the plain
 // per-pixel reference), coordinates included: compare with RemapOnlyFloat + BuildMapFloat.

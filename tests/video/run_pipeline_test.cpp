@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
@@ -185,6 +186,87 @@ TEST(RunPipeline, ThreadedAndSerialRunsGiveIdenticalOutputWithFlowAndOis) {
   for (std::size_t k = 0; k < fa.size(); ++k) {
     EXPECT_EQ(cv::norm(fa[k], fb[k], cv::NORM_INF), 0.0) << k;
   }
+}
+
+// Runs `make_predictor()` with the sensors fed live and fed a look-ahead early (dvs_run's
+// default): the paths and the frames must be the same bits, and the early feed must really let
+// the frames out sooner, which the live one cannot (the look-ahead is at least one frame), unless
+// `early_applies` is false (horizon lock keeps the live order).
+void expect_early_feed_changes_nothing(
+    const fs::path& video, const core::SensorLog& log, RunOptions o, const std::string& name,
+    bool early_applies,
+    const std::function<std::unique_ptr<core::online::VirtualPosePredictor>()>& make_predictor) {
+  const fs::path live_out = run_dir() / ("dvs_run_live_" + name + ".mp4");
+  const fs::path early_out = run_dir() / ("dvs_run_early_" + name + ".mp4");
+  o.feed_sensors_early = false;
+  const RunResult live = run_stabilizer(video, log, live_out, make_predictor(), o);
+  o.feed_sensors_early = true;
+  const RunResult early = run_stabilizer(video, log, early_out, make_predictor(), o);
+  ASSERT_EQ(live.frames, static_cast<long>(log.frames.size())) << name;
+  ASSERT_EQ(live.virtual_path.size(), early.virtual_path.size()) << name;
+  for (std::size_t k = 0; k < live.virtual_path.size(); ++k) {
+    const core::Quat& a = live.virtual_path.q[k];
+    const core::Quat& b = early.virtual_path.q[k];
+    EXPECT_TRUE(a.x == b.x && a.y == b.y && a.z == b.z && a.w == b.w) << name << " frame " << k;
+  }
+  EXPECT_EQ(live.horizon_frames, early.horizon_frames) << name;
+  // A frame fed early is ready when pushed; live, it waits for its look-ahead's frames.
+  const core::TimeNs frame_ns = log.frames[1].t_start_ns - log.frames[0].t_start_ns;
+  EXPECT_GE(live.max_frames_waiting, make_predictor()->lookahead_ns() / frame_ns) << name;
+  if (early_applies) {
+    EXPECT_EQ(early.max_frames_waiting, 1) << name;
+  } else {
+    EXPECT_EQ(early.max_frames_waiting, live.max_frames_waiting) << name;
+  }
+  const auto fa = read_all(live_out);
+  const auto fb = read_all(early_out);
+  ASSERT_EQ(fa.size(), fb.size()) << name;
+  for (std::size_t k = 0; k < fa.size(); ++k) {
+    EXPECT_EQ(cv::norm(fa[k], fb[k], cv::NORM_INF), 0.0) << name << " frame " << k;
+  }
+}
+
+TEST(RunPipeline, SensorsFedALookAheadEarlyGiveTheLiveOrdersOutput) {
+  const Clip ois = make_clip("walking_ois_feed", true);
+  RunOptions o = quiet_options();
+  o.flow_width = 112;
+  expect_early_feed_changes_nothing(ois.video, ois.log, o, "flow_model_ois", true,
+                                    small_flow_model);
+  const Clip& c = walking_clip();
+  expect_early_feed_changes_nothing(c.video, c.log, quiet_options(), "gaussian_1s", true, [] {
+    core::smoothing::GaussianOptions g;
+    g.max_future_ns = 1'000'000'000;
+    return std::make_unique<core::online::GaussianPredictor>(g);
+  });
+  // Horizon lock's gravity estimate takes in every accelerometer sample that has arrived when a
+  // frame leaves (fed early, frames 49-59 of this clip moved by up to 3 levels): it stays live.
+  synth::SynthOptions so;
+  so.profile = "walking";
+  so.seed = 5;
+  so.width = 320;
+  so.height = 180;
+  so.duration_s = 2.0;
+  so.scene_fov_scale = 1.5;
+  so.gravity_roll_deg = 3.0;
+  synth::SynthClip tilted(so, scene());
+  const fs::path video = run_dir() / "dvs_run_feed_tilted.mp4";
+  {
+    VideoWriter w(video, {so.width, so.height}, so.fps);
+    cv::Mat f;
+    for (int i = 0; i < tilted.frame_count(); ++i) {
+      tilted.render(i, f);
+      w.write(f);
+    }
+    w.close();
+  }
+  RunOptions h = quiet_options();
+  h.horizon = core::horizon::HorizonLockOptions{};
+  for (std::size_t i = 0; i < tilted.accel().size(); ++i) {
+    h.accel.push_back({tilted.log().gyro[i].t_ns, tilted.accel()[i]});
+  }
+  expect_early_feed_changes_nothing(video, tilted.log(), h, "eis_horizon_lock", false, [] {
+    return std::make_unique<core::online::ExponentialPredictor>();
+  });
 }
 
 TEST(RunPipeline, MismatchedFrameCountFailsWithoutLeavingAnOutput) {

@@ -189,6 +189,16 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
   oo.mesh.zoom = options.zoom;
   oo.pipeline = options.pipeline;
   oo.max_deviation_rad = options.limit_to_crop ? -1.0 : 0.0;
+  if (options.feed_sensors_early && log.gyro.size() >= 2) {
+    // Fed early, the rings also hold the look-ahead past the newest frame: room for the default
+    // capacity's span (8 s at 1 kHz) plus that, whatever the log's rate.
+    const double span_s = static_cast<double>(log.gyro.back().t_ns - log.gyro.front().t_ns) * 1e-9;
+    const double rate_hz = span_s > 0.0 ? static_cast<double>(log.gyro.size() - 1) / span_s : 0.0;
+    const auto extra = static_cast<std::size_t>(
+        std::ceil(rate_hz * static_cast<double>(predictor->lookahead_ns()) * 1e-9));
+    oo.gyro_capacity += extra;
+    oo.ois_capacity += extra;
+  }
   const bool use_flow = predictor->uses_flow();
   const int model_w = predictor->flow_width();
   const int model_h = predictor->flow_height();
@@ -507,6 +517,10 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
     }
   };
 
+  // Horizon lock reads its gravity estimate as of the frame's release, which takes in whatever
+  // accelerometer samples have arrived by then: fed early, more of them would have.
+  const core::TimeNs feed_early_ns =
+      options.feed_sensors_early && !options.horizon ? stab.predictor().lookahead_ns() : 0;
   const LumaFormat luma = luma_format_of(reader);
   std::optional<Worker> decoder;
   std::optional<Worker> renderer;
@@ -528,10 +542,13 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
         }
         result.stages.flow += since(t0);
       }
-      // The gyro that has arrived by the end of this frame's readout.
-      feed_sensors_until(timing.t_start_ns + timing.readout_ns);
+      // The gyro that has arrived by the end of this frame's readout, or (the default) that and
+      // the frame's look-ahead, so that the frame need not wait for it (RunOptions says why).
+      feed_sensors_until(timing.t_start_ns + timing.readout_ns + feed_early_ns);
       stab.push_frame(timing, flow);
       waiting.push_back(std::move(*f));
+      result.max_frames_waiting =
+          std::max(result.max_frames_waiting, static_cast<long>(waiting.size()));
       drain();
       ++k;
     }

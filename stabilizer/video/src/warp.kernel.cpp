@@ -26,6 +26,24 @@ void sample_scalar(const SourcePlane& p, const float* sx, const float* sy, int k
   }
 }
 
+#if defined(DVS_SIMD_ARCH_avx512) || defined(DVS_SIMD_ARCH_avx2)
+// dvs_run's sources come cold from memory (decoded frames wait for their look-ahead), and each
+// output row starts a new source row that the hardware prefetcher only picks up after several
+// misses: BM_RenderI420Sources took 3.7 ms per 1080p frame from 16 cycled sources against 2.1 ms
+// from one. Asking for the row that an output row about six rows further down will start on,
+// a little ahead along it, brings that to the one-source time.
+constexpr int kPrefetchRowsBelow = 6;
+constexpr int kPrefetchBytesAhead = 128;
+// A prefetch never faults, so the address may lie past the plane; it is formed as an integer
+// because a pointer out there would be undefined behaviour.
+void prefetch_rows_below(const std::uint8_t* row, std::ptrdiff_t stride) {
+  const std::uintptr_t at = reinterpret_cast<std::uintptr_t>(row) +
+                            static_cast<std::uintptr_t>(kPrefetchRowsBelow * stride) +
+                            kPrefetchBytesAhead;
+  _mm_prefetch(reinterpret_cast<const char*>(at), _MM_HINT_T0);
+}
+#endif
+
 #if defined(DVS_SIMD_ARCH_avx512)
 // A byte gather's lanes hold the two taps in bytes 0 and 1: move them to words 0 and 1.
 __m512i byte_taps_to_words(__m512i g) {
@@ -107,6 +125,7 @@ void sample_avx512(const SourcePlane& p, const float* sx, const float* sy, int n
                           _mm512_cmpgt_epu32_mask(dy, one) == 0;
     if (windowed) {
       const std::uint8_t* row = p.data + y0 * p.stride + static_cast<std::ptrdiff_t>(x0) * kSize;
+      prefetch_rows_below(row, p.stride);
       __m512i r0, r1, r2;
       if constexpr (kSize == 1) {
         r0 = _mm512_cvtepu8_epi16(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(row)));
@@ -255,6 +274,7 @@ void sample_avx2(const SourcePlane& p, const float* sx, const float* sy, int n, 
     if (x0 >= 0 && x0 <= p.width - 9 && y0 >= 0 && y0 <= p.height - 3 &&
         all_at_most(dx, window_span) && all_at_most(dy, one)) {
       const std::uint8_t* row = p.data + y0 * p.stride + static_cast<std::ptrdiff_t>(x0) * kSize;
+      prefetch_rows_below(row, p.stride);
       const __m256i t0 = _mm256_permutevar8x32_epi32(tap_pairs<Sample>(row), dx);
       const __m256i t1 = _mm256_permutevar8x32_epi32(tap_pairs<Sample>(row + p.stride), dx);
       const __m256i t2 = _mm256_permutevar8x32_epi32(tap_pairs<Sample>(row + 2 * p.stride), dx);

@@ -54,7 +54,16 @@ struct RunOptions {
   // end. Video frames before first_frame are decoded and skipped.
   long first_frame = 0;
   long frame_count = -1;
-  bool threaded = true;                // decode and encode threads
+  bool threaded = true;  // decode and encode threads
+  // A file has every sensor sample at hand, so each frame's samples are pushed a look-ahead
+  // before the frame instead of as they would arrive live. The stabilizer reads nothing past a
+  // frame's look-ahead, so the output is the same either way (RunPipeline test); the frames just
+  // leave as soon as their flow is done instead of waiting a look-ahead in memory (at 1080p30 and
+  // 0.4 s that is 12 frames, 37 MB, fewer in flight, and the warp reads sources still warm).
+  // false = the live order, as a device would see it. Horizon lock always runs in the live
+  // order: its gravity estimate takes in every accelerometer sample that has arrived when a
+  // frame leaves, so an early feed would change it.
+  bool feed_sensors_early = true;
   std::filesystem::path path_csv;      // camera path: t_ns, real and virtual quaternions
   std::filesystem::path side_by_side;  // input | output at half size each
   std::filesystem::path plot_png;      // real vs virtual rotation per axis
@@ -73,6 +82,9 @@ struct RunResult {
   StageTimes stages;
   long mesh_unconverged = 0;
   long frames_without_full_lookahead = 0;
+  // The most decoded frames that waited for their mesh at once (the look-ahead's frames when
+  // the sensors are fed live; RunOptions::feed_sensors_early).
+  long max_frames_waiting = 0;
   long missing_lookups = 0;
   // Horizon lock: frames it ran on (gravity known), and the lowest strength it used.
   long horizon_frames = 0;
