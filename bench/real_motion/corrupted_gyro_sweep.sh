@@ -12,6 +12,8 @@
 # env:   WEIGHTS="label=FILE ..." (default: default=weights/dvs_default.dvsw)
 #        CORRUPT (offset=20,noise=0.3,bias=0.5,walk=0.1,seed=1)
 #        RUNS ("clean corrupted"): which of the two sweeps to run
+#        SWEEP_ARGS: more dvs_path_sweep options, e.g. for a 1 s model
+#          "--eis-lookaheads 0,0.2,0.4,0.6,0.8,1 --gauss-lookaheads 0.4,1"
 # WORK_DIR is render_clips.sh's folder (rendered first if missing).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/../.." && pwd)
@@ -36,7 +38,8 @@ mkdir -p "$out"
 for run in ${RUNS:-clean corrupted}; do
   extra=()
   [[ $run == corrupted ]] && extra=(--gyro-corrupt "$corrupt")
-  "$sweep" "${clips[@]}" "${methods[@]}" "${extra[@]}" --flow-cache "$work/flow-cache" \
-    -o "$out/$run"
+  # shellcheck disable=SC2086
+  "$sweep" "${clips[@]}" "${methods[@]}" "${extra[@]}" ${SWEEP_ARGS:-} \
+    --flow-cache "$work/flow-cache" -o "$out/$run"
 done
 echo "corrupted_gyro_sweep.sh: wrote $out/{${RUNS:-clean corrupted}}/summary.md"

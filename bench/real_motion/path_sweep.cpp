@@ -293,7 +293,8 @@ low-pass removed), in input pixels; kept FOV: 1 / the crop the path needs.
                         threshold instead of the file's; N warm-up steps) (repeatable; the tuned EIS
                         and online Gaussian are always added)
   --eis-taus LIST       EIS time constants to tune over, s (0.1,0.2,0.3,0.4,0.6,0.8,1.2,1.6)
-  --eis-lookaheads LIST EIS look-aheads to tune over, s, <= 0.4 (0,0.1,0.2,0.3,0.4)
+  --eis-lookaheads LIST EIS look-aheads to tune over, s, <= 2 (0,0.1,0.2,0.3,0.4: up to the
+                        default model's; give up to a longer model's own for a fair match)
   --gauss-sigmas LIST   sigmas of the online Gaussian to tune over, s
                         (0.1,0.15,0.2,0.3,0.4,0.5,0.7,1)
   --gauss-lookaheads LIST  its look-aheads, s, <= 2 (0.4: the model's); one tuned method
@@ -327,8 +328,7 @@ int main(int argc, char** argv) {
       "none | eis:TAU:LOOKAHEAD | gaussian:SIGMA | learned:LABEL:FILE[:full|sensor|zeroflow] "
       "(seconds); the tuned EIS is added as eis-tuned");
   app.add_option("--eis-taus", taus, "EIS time constants to tune over (s)");
-  app.add_option("--eis-lookaheads", lookaheads,
-                 "EIS look-aheads to tune over (s, <= 0.4: the model's)");
+  app.add_option("--eis-lookaheads", lookaheads, "EIS look-aheads to tune over (s, <= 2)");
   app.add_option("--gauss-sigmas", sigmas, "online Gaussian sigmas to tune over (s)");
   app.add_option("--gauss-lookaheads", gauss_lookaheads,
                  "its look-aheads, one tuned method each (s, <= 2)");
@@ -347,7 +347,7 @@ int main(int argc, char** argv) {
   try {
     const std::vector<double> zooms = number_list(zooms_text, "--zooms", 1.0, 2.0);
     const std::vector<double> tau_list = number_list(taus, "--eis-taus", 0.01, 10.0);
-    const std::vector<double> la_list = number_list(lookaheads, "--eis-lookaheads", 0.0, 0.4);
+    const std::vector<double> la_list = number_list(lookaheads, "--eis-lookaheads", 0.0, 2.0);
     const std::vector<double> sigma_list = number_list(sigmas, "--gauss-sigmas", 0.01, 3.0);
     std::vector<MethodSpec> methods;
     for (const std::string& m : method_specs) {

@@ -16,10 +16,10 @@ if(NOT CMAKE_CROSSCOMPILING)
     DVS_SYSINFO_EXE="$<TARGET_FILE:dvs_sysinfo>"
     DVS_CAPTURE_EXAMPLE_EXE="$<TARGET_FILE:dvs_capture_example>")
   if(TARGET dvs_run)
-    target_link_libraries(tools_bad_input_tests PRIVATE dvs::json)
+    target_link_libraries(tools_bad_input_tests PRIVATE dvs::json dvs_engine)
     list(APPEND _dvs_spawned dvs_run dvs_train dvs_synth dvs_eval dvs_sync)
     list(APPEND _dvs_suites DvsRunBadInput DvsSynthBadInput DvsSynthRerun DvsTrainBadInput
-                DvsTrainResume DvsTrainClipAndCorruption DvsEvalBadInput DvsEvalJson
+                DvsTrainResume DvsTrainClipAndCorruption DvsTrainGaussianBase DvsEvalBadInput DvsEvalJson
                 DvsSyncBadInput DvsLensOptions)
     target_compile_definitions(tools_bad_input_tests PRIVATE
       DVS_RUN_EXE="$<TARGET_FILE:dvs_run>" DVS_TRAIN_EXE="$<TARGET_FILE:dvs_train>"

@@ -10,6 +10,8 @@
 #include "tool_process.hpp"
 #ifdef DVS_RUN_EXE
 #include <nlohmann/json.hpp>  // the video tools' reports
+
+#include "dvs/engine/io/weights_file.hpp"  // dvs_train's headers
 #endif
 
 namespace dvs::tools::testing {
@@ -149,6 +151,8 @@ TEST(DvsTrainBadInput, RefusedBeforeTraining) {
       {{"--gyro-corrupt", "offset=-3"}, "--gyro-corrupt"},
       {{"--gyro-corrupt", "lag=3"}, "unknown key 'lag'"},
       {{"--clip-grad-norm", "-1"}, "--clip-grad"},
+      {{"--gaussian-base", "500"}, "--gaussian-base: expected SIGMA_MS,LOOKAHEAD_MS"},
+      {{"--gaussian-base", "0,1000"}, "sigma must be in [1 ms, 10 s]"},
   };
   for (const auto& [extra, needle] : cases) {
     std::vector<std::string> args{"--synthetic", "1", "--out", out};
@@ -232,6 +236,33 @@ TEST(DvsTrainClipAndCorruption, LoggedAndKeptOnResume) {
   EXPECT_NE(b.out.find("in 1 of 1 updates"), std::string::npos) << b.out;
   resume.insert(resume.end(), {"--gyro-corrupt", "offset=5"});
   expect_usage_error(DVS_TRAIN_EXE, resume, dir, "--gyro-corrupt");
+  fs::remove_all(dir);
+}
+
+// A Gaussian base is reported, stored in the weights (so dvs_run applies it) and kept by a
+// resumed run, which refuses another.
+TEST(DvsTrainGaussianBase, StoredInTheWeightsAndKeptOnResume) {
+  const auto dir = scratch_dir();
+  const std::string out = (dir / "w.dvsw").string();
+  const std::vector<std::string> common = tiny_train_args(out);
+  std::vector<std::string> first = common;
+  first.insert(first.end(),
+               {"--stages", "2,1,0", "--max-updates", "2", "--gaussian-base", "300,700"});
+  const ToolRun a = run_tool(DVS_TRAIN_EXE, first, dir);
+  ASSERT_EQ(a.status, 0) << a.err;
+  EXPECT_NE(a.out.find("base: online Gaussian, sigma 300 ms, look-ahead 700 ms"), std::string::npos)
+      << a.out;
+  const auto header = engine::io::load_weights(out + ".ckpt").header;
+  EXPECT_EQ(header.at("model.base_sigma_ns"), "300000000");
+  EXPECT_EQ(header.at("model.base_lookahead_ns"), "700000000");
+  std::vector<std::string> resume = common;
+  resume.insert(resume.end(), {"--resume", out + ".ckpt"});
+  const ToolRun b = run_tool(DVS_TRAIN_EXE, resume, dir);
+  ASSERT_EQ(b.status, 0) << b.err;
+  EXPECT_NE(b.out.find("base: online Gaussian, sigma 300 ms"), std::string::npos) << b.out;
+  EXPECT_EQ(engine::io::load_weights(out).header.at("model.base_lookahead_ns"), "700000000");
+  resume.insert(resume.end(), {"--gaussian-base", "300,900"});
+  expect_usage_error(DVS_TRAIN_EXE, resume, dir, "--gaussian-base 300,900 differs");
   fs::remove_all(dir);
 }
 

@@ -126,6 +126,9 @@ int run(Args a) {
   to.model.flow_input = core::model::flow_input_kind_from_string(a.flow_input);
   to.model.history.past_real = a.past_real;
   to.model.history.future_real = a.future_real;
+  if (!a.gaussian_base.empty()) {
+    to.model.base = train_tool::parse_gaussian_base(a.gaussian_base);
+  }
   config.pose_features = static_cast<int>(core::model::pose_feature_count(to.model.history));
   to.model.output.soft_threshold = a.soft_threshold.value_or(core::kReferenceSoftThreshold);
   std::uint64_t start_update = 0;
@@ -145,6 +148,14 @@ int run(Args a) {
     }
     if (a.soft_threshold) {
       to.model.output.soft_threshold = *a.soft_threshold;
+    }
+    if (a.given.count("--gaussian-base") &&
+        (!to.model.base ||
+         train_tool::parse_gaussian_base(a.gaussian_base).sigma_ns != to.model.base->sigma_ns ||
+         train_tool::parse_gaussian_base(a.gaussian_base).lookahead_ns !=
+             to.model.base->lookahead_ns)) {
+      throw UsageError("--gaussian-base " + a.gaussian_base + " differs from the checkpoint's (" +
+                       a.resume + "): a resumed run continues the checkpoint's model; drop it");
     }
     if (a.given.count("--flow-input") &&
         core::model::flow_input_kind_from_string(a.flow_input) != to.model.flow_input) {
@@ -226,6 +237,11 @@ int run(Args a) {
       inputs.push_back(in);
     }
     return train_tool::evaluate_model(a.evaluate, inputs, a.soft_threshold);
+  }
+  if (to.model.base) {
+    std::cout << "base: online Gaussian, sigma " << to.model.base->sigma_ns / 1'000'000
+              << " ms, look-ahead " << to.model.base->lookahead_ns / 1'000'000
+              << " ms (the network's step corrects it)\n";
   }
   const core::training::GyroCorruption corruption =
       core::training::parse_gyro_corruption(a.gyro_corrupt);

@@ -42,6 +42,12 @@ Model:
                        flow the measured (possibly --gyro-corrupt-ed) rotation predicts between
                        the two frames (rows at their own times); stored as model.flow_input, and
                        dvs_run computes the same from its gyro
+  --gaussian-base S,L  the network's step applies to an online Gaussian smoother's pose
+                       (sigma S ms, look-ahead L ms; dvs_run's --predictor gaussian with
+                       --gaussian-sigma-ms S --gaussian-lookahead-ms L) instead of to the
+                       previous virtual pose: it learns a correction to that smoother; the
+                       model's look-ahead is the larger of L and --future-real's (stored as
+                       model.base_sigma_ns / model.base_lookahead_ns)
   --lstm-hidden A,B    LSTM sizes (default 512,512)   --fc-hidden N (default 256)
   --code N             flow code width (default 64)
   --past-real N        real poses before the frame in the input, 2..100 (10, the reference's)
@@ -114,6 +120,29 @@ Output:
 )";
 
 std::vector<int> int_list(const std::string& opt, const std::string& text, long long lo,
+                          long long hi);
+
+}  // namespace
+
+core::model::ModelOptions::GaussianBase parse_gaussian_base(const std::string& text) {
+  const std::vector<int> ms = int_list("--gaussian-base", text, 0, 10'000);
+  if (ms.size() != 2) {
+    throw UsageError("--gaussian-base: expected SIGMA_MS,LOOKAHEAD_MS, got '" + text + "'");
+  }
+  core::model::ModelOptions::GaussianBase b;
+  b.sigma_ns = static_cast<core::TimeNs>(ms[0]) * 1'000'000;
+  b.lookahead_ns = static_cast<core::TimeNs>(ms[1]) * 1'000'000;
+  try {
+    core::model::validate_base(b);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--gaussian-base: ") + e.what());
+  }
+  return b;
+}
+
+namespace {
+
+std::vector<int> int_list(const std::string& opt, const std::string& text, long long lo,
                           long long hi) {
   std::vector<int> out;
   std::stringstream ss(text);
@@ -172,6 +201,7 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
   app.add_flag("--sensor-only", a.sensor_only);
   app.add_option("--flow-input", a.flow_input);
   app.add_option("--lstm-hidden", lstm_hidden);
+  app.add_option("--gaussian-base", a.gaussian_base);
   add_number(app, "--fc-hidden", a.fc_hidden, 1, 8192);
   add_number(app, "--code", a.code, 1, 8192);
   add_number(app, "--past-real", a.past_real, 2, 100);
@@ -294,6 +324,9 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
       core::model::flow_input_kind_from_string(a.flow_input);
     } catch (const std::exception& e) {
       throw UsageError(std::string("--flow-input: ") + e.what());
+    }
+    if (!a.gaussian_base.empty()) {
+      parse_gaussian_base(a.gaussian_base);  // throws UsageError
     }
     try {
       core::training::parse_gyro_corruption(a.gyro_corrupt);

@@ -27,6 +27,7 @@ struct Args {
   bool sensor_only = false;
   bool adamw = false;              // decoupled weight decay (AdamW) instead of Adam's L2 term
   std::string flow_input = "raw";  // model::FlowInputKind's name: raw | residual
+  std::string gaussian_base;       // --gaussian-base SIGMA_MS,LOOKAHEAD_MS; empty: none
   std::vector<int> lstm_hidden{512, 512};
   int fc_hidden = 256, code = 64;
   // Real poses in the network's input: past_real·Δ of history, future_real·Δ of look-ahead.
@@ -53,5 +54,8 @@ struct Args {
 // Fills `a` from the command line; the exit status when the program must stop (--help,
 // --version: 0; a usage error: 2, printed).
 std::optional<int> parse_args(int argc, char** argv, Args& a);
+
+// --gaussian-base's "SIGMA_MS,LOOKAHEAD_MS"; throws tools::UsageError naming the option.
+core::model::ModelOptions::GaussianBase parse_gaussian_base(const std::string& text);
 
 }  // namespace dvs::train_tool

@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
+#include "dvs/core/online/virtual_pose_predictor.hpp"
+#include "dvs/core/smoothing/baselines.hpp"
 #include "dvs/core/training/synthetic.hpp"
 #include "dvs/engine/io/weights_file.hpp"
 
@@ -47,6 +50,27 @@ TEST(ModelHeader, RoundTripsAndDefaults) {
   EXPECT_EQ(back.history.step_ns, 33'000'000);
   EXPECT_TRUE(model_options_from_header({}).use_flow);
   EXPECT_THROW(model_options_from_header({{"model.step_ns", "fast"}}), std::invalid_argument);
+}
+
+// The Gaussian base travels as two keys that come together; files without them have none.
+TEST(ModelHeader, CarriesTheGaussianBase) {
+  ModelOptions o;
+  EXPECT_FALSE(model_options_from_header(model_header(o)).base.has_value());
+  EXPECT_EQ(model_header(o).count("model.base_sigma_ns"), 0u);  // old files stay as they were
+  o.base = ModelOptions::GaussianBase{300'000'000, 800'000'000};
+  const ModelOptions back = model_options_from_header(model_header(o));
+  ASSERT_TRUE(back.base.has_value());
+  EXPECT_EQ(back.base->sigma_ns, 300'000'000);
+  EXPECT_EQ(back.base->lookahead_ns, 800'000'000);
+  auto h = model_header(o);
+  h.erase("model.base_lookahead_ns");
+  EXPECT_THROW(model_options_from_header(h), std::invalid_argument);
+  h = model_header(o);
+  h["model.base_sigma_ns"] = "0";
+  EXPECT_THROW(model_options_from_header(h), std::invalid_argument);
+  h = model_header(o);
+  h["model.base_lookahead_ns"] = "-1";
+  EXPECT_THROW(model_options_from_header(h), std::invalid_argument);
 }
 
 // The inference soft threshold travels in the file (bit-exact), files without it get the
@@ -136,6 +160,43 @@ TEST(OnlineModel, StepsFeedTheVirtualQueueAndKeepUnitOutputs) {
       EXPECT_THROW(m.step(seq.real, seq.frame_times[41], short_flow), std::invalid_argument);
     }
   }
+}
+
+// With a Gaussian base the step applies to the online Gaussian smoother's pose at T, not to the
+// previous virtual pose, and the predictor's look-ahead and history grow by the base's.
+TEST(OnlineModel, AGaussianBaseTakesThePreviousVirtualPosesPlace) {
+  const training::TrainSequence seq = flow_sequence();
+  auto net = std::make_unique<engine::nn::Network>(tiny_config(16, 16));
+  net->init(3);
+  ModelOptions mo;
+  mo.base = ModelOptions::GaussianBase{200'000'000, 600'000'000};
+  smoothing::GaussianOptions g;
+  g.sigma_ns = 200'000'000;
+  g.max_future_ns = 600'000'000;
+  OnlineModel m(std::move(net), mo);
+  double from_prev = 0.0;
+  for (std::size_t k = 15; k < 40; ++k) {
+    const TimeNs t = seq.frame_times[k];
+    const Quat prev = virtual_pose_at(m.virtual_poses(), seq.real, t - mo.history.step_ns).q;
+    const OnlineModel::Step s = m.step(seq.real, t, seq.flows[k]);
+    const Quat base =
+        smoothing::gaussian_smoothed([&](TimeNs u) { return seq.real.at(u).q; }, t, g);
+    EXPECT_NEAR(angle_between(s.virtual_pose, s.delta * base), 0.0, 1e-9) << k;
+    EXPECT_EQ(m.virtual_poses().back().t_ns, t);
+    from_prev = std::max(from_prev, angle_between(s.virtual_pose, s.delta * prev));
+  }
+  EXPECT_GT(from_prev, 1e-4);  // the base is not the old rule in disguise
+
+  auto net_b = std::make_unique<engine::nn::Network>(tiny_config(16, 16));
+  net_b->init(3);
+  const online::LearnedPredictor p(OnlineModel(std::move(net_b), mo));
+  EXPECT_EQ(p.lookahead_ns(), 600'000'000);  // the base's, above the window's 400 ms
+  ModelOptions plain;
+  auto net_c = std::make_unique<engine::nn::Network>(tiny_config(16, 16));
+  net_c->init(3);
+  const online::LearnedPredictor q(OnlineModel(std::move(net_c), plain));
+  EXPECT_EQ(q.lookahead_ns(), 400'000'000);
+  EXPECT_EQ(p.history_ns() - q.history_ns(), 3 * 200'000'000 + g.step_ns);
 }
 
 // An empty flow is the zero input (a frame without a pair), so a residual model reads zeros there

@@ -231,6 +231,39 @@ TEST(Trainer, GyroCorruptionWithAnExactGyroMatchesTheExactBranch) {
   }
 }
 
+// A Gaussian base changes what the losses judge (V = Δq ⊗ B), and its two forms agree: the exact
+// branch's effective step G = B ⊗ V(T − Δ)* and the corrupted branch's B ⊗ M* ⊗ T ⊗ E(T − Δ)*
+// with M = T must give the same losses and gradients, to rounding, in every stage.
+TEST(Trainer, GaussianBaseIsTheSameInTheExactAndCorruptedBranches) {
+  std::vector<TrainSequence> data = tiny::data(true);
+  const auto starts = clip_starts(data, 10, HistoryParams{}, true);
+  std::vector<TrainSequence> same = data;
+  for (auto& s : same) {
+    s.measured = s.real;
+  }
+  for (int stage : {1, 2, 3}) {
+    TrainerOptions o = tiny::options(true, 1);
+    o.centring_weight = 5.0;
+    TrainerOptions ob = o;
+    ob.model.base = model::ModelOptions::GaussianBase{300'000'000, 600'000'000};
+    Trainer plain(tiny::config(), o, &data), a(tiny::config(), ob, &data),
+        b(tiny::config(), ob, &same);
+    for (std::uint64_t u = 0; u < 3; ++u) {
+      const UpdateStats sp = plain.update(batch_of(starts, 4, u), stage, u);
+      const UpdateStats sa = a.update(batch_of(starts, 4, u), stage, u);
+      const UpdateStats sb = b.update(batch_of(starts, 4, u), stage, u);
+      EXPECT_TRUE(std::isfinite(sa.total));
+      EXPECT_GT(std::abs(sa.total - sp.total), 1e-6 * std::abs(sp.total)) << "stage " << stage;
+      EXPECT_NEAR(sa.total, sb.total, 1e-5 * std::abs(sa.total) + 1e-9) << "stage " << stage;
+      EXPECT_NEAR(sa.grad_norm, sb.grad_norm, 1e-3 * sa.grad_norm) << "stage " << stage;
+      for (int t = 0; t < losses::kLossTerms; ++t) {
+        EXPECT_NEAR(sa.terms[t], sb.terms[t], 1e-4 * std::abs(sa.terms[t]) + 1e-9)
+            << "stage " << stage << " " << losses::loss_name(t);
+      }
+    }
+  }
+}
+
 // The chain rule of the corrupted branch: L(Δq ⊗ G) differentiated through qmul_backward
 // against central differences, for a G far from identity.
 TEST(Trainer, EffectiveStepGradientMatchesFiniteDifferences) {

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "dvs/core/smoothing/baselines.hpp"
 #include "dvs/engine/io/weights_file.hpp"
 
 namespace dvs::core::model {
@@ -63,6 +64,10 @@ std::map<std::string, std::string> model_header(const ModelOptions& o) {
   if (o.flow_input != FlowInputKind::kRaw) {
     h["model.flow_input"] = to_string(o.flow_input);
   }
+  if (o.base) {
+    h["model.base_sigma_ns"] = std::to_string(o.base->sigma_ns);
+    h["model.base_lookahead_ns"] = std::to_string(o.base->lookahead_ns);
+  }
   return h;
 }
 
@@ -85,11 +90,65 @@ ModelOptions model_options_from_header(const std::map<std::string, std::string>&
       throw std::invalid_argument(std::string("model header: ") + e.what());
     }
   }
+  const bool has_sigma = header.count("model.base_sigma_ns") != 0;
+  if (has_sigma != (header.count("model.base_lookahead_ns") != 0)) {
+    throw std::invalid_argument(
+        "model header: model.base_sigma_ns and model.base_lookahead_ns come together");
+  }
+  if (has_sigma) {
+    ModelOptions::GaussianBase b;
+    b.sigma_ns = get("model.base_sigma_ns", 0);
+    b.lookahead_ns = get("model.base_lookahead_ns", -1);
+    validate_base(b);
+    o.base = b;
+  }
   // Files from before the key existed were made for the reference's inference threshold.
   const auto st = header.find("model.soft_threshold");
   o.output.soft_threshold =
       st == header.end() ? kReferenceSoftThreshold : parse_threshold(st->first, st->second);
   return o;
+}
+
+void validate_base(const ModelOptions::GaussianBase& b) {
+  // Up to 10 s each: a smoother's scale, and the bound keeps 3σ far from overflow.
+  if (b.sigma_ns < 1'000'000 || b.sigma_ns > 10'000'000'000) {
+    throw std::invalid_argument("model base: sigma must be in [1 ms, 10 s], got " +
+                                std::to_string(b.sigma_ns) + " ns");
+  }
+  if (b.lookahead_ns < 0 || b.lookahead_ns > 10'000'000'000) {
+    throw std::invalid_argument("model base: look-ahead must be in [0, 10 s], got " +
+                                std::to_string(b.lookahead_ns) + " ns");
+  }
+}
+
+namespace {
+smoothing::GaussianOptions base_smoother(const ModelOptions::GaussianBase& b) {
+  smoothing::GaussianOptions g;
+  g.sigma_ns = b.sigma_ns;
+  g.max_future_ns = b.lookahead_ns;
+  return g;
+}
+}  // namespace
+
+Quat step_base_pose(const ModelOptions& options, const PoseSource& real, TimeNs t,
+                    const Quat& previous_virtual) {
+  if (!options.base) {
+    return previous_virtual;
+  }
+  return smoothing::gaussian_smoothed([&real](TimeNs s) { return real.at(s).q; }, t,
+                                      base_smoother(*options.base));
+}
+
+TimeNs base_history_ns(const ModelOptions& options) {
+  if (!options.base) {
+    return 0;
+  }
+  const smoothing::GaussianOptions g = base_smoother(*options.base);
+  return static_cast<TimeNs>(g.window_sigmas * static_cast<double>(g.sigma_ns)) + g.step_ns;
+}
+
+TimeNs base_lookahead_ns(const ModelOptions& options) {
+  return options.base ? options.base->lookahead_ns : 0;
 }
 
 engine::nn::NetworkConfig network_config_for_flow(int h, int w) {
@@ -256,7 +315,8 @@ OnlineModel::Step OnlineModel::step(const PoseSource& real, TimeNs t, std::span<
   const float* d = tape_.data(dq);
   out.delta = normalized(Quat{d[0], d[1], d[2], d[3]});
   const PoseLookup prev = virtual_pose_at(virtual_, real, t - options_.history.step_ns, nullptr);
-  out.virtual_pose = apply_network_output(out.delta, prev.q, options_.output);
+  out.virtual_pose =
+      apply_network_output(out.delta, step_base_pose(options_, real, t, prev.q), options_.output);
   virtual_.push({t, out.virtual_pose});
   virtual_.evict_before(t - (options_.history.past_virtual + 2) * options_.history.step_ns);
   return out;

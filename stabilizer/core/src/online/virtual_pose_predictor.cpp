@@ -71,14 +71,16 @@ Quat LearnedPredictor::predict(const PoseSource& real, TimeNs t, std::span<const
 
 TimeNs LearnedPredictor::lookahead_ns() const {
   const HistoryParams& h = model_.options().history;
-  return h.future_real * h.step_ns;
+  return std::max(h.future_real * h.step_ns, model::base_lookahead_ns(model_.options()));
 }
 
 TimeNs LearnedPredictor::history_ns() const {
   const HistoryParams& h = model_.options().history;
   // Real poses back to T - past_real·Δ; the anchor and the virtual fallback reach T - 2Δ; the
   // first frame's warm-up starts warmup_steps·Δ earlier still.
-  return (std::max(h.past_real, h.past_virtual) + 1 + warmup_steps_) * h.step_ns;
+  // A Gaussian base reaches its own window back from each of those steps.
+  return (std::max(h.past_real, h.past_virtual) + 1 + warmup_steps_) * h.step_ns +
+         model::base_history_ns(model_.options());
 }
 
 int LearnedPredictor::flow_width() const {

@@ -32,7 +32,27 @@ struct ModelOptions {
   // The soft threshold is for inference only (training never applies it). dvs_train stores the
   // one it recommends in the weight file; reading a file without it gives the reference's 0.0006.
   OutputOptions output;
+  // The pose the network's step Δq is applied to. Unset: the previous virtual pose (the paper's
+  // V_k = Δq ⊗ V(T − Δ)). Set: the online Gaussian smoother's pose at T over the real path
+  // (smoothing::gaussian_smoothed, this sigma and look-ahead), V_k = Δq ⊗ G(T): the network
+  // learns a correction to a smoother that already uses a long look-ahead, which adds to the
+  // model's own (LearnedPredictor::lookahead_ns). Header: model.base_sigma_ns,
+  // model.base_lookahead_ns.
+  struct GaussianBase {
+    TimeNs sigma_ns = 500'000'000;
+    TimeNs lookahead_ns = 1'000'000'000;
+  };
+  std::optional<GaussianBase> base;
 };
+
+// Throws std::invalid_argument unless sigma is in [1 ms, 10 s] and the look-ahead in [0, 10 s].
+void validate_base(const ModelOptions::GaussianBase& base);
+// The pose Δq is applied to at step t: the Gaussian base's, or `previous_virtual`.
+Quat step_base_pose(const ModelOptions& options, const PoseSource& real, TimeNs t,
+                    const Quat& previous_virtual);
+// How far past and ahead of t the base reads the real path (0, 0 without a base).
+TimeNs base_history_ns(const ModelOptions& options);
+TimeNs base_lookahead_ns(const ModelOptions& options);
 
 // The model's keys in a weight file's header ("model.*"), and back (missing keys: defaults).
 // "model.flow_input" is written only when it is not raw, so raw models' files stay as they were.
