@@ -19,6 +19,8 @@
 #        ZOOM (1.15) for the image half; IMAGE=0 skips the image half; VIDSTAB=0 skips vidstab;
 #        FRAMES (300): frames scored per clip by dvs_eval; IMAGE_CLIPS: only these clips
 #        (names, e.g. "steady_09 phone-sample"); PATH_SWEEP=0 reuses OUT/path from a previous run
+#        (corrupted_gyro_sweep.sh's clean folder will do); SWEEP_ARGS: more dvs_path_sweep options
+#        (e.g. "--eis-lookaheads 0,0.2,0.4,0.6,0.8,1" for a 1 s model)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/../.." && pwd)
 build=$(cd "${1:-$here/build}" && pwd)
@@ -43,12 +45,15 @@ for lw in $weights; do
             --method "learned:$label-zeroflow:$file:zeroflow")
 done
 if [[ ${PATH_SWEEP:-1} == 1 ]]; then
+  # shellcheck disable=SC2086
   "$build/bench/real_motion/dvs_path_sweep" "${clips[@]}" "${methods[@]}" \
-    --gauss-lookaheads 0.4,1 --flow-cache "$work/flow-cache" -o "$out/path"
+    --gauss-lookaheads 0.4,1 ${SWEEP_ARGS:-} --flow-cache "$work/flow-cache" -o "$out/path"
 fi
 tuned=$(sed -n 's/.*\*\*eis:\([0-9.]*:[0-9.]*\)\*\*.*/\1/p' "$out/path/summary.md")
 online=$(sed -n 's/.*tuned the same way: gaussian:\([0-9.]*:0.4\) .*/\1/p' "$out/path/summary.md")
-echo "real_motion_eval: tuned EIS $tuned, online Gaussian $online" >&2
+# The online Gaussian tuned at 1 s, when the sweep tuned one (a 1 s model's own-latency match).
+online1=$(grep -o 'gaussian:[0-9.]*:1 (' "$out/path/summary.md" | head -1 | sed 's/gaussian:\(.*\) (/\1/')
+echo "real_motion_eval: tuned EIS $tuned, online Gaussian $online${online1:+, at 1 s $online1}" >&2
 [[ ${IMAGE:-1} == 1 ]] || exit 0
 
 # ---- image half ----
@@ -101,8 +106,11 @@ image_clip() {  # clip video dataset run_args...
   "$build/tools/dvs_run" "$@" -o "$d/eis-default.mp4" -y --quiet --predictor exponential \
     --zoom "$zoom" >/dev/null
   score "$clip" eis-default "$video" "$d/eis-default.mp4"
-  for m in none "eis:$tuned" "gaussian:$online" gaussian:0.5; do
+  local ms=(none "eis:$tuned" "gaussian:$online" gaussian:0.5)
+  [[ -n $online1 ]] && ms+=("gaussian:$online1")
+  for m in "${ms[@]}"; do
     local name=${m/eis:$tuned/eis-tuned}
+    [[ -n $online1 ]] && name=${name/gaussian:$online1/gaussian-online-1s-tuned}
     name=${name/gaussian:$online/gaussian-online-tuned}
     name=${name/:/-}
     "$build/bench/real_motion/dvs_render_path" -i "$video" --dataset "$dataset" --method "$m" \

@@ -265,8 +265,12 @@ int main(int argc, char** argv) {
               << (predictor->uses_flow() ? " with flow" : " sensor-only") << ", look-ahead "
               << predictor->lookahead_ns() / 1'000'000 << " ms";
     if (const auto* learned =
-            dynamic_cast<const dvs::core::online::LearnedPredictor*>(predictor.get()))
+            dynamic_cast<const dvs::core::online::LearnedPredictor*>(predictor.get())) {
       std::cerr << ", soft threshold " << learned->model().options().output.soft_threshold;
+      if (const auto& base = learned->model().options().base)
+        std::cerr << ", steps on an online Gaussian (sigma " << base->sigma_ns / 1'000'000
+                  << " ms, look-ahead " << base->lookahead_ns / 1'000'000 << " ms)";
+    }
     std::cerr << (a.fixed ? ", fixed point" : "") << "\n";
     const auto r =
         dvs::video::run_stabilizer(vr.source, sensors.log, a.output, std::move(predictor), ro);
