@@ -162,8 +162,9 @@ TEST(OnlineModel, StepsFeedTheVirtualQueueAndKeepUnitOutputs) {
   }
 }
 
-// With a Gaussian base the step applies to the online Gaussian smoother's pose at T, not to the
-// previous virtual pose, and the predictor's look-ahead and history grow by the base's.
+// With a Gaussian base the step applies to the previous virtual pose carried by the smoother's own
+// step, V(T − Δ) ⊗ G(T − Δ)* ⊗ G(T), and the predictor's look-ahead and history grow by the
+// base's.
 TEST(OnlineModel, AGaussianBaseTakesThePreviousVirtualPosesPlace) {
   const training::TrainSequence seq = flow_sequence();
   auto net = std::make_unique<engine::nn::Network>(tiny_config(16, 16));
@@ -179,13 +180,15 @@ TEST(OnlineModel, AGaussianBaseTakesThePreviousVirtualPosesPlace) {
     const TimeNs t = seq.frame_times[k];
     const Quat prev = virtual_pose_at(m.virtual_poses(), seq.real, t - mo.history.step_ns).q;
     const OnlineModel::Step s = m.step(seq.real, t, seq.flows[k]);
-    const Quat base =
-        smoothing::gaussian_smoothed([&](TimeNs u) { return seq.real.at(u).q; }, t, g);
-    EXPECT_NEAR(angle_between(s.virtual_pose, s.delta * base), 0.0, 1e-9) << k;
+    const auto fn = [&](TimeNs u) { return seq.real.at(u).q; };
+    const Quat carried = prev *
+                         conjugate(smoothing::gaussian_smoothed(fn, t - mo.history.step_ns, g)) *
+                         smoothing::gaussian_smoothed(fn, t, g);
+    EXPECT_NEAR(angle_between(s.virtual_pose, s.delta * carried), 0.0, 1e-9) << k;
     EXPECT_EQ(m.virtual_poses().back().t_ns, t);
     from_prev = std::max(from_prev, angle_between(s.virtual_pose, s.delta * prev));
   }
-  EXPECT_GT(from_prev, 1e-4);  // the base is not the old rule in disguise
+  EXPECT_GT(from_prev, 1e-4);  // the base moves the pose the step applies to
 
   auto net_b = std::make_unique<engine::nn::Network>(tiny_config(16, 16));
   net_b->init(3);

@@ -135,8 +135,11 @@ Quat step_base_pose(const ModelOptions& options, const PoseSource& real, TimeNs 
   if (!options.base) {
     return previous_virtual;
   }
-  return smoothing::gaussian_smoothed([&real](TimeNs s) { return real.at(s).q; }, t,
-                                      base_smoother(*options.base));
+  const smoothing::GaussianOptions g = base_smoother(*options.base);
+  const smoothing::OrientationFn fn = [&real](TimeNs s) { return real.at(s).q; };
+  const Quat now = smoothing::gaussian_smoothed(fn, t, g);
+  const Quat before = smoothing::gaussian_smoothed(fn, t - options.history.step_ns, g);
+  return normalized(previous_virtual * conjugate(before) * now);
 }
 
 TimeNs base_history_ns(const ModelOptions& options) {

@@ -253,7 +253,8 @@ UpdateStats Trainer::run(std::span<const ClipRef> batch, int stage, std::uint64_
         const TimeNs t = seq.frame_times[k];
         const float* f = feats.data() + i * nfeat;
         const Q4 dq = q4_at(dq_out + 4 * i);
-        // The pose Δq applies to (ModelOptions::base): V(T − Δ), or the Gaussian base at T.
+        // The pose Δq applies to (ModelOptions::base): V(T − Δ), carried by the Gaussian base's
+        // step when there is one.
         const Quat prev = virtual_pose_at(queues[i], *sensed[i], t - hist.step_ns).q;
         const Quat base = model::step_base_pose(mo, *sensed[i], t, prev);
         const bool flow_here = seq.has_flow(k) && weights.flow != 0.0;
@@ -275,8 +276,9 @@ UpdateStats Trainer::run(std::span<const ClipRef> batch, int stage, std::uint64_
             pair.r_prev_frame = to_q4(seq.real.at(seq.frame_times[k - 1]).q * anchor_conj);
           }
           if (mo.base) {
-            // V_k = Δq ⊗ B = (Δq ⊗ G) ⊗ V(T − Δ) with G = B ⊗ V(T − Δ)*: the losses, written for
-            // a step from v₋₁, take the effective step Δq ⊗ G, as with gyro corruption below.
+            // V_k = Δq ⊗ P = (Δq ⊗ G) ⊗ V(T − Δ) with G = P ⊗ V(T − Δ)*, P the carried pose: the
+            // losses, written for a step from v₋₁, take the effective step Δq ⊗ G, as with gyro
+            // corruption below.
             const Quat g = normalized(base * conjugate(prev));
             step = {g.x, g.y, g.z, g.w};
             dq_loss = losses::qmul(dq, step);
@@ -318,7 +320,8 @@ UpdateStats Trainer::run(std::span<const ClipRef> batch, int stage, std::uint64_
               hist.past_virtual >= 2 ? seen(virtual_pose_at(queues[i], meas, t2).q, t2) : e1;
           poses.v_prev1 = to_q4(e1 * anchor_conj);
           poses.v_prev2 = to_q4(e2 * anchor_conj);
-          // With a Gaussian base B, E_k = Δq ⊗ B ⊗ M_k* ⊗ T_k: B takes V(T − Δ)'s place in G.
+          // With a Gaussian base, E_k = Δq ⊗ P ⊗ M_k* ⊗ T_k: the carried pose P takes V(T − Δ)'s
+          // place in G.
           const Quat g = normalized((mo.base ? base : v1) * conjugate(meas.at(t).q) *
                                     seq.real.at(t).q * conjugate(e1));
           step = {g.x, g.y, g.z, g.w};
@@ -352,7 +355,7 @@ UpdateStats Trainer::run(std::span<const ClipRef> batch, int stage, std::uint64_
             seed[4 * i + j] += static_cast<float>(scale * grad[static_cast<std::size_t>(j)]);
           }
         }
-        // Output step and detached feedback: V_k = Δq ⊗ q_v(T − Δ) (or Δq ⊗ B) joins the queue
+        // Output step and detached feedback: V_k = Δq ⊗ q_v(T − Δ) (or Δq ⊗ P) joins the queue
         // at T.
         const Quat v = apply_network_output(Quat{dq[0], dq[1], dq[2], dq[3]}, base);
         queues[i].push({t, v});

@@ -33,11 +33,15 @@ struct ModelOptions {
   // one it recommends in the weight file; reading a file without it gives the reference's 0.0006.
   OutputOptions output;
   // The pose the network's step Δq is applied to. Unset: the previous virtual pose (the paper's
-  // V_k = Δq ⊗ V(T − Δ)). Set: the online Gaussian smoother's pose at T over the real path
-  // (smoothing::gaussian_smoothed, this sigma and look-ahead), V_k = Δq ⊗ G(T): the network
-  // learns a correction to a smoother that already uses a long look-ahead, which adds to the
-  // model's own (LearnedPredictor::lookahead_ns). Header: model.base_sigma_ns,
-  // model.base_lookahead_ns.
+  // V_k = Δq ⊗ V(T − Δ)). Set: that pose carried along by the online Gaussian smoother's own
+  // step over the real path (smoothing::gaussian_smoothed with this sigma and look-ahead),
+  // V_k = Δq ⊗ V(T − Δ) ⊗ G(T − Δ)* ⊗ G(T): with Δq = identity the virtual camera keeps its
+  // offset from the smoother and moves as it does, so the network learns corrections to a
+  // smoother that already uses a long look-ahead, which adds to the model's own
+  // (LearnedPredictor::lookahead_ns). Δq stays a step, as in the paper, so the noise of the
+  // network's output is integrated rather than added to the pose (an earlier form, V_k = Δq ⊗
+  // G(T), left 6× the smoother's high-frequency rotation; weights/README.md).
+  // Header: model.base_sigma_ns, model.base_lookahead_ns.
   struct GaussianBase {
     TimeNs sigma_ns = 500'000'000;
     TimeNs lookahead_ns = 1'000'000'000;
@@ -47,7 +51,8 @@ struct ModelOptions {
 
 // Throws std::invalid_argument unless sigma is in [1 ms, 10 s] and the look-ahead in [0, 10 s].
 void validate_base(const ModelOptions::GaussianBase& base);
-// The pose Δq is applied to at step t: the Gaussian base's, or `previous_virtual`.
+// The pose Δq is applied to at step t: `previous_virtual` = V(T − Δ), carried by the Gaussian
+// base's step from T − Δ to T when the model has one.
 Quat step_base_pose(const ModelOptions& options, const PoseSource& real, TimeNs t,
                     const Quat& previous_virtual);
 // How far past and ahead of t the base reads the real path (0, 0 without a base).
