@@ -52,7 +52,7 @@ Model:
   --code N             flow code width (default 64)
   --past-real N        real poses before the frame in the input, 2..100 (10, the reference's)
   --future-real N      real poses after it, 9..100 (10): the look-ahead is N x 40 ms, and
-                       dvs_run holds that much video (the reference's 400 ms; 25 = 1 s)
+                       the latency on a live device (the reference's 400 ms; 25 = 1 s)
 
 Training:
   --stages A,B,C       updates in stages 1, 2, 3 (default 300,150,0), not all 0; stage 3 needs
