@@ -40,6 +40,17 @@ const fs::path& run_dir() {
   return dir;
 }
 
+// Every frame of `clip` into `video`, at its own size and rate.
+void write_frames(synth::SynthClip& clip, const synth::SynthOptions& o, const fs::path& video) {
+  VideoWriter w(video, {o.width, o.height}, o.fps);
+  cv::Mat f;
+  for (int i = 0; i < clip.frame_count(); ++i) {
+    clip.render(i, f);
+    w.write(f);
+  }
+  w.close();
+}
+
 struct Clip {
   fs::path video;
   core::SensorLog log;
@@ -60,15 +71,7 @@ Clip make_clip(const std::string& name, bool ois) {
   synth::SynthClip clip(o, scene());
   Clip c;
   c.video = run_dir() / ("dvs_run_" + name + ".mp4");
-  {
-    VideoWriter w(c.video, {o.width, o.height}, o.fps);
-    cv::Mat f;
-    for (int i = 0; i < clip.frame_count(); ++i) {
-      clip.render(i, f);
-      w.write(f);
-    }
-    w.close();
-  }
+  write_frames(clip, o, c.video);
   c.log = clip.log();
   c.log.source = name;
   c.truth = clip.intended_path();
@@ -250,15 +253,7 @@ TEST(RunPipeline, SensorsFedALookAheadEarlyGiveTheLiveOrdersOutput) {
   so.gravity_roll_deg = 3.0;
   synth::SynthClip tilted(so, scene());
   const fs::path video = run_dir() / "dvs_run_feed_tilted.mp4";
-  {
-    VideoWriter w(video, {so.width, so.height}, so.fps);
-    cv::Mat f;
-    for (int i = 0; i < tilted.frame_count(); ++i) {
-      tilted.render(i, f);
-      w.write(f);
-    }
-    w.close();
-  }
+  write_frames(tilted, so, video);
   RunOptions h = quiet_options();
   h.horizon = core::horizon::HorizonLockOptions{};
   for (std::size_t i = 0; i < tilted.accel().size(); ++i) {
@@ -462,15 +457,7 @@ TEST(RunPipeline, FisheyeClipWithLensAndHorizonLock) {
                .lens_for_frame(o.width, o.height);
   synth::SynthClip clip(o, scene());
   const fs::path video = run_dir() / "dvs_run_fisheye.mp4";
-  {
-    VideoWriter w(video, {o.width, o.height}, o.fps);
-    cv::Mat f;
-    for (int i = 0; i < clip.frame_count(); ++i) {
-      clip.render(i, f);
-      w.write(f);
-    }
-    w.close();
-  }
+  write_frames(clip, o, video);
   RunOptions lens_run = quiet_options();
   lens_run.zoom = 1.35;
   lens_run.lens = clip.lens();

@@ -149,11 +149,11 @@ int run(Args a) {
     if (a.soft_threshold) {
       to.model.output.soft_threshold = *a.soft_threshold;
     }
-    if (a.given.count("--gaussian-base") &&
-        (!to.model.base ||
-         train_tool::parse_gaussian_base(a.gaussian_base).sigma_ns != to.model.base->sigma_ns ||
-         train_tool::parse_gaussian_base(a.gaussian_base).lookahead_ns !=
-             to.model.base->lookahead_ns)) {
+    const auto given_base = a.given.count("--gaussian-base")
+                                ? std::optional(train_tool::parse_gaussian_base(a.gaussian_base))
+                                : std::nullopt;
+    if (given_base && (!to.model.base || given_base->sigma_ns != to.model.base->sigma_ns ||
+                       given_base->lookahead_ns != to.model.base->lookahead_ns)) {
       throw UsageError("--gaussian-base " + a.gaussian_base + " differs from the checkpoint's (" +
                        a.resume + "): a resumed run continues the checkpoint's model; drop it");
     }

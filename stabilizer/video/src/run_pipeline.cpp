@@ -189,7 +189,10 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
   oo.mesh.zoom = options.zoom;
   oo.pipeline = options.pipeline;
   oo.max_deviation_rad = options.limit_to_crop ? -1.0 : 0.0;
-  if (options.feed_sensors_early && log.gyro.size() >= 2) {
+  // Horizon lock reads its gravity estimate as of the frame's release, which takes in whatever
+  // accelerometer samples have arrived by then: fed early, more of them would have.
+  const bool feed_early = options.feed_sensors_early && !options.horizon;
+  if (feed_early && log.gyro.size() >= 2) {
     // Fed early, the rings also hold the look-ahead past the newest frame: room for the default
     // capacity's span (8 s at 1 kHz) plus that, whatever the log's rate.
     const double span_s = static_cast<double>(log.gyro.back().t_ns - log.gyro.front().t_ns) * 1e-9;
@@ -517,10 +520,7 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
     }
   };
 
-  // Horizon lock reads its gravity estimate as of the frame's release, which takes in whatever
-  // accelerometer samples have arrived by then: fed early, more of them would have.
-  const core::TimeNs feed_early_ns =
-      options.feed_sensors_early && !options.horizon ? stab.predictor().lookahead_ns() : 0;
+  const core::TimeNs feed_early_ns = feed_early ? stab.predictor().lookahead_ns() : 0;
   const LumaFormat luma = luma_format_of(reader);
   std::optional<Worker> decoder;
   std::optional<Worker> renderer;

@@ -204,16 +204,33 @@ TEST(Trainer, GyroCorruptionOffChangesNothing) {
   }
 }
 
+// `data` with each sequence's measured track set to its true one (an exact gyro run through the
+// corrupted branch).
+std::vector<TrainSequence> with_exact_measured(std::vector<TrainSequence> data) {
+  for (auto& s : data) {
+    s.measured = s.real;
+  }
+  return data;
+}
+
+// The same update from the exact and the corrupted branch: total, gradient norm and every term
+// agree to rounding.
+void expect_same_update(const UpdateStats& sa, const UpdateStats& sb, int stage) {
+  EXPECT_NEAR(sa.total, sb.total, 1e-5 * std::abs(sa.total) + 1e-9) << "stage " << stage;
+  EXPECT_NEAR(sa.grad_norm, sb.grad_norm, 1e-3 * sa.grad_norm) << "stage " << stage;
+  for (int t = 0; t < losses::kLossTerms; ++t) {
+    EXPECT_NEAR(sa.terms[t], sb.terms[t], 1e-4 * std::abs(sa.terms[t]) + 1e-9)
+        << "stage " << stage << " " << losses::loss_name(t);
+  }
+}
+
 // With a measured track equal to the truth, the corrupted branch (effective camera
 // E = V ⊗ M* ⊗ T, losses on Δq ⊗ G) must give the exact branch's losses and gradients (G =
 // identity), to rounding.
 TEST(Trainer, GyroCorruptionWithAnExactGyroMatchesTheExactBranch) {
   std::vector<TrainSequence> data = tiny::data(true);
   const auto starts = clip_starts(data, 10, HistoryParams{}, true);
-  std::vector<TrainSequence> same = data;
-  for (auto& s : same) {
-    s.measured = s.real;
-  }
+  const std::vector<TrainSequence> same = with_exact_measured(data);
   for (int stage : {1, 2, 3}) {
     TrainerOptions o = tiny::options(true, 1);
     o.centring_weight = 5.0;
@@ -221,12 +238,7 @@ TEST(Trainer, GyroCorruptionWithAnExactGyroMatchesTheExactBranch) {
     for (std::uint64_t u = 0; u < 3; ++u) {
       const UpdateStats sa = a.update(batch_of(starts, 4, u), stage, u);
       const UpdateStats sb = b.update(batch_of(starts, 4, u), stage, u);
-      EXPECT_NEAR(sa.total, sb.total, 1e-5 * std::abs(sa.total) + 1e-9) << "stage " << stage;
-      EXPECT_NEAR(sa.grad_norm, sb.grad_norm, 1e-3 * sa.grad_norm) << "stage " << stage;
-      for (int t = 0; t < losses::kLossTerms; ++t) {
-        EXPECT_NEAR(sa.terms[t], sb.terms[t], 1e-4 * std::abs(sa.terms[t]) + 1e-9)
-            << "stage " << stage << " " << losses::loss_name(t);
-      }
+      expect_same_update(sa, sb, stage);
     }
   }
 }
@@ -237,10 +249,7 @@ TEST(Trainer, GyroCorruptionWithAnExactGyroMatchesTheExactBranch) {
 TEST(Trainer, GaussianBaseIsTheSameInTheExactAndCorruptedBranches) {
   std::vector<TrainSequence> data = tiny::data(true);
   const auto starts = clip_starts(data, 10, HistoryParams{}, true);
-  std::vector<TrainSequence> same = data;
-  for (auto& s : same) {
-    s.measured = s.real;
-  }
+  const std::vector<TrainSequence> same = with_exact_measured(data);
   for (int stage : {1, 2, 3}) {
     TrainerOptions o = tiny::options(true, 1);
     o.centring_weight = 5.0;
@@ -254,12 +263,7 @@ TEST(Trainer, GaussianBaseIsTheSameInTheExactAndCorruptedBranches) {
       const UpdateStats sb = b.update(batch_of(starts, 4, u), stage, u);
       EXPECT_TRUE(std::isfinite(sa.total));
       EXPECT_GT(std::abs(sa.total - sp.total), 1e-6 * std::abs(sp.total)) << "stage " << stage;
-      EXPECT_NEAR(sa.total, sb.total, 1e-5 * std::abs(sa.total) + 1e-9) << "stage " << stage;
-      EXPECT_NEAR(sa.grad_norm, sb.grad_norm, 1e-3 * sa.grad_norm) << "stage " << stage;
-      for (int t = 0; t < losses::kLossTerms; ++t) {
-        EXPECT_NEAR(sa.terms[t], sb.terms[t], 1e-4 * std::abs(sa.terms[t]) + 1e-9)
-            << "stage " << stage << " " << losses::loss_name(t);
-      }
+      expect_same_update(sa, sb, stage);
     }
   }
 }

@@ -146,8 +146,7 @@ TimeNs base_history_ns(const ModelOptions& options) {
   if (!options.base) {
     return 0;
   }
-  const smoothing::GaussianOptions g = base_smoother(*options.base);
-  return static_cast<TimeNs>(g.window_sigmas * static_cast<double>(g.sigma_ns)) + g.step_ns;
+  return smoothing::gaussian_history_ns(base_smoother(*options.base));
 }
 
 TimeNs base_lookahead_ns(const ModelOptions& options) {

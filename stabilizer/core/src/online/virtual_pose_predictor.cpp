@@ -105,8 +105,7 @@ GaussianPredictor::GaussianPredictor(const smoothing::GaussianOptions& options)
 }
 
 TimeNs GaussianPredictor::history_ns() const {
-  return static_cast<TimeNs>(options_.window_sigmas * static_cast<double>(options_.sigma_ns)) +
-         options_.step_ns;
+  return smoothing::gaussian_history_ns(options_);
 }
 
 Quat GaussianPredictor::predict(const PoseSource& real, TimeNs t, std::span<const float>) {

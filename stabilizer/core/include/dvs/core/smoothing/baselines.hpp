@@ -53,6 +53,12 @@ struct GaussianOptions {
   TimeNs max_future_ns = -1;
 };
 
+// How far before the frame time the window reads the real path: window_sigmas · sigma plus one
+// sampling step.
+inline TimeNs gaussian_history_ns(const GaussianOptions& o) {
+  return static_cast<TimeNs>(o.window_sigmas * static_cast<double>(o.sigma_ns)) + o.step_ns;
+}
+
 // Gaussian smoothing: the weighted mean, in the tangent space at the frame's own real pose, of
 // the real path over a +-3 sigma window around the frame time. With the whole window it is the
 // offline (non-causal) upper reference for what smoothing alone can reach. With a look-ahead
