@@ -11,7 +11,7 @@ target_link_libraries(dvs_core PUBLIC dvs_engine Eigen3::Eigen
                                PRIVATE $<BUILD_INTERFACE:dvs_warnings> $<BUILD_INTERFACE:dvs::json>)
 
 # Each area adds its sources with target_sources(dvs_core ...) from src/<area>/CMakeLists.txt.
-foreach(area geometry lens motion mesh sensors recording sync smoothing model losses training online horizon)
+foreach(area io geometry lens motion mesh sensors recording sync smoothing model losses training online horizon)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${area}/CMakeLists.txt)
     add_subdirectory(src/${area})
   endif()

@@ -4,7 +4,6 @@ add_library(dvs_video ${DVS_LIBRARY_TYPE}
   src/av_util.cpp
   src/decoder_frame_pool.cpp
   src/image_codec.cpp
-  src/output_file.cpp
   src/video_probe.cpp
   src/video_timestamps.cpp
   src/video_io.cpp

@@ -4,7 +4,7 @@ dvs_add_test(core_quaternion_tests
   LABELS core)
 
 # One folder per area of dvs_core, each with its own CMakeLists.txt.
-foreach(area geometry lens motion mesh sensors recording sync smoothing model losses training online horizon)
+foreach(area io geometry lens motion mesh sensors recording sync smoothing model losses training online horizon)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

@@ -14,7 +14,7 @@ dvs_add_test(video_layer_tests
 # Video I/O through FFmpeg's libraries (clips made with them at test time: av_test_clip.hpp) and
 # the never-lose-a-file rules (same-file refusals, policy, signals, full disk).
 dvs_add_test(video_av_io_tests
-  SOURCES av_io_test.cpp output_file_test.cpp decoder_frame_pool_test.cpp image_codec_test.cpp
+  SOURCES av_io_test.cpp video_writer_full_disk_test.cpp decoder_frame_pool_test.cpp image_codec_test.cpp
   LIBS dvs_video PkgConfig::DVS_LIBAV
   LABELS video)
 # decoder_frame_pool_test.cpp and image_codec_test.cpp test private parts of dvs_video against

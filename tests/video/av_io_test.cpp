@@ -222,7 +222,7 @@ TEST(VideoWriter, ErrorsNameTheCause) {
   auto message = [&](const fs::path& p) {
     try {
       VideoWriter w(p, {32, 32}, 30.0, Codec::kH264);
-    } catch (const VideoError& e) {
+    } catch (const std::runtime_error& e) {  // VideoError or core::OutputError
       return std::string(e.what());
     }
     return std::string("no error");

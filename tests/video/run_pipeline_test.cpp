@@ -415,17 +415,17 @@ TEST(RunPipeline, RefusesAnOutputThatIsTheInputBeforeDoingAnything) {
   RunOptions o = quiet_options();
   EXPECT_THROW(run_stabilizer(dir / "in.mp4", c.log, dir / "in.mp4",
                               std::make_unique<core::online::RealPosePredictor>(), o),
-               OutputRefused);
+               core::OutputRefused);
   o.path_csv = dir / "in.mp4";
   EXPECT_THROW(run_stabilizer(dir / "in.mp4", c.log, dir / "out.mp4",
                               std::make_unique<core::online::RealPosePredictor>(), o),
-               OutputRefused);
+               core::OutputRefused);
   o.path_csv.clear();
-  o.encode.overwrite = Overwrite::kRefuse;
+  o.encode.overwrite = core::Overwrite::kRefuse;
   std::ofstream(dir / "old.mp4") << "old";
   EXPECT_THROW(run_stabilizer(dir / "in.mp4", c.log, dir / "old.mp4",
                               std::make_unique<core::online::RealPosePredictor>(), o),
-               OutputRefused);
+               core::OutputRefused);
   const std::string after = [&] {
     std::ifstream f(dir / "in.mp4", std::ios::binary);
     return std::string(std::istreambuf_iterator<char>(f), {});

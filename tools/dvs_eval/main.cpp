@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 
+#include "dvs/core/io/output_file.hpp"
 #include "dvs/core/recording/recording.hpp"
 #include "dvs/core/sensors/paper_dataset.hpp"
 #include "dvs/core/smoothing/camera_path_csv.hpp"
@@ -17,7 +18,6 @@
 #include "dvs/tools/cli.hpp"
 #include "dvs/video/gyro_stabilize.hpp"
 #include "dvs/video/image_motion.hpp"
-#include "dvs/video/output_file.hpp"
 #include "dvs/video/path_metrics.hpp"
 #include "dvs/video/path_plot.hpp"
 #include "dvs/video/video_io.hpp"
@@ -65,15 +65,15 @@ void side_by_side(const std::string& a_path, const std::string& b_path, const st
 
 // Every output is checked before any work: none may be an input or another output, and each
 // one's folder must exist (an existing file is replaced, as scripts rerun into one folder).
-void check_outputs(const std::vector<dvs::video::NamedPath>& inputs,
-                   const std::vector<dvs::video::NamedPath>& outputs) {
+void check_outputs(const std::vector<dvs::core::NamedPath>& inputs,
+                   const std::vector<dvs::core::NamedPath>& outputs) {
   try {
-    dvs::video::check_distinct_files(inputs, outputs);
+    dvs::core::check_distinct_files(inputs, outputs);
     for (const auto& o : outputs) {
       if (!o.path.empty())
-        dvs::video::check_output_target(o.path, dvs::video::Overwrite::kYes);
+        dvs::core::check_output_target(o.path, dvs::core::Overwrite::kYes);
     }
-  } catch (const dvs::video::OutputRefused& e) {
+  } catch (const dvs::core::OutputRefused& e) {
     throw UsageError(e.what());
   }
 }

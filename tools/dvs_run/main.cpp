@@ -11,13 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "dvs/core/io/output_file.hpp"
 #include "dvs/core/model/weights_search.hpp"
 #include "dvs/core/online/online_stabilizer.hpp"
 #include "dvs/core/sensors/axis_map.hpp"
 #include "dvs/engine/io/weights_file.hpp"
 #include "dvs/tools/cli.hpp"
 #include "dvs/video/lens_options.hpp"
-#include "dvs/video/output_file.hpp"
 #include "dvs/video/run_pipeline.hpp"
 #include "dvs/video/run_time_sync.hpp"
 #include "dvs/video/video_probe.hpp"
@@ -134,20 +134,20 @@ int main(int argc, char** argv) {
       cv::setNumThreads(a.threads);
     // Outputs are checked before anything is read or computed: none may be an input or another
     // output, each must be creatable, and existing ones are kept unless -y.
-    const std::vector<dvs::video::NamedPath> outputs{{"-o output", a.output},
-                                                     {"--side-by-side output", a.side_by_side},
-                                                     {"--path-csv output", a.path_csv},
-                                                     {"--plot output", a.plot}};
-    std::vector<dvs::video::NamedPath> inputs{{"input", a.input},
-                                              {"sensor log", a.hints.sensors},
-                                              {"--calibration input", a.hints.calibration},
-                                              {"--weights input", a.weights},
-                                              {"--lens input", a.lens}};
-    dvs::video::check_distinct_files(inputs, outputs);
+    const std::vector<dvs::core::NamedPath> outputs{{"-o output", a.output},
+                                                    {"--side-by-side output", a.side_by_side},
+                                                    {"--path-csv output", a.path_csv},
+                                                    {"--plot output", a.plot}};
+    std::vector<dvs::core::NamedPath> inputs{{"input", a.input},
+                                             {"sensor log", a.hints.sensors},
+                                             {"--calibration input", a.hints.calibration},
+                                             {"--weights input", a.weights},
+                                             {"--lens input", a.lens}};
+    dvs::core::check_distinct_files(inputs, outputs);
     const std::string weights = resolve_weights(a, argv[0]);
     for (const auto& o : outputs) {
       if (!o.path.empty())
-        dvs::video::check_output_target(o.path, a.overwrite);
+        dvs::core::check_output_target(o.path, a.overwrite);
     }
     // The encoder settings too (container for the extension, encoder, preset, pixel format).
     dvs::video::EncodeOptions encode;
@@ -193,7 +193,7 @@ int main(int argc, char** argv) {
         a.lens.empty() ? dvs::video::lens_profile_named_by_log(sensors) : std::string();
     const std::string lens_file = a.lens.empty() ? log_lens : a.lens;
     inputs.push_back({"lens profile", log_lens});
-    dvs::video::check_distinct_files(inputs, outputs);
+    dvs::core::check_distinct_files(inputs, outputs);
     auto predictor = make_predictor(a, weights);
 
     dvs::video::RunOptions ro;
@@ -304,7 +304,7 @@ int main(int argc, char** argv) {
           1e3 * s.decode / n, 1e3 * s.flow / n, 1e3 * s.model / n, 1e3 * s.mesh / n,
           1e3 * s.render / n, 1e3 * s.encode / n, 1e3 * r.seconds / n);
     }
-  } catch (const dvs::video::OutputRefused& e) {
+  } catch (const dvs::core::OutputRefused& e) {
     std::cerr << "dvs_run: error: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {

@@ -277,9 +277,9 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
     if (yes && never) {
       throw UsageError("-y and -n contradict each other");
     }
-    a.overwrite = yes     ? video::Overwrite::kYes
-                  : never ? video::Overwrite::kNever
-                          : video::Overwrite::kRefuse;
+    a.overwrite = yes     ? core::Overwrite::kYes
+                  : never ? core::Overwrite::kNever
+                          : core::Overwrite::kRefuse;
     if (!bitrate.empty()) {
       a.bitrate = parse_bitrate(bitrate);
     }

@@ -3,8 +3,8 @@
 #include <optional>
 #include <string>
 
+#include "dvs/core/io/output_file.hpp"
 #include "dvs/core/recording/recording.hpp"
-#include "dvs/video/output_file.hpp"
 
 // dvs_run's command line.
 namespace dvs::run_tool {
@@ -17,7 +17,7 @@ struct Args {
   std::optional<std::string> horizon_lock;  // --horizon-lock's DEG ("" = level)
   int crf = -1;
   long long bitrate = 0;
-  video::Overwrite overwrite = video::Overwrite::kRefuse;
+  core::Overwrite overwrite = core::Overwrite::kRefuse;
   core::RecordingHints hints;
   bool allow_partial = false, sensor_only = false, fixed = false, profile = false, quiet = false;
   bool crop_limit = true;

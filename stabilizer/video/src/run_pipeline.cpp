@@ -16,12 +16,12 @@
 #include <utility>
 #include <vector>
 
+#include "dvs/core/io/output_file.hpp"
 #include "dvs/core/model/stab_model.hpp"
 #include "dvs/core/motion/orientation_track.hpp"
 #include "dvs/video/flow_features.hpp"
 #include "dvs/video/i420_render.hpp"
 #include "dvs/video/mesh_render.hpp"
-#include "dvs/video/output_file.hpp"
 #include "dvs/video/path_plot.hpp"
 #include "dvs/video/run_queue.hpp"
 #include "dvs/video/video_timestamps.hpp"
@@ -141,20 +141,20 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
 
   // Every output: not an input, not another output, creatable, allowed to replace what is there.
   // All of it before a frame is decoded.
-  const Overwrite policy = options.encode.overwrite;
+  const core::Overwrite policy = options.encode.overwrite;
   {
-    std::vector<NamedPath> ins;
+    std::vector<core::NamedPath> ins;
     for (const auto& f : input.files()) {
       ins.push_back({input.is_images() ? "input image" : "input video", f});
     }
-    const std::vector<NamedPath> outs{{"output", output},
-                                      {"--side-by-side output", options.side_by_side},
-                                      {"--path-csv output", options.path_csv},
-                                      {"--plot output", options.plot_png}};
-    check_distinct_files(ins, outs);
-    for (const NamedPath& o : outs) {
+    const std::vector<core::NamedPath> outs{{"output", output},
+                                            {"--side-by-side output", options.side_by_side},
+                                            {"--path-csv output", options.path_csv},
+                                            {"--plot output", options.plot_png}};
+    core::check_distinct_files(ins, outs);
+    for (const core::NamedPath& o : outs) {
       if (!o.path.empty()) {
-        check_output_target(o.path, policy);
+        core::check_output_target(o.path, policy);
       }
     }
     if (!options.plot_png.empty() && !is_png_path(options.plot_png)) {
@@ -262,8 +262,8 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
     }
     sbs.emplace(options.side_by_side, sbs_size, fps, eo);
   }
-  std::optional<OutputFile> csv_file;
-  std::optional<OutputFile> plot_file;
+  std::optional<core::OutputFile> csv_file;
+  std::optional<core::OutputFile> plot_file;
   if (!options.path_csv.empty()) {
     csv_file.emplace(options.path_csv, policy);
   }

@@ -511,7 +511,8 @@ const char* encoder_for(Codec c) {
 
 // Everything about an output that can be checked without creating it: the folder and the
 // overwrite policy, the container from the extension, the encoder, the pixel format, the preset
-// and the CRF. Throws VideoError (OutputRefused for an existing file) naming the cause.
+// and the CRF. Throws VideoError or core::OutputError (core::OutputRefused for an existing file)
+// naming the cause.
 struct EncoderChoice {
   const AVOutputFormat* ofmt = nullptr;
   const AVCodec* codec = nullptr;
@@ -523,7 +524,7 @@ const char* const kPresets[] = {"ultrafast", "superfast", "veryfast", "faster", 
 
 EncoderChoice choose_encoder(const fs::path& path, const EncodeOptions& options) {
   av::quiet_logs();
-  check_output_target(path, options.overwrite);
+  core::check_output_target(path, options.overwrite);
   EncoderChoice c;
   if (path.extension().empty()) {
     throw VideoError(path.string() +
@@ -581,7 +582,7 @@ void check_video_output(const fs::path& path, const EncodeOptions& options) {
 namespace {}  // namespace
 
 struct VideoWriter::Impl {
-  std::unique_ptr<OutputFile> file;
+  std::unique_ptr<core::OutputFile> file;
   AVFormatContext* oc = nullptr;
   AVIOContext* io = nullptr;
   int io_errno = 0;
@@ -726,7 +727,7 @@ VideoWriter::VideoWriter(const fs::path& path, cv::Size size, double fps,
   }
 
   // Output file and container.
-  m.file = std::make_unique<OutputFile>(path, options.overwrite);
+  m.file = std::make_unique<core::OutputFile>(path, options.overwrite);
   if (avformat_alloc_output_context2(&m.oc, ofmt, nullptr, path.c_str()) < 0 || !m.oc) {
     throw VideoError(path.string() + ": cannot set up the " + ofmt->name + " container");
   }

@@ -100,9 +100,9 @@ struct RunResult {
 
 // Stabilizes `input` (a video file, or an image sequence with its nominal rate) with the sensor
 // `log` (frames[k] is video frame k; intrinsics present, any size: they are scaled to the video).
-// Before the first frame is decoded it refuses (OutputRefused) an output or side output that is
-// the same file as an input or as another output, or that exists when encode.overwrite is not
-// kYes, and checks that every output can be created. Every output is written under a unique
+// Before the first frame is decoded it refuses (core::OutputRefused) an output or side output
+// that is the same file as an input or as another output, or that exists when encode.overwrite is
+// not kYes, and checks that every output can be created. Every output is written under a unique
 // temporary name and renamed only when complete; on any error none of them is touched.
 // Throws VideoError / std::invalid_argument with messages naming what is wrong.
 RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,

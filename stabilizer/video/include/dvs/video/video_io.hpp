@@ -9,7 +9,7 @@
 #include <vector>
 #include "dvs/video/i420_planes.hpp"
 
-#include "dvs/video/output_file.hpp"
+#include "dvs/core/io/output_file.hpp"
 #include "dvs/video/video_probe.hpp"
 
 // Video decode and encode through FFmpeg's libraries (libavformat / libavcodec / libswscale):
@@ -136,7 +136,7 @@ struct EncodeOptions {
   // Encoder pixel format: "yuv420p" or "yuv420p10le" (10-bit, x264 / x265); empty = yuv420p.
   std::string pix_fmt;
   PixelLayout layout = PixelLayout::kBgr;  // what write() takes
-  Overwrite overwrite = Overwrite::kYes;
+  core::Overwrite overwrite = core::Overwrite::kYes;
   // Copy from this file every stream but its video (audio, subtitles, data: packet for packet),
   // its container and stream metadata, the video stream's rotation tag and colour tags. Copied
   // packets are shifted by -time_origin_ns (the source video's clock, as VideoReader::pts_ns) and
@@ -149,7 +149,7 @@ struct EncodeOptions {
 // Checks everything VideoWriter would check about `path` and `options` without creating anything
 // (folder, overwrite policy, container for the extension, encoder present, pixel format, preset,
 // CRF), so that a tool can refuse a bad output before doing any work. Throws VideoError
-// (OutputRefused for an existing file) naming the cause.
+// or core::OutputError (core::OutputRefused for an existing file) naming the cause.
 void check_video_output(const std::filesystem::path& path, const EncodeOptions& options);
 
 // Writes a video through an OutputFile (unique temporary name beside the target, every write

@@ -1,0 +1,3 @@
+target_sources(dvs_core PRIVATE
+  output_file.cpp
+)
