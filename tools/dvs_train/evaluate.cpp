@@ -5,6 +5,7 @@
 #include <iostream>
 #include <stdexcept>
 
+#include "dvs/core/model/input_window.hpp"
 #include "dvs/core/model/stab_model.hpp"
 #include "dvs/core/smoothing/baselines.hpp"
 #include "dvs/core/smoothing/pose_path.hpp"
@@ -70,11 +71,10 @@ int evaluate_model(const std::string& weights, const std::vector<EvalInput>& inp
       output = core::OutputOptions{*soft_threshold};
     }
     core::model::OnlineModel model = core::model::OnlineModel::load(weights, output);
-    const core::HistoryParams& h = model.options().history;
+    const core::model::InputWindow window = core::model::input_window(model.options());
     std::vector<core::TimeNs> times;
     for (const core::TimeNs t : seq.frame_times) {
-      if (t - (h.past_real + 1) * h.step_ns >= seq.real.front_time() &&
-          t + h.future_real * h.step_ns <= seq.real.back_time()) {
+      if (core::model::window_covered(window, t, seq.real.front_time(), seq.real.back_time())) {
         times.push_back(t);
       }
     }

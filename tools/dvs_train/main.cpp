@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "data_sources.hpp"
+#include "dvs/core/model/input_window.hpp"
 #include "dvs/core/model/stab_model.hpp"
 #include "dvs/core/training/gyro_corruption.hpp"
 #include "dvs/core/training/synthetic.hpp"
@@ -282,9 +283,9 @@ int run(Args a) {
   to.clip_grad_norm = a.clip_grad;
   to.measured_probability = corruption.probability;
   to.seed = a.seed;
-  const core::HistoryParams& hist = to.model.history;
-  const auto sensor_clips = core::training::clip_starts(data, a.clip, hist, false, a.stride);
-  const auto flow_clips = core::training::clip_starts(data, a.clip, hist, true, a.stride);
+  const core::model::InputWindow window = core::model::input_window(to.model);
+  const auto sensor_clips = core::training::clip_starts(data, a.clip, window, false, a.stride);
+  const auto flow_clips = core::training::clip_starts(data, a.clip, window, true, a.stride);
   const auto& model_clips = use_flow ? flow_clips : sensor_clips;
   if (model_clips.empty()) {
     throw std::runtime_error(use_flow ? "no clip of " + std::to_string(a.clip) +

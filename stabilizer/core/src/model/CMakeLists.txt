@@ -1,4 +1,5 @@
 target_sources(dvs_core PRIVATE
+  input_window.cpp
   rotation_flow.cpp
   stab_model.cpp
   weights_search.cpp

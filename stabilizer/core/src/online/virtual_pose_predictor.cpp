@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <utility>
 
+#include "dvs/core/model/input_window.hpp"
 #include "dvs/engine/io/weights_file.hpp"
 
 namespace dvs::core::online {
@@ -70,17 +71,12 @@ Quat LearnedPredictor::predict(const PoseSource& real, TimeNs t, std::span<const
 }
 
 TimeNs LearnedPredictor::lookahead_ns() const {
-  const HistoryParams& h = model_.options().history;
-  return std::max(h.future_real * h.step_ns, model::base_lookahead_ns(model_.options()));
+  return model::input_window(model_.options()).lookahead_ns;
 }
 
 TimeNs LearnedPredictor::history_ns() const {
-  const HistoryParams& h = model_.options().history;
-  // Real poses back to T - past_real·Δ; the anchor and the virtual fallback reach T - 2Δ; the
-  // first frame's warm-up starts warmup_steps·Δ earlier still.
-  // A Gaussian base reaches its own window back from each of those steps.
-  return (std::max(h.past_real, h.past_virtual) + 1 + warmup_steps_) * h.step_ns +
-         model::base_history_ns(model_.options());
+  // The first frame's warm-up starts warmup_steps·Δ before it.
+  return model::input_window(model_.options(), warmup_steps_).history_ns;
 }
 
 int LearnedPredictor::flow_width() const {

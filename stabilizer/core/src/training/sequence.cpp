@@ -6,15 +6,13 @@
 namespace dvs::core::training {
 
 std::vector<ClipRef> clip_starts(const std::vector<TrainSequence>& data, int length,
-                                 const HistoryParams& history, bool need_flow, int stride) {
+                                 const model::InputWindow& window, bool need_flow, int stride) {
   if (length < 1 || stride < 1) {
     throw std::invalid_argument("clip_starts: clip length and stride must be >= 1");
   }
   std::vector<ClipRef> out;
-  // Oldest time a step reads: the anchor's and the virtual poses' T − (past + 1)Δ.
-  const TimeNs back =
-      static_cast<TimeNs>(std::max(history.past_real, history.past_virtual) + 1) * history.step_ns;
-  const TimeNs ahead = static_cast<TimeNs>(history.future_real) * history.step_ns;
+  const TimeNs back = window.history_ns;
+  const TimeNs ahead = window.lookahead_ns;
   for (std::size_t s = 0; s < data.size(); ++s) {
     const TrainSequence& seq = data[s];
     if (seq.real.empty()) {

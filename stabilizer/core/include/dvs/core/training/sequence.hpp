@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "dvs/core/losses/losses.hpp"
+#include "dvs/core/model/input_window.hpp"
 #include "dvs/core/motion/orientation_track.hpp"
 #include "dvs/core/motion/pose_history.hpp"
 
@@ -38,10 +39,18 @@ struct ClipRef {
   int start = 0;
 };
 
-// Every start frame (every `stride` frames) whose clip of `length` frames has real poses over its
-// whole history window (no clamped lookups) and, when `need_flow`, a flow for each frame.
+// Every start frame (every `stride` frames) whose clip of `length` frames has real poses over the
+// model's whole input window (model::input_window: no clamped lookups, so no window dvs_run would
+// refuse) from the frame before the clip to its last frame and, when `need_flow`, a flow for each
+// frame.
 std::vector<ClipRef> clip_starts(const std::vector<TrainSequence>& data, int length,
-                                 const HistoryParams& history, bool need_flow, int stride = 1);
+                                 const model::InputWindow& window, bool need_flow, int stride = 1);
+// The same for a model without a Gaussian base.
+inline std::vector<ClipRef> clip_starts(const std::vector<TrainSequence>& data, int length,
+                                        const HistoryParams& history, bool need_flow,
+                                        int stride = 1) {
+  return clip_starts(data, length, model::input_window(history), need_flow, stride);
+}
 
 // Frame times at a fixed rate across a gyro log (for sensor-only training on a gyro log that
 // comes without frames): the first frame `margin_ns` after the first sample.
