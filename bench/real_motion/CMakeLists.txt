@@ -2,9 +2,9 @@
 # it render the data and run the image-level half.
 add_executable(dvs_path_sweep path_sweep.cpp sweep_methods.cpp curve_plot.cpp)
 target_include_directories(dvs_path_sweep SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(dvs_path_sweep PRIVATE dvs_tool_cli dvs_train_data dvs_core dvs_video ${OpenCV_LIBS}
+target_link_libraries(dvs_path_sweep PRIVATE dvs_tool_cli dvs_core dvs_video ${OpenCV_LIBS}
                                              dvs_warnings)
 add_executable(dvs_render_path render_path.cpp sweep_methods.cpp)
 target_include_directories(dvs_render_path SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(dvs_render_path PRIVATE dvs_tool_cli dvs_train_data dvs_core dvs_video ${OpenCV_LIBS}
+target_link_libraries(dvs_render_path PRIVATE dvs_tool_cli dvs_core dvs_video ${OpenCV_LIBS}
                                               dvs_warnings)

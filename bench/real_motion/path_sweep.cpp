@@ -14,11 +14,11 @@
 #include <sstream>
 
 #include "curve_plot.hpp"
-#include "data_sources.hpp"
 #include "dvs/core/model/stab_model.hpp"
 #include "dvs/core/smoothing/pose_path.hpp"
 #include "dvs/core/training/gyro_corruption.hpp"
 #include "dvs/tools/cli.hpp"
+#include "dvs/video/training/training_data.hpp"
 #include "sweep_methods.hpp"
 
 namespace fs = std::filesystem;
@@ -56,7 +56,7 @@ std::vector<double> number_list(const std::string& s, const std::string& what, d
 
 // Frames are scored where every method has its whole pose window (`window`: the widest history
 // and look-ahead among the methods), so that all of them see the same frames.
-Clip load_clip(const std::string& spec, const train_tool::FlowSettings& flow,
+Clip load_clip(const std::string& spec, const video::training::FlowSettings& flow,
                const core::HistoryParams& window,
                const core::training::GyroCorruption& corruption) {
   const std::size_t a = spec.find(':'), b = spec.find(':', a + 1);
@@ -74,7 +74,7 @@ Clip load_clip(const std::string& spec, const train_tool::FlowSettings& flow,
     throw std::invalid_argument("--clip '" + spec + "': kind must be real, synthetic or parallax");
   }
   c.name = fs::path(c.folder).filename().string();
-  c.seq = train_tool::load_paper_folder(c.folder, flow);
+  c.seq = video::training::load_paper_folder(c.folder, flow);
   core::OrientationTrack truth_track;
   if (corruption.enabled()) {  // methods see the measured gyro; the score sees the truth too
     truth_track = c.seq.real;
@@ -356,7 +356,7 @@ int main(int argc, char** argv) {
     const core::training::GyroCorruption corruption =
         core::training::parse_gyro_corruption(gyro_corrupt);
     fs::create_directories(out_dir);
-    train_tool::FlowSettings flow;
+    video::training::FlowSettings flow;
     flow.cache_dir = flow_cache;
     flow.verbose = false;
     core::HistoryParams window;
@@ -374,7 +374,7 @@ int main(int argc, char** argv) {
     }
     std::vector<Clip> clips;
     for (const std::string& spec : clip_specs) {
-      train_tool::FlowSettings f = flow;
+      video::training::FlowSettings f = flow;
       if (spec.rfind("train:", 0) == 0) {
         f.w = f.h = 0;  // the train split only tunes the EIS: no flow needed
       }

@@ -29,6 +29,9 @@ add_library(dvs_video ${DVS_LIBRARY_TYPE}
   src/recording_sync.cpp
   src/lens_options.cpp
   src/warp_reference.cpp
+  src/training/loss_plot.cpp
+  src/training/training_data.cpp
+  src/training/video_flows.cpp
 )
 # The plane warp: one kernel per instruction set beside its reference. No level may fuse the
 # coordinate's multiply and add, or its bits would differ from the reference's.

@@ -53,13 +53,12 @@ if(TARGET dvs_synth)
   add_dependencies(video_synth_tests dvs_synth)
 endif()
 
-# dvs_train's flows from decoded videos against dvs_run's pipeline, the flow cache, frame counts.
-if(TARGET dvs_train_data)
-  dvs_add_test(video_train_flow_tests
-    SOURCES train_flow_test.cpp flow_cache_test.cpp
-    LIBS dvs_train_data dvs_video
-    LABELS video)
-endif()
+# Training data (video::training): flows from decoded videos against dvs_run's pipeline, the
+# flow cache of videos, frame counts.
+dvs_add_test(video_train_flow_tests
+  SOURCES train_flow_test.cpp
+  LIBS dvs_video
+  LABELS video)
 
 # The conventions against tests/data/oracle-clip, a clip rendered outside dvs with a real gyro
 # recording: the true path is recovered and stabilizing lowers the measured image motion.

@@ -11,13 +11,13 @@
 #include <string>
 #include <vector>
 
-#include "data_sources.hpp"
 #include "dvs/core/losses/losses.hpp"
 #include "dvs/core/sensors/gcsv.hpp"
 #include "dvs/core/sensors/paper_dataset.hpp"
 #include "dvs/video/flow_features.hpp"
 #include "dvs/video/run_pipeline.hpp"
 #include "dvs/video/synth/synth_clip.hpp"
+#include "dvs/video/training/training_data.hpp"
 #include "dvs/video/video_io.hpp"
 
 namespace dvs {
@@ -86,8 +86,8 @@ fs::path write_folder(const std::string& name, int video_frames = -1, int log_fr
   return dir;
 }
 
-train_tool::FlowSettings settings(const std::string& cache_dir = "") {
-  train_tool::FlowSettings s;
+video::training::FlowSettings settings(const std::string& cache_dir = "") {
+  video::training::FlowSettings s;
   s.w = kModelW;
   s.h = kModelH;
   s.dis_width = 160;
@@ -124,7 +124,8 @@ double abs_sum(const std::vector<float>& v) {
 
 TEST(TrainFlowFromVideo, LoaderGivesTheFlowInputOfDvsRunsPipeline) {
   const fs::path dir = write_folder("same");
-  const core::training::TrainSequence seq = train_tool::load_paper_folder(dir.string(), settings());
+  const core::training::TrainSequence seq =
+      video::training::load_paper_folder(dir.string(), settings());
   const std::size_t frames = rendered().frames.size();
   ASSERT_EQ(seq.flows.size(), frames);
   EXPECT_EQ(seq.flow_w, kModelW);
@@ -165,26 +166,26 @@ TEST(TrainFlowFromVideo, LoaderGivesTheFlowInputOfDvsRunsPipeline) {
 TEST(TrainFlowFromVideo, CacheRoundTripsAndAChangedSettingMisses) {
   const fs::path dir = write_folder("cache");
   const fs::path cache = dir / "cache";
-  train_tool::FlowLoadStats stats;
-  train_tool::FlowSettings s = settings(cache.string());
+  video::training::FlowLoadStats stats;
+  video::training::FlowSettings s = settings(cache.string());
   s.stats = &stats;
-  const auto first = train_tool::load_paper_folder(dir.string(), s);
+  const auto first = video::training::load_paper_folder(dir.string(), s);
   EXPECT_EQ(stats.cache_misses, 1);
   EXPECT_EQ(stats.cache_hits, 0);
-  const auto second = train_tool::load_paper_folder(dir.string(), s);
+  const auto second = video::training::load_paper_folder(dir.string(), s);
   EXPECT_EQ(stats.cache_hits, 1);
   EXPECT_EQ(second.flows, first.flows);
 
-  train_tool::FlowSettings fast = s;
+  video::training::FlowSettings fast = s;
   fast.preset = "fast";
-  const auto other_preset = train_tool::load_paper_folder(dir.string(), fast);
+  const auto other_preset = video::training::load_paper_folder(dir.string(), fast);
   EXPECT_EQ(stats.cache_misses, 2);
-  train_tool::FlowSettings narrow = s;
+  video::training::FlowSettings narrow = s;
   narrow.dis_width = 80;
-  const auto other_width = train_tool::load_paper_folder(dir.string(), narrow);
+  const auto other_width = video::training::load_paper_folder(dir.string(), narrow);
   EXPECT_EQ(stats.cache_misses, 3);
   EXPECT_NE(other_width.flows, first.flows);
-  train_tool::load_paper_folder(dir.string(), s);  // the first entry is still there
+  video::training::load_paper_folder(dir.string(), s);  // the first entry is still there
   EXPECT_EQ(stats.cache_hits, 2);
   EXPECT_EQ(stats.cache_misses, 3);
 }
@@ -192,7 +193,7 @@ TEST(TrainFlowFromVideo, CacheRoundTripsAndAChangedSettingMisses) {
 void expect_count_error(const fs::path& dir, const std::string& video_count,
                         const std::string& log_count) {
   try {
-    train_tool::load_paper_folder(dir.string(), settings());
+    video::training::load_paper_folder(dir.string(), settings());
     FAIL() << "a frame-count mismatch loaded";
   } catch (const std::runtime_error& e) {
     const std::string msg = e.what();
@@ -211,16 +212,17 @@ TEST(TrainFlowFromVideo, FrameCountMismatchIsAClearError) {
 
 TEST(TrainFlowFromVideo, GcsvWithTheVideoBesideItHasFlows) {
   const fs::path dir = write_folder("gcsv");
-  const std::string video = train_tool::video_beside_gcsv((dir / "clip.gcsv").string());
+  const std::string video = video::training::video_beside_gcsv((dir / "clip.gcsv").string());
   EXPECT_EQ(fs::path(video), dir / "clip.mp4");
-  const auto seq = train_tool::load_gcsv_video((dir / "clip.gcsv").string(), video, settings());
+  const auto seq =
+      video::training::load_gcsv_video((dir / "clip.gcsv").string(), video, settings());
   ASSERT_FALSE(seq.frame_times.empty());
   ASSERT_EQ(seq.flows.size(), seq.frame_times.size());
   std::size_t pairs = 0;
   for (std::size_t k = 0; k < seq.flows.size(); ++k)
     pairs += seq.has_flow(k) ? 1 : 0;
   EXPECT_GE(pairs + 1, seq.frame_times.size());
-  EXPECT_EQ(train_tool::video_beside_gcsv((dir / "none.gcsv").string()), "");
+  EXPECT_EQ(video::training::video_beside_gcsv((dir / "none.gcsv").string()), "");
 }
 
 // The flows from the video agree with the trainer's flow loss: for a virtual camera held still,
@@ -228,7 +230,7 @@ TEST(TrainFlowFromVideo, GcsvWithTheVideoBesideItHasFlows) {
 // a sign or axis slip between DIS, flow_input and the loss would make it larger instead.
 TEST(TrainFlowFromVideo, FlowsAgreeWithTheFlowLossConvention) {
   const fs::path dir = write_folder("convention");
-  const auto seq = train_tool::load_paper_folder(dir.string(), settings());
+  const auto seq = video::training::load_paper_folder(dir.string(), settings());
   const std::vector<float> zero(static_cast<std::size_t>(4 * kModelW * kModelH), 0.0f);
   auto q4 = [](const core::Quat& q) {
     const core::Quat c = core::canonical(q);

@@ -17,17 +17,17 @@
 #include <utility>
 #include <vector>
 
-#include "data_sources.hpp"
 #include "dvs/core/model/input_window.hpp"
 #include "dvs/core/model/stab_model.hpp"
+#include "dvs/core/training/evaluate.hpp"
 #include "dvs/core/training/gyro_corruption.hpp"
 #include "dvs/core/training/synthetic.hpp"
 #include "dvs/core/training/trainer.hpp"
 #include "dvs/engine/io/weights_file.hpp"
 #include "dvs/engine/nn/init.hpp"
 #include "dvs/tools/cli.hpp"
-#include "evaluate.hpp"
-#include "loss_plot.hpp"
+#include "dvs/video/training/loss_plot.hpp"
+#include "dvs/video/training/training_data.hpp"
 #include "options.hpp"
 
 namespace {
@@ -175,7 +175,7 @@ int run(Args a) {
 
   // Data.
   std::vector<TrainSequence> data;
-  train_tool::FlowSettings fs;
+  video::training::FlowSettings fs;
   fs.w = config.in_w;
   fs.h = config.in_h;
   fs.cache_dir = a.flow_cache;
@@ -183,10 +183,10 @@ int run(Args a) {
   fs.from_video = use_flow || a.stages[2] > 0 || !a.evaluate.empty();
   fs.dis_width = a.flow_width;
   fs.preset = a.flow_preset;
-  train_tool::FlowLoadStats flow_stats;
+  video::training::FlowLoadStats flow_stats;
   fs.stats = &flow_stats;
   const auto settings_of = [&](const std::string& d) {
-    train_tool::RecordingSettings s;
+    video::training::RecordingSettings s;
     if (auto it = a.calibration.find(d); it != a.calibration.end()) {
       s.hints.calibration = it->second;
     }
@@ -194,18 +194,19 @@ int run(Args a) {
     return s;
   };
   for (const auto& d : a.paper) {
-    data.push_back(train_tool::load_paper_folder(d, fs, settings_of(d)));
+    data.push_back(video::training::load_paper_folder(d, fs, settings_of(d)));
   }
   for (const auto& d : a.phone) {
-    data.push_back(train_tool::load_phone_capture(d, settings_of(d)));
+    data.push_back(video::training::load_phone_capture(d, settings_of(d)));
   }
   for (std::size_t i = 0; i < a.gcsv.size(); ++i) {
     const std::string video =
-        a.gcsv_video[i].empty() ? train_tool::video_beside_gcsv(a.gcsv[i]) : a.gcsv_video[i];
+        a.gcsv_video[i].empty() ? video::training::video_beside_gcsv(a.gcsv[i]) : a.gcsv_video[i];
     if (!video.empty()) {
-      data.push_back(train_tool::load_gcsv_video(a.gcsv[i], video, fs, settings_of(a.gcsv[i])));
+      data.push_back(
+          video::training::load_gcsv_video(a.gcsv[i], video, fs, settings_of(a.gcsv[i])));
     } else {
-      data.push_back(train_tool::load_gcsv(
+      data.push_back(video::training::load_gcsv(
           a.gcsv[i], a.gcsv_fps, core::Intrinsics{1511.8, 1511.8, 960.0, 540.0, 1920, 1080},
           settings_of(a.gcsv[i])));
     }
@@ -225,9 +226,9 @@ int run(Args a) {
     data.push_back(core::training::synthetic_sequence(so));
   }
   if (!a.evaluate.empty()) {
-    std::vector<train_tool::EvalInput> inputs;
+    std::vector<core::training::EvalInput> inputs;
     for (std::size_t i = 0; i < data.size(); ++i) {
-      train_tool::EvalInput in;
+      core::training::EvalInput in;
       in.sequence = &data[i];
       if (i < a.paper.size()) {
         const auto truth = std::filesystem::path(a.paper[i]) / "intended_per_frame.csv";
@@ -237,7 +238,8 @@ int run(Args a) {
       }
       inputs.push_back(in);
     }
-    return train_tool::evaluate_model(a.evaluate, inputs, a.soft_threshold);
+    core::training::evaluate_model(a.evaluate, inputs, a.soft_threshold, std::cout);
+    return 0;
   }
   if (to.model.base) {
     std::cout << "base: online Gaussian, sigma " << to.model.base->sigma_ns / 1'000'000
@@ -333,9 +335,9 @@ int run(Args a) {
     }
     log << ",grad_norm,seconds\n";
   }
-  std::vector<train_tool::Series> series(core::losses::kLossTerms + 1);
+  std::vector<video::training::Series> series(core::losses::kLossTerms + 1);
   series[0].name = "total";
-  std::vector<train_tool::Marker> stage_markers;
+  std::vector<video::training::Marker> stage_markers;
   if (a.stages[1] > 0) {
     stage_markers.push_back({a.stages[0] + 0.5, "stage 2"});
   }
@@ -421,12 +423,12 @@ int run(Args a) {
     log << ',' << fmt(st.grad_norm) << ',' << fmt(sec) << '\n' << std::flush;
     if ((u + 1) % static_cast<std::uint64_t>(a.checkpoint_every) == 0) {
       save(a.checkpoint, u + 1);
-      train_tool::write_loss_plot(a.plot, series, "dvs_train " + a.out, stage_markers);
+      video::training::write_loss_plot(a.plot, series, "dvs_train " + a.out, stage_markers);
     }
   }
   save(a.checkpoint, end);
   save(a.out, end);
-  train_tool::write_loss_plot(a.plot, series, "dvs_train " + a.out, stage_markers);
+  video::training::write_loss_plot(a.plot, series, "dvs_train " + a.out, stage_markers);
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   std::cout << "wrote " << a.out << " (" << std::filesystem::file_size(a.out) << " bytes), "

@@ -4,3 +4,5 @@ foreach(parser sensors_phone sensors_gcsv sensors_plain_csv sensors_paper sensor
                recording_calibration smoothing_camera_path lens_profile training_gyro_corruption)
   dvs_add_fuzzer(${parser} SOURCES fuzz_${parser}.cpp LIBS dvs_core)
 endforeach()
+# The training flow cache's reader (core::training, a binary format of its own).
+dvs_add_fuzzer(train_flow_cache SOURCES fuzz_train_flow_cache.cpp LIBS dvs_core)

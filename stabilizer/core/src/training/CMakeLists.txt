@@ -4,4 +4,6 @@ target_sources(dvs_core PRIVATE
   synthetic.cpp
   resumable_adam.cpp
   gyro_corruption.cpp
+  flow_cache.cpp
+  evaluate.cpp
 )

@@ -4,7 +4,7 @@
 #include <vector>
 
 // A PNG of the training curves (OpenCV drawing): one panel, log-scale y, one colour per series.
-namespace dvs::train_tool {
+namespace dvs::video::training {
 
 struct Series {
   std::string name;
@@ -20,4 +20,4 @@ struct Marker {
 void write_loss_plot(const std::string& path, const std::vector<Series>& series,
                      const std::string& title, const std::vector<Marker>& markers = {});
 
-}  // namespace dvs::train_tool
+}  // namespace dvs::video::training

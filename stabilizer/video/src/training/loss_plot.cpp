@@ -1,4 +1,4 @@
-#include "loss_plot.hpp"
+#include "dvs/video/training/loss_plot.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
-namespace dvs::train_tool {
+namespace dvs::video::training {
 
 void write_loss_plot(const std::string& path, const std::vector<Series>& series,
                      const std::string& title, const std::vector<Marker>& markers) {
@@ -89,4 +89,4 @@ void write_loss_plot(const std::string& path, const std::vector<Series>& series,
   }
 }
 
-}  // namespace dvs::train_tool
+}  // namespace dvs::video::training

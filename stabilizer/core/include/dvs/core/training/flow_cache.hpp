@@ -10,7 +10,7 @@
 // The key holds each input's identity (input_identity), so a changed input is a miss too, and
 // the file ends with a checksum of everything before it: a damaged file, or one holding a NaN or
 // an infinity, is refused and recomputed.
-namespace dvs::train_tool {
+namespace dvs::core::training {
 
 // What identifies an input file's content for the cache key: its path, size, modification time
 // and a 64-bit FNV-1a hash of its first and last MiB (a file replaced by another of the same
@@ -28,4 +28,4 @@ std::optional<std::vector<std::vector<float>>> read_flow_cache(const std::string
 void write_flow_cache(const std::string& path, const std::string& key,
                       const std::vector<std::vector<float>>& flows);
 
-}  // namespace dvs::train_tool
+}  // namespace dvs::core::training

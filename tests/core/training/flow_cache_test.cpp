@@ -2,6 +2,8 @@
 // input changed, is never used; a good one reads back exactly.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -9,11 +11,20 @@
 #include <string>
 #include <vector>
 
-#include "flow_cache.hpp"
-#include "test_util.hpp"
+#include "dvs/core/training/flow_cache.hpp"
 
-namespace dvs::train_tool {
+namespace dvs::core::training {
 namespace {
+
+// A per-run scratch folder under the system temp dir.
+std::filesystem::path scratch(const std::string& suite) {
+  const auto dir =
+      std::filesystem::temp_directory_path() /
+      ("dvs_" + suite + "_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+       "_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir;
+}
 
 namespace fs = std::filesystem;
 
@@ -28,7 +39,7 @@ std::vector<std::vector<float>> some_flows() {
 }
 
 TEST(FlowCache, ReadsBackExactlyAndMissesOnAnotherKey) {
-  const auto dir = video::testing::scratch("flow_cache_roundtrip");
+  const auto dir = scratch("flow_cache_roundtrip");
   const std::string key = "video|16x8|x.mp4:1:2:abc";
   const std::string path = flow_cache_path(dir.string(), key);
   write_flow_cache(path, key, some_flows());
@@ -44,7 +55,7 @@ TEST(FlowCache, ReadsBackExactlyAndMissesOnAnotherKey) {
 }
 
 TEST(FlowCache, ANaNWrittenOverTheDataOrACutFileIsRefused) {
-  const auto dir = video::testing::scratch("flow_cache_damage");
+  const auto dir = scratch("flow_cache_damage");
   const std::string key = "paper|16x8|a";
   const std::string path = flow_cache_path(dir.string(), key);
   write_flow_cache(path, key, some_flows());
@@ -70,7 +81,7 @@ TEST(FlowCache, ANaNWrittenOverTheDataOrACutFileIsRefused) {
 }
 
 TEST(FlowCache, AnInputReplacedWithTheSameSizeAndTimeIsAnotherIdentity) {
-  const auto dir = video::testing::scratch("flow_cache_identity");
+  const auto dir = scratch("flow_cache_identity");
   const fs::path input = dir / "clip.mp4";
   std::ofstream(input, std::ios::binary) << std::string(5000, 'a');
   const std::string before = input_identity(input.string());
@@ -95,4 +106,4 @@ TEST(FlowCache, TheFuzzSeedIsAValidFile) {
 }
 
 }  // namespace
-}  // namespace dvs::train_tool
+}  // namespace dvs::core::training

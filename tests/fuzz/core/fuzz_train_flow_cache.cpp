@@ -11,7 +11,7 @@
 #include <fstream>
 #include <string>
 
-#include "flow_cache.hpp"
+#include "dvs/core/training/flow_cache.hpp"
 
 namespace {
 
@@ -41,7 +41,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   }
   std::string problem;
-  if (const auto flows = dvs::train_tool::read_flow_cache(scratch_file(), key, &problem)) {
+  if (const auto flows = dvs::core::training::read_flow_cache(scratch_file(), key, &problem)) {
     for (const auto& f : *flows) {
       for (const float x : f) {
         if (!std::isfinite(x)) {
@@ -50,7 +50,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       }
     }
     // What reads back must survive its own writer.
-    dvs::train_tool::write_flow_cache(scratch_file(), key, *flows);
+    dvs::core::training::write_flow_cache(scratch_file(), key, *flows);
   }
   return 0;
 }

@@ -7,7 +7,7 @@
 
 // The network's flow inputs for a whole decoded video, computed exactly as dvs_run computes them
 // at inference (dvs::video::FlowFeatures), and cached.
-namespace dvs::train_tool {
+namespace dvs::video::training {
 
 struct VideoFlowOptions {
   int w = 0, h = 0;                  // the network's flow input size
@@ -31,4 +31,4 @@ struct VideoFlowResult {
 VideoFlowResult video_flow_inputs(const std::string& video, const core::SensorLog& log,
                                   const VideoFlowOptions& options);
 
-}  // namespace dvs::train_tool
+}  // namespace dvs::video::training

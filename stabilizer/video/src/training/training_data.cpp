@@ -1,4 +1,4 @@
-#include "data_sources.hpp"
+#include "dvs/video/training/training_data.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,11 +9,16 @@
 #include "dvs/core/model/stab_model.hpp"
 #include "dvs/core/recording/recording.hpp"
 #include "dvs/core/sensors/flo.hpp"
+#include "dvs/core/training/flow_cache.hpp"
+#include "dvs/video/training/video_flows.hpp"
 #include "dvs/video/video_recording.hpp"
-#include "flow_cache.hpp"
-#include "video_flows.hpp"
 
-namespace dvs::train_tool {
+namespace dvs::video::training {
+
+using core::training::flow_cache_path;
+using core::training::input_identity;
+using core::training::read_flow_cache;
+using core::training::write_flow_cache;
 
 using core::training::TrainSequence;
 
@@ -255,4 +260,4 @@ TrainSequence load_gcsv_video(const std::string& gcsv, const std::string& video,
   return seq;
 }
 
-}  // namespace dvs::train_tool
+}  // namespace dvs::video::training

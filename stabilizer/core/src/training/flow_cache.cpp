@@ -1,4 +1,4 @@
-#include "flow_cache.hpp"
+#include "dvs/core/training/flow_cache.hpp"
 
 #include <cmath>
 #include <cstdint>
@@ -9,7 +9,7 @@
 
 #include "dvs/engine/io/weights_file.hpp"
 
-namespace dvs::train_tool {
+namespace dvs::core::training {
 namespace {
 
 // Version 2 added the trailing checksum; version-1 files are misses.
@@ -178,4 +178,4 @@ void write_flow_cache(const std::string& path, const std::string& key,
   std::filesystem::rename(tmp, path);  // readers never see half a file
 }
 
-}  // namespace dvs::train_tool
+}  // namespace dvs::core::training

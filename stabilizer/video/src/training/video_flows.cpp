@@ -1,4 +1,4 @@
-#include "video_flows.hpp"
+#include "dvs/video/training/video_flows.hpp"
 
 #include <chrono>
 #include <cstdint>
@@ -7,12 +7,17 @@
 #include <iostream>
 #include <stdexcept>
 
+#include "dvs/core/training/flow_cache.hpp"
 #include "dvs/engine/io/weights_file.hpp"
 #include "dvs/video/flow_features.hpp"
 #include "dvs/video/video_io.hpp"
-#include "flow_cache.hpp"
 
-namespace dvs::train_tool {
+namespace dvs::video::training {
+
+using core::training::flow_cache_path;
+using core::training::input_identity;
+using core::training::read_flow_cache;
+using core::training::write_flow_cache;
 
 namespace {
 
@@ -142,4 +147,4 @@ VideoFlowResult video_flow_inputs(const std::string& video, const core::SensorLo
   return r;
 }
 
-}  // namespace dvs::train_tool
+}  // namespace dvs::video::training

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <optional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -10,15 +11,15 @@
 // and the causal exponential EIS baseline: how smooth the virtual path is, how far it strays
 // from the real camera (what the crop must absorb) and, where a true intended path is known
 // (dvs_synth's intended_per_frame.csv), the residual frame-to-frame rotation against it.
-namespace dvs::train_tool {
+namespace dvs::core::training {
 
 struct EvalInput {
-  const core::training::TrainSequence* sequence = nullptr;
+  const TrainSequence* sequence = nullptr;
   std::string truth_csv;  // empty: no truth
 };
 
-// Prints a markdown table; returns 0. Without `soft_threshold`, the weight file's own applies.
-int evaluate_model(const std::string& weights, const std::vector<EvalInput>& inputs,
-                   std::optional<double> soft_threshold);
+// Writes a markdown table to `out`. Without `soft_threshold`, the weight file's own applies.
+void evaluate_model(const std::string& weights, const std::vector<EvalInput>& inputs,
+                    std::optional<double> soft_threshold, std::ostream& out);
 
-}  // namespace dvs::train_tool
+}  // namespace dvs::core::training

@@ -1,8 +1,8 @@
-#include "evaluate.hpp"
+#include "dvs/core/training/evaluate.hpp"
 
 #include <cmath>
 #include <cstdio>
-#include <iostream>
+#include <ostream>
 #include <stdexcept>
 
 #include "dvs/core/model/input_window.hpp"
@@ -10,7 +10,7 @@
 #include "dvs/core/smoothing/baselines.hpp"
 #include "dvs/core/smoothing/pose_path.hpp"
 
-namespace dvs::train_tool {
+namespace dvs::core::training {
 namespace {
 
 constexpr double kDeg = 180.0 / 3.14159265358979323846;
@@ -58,12 +58,11 @@ Metrics metrics(const std::vector<core::Quat>& v, const std::vector<core::Quat>&
 
 }  // namespace
 
-int evaluate_model(const std::string& weights, const std::vector<EvalInput>& inputs,
-                   std::optional<double> soft_threshold) {
-  std::printf(
-      "| sequence | method | frames | jerk RMS (deg/frame^2) | deviation from real mean / max "
-      "(deg) | residual vs truth RMS (deg/frame) |\n");
-  std::printf("|---|---|---|---|---|---|\n");
+void evaluate_model(const std::string& weights, const std::vector<EvalInput>& inputs,
+                    std::optional<double> soft_threshold, std::ostream& out) {
+  out << "| sequence | method | frames | jerk RMS (deg/frame^2) | deviation from real mean / max "
+         "(deg) | residual vs truth RMS (deg/frame) |\n"
+      << "|---|---|---|---|---|---|\n";
   for (const EvalInput& in : inputs) {
     const core::training::TrainSequence& seq = *in.sequence;
     std::optional<core::OutputOptions> output;
@@ -120,16 +119,19 @@ int evaluate_model(const std::string& weights, const std::vector<EvalInput>& inp
         {"unstabilized", &real}, {"causal exponential (EIS)", &expo}, {"learned", &learned}};
     for (const auto& [name, path] : methods) {
       const Metrics m = metrics(*path, real, tp);
-      std::printf("| %s | %s | %zu | %.4f | %.3f / %.3f | ", seq.name.c_str(), name, times.size(),
-                  m.jerk, m.dev_mean, m.dev_max);
+      out << "| " << seq.name << " | " << name << " | " << times.size() << " | ";
+      char figures[128];
+      std::snprintf(figures, sizeof figures, "%.4f | %.3f / %.3f | ", m.jerk, m.dev_mean,
+                    m.dev_max);
+      out << figures;
       if (m.resid >= 0) {
-        std::printf("%.4f |\n", m.resid);
+        std::snprintf(figures, sizeof figures, "%.4f |\n", m.resid);
+        out << figures;
       } else {
-        std::printf("- |\n");
+        out << "- |\n";
       }
     }
   }
-  return 0;
 }
 
-}  // namespace dvs::train_tool
+}  // namespace dvs::core::training

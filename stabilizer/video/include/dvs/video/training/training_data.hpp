@@ -7,7 +7,7 @@
 #include "dvs/core/training/sequence.hpp"
 
 // Loading training recordings into TrainSequence for dvs_train.
-namespace dvs::train_tool {
+namespace dvs::video::training {
 
 // Flow loads so far: how many came from a cache and how long flows took in all.
 struct FlowLoadStats {
@@ -60,4 +60,4 @@ core::training::TrainSequence load_gcsv_video(const std::string& gcsv, const std
                                               const FlowSettings& flow,
                                               const RecordingSettings& settings = {});
 
-}  // namespace dvs::train_tool
+}  // namespace dvs::video::training
