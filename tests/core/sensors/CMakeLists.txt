@@ -10,5 +10,6 @@ dvs_add_test(core_sensors_tests
     sensor_log_builder_test.cpp
     text_fields_test.cpp
     gyro_rate_limit_test.cpp
+    gpmf_test.cpp
   LIBS dvs_core
   LABELS core sensors)

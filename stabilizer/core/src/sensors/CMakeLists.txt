@@ -21,3 +21,15 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     DIRECTORY ${PROJECT_SOURCE_DIR}/stabilizer/core
     PROPERTIES COMPILE_OPTIONS -Wno-restrict)
 endif()
+# GoPro GPMF (the KLV parser, its telemetry, the log open_recording applies): one folder, as
+# sensors/ holds its limit of files directly.
+target_sources(dvs_core PRIVATE
+  gpmf/gpmf_klv.cpp
+  gpmf/gpmf_telemetry.cpp
+  gpmf/gpmf_log.cpp
+)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(gpmf/gpmf_klv.cpp gpmf/gpmf_telemetry.cpp gpmf/gpmf_log.cpp
+    DIRECTORY ${PROJECT_SOURCE_DIR}/stabilizer/core
+    PROPERTIES COMPILE_OPTIONS -Wno-restrict)
+endif()
