@@ -498,3 +498,122 @@ TEST(RunPipeline, FisheyeClipWithLensAndHorizonLock) {
 
 }  // namespace
 }  // namespace dvs::video
+
+namespace dvs::video {
+namespace {
+
+// The clip's log cut to the frames, as a camera's log is: its first sample at the first frame's
+// first row, its last at the last frame's last row (the accelerometer cut alike).
+struct CutLog {
+  core::SensorLog log;
+  std::vector<core::horizon::AccelSample> accel;
+};
+CutLog cut_to_the_frames(const synth::SynthClip& clip) {
+  const core::SensorLog& full = clip.log();
+  const core::TimeNs from = full.frames.front().t_start_ns;
+  const core::TimeNs to = full.frames.back().t_start_ns + full.frames.back().readout_ns;
+  CutLog c;
+  c.log = full;
+  c.log.gyro.clear();
+  for (std::size_t i = 0; i < full.gyro.size(); ++i) {
+    if (full.gyro[i].t_ns >= from && full.gyro[i].t_ns <= to) {
+      c.log.gyro.push_back(full.gyro[i]);
+      c.accel.push_back({full.gyro[i].t_ns, clip.accel()[i]});
+    }
+  }
+  return c;
+}
+
+double step_deg(const core::Quat& a, const core::Quat& b) {
+  return core::angle_between(a, b) * 180.0 / M_PI;
+}
+
+// A gyro log that ends with the video, as every camera's does (and starts with it): every frame
+// is written at a 1 s look-ahead by each predictor, the look-ahead shrinking over the last
+// second; 90 fps, so that the last second's frames are more than the stabilizer's 64 pending
+// frames. Where the look-ahead starts to shrink the virtual path (crop limit off, so that it is
+// the predictor's own) moves by no more than it does inside the clip, and over the shrinking
+// second by at most twice that.
+TEST(RunPipeline, ALogThatEndsWithTheVideoGivesEveryFrameAtEachPredictor) {
+  synth::SynthOptions so;
+  so.profile = "walking";
+  so.seed = 11;
+  so.width = 320;
+  so.height = 180;
+  so.fps = 90.0;
+  so.readout_ms = 10.0;
+  so.duration_s = 3.0;
+  so.scene_fov_scale = 1.5;
+  so.gravity_roll_deg = 3.0;
+  synth::SynthClip clip(so, scene());
+  const fs::path video = run_dir() / "dvs_run_cut_log.mp4";
+  write_frames(clip, so, video);
+  const CutLog cut = cut_to_the_frames(clip);
+  const long frames = clip.frame_count();
+  ASSERT_GT(frames, 200);
+  const std::string weights = std::string(DVS_SOURCE_DIR) + "/weights/";
+  struct Case {
+    std::string name;
+    std::function<std::unique_ptr<core::online::VirtualPosePredictor>()> make;
+    bool horizon = false;
+  };
+  core::smoothing::ExponentialOptions eis;
+  eis.lookahead_ns = 1'000'000'000;
+  const std::vector<Case> cases{
+      {"learned",
+       [&] { return core::online::LearnedPredictor::load(weights + "dvs_default.dvsw", true); }},
+      {"learned_gaussian_base",
+       [&] { return core::online::LearnedPredictor::load(weights + "dvs_gauss1s.dvsw", true); }},
+      {"gaussian_1s",
+       [] {
+         core::smoothing::GaussianOptions g;
+         g.sigma_ns = 500'000'000;
+         g.max_future_ns = 1'000'000'000;
+         return std::make_unique<core::online::GaussianPredictor>(g);
+       }},
+      {"exponential_1s", [&] { return std::make_unique<core::online::ExponentialPredictor>(eis); }},
+      {"horizon_lock_1s", [&] { return std::make_unique<core::online::ExponentialPredictor>(eis); },
+       true},
+  };
+  for (const Case& c : cases) {
+    RunOptions o = quiet_options();
+    o.limit_to_crop = false;
+    if (c.horizon) {
+      o.horizon = core::horizon::HorizonLockOptions{};
+      o.accel = cut.accel;
+    }
+    const fs::path out = run_dir() / ("dvs_run_cut_log_" + c.name + ".mp4");
+    const core::TimeNs lookahead = c.make()->lookahead_ns();
+    const RunResult r = run_stabilizer(video, cut.log, out, c.make(), o);
+    ASSERT_EQ(r.frames, frames) << c.name;
+    EXPECT_EQ(static_cast<long>(read_frame_times_ns(out).size()), frames) << c.name;
+    long shrunk = 0;
+    for (const auto& f : cut.log.frames) {
+      shrunk += f.centre_ns() + lookahead > cut.log.gyro.back().t_ns ? 1 : 0;
+    }
+    EXPECT_EQ(r.frames_without_full_lookahead, shrunk) << c.name;
+    if (c.horizon) {
+      EXPECT_EQ(r.horizon_frames, frames) << c.name;
+    }
+    const auto& v = r.virtual_path.q;
+    const auto first_shrunk = static_cast<std::size_t>(frames - shrunk);
+    double inside = 0.0;
+    for (std::size_t k = 30; k + 10 < first_shrunk; ++k) {
+      inside = std::max(inside, step_deg(v[k], v[k + 1]));
+    }
+    double at_start = 0.0, over_end = 0.0;
+    for (std::size_t k = first_shrunk - 5; k + 1 < v.size(); ++k) {
+      (k < first_shrunk + 5 ? at_start : over_end) =
+          std::max(k < first_shrunk + 5 ? at_start : over_end, step_deg(v[k], v[k + 1]));
+    }
+    std::printf(
+        "%s: %ld frames, the last %ld with a shrinking look-ahead; largest step %.4f deg "
+        "inside, %.4f where it starts shrinking, %.4f over the rest\n",
+        c.name.c_str(), r.frames, shrunk, inside, at_start, over_end);
+    EXPECT_LT(at_start, inside) << c.name;
+    EXPECT_LT(over_end, 2.0 * inside) << c.name;
+  }
+}
+
+}  // namespace
+}  // namespace dvs::video

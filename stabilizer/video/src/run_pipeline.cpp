@@ -202,6 +202,19 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
     oo.gyro_capacity += extra;
     oo.ois_capacity += extra;
   }
+  if (!feed_early) {
+    // Fed live, the frames of one look-ahead wait for it: room for them at any frame rate (a
+    // 1 s look-ahead at 120 fps holds 120 frames, beyond the default bound).
+    const core::TimeNs wait_ns = predictor->lookahead_ns() + 1'000'000'000;  // + any readout
+    std::size_t most = 0;
+    for (std::size_t a = 0, b = 0; a < log.frames.size(); ++a) {
+      while (b < log.frames.size() &&
+             log.frames[b].t_start_ns <= log.frames[a].t_start_ns + wait_ns)
+        ++b;
+      most = std::max(most, b - a);
+    }
+    oo.max_pending_frames = std::max(oo.max_pending_frames, most + 1);
+  }
   const bool use_flow = predictor->uses_flow();
   const int model_w = predictor->flow_width();
   const int model_h = predictor->flow_height();
@@ -442,6 +455,7 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
   std::size_t gyro_next = 0;
   std::size_t ois_next = 0;
   std::size_t accel_next = 0;
+  bool sensors_ended = false;
   long done = 0;
   auto last_progress = Clock::now();
   // pop() runs the predictor (timed by TimedPredictor) and builds the mesh: the rest is mesh time.
@@ -517,6 +531,14 @@ RunResult run_stabilizer(const VideoSource& input, const core::SensorLog& log,
     }
     while (accel_next < options.accel.size() && options.accel[accel_next].t_ns <= t) {
       stab.push_accel(options.accel[accel_next++]);
+    }
+    // A log that ends with the video (as a camera's does) runs out before the last frames: they
+    // then leave as they come, their look-ahead shrunk to the log (OnlineStabilizer::end_sensors),
+    // rather than pile up beyond max_pending_frames at a high frame rate until finish().
+    if (gyro_next == log.gyro.size() && ois_next == log.ois.size() &&
+        accel_next == options.accel.size() && !sensors_ended) {
+      stab.end_sensors();
+      sensors_ended = true;
     }
   };
 

@@ -312,6 +312,79 @@ TEST(OnlineStabilizer, LearnedPredictorRunsSensorOnlyAndWithFlow) {
   EXPECT_THROW(s.push_frame({100, 0, 10}, bad), std::invalid_argument);
 }
 
+// A gyro log that starts and ends with the frames, as a camera's does: every frame comes out, the
+// look-ahead shrinking over the last second, the history over the first. On a constant-rate pan
+// the online Gaussian (crop limit off) then still follows the real camera exactly at every frame,
+// which it does only when its window keeps to the data: reading the held poses past the end
+// (the lookups' clamp) as if the camera had stopped, it lags by hundredths of a radian there.
+TEST(OnlineStabilizer, ALogThatEndsWithTheFramesGivesEveryFrameWithTheLookAheadShrunk) {
+  std::vector<GyroSample> pan;
+  for (int i = 0; i <= 600; ++i) {  // 0 .. 3 s at 200 Hz
+    pan.push_back({static_cast<TimeNs>(i) * 5 * kMs, {0.05, 0.3, -0.1}});
+  }
+  const auto frames = frames_between(0, 3000 * kMs + 1, 33'333'333, 20 * kMs);
+  for (const RotationPipeline p : {RotationPipeline::kFloat, RotationPipeline::kFixed}) {
+    smoothing::GaussianOptions g;
+    g.sigma_ns = 300 * kMs;
+    g.max_future_ns = 1000 * kMs;
+    OnlineOptions o = small_options(p);
+    o.max_deviation_rad = 0.0;
+    OnlineStabilizer s(o, std::make_unique<GaussianPredictor>(g));
+    const auto out = run(s, pan, frames, nullptr);
+    ASSERT_EQ(out.size(), frames.size());
+    for (std::size_t k = 0; k < out.size(); ++k) {
+      EXPECT_EQ(out[k].index, static_cast<std::int64_t>(k));
+      EXPECT_LT(angle_between(out[k].virtual_pose, out[k].real_pose), 1e-6) << k;
+      EXPECT_EQ(out[k].look_ahead_complete,
+                frames[k].centre_ns() + g.max_future_ns <= pan.back().t_ns)
+          << k;
+    }
+  }
+}
+
+// end_sensors(): the log has ended but frames still come (dvs_run at the end of a log that ends
+// with the video). Each frame is then ready as it is pushed, so that a 1 s look-ahead at 120 fps
+// does not pile 120 frames beyond max_pending_frames (64) waiting for gyro that will never come.
+TEST(OnlineStabilizer, EndSensorsReleasesTheFramesAsTheyCome) {
+  const auto gyro = shaky_gyro(2.0, 200.0);
+  const auto frames = frames_between(0, gyro.back().t_ns, 8'333'333, 5 * kMs);  // 120 fps
+  ASSERT_GT(frames.size(), 200u);
+  smoothing::ExponentialOptions eis;
+  eis.lookahead_ns = 1000 * kMs;
+  const auto make = [&] {
+    auto s = std::make_unique<OnlineStabilizer>(small_options(RotationPipeline::kFloat),
+                                                std::make_unique<ExponentialPredictor>(eis));
+    for (const auto& g : gyro) {
+      s->push_gyro(g);
+    }
+    return s;
+  };
+  auto ended = make();
+  ended->end_sensors();
+  std::size_t out = 0;
+  for (const auto& f : frames) {
+    ended->push_frame(f);
+    while (auto r = ended->pop()) {
+      EXPECT_EQ(r->index, static_cast<std::int64_t>(out++));
+    }
+    EXPECT_EQ(ended->pending_frames(), 0u);
+  }
+  EXPECT_EQ(out, frames.size());
+  EXPECT_THROW(ended->push_gyro({gyro.back().t_ns + 1, {0, 0, 0}}), std::logic_error);
+  EXPECT_THROW(ended->push_ois({gyro.back().t_ns + 1, 0.0, 0.0}), std::logic_error);
+  // Without it the frames of the last second wait, and the 65th is refused.
+  auto waiting = make();
+  EXPECT_THROW(
+      {
+        for (const auto& f : frames) {
+          waiting->push_frame(f);
+          while (waiting->pop()) {
+          }
+        }
+      },
+      std::length_error);
+}
+
 TEST(OnlineStabilizer, RefusesBadInput) {
   OnlineStabilizer s(small_options(RotationPipeline::kFloat),
                      std::make_unique<RealPosePredictor>());

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace dvs::core::smoothing {
@@ -71,6 +72,82 @@ TEST(GaussianSmoothing, LookAheadLimitsTheWindowAndFollowsAPanWithoutLag) {
   const auto shaky = pan_with_shake(0.3, 0.02, 2.0);
   EXPECT_LT(angle_between(gaussian_smoothed(shaky, t, opt), gaussian_smoothed(shaky, t, offline)),
             1e-15);
+}
+
+// At the end of the data (a log that ends with the video) the window keeps the samples the data
+// has: a frame there is the online Gaussian at the look-ahead that is left, exactly; a pan is
+// still followed without lag; and where the shrinking starts nothing jumps. Reading the held poses
+// past the end (what the lookups give there) instead bends the fit toward a camera that stopped.
+TEST(GaussianSmoothing, AtTheEndOfTheDataTheLookAheadShrinksToWhatIsLeft) {
+  GaussianOptions opt;
+  opt.sigma_ns = 300 * kMs;
+  opt.max_future_ns = 1000 * kMs;  // the window reads 900 ms ahead, 3 sigma
+  const TimeNs end = 3000 * kMs;
+  DataSpan data;
+  data.last = end;
+  const auto shaky = pan_with_shake(0.3, 0.02, 2.0);
+  const auto pan = pan_with_shake(0.4, 0.0, 1.0);
+  // As the stabilizer's lookups answer: past the end, the last pose held.
+  const auto held = [end](const OrientationFn& f) {
+    return [=](TimeNs s) { return f(std::min(s, end)); };
+  };
+  const auto held_shaky = held(shaky);
+  const auto held_pan = held(pan);
+  double worst_lag_if_held = 0.0;
+  for (TimeNs t = end - 1200 * kMs; t <= end; t += 7 * kMs) {
+    const Quat v = gaussian_smoothed(held_shaky, t, opt, data);
+    GaussianOptions left = opt;
+    left.max_future_ns = std::min(opt.max_future_ns, (end - t) / opt.step_ns * opt.step_ns);
+    EXPECT_LT(angle_between(v, gaussian_smoothed(shaky, t, left)), 1e-15) << t;
+    EXPECT_LT(angle_between(gaussian_smoothed(held_pan, t, opt, data), pan(t)), 1e-9) << t;
+    worst_lag_if_held =
+        std::max(worst_lag_if_held, angle_between(gaussian_smoothed(held_pan, t, opt), pan(t)));
+  }
+  EXPECT_GT(worst_lag_if_held, 1e-3);  // the test tells the rule from reading held poses
+  // No jump where the window starts to shrink (900 ms before the end): over 10 ms steps there,
+  // the path's velocity changes by less than 1 % of the largest step in the 400 ms before.
+  const auto at = [&](TimeNs s) { return gaussian_smoothed(held_shaky, s, opt, data); };
+  const auto step_after = [&](TimeNs t) {
+    return Eigen::Vector3d(rotation_log(at(t + 10 * kMs) * conjugate(at(t))));
+  };
+  const TimeNs shrink = end - 900 * kMs;
+  double inside = 0.0;
+  for (TimeNs t = shrink - 400 * kMs; t < shrink - 20 * kMs; t += 10 * kMs) {
+    inside = std::max(inside, step_after(t).norm());
+  }
+  for (TimeNs t = shrink - 10 * kMs; t <= shrink + 10 * kMs; t += 5 * kMs) {
+    EXPECT_LT((step_after(t) - step_after(t - 10 * kMs)).norm(), 0.01 * inside) << t;
+  }
+  // Unbounded data: the same bits as without a span.
+  EXPECT_EQ(rotation_log(gaussian_smoothed(shaky, 2000 * kMs, opt, DataSpan{})),
+            rotation_log(gaussian_smoothed(shaky, 2000 * kMs, opt)));
+}
+
+// The same at the start of the data (history shorter than the window), and for a time outside
+// the data (a model's warm-up before the log): the frame's own, held, pose and what data there is.
+TEST(GaussianSmoothing, AtTheStartOfTheDataTheHistoryShrinksToWhatThereIs) {
+  GaussianOptions opt;
+  opt.sigma_ns = 300 * kMs;
+  opt.max_future_ns = 400 * kMs;
+  const TimeNs start = 1000 * kMs;
+  DataSpan data;
+  data.first = start;
+  const auto pan = pan_with_shake(0.4, 0.0, 1.0);
+  const auto held_pan = [&](TimeNs s) { return pan(std::max(s, start)); };
+  for (TimeNs t = start; t <= start + 1000 * kMs; t += 11 * kMs) {
+    EXPECT_LT(angle_between(gaussian_smoothed(held_pan, t, opt, data), pan(t)), 1e-9) << t;
+  }
+  const auto shaky = pan_with_shake(0.3, 0.02, 2.0);
+  EXPECT_EQ(rotation_log(gaussian_smoothed(shaky, start + 905 * kMs, opt, data)),
+            rotation_log(gaussian_smoothed(shaky, start + 905 * kMs, opt)));
+  // Before the data: continuous as the time enters it.
+  const auto held_shaky = [&](TimeNs s) { return shaky(std::max(s, start)); };
+  const double across = angle_between(gaussian_smoothed(held_shaky, start - 1 * kMs, opt, data),
+                                      gaussian_smoothed(held_shaky, start, opt, data));
+  EXPECT_LT(across, 1e-3);
+  EXPECT_LT(
+      angle_between(gaussian_smoothed(held_shaky, start - 2000 * kMs, opt, data), shaky(start)),
+      1e-12);  // nothing of the data within reach: the held pose itself
 }
 
 TEST(ExponentialSmoothing, LookAheadEqualToTimeConstantTracksAPan) {

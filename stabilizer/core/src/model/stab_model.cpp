@@ -137,8 +137,11 @@ Quat step_base_pose(const ModelOptions& options, const PoseSource& real, TimeNs 
   }
   const smoothing::GaussianOptions g = base_smoother(*options.base);
   const smoothing::OrientationFn fn = [&real](TimeNs s) { return real.at(s).q; };
-  const Quat now = smoothing::gaussian_smoothed(fn, t, g);
-  const Quat before = smoothing::gaussian_smoothed(fn, t - options.history.step_ns, g);
+  // At an end of the log both windows shrink to the data (gaussian_smoothed), with the same
+  // span, so the carried step stays continuous; the network's own real-pose inputs past an end
+  // are the held poses (pose_history.hpp's clamp), as a live stream's newest pose is held.
+  const Quat now = smoothing::gaussian_smoothed(fn, t, g, real.span());
+  const Quat before = smoothing::gaussian_smoothed(fn, t - options.history.step_ns, g, real.span());
   return normalized(previous_virtual * conjugate(before) * now);
 }
 

@@ -135,6 +135,19 @@ fx::FixedLookupStatus ring_status(std::size_t size, TimeNs first, TimeNs last, T
                                                 : fx::FixedLookupStatus::kInside;
 }
 
+// The real poses as the predictor sees them: the same lookups, with the span the stabilizer knows
+// (the queues' own ends move as they are evicted; the log's do not).
+class SpannedPoses final : public PoseSource {
+ public:
+  SpannedPoses(const PoseSource& poses, const DataSpan& span) : poses_(poses), span_(span) {}
+  PoseLookup at(TimeNs t) const override { return poses_.at(t); }
+  DataSpan span() const override { return span_; }
+
+ private:
+  const PoseSource& poses_;
+  DataSpan span_;
+};
+
 }  // namespace
 
 // Real poses of the fixed pipeline: Q2.30 integration into a bounded ring; lookups in Q2.30 with
@@ -248,8 +261,8 @@ void OnlineStabilizer::check_taken(const char* stream, std::size_t size, std::si
 }
 
 void OnlineStabilizer::push_gyro(const GyroSample& sample) {
-  if (finished_) {
-    throw std::logic_error("OnlineStabilizer: push_gyro after finish()");
+  if (sensors_ended_) {
+    throw std::logic_error("OnlineStabilizer: push_gyro after end_sensors() or finish()");
   }
   if (fixed_) {
     const auto& ring = fixed_->ring();
@@ -267,12 +280,15 @@ void OnlineStabilizer::push_gyro(const GyroSample& sample) {
   } else {
     gyro_.append(sample);
   }
+  if (!gyro_from_) {
+    gyro_from_ = sample.t_ns;
+  }
   gyro_until_ = sample.t_ns;
 }
 
 void OnlineStabilizer::push_ois(const OisSample& sample) {
-  if (finished_) {
-    throw std::logic_error("OnlineStabilizer: push_ois after finish()");
+  if (sensors_ended_) {
+    throw std::logic_error("OnlineStabilizer: push_ois after end_sensors() or finish()");
   }
   if (!std::isfinite(sample.ox) || !std::isfinite(sample.oy)) {
     throw std::invalid_argument("OnlineStabilizer: non-finite OIS sample at " +
@@ -294,8 +310,8 @@ void OnlineStabilizer::push_ois(const OisSample& sample) {
 }
 
 void OnlineStabilizer::push_accel(const horizon::AccelSample& sample) {
-  if (finished_) {
-    throw std::logic_error("OnlineStabilizer: push_accel after finish()");
+  if (sensors_ended_) {
+    throw std::logic_error("OnlineStabilizer: push_accel after end_sensors() or finish()");
   }
   if (!sample.a.allFinite()) {
     throw std::invalid_argument("OnlineStabilizer: non-finite accelerometer sample at " +
@@ -318,7 +334,8 @@ void OnlineStabilizer::push_accel(const horizon::AccelSample& sample) {
 void OnlineStabilizer::feed_gravity() {
   // Every sample the gyro already covers turns into the world frame with the pose at its time.
   const PoseSource& real = real_poses();
-  while (!accel_.empty() && (finished_ || (gyro_until_ && accel_.front().t_ns <= *gyro_until_))) {
+  while (!accel_.empty() &&
+         (sensors_ended_ || (gyro_until_ && accel_.front().t_ns <= *gyro_until_))) {
     const PoseLookup q = real.at(accel_.front().t_ns);
     if (q.status != LookupStatus::kEmpty) {
       gravity_->push(accel_.front(), q.q);
@@ -363,12 +380,28 @@ void OnlineStabilizer::push_frame(const FrameTiming& timing, std::span<const flo
   pending_.push_back(std::move(f));
 }
 
+void OnlineStabilizer::end_sensors() {
+  sensors_ended_ = true;
+}
+
 void OnlineStabilizer::finish() {
+  end_sensors();
   finished_ = true;
 }
 
+DataSpan OnlineStabilizer::real_span() const {
+  DataSpan span;
+  if (gyro_from_) {
+    span.first = *gyro_from_;
+  }
+  if (sensors_ended_ && gyro_until_) {
+    span.last = *gyro_until_;
+  }
+  return span;
+}
+
 bool OnlineStabilizer::ready(const PendingFrame& f) const {
-  if (finished_) {
+  if (sensors_ended_) {
     return true;
   }
   if (!gyro_until_) {
@@ -397,6 +430,7 @@ FrameOutput OnlineStabilizer::process(PendingFrame& f) {
   out.timing = f.timing;
   const TimeNs centre = f.timing.centre_ns();
   const PoseSource& real = real_poses();
+  const SpannedPoses spanned(real, real_span());
   const PoseLookup r = real.at(centre);
   out.real_pose = r.q;
   out.look_ahead_complete =
@@ -404,7 +438,7 @@ FrameOutput OnlineStabilizer::process(PendingFrame& f) {
   // A frame without a flow (the first one) passes an empty flow: the model reads zeros, for a
   // residual model too (zeros of the raw flow would become minus the rotation's flow there).
   predictor_->set_frame_camera(options_.intrinsics, f.timing.readout_ns);
-  Quat v = canonical(predictor_->predict(real, centre, f.flow));
+  Quat v = canonical(predictor_->predict(spanned, centre, f.flow));
   if (horizon_) {
     feed_gravity();
     std::vector<Quat> future;

@@ -105,7 +105,8 @@ TimeNs GaussianPredictor::history_ns() const {
 }
 
 Quat GaussianPredictor::predict(const PoseSource& real, TimeNs t, std::span<const float>) {
-  return smoothing::gaussian_smoothed([&real](TimeNs s) { return real.at(s).q; }, t, options_);
+  return smoothing::gaussian_smoothed([&real](TimeNs s) { return real.at(s).q; }, t, options_,
+                                      real.span());
 }
 
 Quat RealPosePredictor::predict(const PoseSource& real, TimeNs t, std::span<const float>) {

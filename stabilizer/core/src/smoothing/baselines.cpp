@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -59,26 +61,57 @@ Quat CausalExponentialSmoother::next(const OrientationFn& real, TimeNs frame_tim
   return limit_deviation(state_, real(frame_time_ns), options_.max_deviation_rad);
 }
 
+namespace {
+// Whole sampling steps from `from` to `to`, for to >= from (the difference taken unsigned: the
+// span's ends may be the integer limits).
+long whole_steps(TimeNs from, TimeNs to, TimeNs step) {
+  const auto d = static_cast<std::uint64_t>(to) - static_cast<std::uint64_t>(from);
+  return static_cast<long>(std::min<std::uint64_t>(d / static_cast<std::uint64_t>(step),
+                                                   std::numeric_limits<long>::max() / 2));
+}
+}  // namespace
+
 Quat gaussian_smoothed(const OrientationFn& real, TimeNs frame_time_ns,
-                       const GaussianOptions& options) {
+                       const GaussianOptions& options, const DataSpan& data) {
   if (options.sigma_ns <= 0 || options.step_ns <= 0 || !(options.window_sigmas > 0.0)) {
     throw std::invalid_argument("Gaussian smoothing needs a positive sigma, step and window");
   }
   const Quat centre = real(frame_time_ns);
   const double sigma = static_cast<double>(options.sigma_ns);
-  const auto half =
-      static_cast<long>(options.window_sigmas * sigma / static_cast<double>(options.step_ns));
-  const long last =
-      options.max_future_ns < 0
-          ? half
-          : std::min(half, static_cast<long>(options.max_future_ns / options.step_ns));
+  const TimeNs step = options.step_ns;
+  const auto half = static_cast<long>(options.window_sigmas * sigma / static_cast<double>(step));
+  const long ahead = options.max_future_ns < 0
+                         ? half
+                         : std::min(half, static_cast<long>(options.max_future_ns / step));
+  // At an end of the log the window keeps only the samples the data has: the look-ahead (at the
+  // end) or the history (at the start) shrinks to what is left, step by step as the frames near
+  // the end, and the weights are those of the samples kept (renormalized; the local linear fit
+  // over an uneven window has no lag). So the path has no jump where the shrinking begins (there
+  // it drops one sample of weight exp(-window_sigmas^2 / 2)), and a frame near the end is the
+  // online Gaussian at the look-ahead that is left. Reading the held poses past the end instead
+  // would bend the fit toward a camera that stopped. The frame's own pose (j = 0) always counts.
+  long lo = -half;
+  long hi = ahead;
+  if (frame_time_ns < data.first) {
+    lo = whole_steps(frame_time_ns, data.first - 1, step) + 1;  // the first step inside
+  } else if (data.first != std::numeric_limits<TimeNs>::min()) {
+    lo = std::max(lo, -whole_steps(data.first, frame_time_ns, step));
+  }
+  if (frame_time_ns > data.last) {
+    hi = -(whole_steps(data.last + 1, frame_time_ns, step) + 1);  // the last step inside
+  } else if (data.last != std::numeric_limits<TimeNs>::max()) {
+    hi = std::min(hi, whole_steps(frame_time_ns, data.last, step));
+  }
   // Weighted sums of 1, dt, dt^2 and of x, dt·x (dt in steps) for the local linear fit.
   double s0 = 0.0, s1 = 0.0, s2 = 0.0;
   Eigen::Vector3d x0 = Eigen::Vector3d::Zero(), x1 = Eigen::Vector3d::Zero();
-  for (long j = -half; j <= last; ++j) {
-    const double dt = static_cast<double>(j * options.step_ns);
+  for (long j = std::min(lo, 0L); j <= std::max(hi, 0L); ++j) {
+    if (j != 0 && (j < lo || j > hi)) {
+      continue;
+    }
+    const double dt = static_cast<double>(j * step);
     const double w = std::exp(-0.5 * dt * dt / (sigma * sigma));
-    const Eigen::Vector3d x = left_delta(centre, real(frame_time_ns + j * options.step_ns));
+    const Eigen::Vector3d x = left_delta(centre, real(frame_time_ns + j * step));
     const double d = static_cast<double>(j);
     s0 += w;
     s1 += w * d;
@@ -86,9 +119,12 @@ Quat gaussian_smoothed(const OrientationFn& real, TimeNs frame_time_ns,
     x0 += w * x;
     x1 += w * d * x;
   }
-  const Eigen::Vector3d mean = last == half
+  const double det = s0 * s2 - s1 * s1;
+  const bool symmetric = lo == -half && hi == half;
+  // One sample (the frame's own, outside the data) leaves nothing to fit: the pose itself.
+  const Eigen::Vector3d mean = symmetric || !(det > 1e-12 * s0 * s2)
                                    ? Eigen::Vector3d(x0 / s0)
-                                   : Eigen::Vector3d((s2 * x0 - s1 * x1) / (s0 * s2 - s1 * s1));
+                                   : Eigen::Vector3d((s2 * x0 - s1 * x1) / det);
   const Quat v = normalized(rotation_exp(mean) * centre);
   return limit_deviation(v, centre, options.max_deviation_rad);
 }

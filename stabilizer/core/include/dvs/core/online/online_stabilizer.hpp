@@ -59,8 +59,10 @@ struct FrameOutput {
   // (vertex (i, j) at x = W j/(cols-1), y = H i/(rows-1), frame-edge convention).
   std::vector<MeshPoint> inverse_mesh;
   int mesh_unconverged = 0;
-  int missing_lookups = 0;          // row-pose / OIS lookups outside the data (clamped)
-  bool look_ahead_complete = true;  // false for frames released by finish() before coverage
+  int missing_lookups = 0;  // row-pose / OIS lookups outside the data (clamped)
+  // False for frames released by end_sensors() / finish() before their look-ahead was covered:
+  // their look-ahead shrank to the data (OnlineStabilizer's class comment).
+  bool look_ahead_complete = true;
   // Horizon lock (when enabled): the fraction of the roll correction applied (0..1) and the
   // output's roll against the estimated gravity after it; nullopt without gravity yet.
   std::optional<double> horizon_strength;
@@ -86,6 +88,14 @@ class FramesNotTakenError : public std::length_error {
 // The contract (docs/embedding.md): after every push, call pop() until it returns nothing. The
 // queues are evicted only as frames are popped, so a caller that stops popping gets
 // FramesNotTakenError from the next push that would overflow, never silently lost data.
+//
+// At either end of the sensor data (docs/architecture.md §4.9) the look-ahead and the history
+// shrink to what the data has, smoothly, as they must at the end of a live stream: the predictor
+// reads the real poses through a source whose span() is [first gyro sample, last one once the
+// sensors have ended]. The Gaussian smoothers (GaussianPredictor, a learned model's base) keep
+// only the window's samples inside that span (smoothing::gaussian_smoothed); the readers of single
+// poses (the learned model's inputs, the EIS filter, horizon lock's look at the future) hold the
+// nearest end's pose (the lookups' clamp), as a stream's newest pose is all there is.
 class OnlineStabilizer {
  public:
   OnlineStabilizer(const OnlineOptions& options, std::unique_ptr<VirtualPosePredictor> predictor);
@@ -105,8 +115,11 @@ class OnlineStabilizer {
   // Throws std::length_error when max_pending_frames frames already wait for gyro (feed more
   // gyro), FramesNotTakenError when one of them is ready (pop() first).
   void push_frame(const FrameTiming& timing, std::span<const float> flow = {});
-  // The end of the sensor streams: every pending frame becomes ready (lookups past the data
-  // clamp; see FrameOutput::look_ahead_complete).
+  // The end of the sensor streams while frames may still come (a log that ends with the video):
+  // every pending frame, and every frame pushed from now on, is ready with the look-ahead the
+  // data has (FrameOutput::look_ahead_complete). Sensor pushes after it throw std::logic_error.
+  void end_sensors();
+  // The end of all streams: end_sensors(), and no more frames.
   void finish();
 
   // The next ready frame, if any.
@@ -128,6 +141,9 @@ class OnlineStabilizer {
   class FixedRealPoses;
 
   bool ready(const PendingFrame& f) const;
+  // The real poses' span for the predictor: from the first gyro sample, to the last once the
+  // sensors have ended (unbounded before: more data is coming).
+  DataSpan real_span() const;
   // Throws FramesNotTakenError when the front frame is ready and dropping a full queue's oldest
   // sample (second oldest at `second_oldest_ns`) would take data it needs.
   void check_taken(const char* stream, std::size_t size, std::size_t capacity,
@@ -152,10 +168,12 @@ class OnlineStabilizer {
   std::vector<fx::PointQ12> fixed_points_;
   fx::FixedLensSetup fixed_lens_;  // pinhole unless OnlineOptions::lens
 
+  std::optional<TimeNs> gyro_from_;
   std::optional<TimeNs> gyro_until_;
   std::optional<TimeNs> ois_until_;
   std::deque<PendingFrame> pending_;
   std::int64_t next_index_ = 0;
+  bool sensors_ended_ = false;
   bool finished_ = false;
   smoothing::CropLimit crop_limit_;
   std::vector<float> zero_flow_;

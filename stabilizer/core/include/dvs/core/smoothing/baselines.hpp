@@ -3,6 +3,7 @@
 #include <functional>
 #include <vector>
 
+#include "dvs/core/motion/pose_lookup.hpp"
 #include "dvs/core/quaternion.hpp"
 #include "dvs/core/sensors/sensor_log.hpp"
 #include "dvs/core/smoothing/pose_path.hpp"
@@ -65,8 +66,11 @@ inline TimeNs gaussian_history_ns(const GaussianOptions& o) {
 // shorter than 3 sigma the window is one-sided, and its mean would lag a pan by the window's mean
 // time; so the estimate is the Gaussian-weighted local linear fit's value at the frame time,
 // which is the plain mean for a symmetric window and follows a constant-rate pan without lag.
+// `data`: where the real path has data (PoseSource::span()); at either end of it the window
+// keeps only the samples inside, so the look-ahead or the history shrinks smoothly to what the
+// log has (the rule and why: baselines.cpp). Unbounded (the default): the whole window is read.
 Quat gaussian_smoothed(const OrientationFn& real, TimeNs frame_time_ns,
-                       const GaussianOptions& options);
+                       const GaussianOptions& options, const DataSpan& data = {});
 
 // Whole-clip helpers: one virtual pose per frame time (frame times strictly increasing).
 PosePath causal_exponential_path(const OrientationFn& real, const std::vector<TimeNs>& frame_times,
