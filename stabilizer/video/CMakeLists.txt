@@ -29,6 +29,9 @@ add_library(dvs_video ${DVS_LIBRARY_TYPE}
   src/recording_sync.cpp
   src/lens_options.cpp
   src/warp_reference.cpp
+  src/telemetry/gpmf_demux.cpp
+  src/telemetry/gpmf_reader.cpp
+  src/telemetry/embedded_readers.cpp
   src/training/loss_plot.cpp
   src/training/training_data.cpp
   src/training/video_flows.cpp

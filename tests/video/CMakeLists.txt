@@ -73,3 +73,9 @@ dvs_add_test(video_lens_tests
   SOURCES lens_video_test.cpp
   LIBS dvs_video
   LABELS video)
+
+# GoPro's embedded gyro (GPMF) on the three real camera files of tests/data/gopro-gpmf.
+dvs_add_test(video_gopro_gpmf_tests
+  SOURCES gopro_gpmf_test.cpp
+  LIBS dvs_video
+  LABELS video)

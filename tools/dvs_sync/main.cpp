@@ -58,6 +58,8 @@ int run(const Args& a) {
                                                 rec.format == RecordingFormat::kPhoneCapture
                                             ? rec.sensor_path
                                             : rec.video_path)
+  // Measuring a camera-stabilized file is allowed (the loader warns); stabilizing it is not.
+  hints.in_camera_stabilization = InCameraStabilization::kAccept;
                      .front();
     }
     if (fs::exists(out_path) && !a.overwrite) {

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "dvs/core/sensors/paper_dataset.hpp"
+#include "dvs/video/embedded_readers.hpp"
 #include "dvs/video/video_timestamps.hpp"
 #include "image_codec.hpp"
 
@@ -24,7 +25,8 @@ std::string find_video(const std::string& path) {
     case core::RecordingFormat::kPaperDataset:
       return core::paper_dataset_video(path);
     case core::RecordingFormat::kPhoneCapture:
-      break;  // image files, listed by the loader
+    case core::RecordingFormat::kEmbedded:  // never sniffed: the path is a video, handled above
+      break;                                // image files, listed by the loader
   }
   return {};
 }
@@ -33,6 +35,9 @@ std::string find_video(const std::string& path) {
 
 VideoRecording open_video_recording(const std::string& path, core::RecordingHints hints) {
   VideoRecording out;
+  if (hints.embedded_readers.empty()) {
+    hints.embedded_readers = embedded_log_readers();
+  }
   const std::string video = find_video(path);
   if (!video.empty()) {
     out.info = probe_video(video);

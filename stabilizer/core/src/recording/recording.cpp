@@ -74,7 +74,7 @@ RecordingFormat sniff(const fs::path& p) {
   return RecordingFormat::kAuto;
 }
 
-// The sensor log beside a video, in the documented order.
+// The sensor log beside a video, in the documented order; empty when there is none.
 std::string find_log_beside(const fs::path& video) {
   const fs::path dir = video.parent_path().empty() ? fs::path(".") : video.parent_path();
   const std::string stem = video.stem().string();
@@ -89,14 +89,30 @@ std::string find_log_beside(const fs::path& video) {
   if (is_phone_folder(dir) || is_paper_folder(dir)) {
     return dir.string();
   }
-  throw std::runtime_error(
-      video.string() + ": no sensor data found beside the video (looked for " + stem +
-      ".sensors.csv, " + stem + ".csv, " + stem +
-      ".gcsv, a paper-layout folder with *frame*.txt and *gyro*, a phone capture with gyro.txt "
-      "and framestamp.txt)");
+  return {};
 }
 
 // Trailing number of a file name's stem ("RE_frame-99.jpg" -> 99); nullopt when it has none.
+// A video with no log beside it and none inside: what was looked for, and the ways to get one.
+std::string no_log_message(const fs::path& video, const EmbeddedLogReaders& readers) {
+  const std::string stem = video.stem().string();
+  std::string inside;
+  for (const auto& r : readers) {
+    inside += (inside.empty() ? "" : ", ") + r->name();
+  }
+  return video.string() + ": no gyro data found. Looked beside the video for " + stem +
+         ".sensors.csv, " + stem + ".csv, " + stem +
+         ".gcsv, a paper-layout folder with *frame*.txt and *gyro*, a phone capture with gyro.txt "
+         "and framestamp.txt; and inside it for " +
+         (inside.empty() ? std::string("nothing (no embedded-log readers were given)") : inside) +
+         ". Ways to get a log: a GoPro (HERO5 and later) records its gyro in the MP4 itself "
+         "(use the camera's original file, not an edited export); for other cameras (Sony, DJI, "
+         "Insta360, ...) Gyroflow (gyroflow.xyz) reads the telemetry and exports it as a .gcsv, "
+         "and phone gyro-logging apps write .gcsv; put it beside the video as " +
+         stem +
+         ".gcsv (or give --sensors FILE), then `dvs_sync VIDEO -w` fits its time offset, readout "
+         "and axes (docs/user-guide.md)";
+}
 std::optional<long> trailing_number(const fs::path& p) {
   const std::string s = p.stem().string();
   std::size_t i = s.size();
@@ -131,6 +147,24 @@ void add_warnings(Recording& r, const SensorWarnings& w) {
 }
 
 void read_gcsv_into(Recording& r, const RecordingHints& h,
+// One frame per video timestamp; direction 1 is bottom to top (FrameTiming's signed readout:
+// row 0 is read last).
+std::vector<FrameTiming> frames_from_video(const RecordingHints& h, TimeNs rs, int direction) {
+  std::vector<FrameTiming> frames;
+  frames.reserve(h.video_frame_times_ns.size());
+  for (const TimeNs t : h.video_frame_times_ns) {
+    FrameTiming f;
+    f.t_start_ns = t;
+    f.readout_ns = rs;
+    if (direction == 1) {
+      f.t_start_ns += rs;
+      f.readout_ns = -rs;
+    }
+    frames.push_back(f);
+  }
+  return frames;
+}
+
                     const std::optional<Eigen::Matrix3d>& map, const std::optional<TimeNs>& readout,
                     const std::optional<int>& direction) {
   GcsvOptions o;
@@ -169,17 +203,65 @@ void read_gcsv_into(Recording& r, const RecordingHints& h,
                          ": no frame_readout_time; rolling shutter ignored (give --readout-ms or "
                          "estimate it with dvs_sync)");
   }
-  const int dir = direction.value_or(g.meta.frame_readout_direction);
-  for (const TimeNs t : h.video_frame_times_ns) {
-    FrameTiming f;
-    f.t_start_ns = t;
-    f.readout_ns = rs;
-    if (dir == 1) {
-      // Bottom to top: row 0 is read last (FrameTiming's signed readout).
-      f.t_start_ns += rs;
-      f.readout_ns = -rs;
+  r.log.frames = frames_from_video(h, rs, direction.value_or(g.meta.frame_readout_direction));
+}
+
+// A log stored inside the video (EmbeddedLog): gyro and accelerometer through the axis map, the
+// frames from the video's timestamps.
+void read_embedded_into(Recording& r, const RecordingHints& h, EmbeddedLog e,
+                        const std::optional<Eigen::Matrix3d>& map,
+                        const std::optional<TimeNs>& readout, const std::optional<int>& direction) {
+  r.metadata = std::move(e.metadata);
+  r.metadata["format"] = e.format;
+  r.lens_hint = e.lens_hint;
+  if (e.lens_hint.find("fisheye") != std::string::npos) {
+    r.warnings.push_back(
+        r.sensor_path + ": " + e.lens_hint +
+        "; dvs assumes a pinhole unless --lens PROFILE is given: use Gyroflow's lens profile "
+        "(CC0) for this camera model, mode and aspect ratio (e.g. " +
+        r.metadata["camera"] + ", Wide, 16:9), see docs/user-guide.md");
+  }
+  r.in_camera_stabilized = e.in_camera_stabilized;
+  r.in_camera_evidence = e.in_camera_evidence;
+  for (auto& w : e.warnings) {
+    r.warnings.push_back(std::move(w));
+  }
+  if (e.in_camera_stabilized) {
+    if (h.in_camera_stabilization == InCameraStabilization::kRefuse) {
+      throw std::runtime_error(
+          r.sensor_path + ": the camera stabilized this video itself (" + e.in_camera_evidence +
+          "); its raw gyro would stabilize it a second time and over-correct. " + e.how_to_avoid +
+          ", or give a log of the stabilized picture's motion");
     }
-    r.log.frames.push_back(f);
+    r.warnings.push_back(r.sensor_path + ": stabilized in the camera (" + e.in_camera_evidence +
+                         "); read anyway, its raw gyro over-corrects the picture");
+  }
+  const Eigen::Matrix3d m = map.value_or(e.camera_from_file);
+  if (!map) {
+    r.axis_source = e.axis_source;
+  }
+  r.log = std::move(e.log);
+  for (auto& g : r.log.gyro) {
+    g.omega = m * g.omega;
+  }
+  r.accel = std::move(e.accel);
+  for (auto& a : r.accel) {
+    a = m * a;
+  }
+  if (h.video_frame_times_ns.empty()) {
+    throw std::runtime_error(r.sensor_path + ": the video's frame times were not given");
+  }
+  const std::optional<TimeNs> rs = readout ? readout : e.readout_ns;
+  if (!rs) {
+    r.warnings.push_back(r.sensor_path + ": the " + r.metadata["format"] +
+                         " telemetry has no readout time; rolling shutter ignored (give "
+                         "--readout-ms or estimate it with dvs_sync)");
+  }
+  r.log.frames = frames_from_video(h, rs.value_or(0), direction.value_or(0));
+  if (e.exposure_ns.size() == r.log.frames.size()) {
+    for (std::size_t i = 0; i < r.log.frames.size(); ++i) {
+      r.log.frames[i].exposure_ns = e.exposure_ns[i];
+    }
   }
 }
 
@@ -259,6 +341,8 @@ const char* format_name(RecordingFormat f) {
     case RecordingFormat::kPhoneCapture:
       return "phone";
     case RecordingFormat::kAuto:
+    case RecordingFormat::kEmbedded:
+      return "embedded";
       break;
   }
   return "auto";
@@ -300,8 +384,15 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
     throw std::runtime_error(path + ": no such file or folder");
   }
   const RecordingFormat path_format = sniff(path);
+  if (!fs::is_directory(path, ec) && !fs::is_regular_file(path, ec)) {
+    // A device or FIFO (/dev/zero) would be read without end by whatever tried it first.
+    throw std::runtime_error(path +
+                             ": not a regular file or a folder (a device, FIFO or socket); "
+                             "expected a video, a sensor log or a recording folder");
+  }
   std::string sensors = h.sensors;
   if (sensors.empty()) {
+  std::optional<EmbeddedLog> embedded;
     if (path_format != RecordingFormat::kAuto) {
       sensors = path;
     } else if (fs::is_directory(path, ec)) {
@@ -313,6 +404,15 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
       r.video_path = path;
       sensors = find_log_beside(path);
     }
+      for (std::size_t i = 0; sensors.empty() && i < h.embedded_readers.size(); ++i) {
+        embedded = h.embedded_readers[i]->read(path);
+        if (embedded) {
+          sensors = path;
+        }
+      }
+      if (sensors.empty()) {
+        throw std::runtime_error(no_log_message(path, h.embedded_readers));
+      }
   } else if (path_format == RecordingFormat::kAuto && !fs::is_directory(path, ec)) {
     r.video_path = path;
   }
@@ -320,7 +420,14 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
     throw std::runtime_error(sensors + ": no such file or folder");
   }
   r.sensor_path = sensors;
-  r.format = h.format != RecordingFormat::kAuto ? h.format : sniff(sensors);
+  r.format = embedded                             ? RecordingFormat::kEmbedded
+             : h.format != RecordingFormat::kAuto ? h.format
+                                                  : sniff(sensors);
+  if (r.format == RecordingFormat::kEmbedded && !embedded) {
+    throw std::runtime_error(sensors +
+                             ": an embedded log is read from the video it is in, not "
+                             "named as a format");
+  }
   if (r.format == RecordingFormat::kAuto) {
     throw std::runtime_error(
         sensors +
@@ -404,6 +511,9 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
       break;
     case RecordingFormat::kAuto:
       break;
+    case RecordingFormat::kEmbedded:
+      read_embedded_into(r, h, std::move(*embedded), map, readout, cal.readout_direction);
+      break;
   }
   if (r.format != RecordingFormat::kGcsv) {
     for (auto* frames : {&r.log.frames, &r.frame_table}) {
@@ -482,7 +592,7 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
   if (r.log.frames.empty()) {
     throw std::runtime_error(sensors + ": the sensor log has no frame timing");
   }
-  if (!h.video_frame_times_ns.empty() && r.format != RecordingFormat::kGcsv &&
+  if (!h.video_frame_times_ns.empty() && !frames_from_video_times &&
       h.video_frame_times_ns.size() != r.log.frames.size()) {
     r.warnings.push_back(sensors + ": " + std::to_string(r.log.frames.size()) +
                          " frames in the log, " + std::to_string(h.video_frame_times_ns.size()) +

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dvs/core/recording/calibration.hpp"
+#include "dvs/core/recording/embedded_log.hpp"
 #include "dvs/core/sensors/sensor_log.hpp"
 #include "dvs/core/sensors/sensor_log_builder.hpp"
 
@@ -14,8 +15,10 @@ namespace dvs::core {
 
 // One recording, whatever it was logged with: the single place where formats are detected,
 // calibrations applied and intrinsics decided, so that every tool reads a capture the same way.
-enum class RecordingFormat { kAuto, kPlainCsv, kGcsv, kPaperDataset, kPhoneCapture };
-const char* format_name(RecordingFormat f);  // "dvs-sensors csv", "gcsv", "paper", "phone"
+// kEmbedded: the log is inside the video file (read by one of RecordingHints::embedded_readers).
+enum class RecordingFormat { kAuto, kPlainCsv, kGcsv, kPaperDataset, kPhoneCapture, kEmbedded };
+// "dvs-sensors csv", "gcsv", "paper", "phone", "embedded"
+const char* format_name(RecordingFormat f);
 
 struct RecordingHints {
   RecordingFormat format = RecordingFormat::kAuto;
@@ -47,6 +50,11 @@ struct RecordingHints {
     l.gap_policy = GapPolicy::kWarn;
     return l;
   }();
+  // Readers of logs stored inside a video (GoPro GPMF, ...), tried in order when no log is found
+  // beside it. dvs_core has none of its own (it links no demuxer);
+  // dvs::video::open_video_recording fills in the video library's (embedded_log.hpp).
+  EmbeddedLogReaders embedded_readers;
+  InCameraStabilization in_camera_stabilization = InCameraStabilization::kRefuse;
 };
 
 struct Recording {
@@ -68,15 +76,20 @@ struct Recording {
   std::string intrinsics_source;  // "log", "calibration", "--focal", "--fov-deg", "default"
   std::map<std::string, std::string> metadata;  // format keys kept as written (gcsv: all others)
   std::string lens_profile;                     // gcsv lensprofile / lens_info, when present
-  std::vector<Eigen::Vector3d> accel;           // camera frame, one per gyro sample, or empty
+  std::string lens_hint;  // what an embedded log says of the lens (GoPro: fisheye wide modes)
+  // The camera stabilized the picture itself (read under InCameraStabilization::kAccept).
+  bool in_camera_stabilized = false;
+  std::string in_camera_evidence;
+  std::vector<Eigen::Vector3d> accel;  // camera frame, one per gyro sample, or empty
   std::vector<std::string> flow_forward, flow_backward;  // paper layout's precomputed flows
   std::vector<std::string> warnings;
 };
 
 // `path` is a video, a sensor log (.gcsv, dvs-sensors csv), or a folder (paper layout, phone
 // capture). For a video the log is looked for beside it: STEM.sensors.csv, STEM.csv (dvs-sensors),
-// STEM.gcsv, a paper-layout folder, a phone capture. Throws std::runtime_error (or
-// SensorFormatError) with the file and what was looked for or expected.
+// STEM.gcsv, a paper-layout folder, a phone capture; then inside it (hints.embedded_readers).
+// Throws std::runtime_error (or SensorFormatError) with the file and what was looked for or
+// expected; when no log is found at all, the message names the ways to get one.
 Recording open_recording(const std::string& path, const RecordingHints& hints = {});
 
 // Where a calibration for `path` is looked for: STEM.calib.txt beside a file, and

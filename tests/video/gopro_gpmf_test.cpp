@@ -1,0 +1,108 @@
+// GoPro's embedded telemetry on three real camera files (tests/data/gopro-gpmf): the gpmd track
+// demuxed and parsed, the sample rate fitted per file, the axis map per camera model, the
+// in-camera stabilization verdict, and the one loader reading a GoPro MP4 with no sidecar.
+#include <gtest/gtest.h>
+
+#include "dvs/core/sensors/axis_map.hpp"
+#include "dvs/core/sensors/gpmf_log.hpp"
+#include "dvs/video/gpmf_demux.hpp"
+#include "dvs/video/video_recording.hpp"
+
+namespace dvs::video {
+namespace {
+
+std::string sample(const std::string& name) {
+  return std::string(DVS_SOURCE_DIR) + "/tests/data/gopro-gpmf/" + name;
+}
+
+core::GpmfTelemetry telemetry(const std::string& name) {
+  std::optional<core::GpmfTelemetry> t = read_gpmf_file(sample(name));
+  if (!t) {
+    ADD_FAILURE() << name << ": no gpmd track found";
+    return {};
+  }
+  return *t;
+}
+
+TEST(GoProGpmf, KarmaHero5ReadWithItsFittedRateAndModelTable) {
+  const core::GpmfTelemetry t = telemetry("karma.mp4");
+  ASSERT_EQ(t.payload_start_ns.size(), 13u);
+  const core::GpmfSeries& g = *t.find("GYRO");
+  EXPECT_EQ(g.name, "Gyroscope (z,x,y)");
+  EXPECT_EQ(g.count(), 4795u);
+  const core::GpmfClock c = core::fit_gpmf_clock(t, g);
+  EXPECT_NEAR(c.rate_hz(), 397.2, 0.1);  // measured 397.20 Hz (README: ~397 Hz)
+  EXPECT_LT(c.max_residual_ns, 10e6);
+  EXPECT_NEAR(core::fit_gpmf_clock(t, *t.find("ACCL")).rate_hz(), 198.6, 0.1);
+  const core::GpmfAxisMap m = core::gpmf_axis_map(t);
+  EXPECT_NE(m.source.find("HERO5"), std::string::npos);
+  // HERO5 stores GoPro's ORIO order Z,X,Y already: Gyroflow's XYZ.
+  EXPECT_EQ(core::orientation_from_camera_map(m.camera_from_file), "XYZ");
+  EXPECT_FALSE(core::gpmf_stabilization(t).in_camera);
+}
+
+TEST(GoProGpmf, MaxHasStmpOrinAndItsImageOrientationCorrection) {
+  const core::GpmfTelemetry t = telemetry("max-heromode.mp4");
+  const core::GpmfSeries& g = *t.find("GYRO");
+  EXPECT_EQ(g.orin, "XzY");
+  const core::GpmfClock c = core::fit_gpmf_clock(t, g);
+  EXPECT_TRUE(c.from_stmp);
+  EXPECT_NEAR(c.rate_hz(), 197.45, 0.05);  // measured 197.455 Hz
+  EXPECT_LT(c.max_residual_ns, 0.1e6);     // STMP: 0.021 ms
+  EXPECT_EQ(core::orientation_from_camera_map(core::gpmf_axis_map(t).camera_from_file), "yXZ");
+  const core::GpmfStabilization s = core::gpmf_stabilization(t);
+  EXPECT_TRUE(s.in_camera);
+  EXPECT_TRUE(s.undoable);
+  EXPECT_NEAR(s.max_iori_deg, 19.4, 0.2);
+  const core::EmbeddedLog e = core::gpmf_embedded_log(t);
+  ASSERT_TRUE(e.readout_ns);
+  EXPECT_NEAR(*e.readout_ns / 1e6, 20.6, 0.01);  // udta SROT
+}
+
+TEST(GoProGpmf, Hero7HyperSmoothIsDetectedFromItsSettings) {
+  const core::GpmfTelemetry t = telemetry("hero7.mp4");
+  EXPECT_EQ(t.settings.at("MINF"), "HERO7 Black");
+  const core::GpmfStabilization s = core::gpmf_stabilization(t);
+  EXPECT_TRUE(s.in_camera);
+  EXPECT_FALSE(s.undoable);  // no IORI: the correction is not in the file
+  EXPECT_NE(s.evidence.find("EISE=Y"), std::string::npos) << s.evidence;
+  const core::GpmfClock c = core::fit_gpmf_clock(t, *t.find("GYRO"));
+  EXPECT_NEAR(c.rate_hz(), 198.3, 0.2);  // first and last payloads dropped as outliers
+  EXPECT_LT(c.max_residual_ns, 10e6);
+  const core::EmbeddedLog e = core::gpmf_embedded_log(t);
+  ASSERT_TRUE(e.readout_ns);
+  EXPECT_NEAR(*e.readout_ns / 1e6, 8.015, 0.01);  // SROT stream
+}
+
+TEST(GoProGpmf, LoaderReadsKarmaWithNoSidecarAndKeepsEveryFrame) {
+  const VideoRecording vr = open_video_recording(sample("karma.mp4"));
+  const core::Recording& r = vr.recording;
+  EXPECT_EQ(r.format, core::RecordingFormat::kEmbedded);
+  EXPECT_EQ(r.metadata.at("format"), "GoPro GPMF");
+  EXPECT_EQ(r.log.frames.size(), 362u);
+  EXPECT_EQ(r.log.gyro.size(), 4795u);
+  EXPECT_FALSE(r.lens_hint.empty());
+  // The last frame lies inside the gyro log.
+  EXPECT_GT(r.log.gyro.back().t_ns, r.log.frames.back().t_start_ns + 33'000'000);
+}
+
+TEST(GoProGpmf, InCameraStabilizedFilesAreRefusedUnlessAccepted) {
+  for (const char* name : {"hero7.mp4", "max-heromode.mp4"}) {
+    try {
+      open_video_recording(sample(name));
+      ADD_FAILURE() << name << ": accepted";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("stabilized this video itself"), std::string::npos)
+          << e.what();
+      EXPECT_NE(std::string(e.what()).find("HyperSmooth off"), std::string::npos) << e.what();
+    }
+    core::RecordingHints h;
+    h.in_camera_stabilization = core::InCameraStabilization::kAccept;
+    const VideoRecording vr = open_video_recording(sample(name), h);
+    EXPECT_TRUE(vr.recording.in_camera_stabilized);
+    EXPECT_EQ(static_cast<long>(vr.recording.log.frames.size()), vr.info.frame_count);
+  }
+}
+
+}  // namespace
+}  // namespace dvs::video
