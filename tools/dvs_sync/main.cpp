@@ -32,6 +32,8 @@ int run(const Args& a) {
   RecordingHints hints;
   hints.sensors = a.sensors;
   hints.find_calibration = false;
+  // Measuring a camera-stabilized file is allowed (the loader warns); stabilizing it is not.
+  hints.in_camera_stabilization = InCameraStabilization::kAccept;
   hints.focal_px = a.focal_px;
   hints.fov_deg = a.fov_deg;
   // The raw columns, whatever the log's own orientation says: the fit applies the map itself, so
@@ -58,8 +60,6 @@ int run(const Args& a) {
                                                 rec.format == RecordingFormat::kPhoneCapture
                                             ? rec.sensor_path
                                             : rec.video_path)
-  // Measuring a camera-stabilized file is allowed (the loader warns); stabilizing it is not.
-  hints.in_camera_stabilization = InCameraStabilization::kAccept;
                      .front();
     }
     if (fs::exists(out_path) && !a.overwrite) {

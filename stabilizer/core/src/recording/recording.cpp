@@ -92,7 +92,6 @@ std::string find_log_beside(const fs::path& video) {
   return {};
 }
 
-// Trailing number of a file name's stem ("RE_frame-99.jpg" -> 99); nullopt when it has none.
 // A video with no log beside it and none inside: what was looked for, and the ways to get one.
 std::string no_log_message(const fs::path& video, const EmbeddedLogReaders& readers) {
   const std::string stem = video.stem().string();
@@ -113,6 +112,7 @@ std::string no_log_message(const fs::path& video, const EmbeddedLogReaders& read
          ".gcsv (or give --sensors FILE), then `dvs_sync VIDEO -w` fits its time offset, readout "
          "and axes (docs/user-guide.md)";
 }
+// Trailing number of a file name's stem ("RE_frame-99.jpg" -> 99); nullopt when it has none.
 std::optional<long> trailing_number(const fs::path& p) {
   const std::string s = p.stem().string();
   std::size_t i = s.size();
@@ -146,7 +146,6 @@ void add_warnings(Recording& r, const SensorWarnings& w) {
   }
 }
 
-void read_gcsv_into(Recording& r, const RecordingHints& h,
 // One frame per video timestamp; direction 1 is bottom to top (FrameTiming's signed readout:
 // row 0 is read last).
 std::vector<FrameTiming> frames_from_video(const RecordingHints& h, TimeNs rs, int direction) {
@@ -165,6 +164,7 @@ std::vector<FrameTiming> frames_from_video(const RecordingHints& h, TimeNs rs, i
   return frames;
 }
 
+void read_gcsv_into(Recording& r, const RecordingHints& h,
                     const std::optional<Eigen::Matrix3d>& map, const std::optional<TimeNs>& readout,
                     const std::optional<int>& direction) {
   GcsvOptions o;
@@ -340,9 +340,9 @@ const char* format_name(RecordingFormat f) {
       return "paper";
     case RecordingFormat::kPhoneCapture:
       return "phone";
-    case RecordingFormat::kAuto:
     case RecordingFormat::kEmbedded:
       return "embedded";
+    case RecordingFormat::kAuto:
       break;
   }
   return "auto";
@@ -383,16 +383,16 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
   if (!fs::exists(path, ec)) {
     throw std::runtime_error(path + ": no such file or folder");
   }
-  const RecordingFormat path_format = sniff(path);
   if (!fs::is_directory(path, ec) && !fs::is_regular_file(path, ec)) {
     // A device or FIFO (/dev/zero) would be read without end by whatever tried it first.
     throw std::runtime_error(path +
                              ": not a regular file or a folder (a device, FIFO or socket); "
                              "expected a video, a sensor log or a recording folder");
   }
+  const RecordingFormat path_format = sniff(path);
   std::string sensors = h.sensors;
-  if (sensors.empty()) {
   std::optional<EmbeddedLog> embedded;
+  if (sensors.empty()) {
     if (path_format != RecordingFormat::kAuto) {
       sensors = path;
     } else if (fs::is_directory(path, ec)) {
@@ -403,7 +403,6 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
     } else {
       r.video_path = path;
       sensors = find_log_beside(path);
-    }
       for (std::size_t i = 0; sensors.empty() && i < h.embedded_readers.size(); ++i) {
         embedded = h.embedded_readers[i]->read(path);
         if (embedded) {
@@ -413,6 +412,7 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
       if (sensors.empty()) {
         throw std::runtime_error(no_log_message(path, h.embedded_readers));
       }
+    }
   } else if (path_format == RecordingFormat::kAuto && !fs::is_directory(path, ec)) {
     r.video_path = path;
   }
@@ -509,13 +509,16 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
     case RecordingFormat::kPhoneCapture:
       read_phone_into(r, h, map, cal.frame_index_offset);
       break;
-    case RecordingFormat::kAuto:
-      break;
     case RecordingFormat::kEmbedded:
       read_embedded_into(r, h, std::move(*embedded), map, readout, cal.readout_direction);
       break;
+    case RecordingFormat::kAuto:
+      break;
   }
-  if (r.format != RecordingFormat::kGcsv) {
+  // Frames taken from the video (gcsv, embedded) already have the readout and direction.
+  const bool frames_from_video_times =
+      r.format == RecordingFormat::kGcsv || r.format == RecordingFormat::kEmbedded;
+  if (!frames_from_video_times) {
     for (auto* frames : {&r.log.frames, &r.frame_table}) {
       for (auto& f : *frames) {
         if (readout) {
