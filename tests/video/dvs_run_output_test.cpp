@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "dvs/video/video_io.hpp"
+#include "dvs/video/video_timestamps.hpp"
 #include "test_util.hpp"
 
 namespace dvs::video {
@@ -109,6 +111,86 @@ TEST(DvsRunOutputs, RefusalsExitTwoAndLeaveTheInputUnchanged) {
     EXPECT_NE(r.err.find(cause), std::string::npos) << r.err;
     EXPECT_EQ(slurp(in), bytes);
     EXPECT_FALSE(fs::exists(dir / "out.mp4"));
+  }
+  fs::remove_all(dir);
+}
+
+// A 30-frame 64x48 clip at 30 fps beside its .gcsv, whose gyro (400 Hz, a slow turn) runs
+// from `from_ms` to `to_ms`.
+fs::path clip_with_gyro(const fs::path& dir, const std::string& name, double from_ms,
+                        double to_ms) {
+  const fs::path video = dir / (name + ".mp4");
+  {
+    VideoWriter w(video, {64, 48}, 30.0);
+    for (int k = 0; k < 30; ++k) {
+      cv::Mat f(48, 64, CV_8UC3);
+      for (int y = 0; y < 48; ++y)
+        for (int x = 0; x < 64; ++x)
+          f.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<unsigned char>(x * 4 + k),
+                                            static_cast<unsigned char>(y * 5), 90);
+      w.write(f);
+    }
+    w.close();
+  }
+  std::ofstream g(dir / (name + ".gcsv"));
+  g << "GYROFLOW IMU LOG\nversion,1.3\nid,test\norientation,yxz\ntscale,0.001\ngscale,1\n"
+       "frame_readout_time,10\nframe_readout_direction,0\nt,gx,gy,gz\n";
+  for (double t = from_ms; t <= to_ms + 1e-9; t += 2.5)
+    g << t << ",0.02,0.05,-0.01\n";
+  return video;
+}
+
+// A gyro log that ends with the video (its last sample at the last frame's last row, 976.7 ms)
+// is stabilized at a 1 s look-ahead with every frame; a log that misses frames is refused with
+// a message naming exactly those (or, with --allow-partial, stabilizes the others); one that
+// misses them all is refused either way.
+TEST(DvsRunCoverage, ALogThatEndsWithTheVideoGivesEveryFrame) {
+  const auto dir = testing::scratch("dvs_run_coverage");
+  const std::vector<std::string> gaussian_1s{"--predictor", "gaussian", "--gaussian-lookahead-ms",
+                                             "1000",        "--focal",  "60",
+                                             "--quiet",     "-y"};
+  const auto with = [&](std::vector<std::string> args) {
+    args.insert(args.end(), gaussian_1s.begin(), gaussian_1s.end());
+    return args;
+  };
+  const fs::path ends = clip_with_gyro(dir, "ends", 0.0, 29 * 1000.0 / 30 + 10.0);
+  const RunOutcome full =
+      dvs_run(with({ends.string(), "-o", (dir / "ends_out.mp4").string()}), dir);
+  ASSERT_EQ(full.status, 0) << full.err;
+  EXPECT_EQ(read_frame_times_ns(dir / "ends_out.mp4").size(), 30u);
+  EXPECT_NE(full.err.find("the look-ahead shrinks to the log over the last 30 frames"),
+            std::string::npos)
+      << full.err;
+
+  // The gyro stops at 495 ms, before frame 15's first row (500 ms).
+  const fs::path half = clip_with_gyro(dir, "half", 0.0, 495.0);
+  const RunOutcome refused =
+      dvs_run(with({half.string(), "-o", (dir / "half_out.mp4").string()}), dir);
+  EXPECT_EQ(refused.status, 1);
+  EXPECT_NE(
+      refused.err.find("half.gcsv: the gyro (0.0 ms .. 495.0 ms) does not reach frames 15..29 "
+                       "of the 30 (it ends 481.7 ms before the last frame's last row); it "
+                       "covers frames 0..14 (--allow-partial stabilizes those)"),
+      std::string::npos)
+      << refused.err;
+  EXPECT_FALSE(fs::exists(dir / "half_out.mp4"));
+  const RunOutcome partial =
+      dvs_run(with({half.string(), "-o", (dir / "half_out.mp4").string(), "--allow-partial"}), dir);
+  ASSERT_EQ(partial.status, 0) << partial.err;
+  EXPECT_EQ(read_frame_times_ns(dir / "half_out.mp4").size(), 15u);
+
+  const fs::path after = clip_with_gyro(dir, "after", 2000.0, 3000.0);
+  for (const bool allow : {false, true}) {
+    std::vector<std::string> args{after.string(), "-o", (dir / "after_out.mp4").string()};
+    if (allow)
+      args.push_back("--allow-partial");
+    const RunOutcome none = dvs_run(with(args), dir);
+    EXPECT_EQ(none.status, 1);
+    EXPECT_NE(none.err.find("after.gcsv: the gyro (2000.0 ms .. 3000.0 ms) reaches none of the 30 "
+                            "frames\n"),
+              std::string::npos)
+        << none.err;
+    EXPECT_FALSE(fs::exists(dir / "after_out.mp4"));
   }
   fs::remove_all(dir);
 }

@@ -13,6 +13,7 @@
 
 #include "dvs/core/io/output_file.hpp"
 #include "dvs/core/model/weights_search.hpp"
+#include "dvs/core/online/frame_coverage.hpp"
 #include "dvs/core/online/online_stabilizer.hpp"
 #include "dvs/core/sensors/axis_map.hpp"
 #include "dvs/engine/io/weights_file.hpp"
@@ -81,46 +82,27 @@ std::unique_ptr<dvs::core::online::VirtualPosePredictor> make_predictor(
                               name);
 }
 
-std::string ms(TimeNs ns) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.1f ms", static_cast<double>(ns) / 1e6);
-  return b;
-}
-
-// Which frames the gyro covers from their first row to centre + look-ahead.
+// Which frames the gyro covers: a frame needs the gyro over its own readout only, since the
+// look-ahead and the history shrink at either end of the log (core::online::frame_coverage).
 void check_coverage(const dvs::core::SensorLog& log, TimeNs lookahead, long video_frames,
                     bool allow_partial, dvs::video::RunOptions& ro) {
-  const auto& g = log.gyro;
-  const auto& f = log.frames;
-  if (video_frames > 0 && static_cast<long>(f.size()) != video_frames) {
+  if (video_frames > 0 && static_cast<long>(log.frames.size()) != video_frames) {
     std::cerr << "dvs_run: note: the container reports " << video_frames
-              << " frames, the sensor log times " << f.size() << "\n";
+              << " frames, the sensor log times " << log.frames.size() << "\n";
   }
-  const TimeNs missing_start = std::max<TimeNs>(0, g.front().t_ns - f.front().t_start_ns);
-  const TimeNs missing_end = std::max<TimeNs>(0, f.back().centre_ns() + lookahead - g.back().t_ns);
-  if (missing_start == 0 && missing_end == 0)
-    return;
-  long first = 0;
-  while (first < static_cast<long>(f.size()) &&
-         f[static_cast<std::size_t>(first)].t_start_ns < g.front().t_ns)
-    ++first;
-  long last = static_cast<long>(f.size());
-  while (last > first &&
-         f[static_cast<std::size_t>(last - 1)].centre_ns() + lookahead > g.back().t_ns)
-    --last;
-  const std::string what = "the gyro (" + ms(g.front().t_ns) + " .. " + ms(g.back().t_ns) +
-                           ") does not cover the video: " + ms(missing_start) +
-                           " missing before the first frame, " + ms(missing_end) +
-                           " after the last frame's centre + look-ahead; frames " +
-                           std::to_string(first) + ".." + std::to_string(last - 1) + " of " +
-                           std::to_string(f.size()) + " are covered";
-  if (!allow_partial || last <= first) {
-    throw std::runtime_error(log.source + ": " + what +
-                             (last <= first ? "" : " (--allow-partial stabilizes those)"));
+  const dvs::core::online::FrameCoverage c =
+      dvs::core::online::frame_coverage(log.frames, log.gyro, lookahead);
+  if (!c.complete()) {
+    if (!allow_partial || c.none()) {
+      throw std::runtime_error(log.source + ": " + c.describe() +
+                               (c.none() ? "" : " (--allow-partial stabilizes those)"));
+    }
+    std::cerr << "dvs_run: " << log.source << ": " << c.describe() << "; writing only those\n";
+    ro.first_frame = static_cast<long>(c.first);
+    ro.frame_count = static_cast<long>(c.end - c.first);
   }
-  std::cerr << "dvs_run: " << log.source << ": " << what << "; writing only those\n";
-  ro.first_frame = first;
-  ro.frame_count = last - first;
+  if (const std::string shrunk = c.describe_lookahead(); !shrunk.empty())
+    std::cerr << "dvs_run: note: " << shrunk << "\n";
 }
 
 }  // namespace
