@@ -207,24 +207,24 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
   add_number(app, "--past-real", a.past_real, 2, 100);
   add_number(app, "--future-real", a.future_real, 9, 100);
   app.add_option("--stages", stages);
-  add_number(app, "--batch", a.batch, 1, 4096);
-  add_number(app, "--clip", a.clip, 2, 100000);
-  add_number(app, "--threads", a.threads, 1, 1024);
-  add_number(app, "--stride", a.stride, 1, 1000000);
-  add_number(app, "--lr", a.lr, 1e-12, 1);
-  add_number(app, "--wd", a.wd, 0, 1);
-  app.add_flag("--adamw", a.adamw);
-  add_number(app, "--centring", a.centring, 0, 1e6);
-  add_number(app, "--centring-sigma", a.centring_sigma, 0.01, 1e4);
-  add_number(app, "--flow-weight", a.flow_weight, 0, 1e6);
-  add_number(app, "--c1-weight", a.c1_weight, 0, 1e6);
-  add_number(app, "--c2-weight", a.c2_weight, 0, 1e6);
-  add_number(app, "--protrusion-inset", a.protrusion_inset, 0, 0.49);
-  add_number(app, "--protrusion-margin", a.protrusion_margin, 0, 0.49);
-  add_number(app, "--perturb-deg", a.perturb, 0, 90);
-  add_number(app, "--clip-grad,--clip-grad-norm", a.clip_grad, 0, 1e9);
-  app.add_option("--gyro-corrupt", a.gyro_corrupt);
-  add_number(app, "--seed", a.seed, 0, 1e18);
+  add_number(app, "--batch", a.plan.batch, 1, 4096);
+  add_number(app, "--clip", a.plan.clip, 2, 100000);
+  add_number(app, "--threads", a.plan.threads, 1, 1024);
+  add_number(app, "--stride", a.plan.stride, 1, 1000000);
+  add_number(app, "--lr", a.plan.lr, 1e-12, 1);
+  add_number(app, "--wd", a.plan.wd, 0, 1);
+  app.add_flag("--adamw", a.plan.adamw);
+  add_number(app, "--centring", a.plan.centring, 0, 1e6);
+  add_number(app, "--centring-sigma", a.plan.centring_sigma, 0.01, 1e4);
+  add_number(app, "--flow-weight", a.plan.flow_weight, 0, 1e6);
+  add_number(app, "--c1-weight", a.plan.c1_weight, 0, 1e6);
+  add_number(app, "--c2-weight", a.plan.c2_weight, 0, 1e6);
+  add_number(app, "--protrusion-inset", a.plan.protrusion_inset, 0, 0.49);
+  add_number(app, "--protrusion-margin", a.plan.protrusion_margin, 0, 0.49);
+  add_number(app, "--perturb-deg", a.plan.perturb_deg, 0, 90);
+  add_number(app, "--clip-grad,--clip-grad-norm", a.plan.clip_grad, 0, 1e9);
+  app.add_option("--gyro-corrupt", a.plan.gyro_corrupt);
+  add_number(app, "--seed", a.plan.seed, 0, 1e18);
   app.add_option("--out", a.out);
   app.add_option("--log", a.log);
   app.add_option("--plot", a.plot);
@@ -311,12 +311,13 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
       a.lstm_hidden = int_list("--lstm-hidden", lstm_hidden, 1, 8192);
     }
     if (!stages.empty()) {
-      a.stages = int_list("--stages", stages, 0, 100'000'000);
-      if (a.stages.size() != 3) {
+      const std::vector<int> counts = int_list("--stages", stages, 0, 100'000'000);
+      if (counts.size() != 3) {
         throw UsageError("--stages: expected three counts A,B,C, got '" + stages + "'");
       }
+      a.plan.stages = {counts[0], counts[1], counts[2]};
     }
-    if (a.evaluate.empty() && a.resume.empty() && a.stages[0] + a.stages[1] + a.stages[2] == 0) {
+    if (a.evaluate.empty() && a.resume.empty() && a.plan.total() == 0) {
       throw UsageError("--stages " + stages +
                        ": no update in any stage would write untrained weights");
     }
@@ -329,7 +330,7 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
       parse_gaussian_base(a.gaussian_base);  // throws UsageError
     }
     try {
-      core::training::parse_gyro_corruption(a.gyro_corrupt);
+      core::training::parse_gyro_corruption(a.plan.gyro_corrupt);
     } catch (const std::exception& e) {
       throw UsageError(std::string("--gyro-corrupt: ") + e.what());
     }

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "dvs/core/losses/losses.hpp"
-#include "dvs/core/training/trainer.hpp"
+#include "dvs/core/model/stab_model.hpp"
+#include "dvs/core/training/training_plan.hpp"
 
 // dvs_train's command line.
 namespace dvs::train_tool {
@@ -25,23 +25,15 @@ struct Args {
   int synthetic = 0;
   int flow_w = 120, flow_h = 68;
   bool sensor_only = false;
-  bool adamw = false;              // decoupled weight decay (AdamW) instead of Adam's L2 term
   std::string flow_input = "raw";  // model::FlowInputKind's name: raw | residual
   std::string gaussian_base;       // --gaussian-base SIGMA_MS,LOOKAHEAD_MS; empty: none
   std::vector<int> lstm_hidden{512, 512};
   int fc_hidden = 256, code = 64;
   // Real poses in the network's input: past_real·Δ of history, future_real·Δ of look-ahead.
   int past_real = core::HistoryParams{}.past_real, future_real = core::HistoryParams{}.future_real;
-  std::vector<int> stages{300, 150, 0};
-  int batch = 16, clip = 50, threads = 2, stride = 5;
-  double lr = 1e-4, wd = 1e-4, perturb = 6.0, clip_grad = 0.0, centring = 0.0, centring_sigma = 2.5,
-         flow_weight = core::training::TrainerOptions{}.flow_weight,
-         c1_weight = core::training::TrainerOptions{}.c1_weight,
-         c2_weight = core::training::TrainerOptions{}.c2_weight,
-         protrusion_inset = core::losses::ProtrusionOptions{}.inset,
-         protrusion_margin = core::losses::ProtrusionOptions{}.margin;
-  std::uint64_t seed = 1;
-  std::string gyro_corrupt;  // training::parse_gyro_corruption's spec; empty: off
+  // The schedule, the loss weights, the optimizer and the seed (--stages ... --seed, --stride,
+  // --threads, --perturb-deg).
+  core::training::TrainingPlan plan;
   std::string out = "dvs_weights.dvsw", log, plot, checkpoint, resume,
               flow_cache = ".dvs_flow_cache";
   int checkpoint_every = 50;

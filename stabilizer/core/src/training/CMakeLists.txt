@@ -6,4 +6,7 @@ target_sources(dvs_core PRIVATE
   gyro_corruption.cpp
   flow_cache.cpp
   evaluate.cpp
+  training_plan.cpp
+  training_run.cpp
+  training_sequence.cpp
 )

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <ostream>
 #include <stdexcept>
 
@@ -57,6 +58,23 @@ Metrics metrics(const std::vector<core::Quat>& v, const std::vector<core::Quat>&
 }
 
 }  // namespace
+
+std::vector<EvalInput> evaluation_inputs(const std::vector<TrainSequence>& data,
+                                         const std::vector<std::string>& paper_folders) {
+  std::vector<EvalInput> inputs;
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    EvalInput in;
+    in.sequence = &data[i];
+    if (i < paper_folders.size()) {
+      const auto truth = std::filesystem::path(paper_folders[i]) / "intended_per_frame.csv";
+      if (std::filesystem::exists(truth)) {
+        in.truth_csv = truth.string();
+      }
+    }
+    inputs.push_back(in);
+  }
+  return inputs;
+}
 
 void evaluate_model(const std::string& weights, const std::vector<EvalInput>& inputs,
                     std::optional<double> soft_threshold, std::ostream& out) {

@@ -10,6 +10,8 @@
 #include "dvs/core/recording/recording.hpp"
 #include "dvs/core/sensors/flo.hpp"
 #include "dvs/core/training/flow_cache.hpp"
+#include "dvs/core/training/synthetic.hpp"
+#include "dvs/core/training/training_sequence.hpp"
 #include "dvs/video/training/video_flows.hpp"
 #include "dvs/video/video_recording.hpp"
 
@@ -23,19 +25,6 @@ using core::training::write_flow_cache;
 using core::training::TrainSequence;
 
 namespace {
-
-std::vector<core::TimeNs> centres(const std::vector<core::FrameTiming>& frames) {
-  std::vector<core::TimeNs> out;
-  for (const auto& f : frames) {
-    out.push_back(f.centre_ns());
-  }
-  return out;
-}
-
-// One readout for the sequence (model::rotation_flow reads rows by it): the first frame's.
-core::TimeNs readout_of(const std::vector<core::FrameTiming>& frames) {
-  return frames.empty() ? 0 : frames.front().readout_ns;
-}
 
 void report_warnings(const core::Recording& r) {
   for (const auto& w : r.warnings) {
@@ -65,32 +54,20 @@ std::vector<std::vector<float>> flows_from_video(const std::string& video,
   return std::move(r.flows);
 }
 
-}  // namespace
-
-TrainSequence load_paper_folder(const std::string& folder, const FlowSettings& flow,
-                                const RecordingSettings& settings) {
-  core::RecordingHints hints = settings.hints;
-  hints.format = core::RecordingFormat::kPaperDataset;
-  const core::Recording ds = core::open_recording(folder, hints);
-  report_warnings(ds);
-  TrainSequence seq;
-  seq.name = folder;
-  seq.real = core::OrientationTrack::from_gyro(ds.log.gyro);
-  seq.frame_times = centres(ds.log.frames);
-  seq.readout_ns = readout_of(ds.log.frames);
-  seq.camera = core::losses::LossCamera::from(*ds.log.intrinsics);
+// The paper folder's flows, one per frame of its log: from flo/ and flo_back/ (file i is the pair
+// (frame i, frame i+1), so step i + 1), through the cache; or from its video when it has none.
+std::vector<std::vector<float>> paper_flows(const core::Recording& ds, const std::string& folder,
+                                            const FlowSettings& flow) {
   if (flow.w <= 0) {
-    return seq;
+    return {};
   }
   if (ds.flow_forward.empty()) {
     if (flow.from_video && !ds.video_path.empty()) {
       core::SensorLog log = ds.log;
       log.source = folder;
-      seq.flows = flows_from_video(ds.video_path, log, flow);
-      seq.flow_w = flow.w;
-      seq.flow_h = flow.h;
+      return flows_from_video(ds.video_path, log, flow);
     }
-    return seq;
+    return {};
   }
   if (ds.flow_forward.size() != ds.flow_backward.size()) {
     throw std::runtime_error(folder + ": flo/ has " + std::to_string(ds.flow_forward.size()) +
@@ -106,18 +83,15 @@ TrainSequence load_paper_folder(const std::string& folder, const FlowSettings& f
   if (!cache.empty()) {
     std::string problem;
     if (auto cached = read_flow_cache(cache, key, &problem)) {
-      seq.flows = std::move(*cached);
-      seq.flow_w = flow.w;
-      seq.flow_h = flow.h;
-      return seq;
+      return std::move(*cached);
     }
     if (!problem.empty()) {
       std::cerr << "dvs_train: warning: flow cache " << problem << "; recomputing it\n";
     }
   }
-  // flo file i is the pair (frame i, frame i+1): it belongs to step k = i + 1.
-  const std::size_t pairs = std::min(ds.flow_forward.size(), seq.frame_times.size() - 1);
-  seq.flows.assign(seq.frame_times.size(), {});
+  const std::size_t frames = ds.log.frames.size();
+  const std::size_t pairs = std::min(ds.flow_forward.size(), frames - 1);
+  std::vector<std::vector<float>> flows(frames);
   for (std::size_t i = 0; i < pairs; ++i) {
     const core::FlowField f = core::read_flo(ds.flow_forward[i]);
     const core::FlowField b = core::read_flo(ds.flow_backward[i]);
@@ -125,14 +99,29 @@ TrainSequence load_paper_folder(const std::string& folder, const FlowSettings& f
       throw std::runtime_error(ds.flow_forward[i] + " and " + ds.flow_backward[i] +
                                " differ in size");
     }
-    std::vector<float>& out = seq.flows[i + 1];
+    std::vector<float>& out = flows[i + 1];
     out.resize(static_cast<std::size_t>(4 * flow.w * flow.h));
     core::model::flow_input(f.uv, b.uv, f.width, f.height, flow.w, flow.h, out);
   }
-  seq.flow_w = flow.w;
-  seq.flow_h = flow.h;
   if (!cache.empty()) {
-    write_flow_cache(cache, key, seq.flows);
+    write_flow_cache(cache, key, flows);
+  }
+  return flows;
+}
+
+}  // namespace
+
+TrainSequence load_paper_folder(const std::string& folder, const FlowSettings& flow,
+                                const RecordingSettings& settings) {
+  core::RecordingHints hints = settings.hints;
+  hints.format = core::RecordingFormat::kPaperDataset;
+  const core::Recording ds = core::open_recording(folder, hints);
+  report_warnings(ds);
+  TrainSequence seq =
+      core::training::training_sequence(ds, {folder}, paper_flows(ds, folder, flow));
+  if (!seq.flows.empty()) {
+    seq.flow_w = flow.w;
+    seq.flow_h = flow.h;
   }
   return seq;
 }
@@ -144,35 +133,9 @@ TrainSequence load_phone_capture(const std::string& folder, const RecordingSetti
   hints.format = core::RecordingFormat::kPhoneCapture;
   const core::Recording rec = core::open_recording(folder, hints);
   report_warnings(rec);
-  core::SensorLog log = rec.log;
-  if (!rec.frame_table.empty()) {
-    log.frames = rec.frame_table;  // sensor-only: every logged frame, not just the images kept
-  }
-  // The capture's gyro has gaps (one of 235 ms near its end): train on the longest stretch
-  // without a gap over 100 ms, so no clip integrates across a hole.
-  const core::Intrinsics camera = *rec.log.intrinsics;
-  std::size_t best_begin = 0, best_end = 0, begin = 0;
-  for (std::size_t i = 1; i <= log.gyro.size(); ++i) {
-    if (i == log.gyro.size() || log.gyro[i].t_ns - log.gyro[i - 1].t_ns > 100'000'000) {
-      if (i - begin > best_end - best_begin) {
-        best_begin = begin;
-        best_end = i;
-      }
-      begin = i;
-    }
-  }
-  const std::vector<core::GyroSample> gyro(log.gyro.begin() + static_cast<long>(best_begin),
-                                           log.gyro.begin() + static_cast<long>(best_end));
-  TrainSequence seq;
-  seq.name = folder;
-  seq.real = core::OrientationTrack::from_gyro(gyro);
-  for (const core::TimeNs t : centres(log.frames)) {
-    if (!gyro.empty() && t >= gyro.front().t_ns && t <= gyro.back().t_ns) {
-      seq.frame_times.push_back(t);
-    }
-  }
-  seq.camera = core::losses::LossCamera::from(camera);
-  return seq;
+  core::training::SequenceOptions o{folder};
+  o.every_logged_frame = true;  // sensor-only: every logged frame, not just the images kept
+  return core::training::training_sequence(rec, o);
 }
 
 TrainSequence load_gcsv(const std::string& path, double fps, const core::Intrinsics& camera,
@@ -197,19 +160,7 @@ TrainSequence load_gcsv(const std::string& path, double fps, const core::Intrins
   }
   const core::Recording rec = core::open_recording(path, hints);
   report_warnings(rec);
-  TrainSequence seq;
-  seq.name = path;
-  seq.real = core::OrientationTrack::from_gyro(rec.log.gyro);
-  if (seq.real.empty()) {
-    throw std::runtime_error(path + ": no gyro samples");
-  }
-  for (const core::TimeNs t : centres(rec.log.frames)) {
-    if (t >= seq.real.front_time() && t <= seq.real.back_time()) {
-      seq.frame_times.push_back(t);
-    }
-  }
-  seq.camera = core::losses::LossCamera::from(*rec.log.intrinsics);
-  return seq;
+  return core::training::training_sequence(rec, {path});
 }
 
 std::string video_beside_gcsv(const std::string& gcsv) {
@@ -227,37 +178,55 @@ TrainSequence load_gcsv_video(const std::string& gcsv, const std::string& video,
   report_warnings(vr.recording);
   core::SensorLog log = vr.recording.log;
   log.source = gcsv;
-  TrainSequence seq;
-  seq.name = gcsv;
-  seq.real = core::OrientationTrack::from_gyro(log.gyro);
-  if (seq.real.empty()) {
+  if (log.gyro.empty()) {  // before decoding the video for its flows
     throw std::runtime_error(gcsv + ": no gyro samples");
   }
-  seq.camera = core::losses::LossCamera::from(*log.intrinsics);
   std::vector<std::vector<float>> flows;
   if (flow.w > 0 && flow.from_video) {
     flows = flows_from_video(video, log, flow);
   }
-  // Keep the contiguous run of frames inside the gyro; flows[k] stays the pair (k-1, k).
-  const std::vector<core::TimeNs> all = centres(log.frames);
-  seq.readout_ns = readout_of(log.frames);
-  std::size_t first = 0, last = all.size();
-  while (first < last && all[first] < seq.real.front_time())
-    ++first;
-  while (last > first && all[last - 1] > seq.real.back_time())
-    --last;
-  seq.frame_times.assign(all.begin() + static_cast<long>(first),
-                         all.begin() + static_cast<long>(last));
-  if (!flows.empty()) {
-    seq.flows.assign(flows.begin() + static_cast<long>(first),
-                     flows.begin() + static_cast<long>(last));
-    if (!seq.flows.empty()) {
-      seq.flows.front().clear();  // its pair reaches a dropped frame
-    }
+  TrainSequence seq = core::training::training_sequence(vr.recording, {gcsv}, std::move(flows));
+  if (!seq.flows.empty()) {
     seq.flow_w = flow.w;
     seq.flow_h = flow.h;
   }
   return seq;
+}
+
+std::vector<TrainSequence> load_training_data(const TrainingInputs& in, const FlowSettings& flow) {
+  const auto settings_of = [&](const std::string& d) {
+    RecordingSettings s;
+    if (auto it = in.calibration.find(d); it != in.calibration.end()) {
+      s.hints.calibration = it->second;
+    }
+    s.hints.focal_px = in.focal_px;
+    return s;
+  };
+  std::vector<TrainSequence> data;
+  for (const auto& d : in.paper) {
+    data.push_back(load_paper_folder(d, flow, settings_of(d)));
+  }
+  for (const auto& d : in.phone) {
+    data.push_back(load_phone_capture(d, settings_of(d)));
+  }
+  for (std::size_t i = 0; i < in.gcsv.size(); ++i) {
+    const std::string& given = i < in.gcsv_video.size() ? in.gcsv_video[i] : std::string();
+    const std::string video = given.empty() ? video_beside_gcsv(in.gcsv[i]) : given;
+    data.push_back(video.empty()
+                       ? load_gcsv(in.gcsv[i], in.gcsv_fps, in.gcsv_camera, settings_of(in.gcsv[i]))
+                       : load_gcsv_video(in.gcsv[i], video, flow, settings_of(in.gcsv[i])));
+  }
+  for (int s = 0; s < in.synthetic; ++s) {
+    core::training::SyntheticOptions so;
+    so.seed = in.synthetic_seed * 1000 + static_cast<std::uint64_t>(s) + 1;
+    so.seconds = 12.0;
+    if (in.synthetic_flows) {
+      so.flow_w = flow.w;
+      so.flow_h = flow.h;
+    }
+    data.push_back(core::training::synthetic_sequence(so));
+  }
+  return data;
 }
 
 }  // namespace dvs::video::training

@@ -18,6 +18,11 @@ struct EvalInput {
   std::string truth_csv;  // empty: no truth
 };
 
+// One input per sequence; the first paper_folders.size() sequences are those folders, and each
+// one's truth is its intended_per_frame.csv when it has one.
+std::vector<EvalInput> evaluation_inputs(const std::vector<TrainSequence>& data,
+                                         const std::vector<std::string>& paper_folders);
+
 // Writes a markdown table to `out`. Without `soft_threshold`, the weight file's own applies.
 void evaluate_model(const std::string& weights, const std::vector<EvalInput>& inputs,
                     std::optional<double> soft_threshold, std::ostream& out);

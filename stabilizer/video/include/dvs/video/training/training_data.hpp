@@ -1,5 +1,8 @@
 #pragma once
 
+#include <cstdint>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -59,5 +62,23 @@ std::string video_beside_gcsv(const std::string& gcsv);
 core::training::TrainSequence load_gcsv_video(const std::string& gcsv, const std::string& video,
                                               const FlowSettings& flow,
                                               const RecordingSettings& settings = {});
+
+// Every recording of a training run, and its synthetic sequences.
+struct TrainingInputs {
+  std::vector<std::string> paper, phone, gcsv;
+  std::vector<std::string> gcsv_video;  // one per gcsv; empty: the video beside it, if any
+  std::map<std::string, std::string> calibration;  // data path -> its calibration file
+  std::optional<double> focal_px;                  // for logs that have none
+  double gcsv_fps = 30.0;                          // frames of a .gcsv without a video
+  core::Intrinsics gcsv_camera{1511.8, 1511.8, 960.0, 540.0, 1920, 1080};  // and its camera
+  int synthetic = 0;  // built-in sequences, 12 s each, seeded seed·1000 + i + 1
+  std::uint64_t synthetic_seed = 1;
+  bool synthetic_flows = false;  // with exact rotation flows of the flow settings' size
+};
+
+// The paper folders, phone captures, .gcsv recordings (each read by its loader above) and the
+// synthetic sequences, in that order.
+std::vector<core::training::TrainSequence> load_training_data(const TrainingInputs& inputs,
+                                                              const FlowSettings& flow);
 
 }  // namespace dvs::video::training
