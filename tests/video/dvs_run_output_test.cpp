@@ -162,14 +162,14 @@ TEST(DvsRunCoverage, ALogThatEndsWithTheVideoGivesEveryFrame) {
             std::string::npos)
       << full.err;
 
-  // The gyro stops at 495 ms, before frame 15's first row (500 ms).
-  const fs::path half = clip_with_gyro(dir, "half", 0.0, 495.0);
+  // The gyro stops at 480 ms, before frame 15's slot (500 ms less half a frame interval).
+  const fs::path half = clip_with_gyro(dir, "half", 0.0, 480.0);
   const RunOutcome refused =
       dvs_run(with({half.string(), "-o", (dir / "half_out.mp4").string()}), dir);
   EXPECT_EQ(refused.status, 1);
   EXPECT_NE(
-      refused.err.find("half.gcsv: the gyro (0.0 ms .. 495.0 ms) does not reach frames 15..29 "
-                       "of the 30 (it ends 481.7 ms before the last frame's last row); it "
+      refused.err.find("half.gcsv: the gyro (0.0 ms .. 480.0 ms) does not reach frames 15..29 "
+                       "of the 30 (it ends 496.7 ms before the last frame's last row); it "
                        "covers frames 0..14 (--allow-partial stabilizes those)"),
       std::string::npos)
       << refused.err;

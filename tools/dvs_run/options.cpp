@@ -55,9 +55,9 @@ STEM.sensors.csv, STEM.csv, STEM.gcsv, a paper-layout folder, a phone capture):
                         feeding Gyroflow's axis i: x up, y left, z back; lowercase negated):
                         yxz = physical camera-frame rates, XYZ = a landscape phone's axes
   --allow-partial       when the gyro does not reach some frames at all (it starts after or ends
-                        before their readout), stabilize and write the others (default: refuse,
-                        naming them). A log that ends with the video needs no flag: the
-                        look-ahead shrinks over its last second
+                        before their readout, by more than half a frame interval), stabilize and
+                        write the others (default: refuse, naming them). A log that ends with
+                        the video needs no flag: the look-ahead shrinks over its last second
 
 Stabilizer:
   --predictor NAME      learned | exponential | gaussian | none (learned)

@@ -42,14 +42,27 @@ FrameCoverage frame_coverage(std::span<const FrameTiming> frames, std::span<cons
   if (frames.empty()) {
     return c;
   }
-  const auto reached = [&](const FrameTiming& f) {
-    return readout_end(f) >= c.gyro_first_ns && readout_begin(f) <= c.gyro_last_ns;
+  // A frame stands for its slot: its readout and half the interval to the nearest frame on
+  // either side. A camera's log may start a little after its first frame (a GoPro's first GPMF
+  // payload 11 ms after it): that frame is still stabilized, its rows before the log holding the
+  // first pose, as the lookups do at the ends.
+  const auto reached = [&](std::size_t k) {
+    TimeNs half = 0;
+    if (k > 0) {
+      half = (frames[k].t_start_ns - frames[k - 1].t_start_ns) / 2;
+    }
+    if (k + 1 < frames.size()) {
+      const TimeNs next = (frames[k + 1].t_start_ns - frames[k].t_start_ns) / 2;
+      half = k > 0 ? std::min(half, next) : next;
+    }
+    return readout_end(frames[k]) + half >= c.gyro_first_ns &&
+           readout_begin(frames[k]) - half <= c.gyro_last_ns;
   };
-  while (c.first < frames.size() && !reached(frames[c.first])) {
+  while (c.first < frames.size() && !reached(c.first)) {
     ++c.first;
   }
   c.end = frames.size();
-  while (c.end > c.first && !reached(frames[c.end - 1])) {
+  while (c.end > c.first && !reached(c.end - 1)) {
     --c.end;
   }
   if (c.first == c.end) {

@@ -8,8 +8,8 @@
 
 // Which frames of a recording its gyro log covers, for the front ends that stabilize a whole
 // recording (dvs_run). The online stabilizer shrinks the look-ahead and the history at either
-// end of the log (online_stabilizer.hpp), so a frame needs only the gyro over its own readout:
-// only frames whose readout lies wholly outside the log are left out.
+// end of the log (online_stabilizer.hpp), so a frame needs only the gyro over its own time: only
+// frames that lie wholly outside the log are left out.
 namespace dvs::core::online {
 
 struct FrameCoverage {
@@ -38,8 +38,8 @@ struct FrameCoverage {
 };
 
 // `gyro` non-empty and in increasing time, `frames` in increasing start time. A frame is
-// covered when any part of its readout [t_start, t_start + readout] (either direction) lies
-// within [first, last] gyro sample.
+// covered when any part of its slot, the readout [t_start, t_start + readout] (either direction)
+// widened by half the interval to the nearest frame, lies within [first, last] gyro sample.
 FrameCoverage frame_coverage(std::span<const FrameTiming> frames, std::span<const GyroSample> gyro,
                              TimeNs lookahead_ns);
 
