@@ -11,7 +11,9 @@ target_link_libraries(dvs_core PUBLIC dvs_engine Eigen3::Eigen
                                PRIVATE $<BUILD_INTERFACE:dvs_warnings> $<BUILD_INTERFACE:dvs::json>)
 
 # Each area adds its sources with target_sources(dvs_core ...) from src/<area>/CMakeLists.txt.
-foreach(area io geometry lens motion mesh sensors recording sync smoothing model losses training online horizon)
+# The list is the layer order, bottom first: an area includes only the ones before it
+# (docs/architecture.md §2; tools/layer_arrows.py lists the arrows that run back up).
+foreach(area io sensors geometry lens motion mesh fixed recording sync smoothing model losses training horizon online)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${area}/CMakeLists.txt)
     add_subdirectory(src/${area})
   endif()

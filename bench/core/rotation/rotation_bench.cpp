@@ -6,10 +6,10 @@
 #include <random>
 #include <vector>
 
-#include "dvs/core/geometry/fixed_convert.hpp"
-#include "dvs/core/mesh/fixed_mesh.hpp"
+#include "dvs/core/fixed/fixed_convert.hpp"
+#include "dvs/core/fixed/fixed_gyro_integration.hpp"
+#include "dvs/core/fixed/fixed_mesh.hpp"
 #include "dvs/core/mesh/warp_mesh.hpp"
-#include "dvs/core/motion/fixed_gyro_integration.hpp"
 #include "dvs/core/motion/gyro_integration.hpp"
 #include "dvs/core/motion/orientation_track.hpp"
 #include "dvs/core/motion/pose_history.hpp"

@@ -4,8 +4,8 @@
 #include <limits>
 #include <random>
 
-#include "dvs/core/geometry/fixed_convert.hpp"
-#include "dvs/core/geometry/fixed_quat.hpp"
+#include "dvs/core/fixed/fixed_convert.hpp"
+#include "dvs/core/fixed/fixed_quat.hpp"
 #include "dvs/core/geometry/quat_interpolation.hpp"
 
 namespace dvs::core::fx {

@@ -1,6 +1,6 @@
 // The integer lens (fixed_lens.hpp) and the integer mesh through it, held to the double
 // LensModel and RollingShutterWarp. Bounds are in pixels at the test lens's focal length.
-#include "dvs/core/lens/fixed_lens.hpp"
+#include "dvs/core/fixed/fixed_lens.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,9 +10,9 @@
 #include <random>
 #include <vector>
 
-#include "dvs/core/geometry/fixed_convert.hpp"
+#include "dvs/core/fixed/fixed_convert.hpp"
+#include "dvs/core/fixed/fixed_mesh.hpp"
 #include "dvs/core/lens/lens_model.hpp"
-#include "dvs/core/mesh/fixed_mesh.hpp"
 #include "dvs/core/mesh/warp_mesh.hpp"
 #include "test_lenses.hpp"
 

@@ -4,8 +4,8 @@
 #include <iostream>
 #include <vector>
 
-#include "dvs/core/geometry/fixed_convert.hpp"
-#include "dvs/core/mesh/fixed_mesh.hpp"
+#include "dvs/core/fixed/fixed_convert.hpp"
+#include "dvs/core/fixed/fixed_mesh.hpp"
 #include "dvs/core/mesh/warp_mesh.hpp"
 
 namespace dvs::core {

@@ -6,9 +6,9 @@
 #include <random>
 #include <vector>
 
-#include "dvs/core/geometry/fixed_convert.hpp"
+#include "dvs/core/fixed/fixed_convert.hpp"
+#include "dvs/core/fixed/fixed_gyro_integration.hpp"
 #include "dvs/core/geometry/quat_interpolation.hpp"
-#include "dvs/core/motion/fixed_gyro_integration.hpp"
 #include "dvs/core/motion/gyro_integration.hpp"
 #include "dvs/core/motion/orientation_track.hpp"
 

@@ -8,8 +8,8 @@
 #include <cmath>
 #include <vector>
 
-#include "dvs/core/geometry/fixed_convert.hpp"
-#include "dvs/core/motion/fixed_gyro_integration.hpp"
+#include "dvs/core/fixed/fixed_convert.hpp"
+#include "dvs/core/fixed/fixed_gyro_integration.hpp"
 #include "dvs/core/motion/gyro_integration.hpp"
 
 namespace dvs::core {

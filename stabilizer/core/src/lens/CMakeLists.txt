@@ -1,5 +1,4 @@
 target_sources(dvs_core PRIVATE
   lens_model.cpp
   lens_profile.cpp
-  fixed_lens.cpp
 )

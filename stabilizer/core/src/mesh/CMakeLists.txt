@@ -1,4 +1,3 @@
 target_sources(dvs_core PRIVATE
   warp_mesh.cpp
-  fixed_mesh.cpp
 )

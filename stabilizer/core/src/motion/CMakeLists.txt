@@ -3,5 +3,4 @@ target_sources(dvs_core PRIVATE
   orientation_track.cpp
   pose_queue.cpp
   pose_history.cpp
-  fixed_gyro_integration.cpp
 )

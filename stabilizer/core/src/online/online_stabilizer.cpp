@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "dvs/core/geometry/fixed_convert.hpp"
+#include "dvs/core/fixed/fixed_convert.hpp"
 #include "dvs/core/smoothing/baselines.hpp"
 #include "dvs/core/smoothing/crop_limit.hpp"
 

@@ -9,11 +9,11 @@
 #include <stdexcept>
 #include <vector>
 
+#include "dvs/core/fixed/fixed_gyro_integration.hpp"
+#include "dvs/core/fixed/fixed_mesh.hpp"
 #include "dvs/core/horizon/horizon_lock.hpp"
 #include "dvs/core/lens/lens_model.hpp"
-#include "dvs/core/mesh/fixed_mesh.hpp"
 #include "dvs/core/mesh/warp_mesh.hpp"
-#include "dvs/core/motion/fixed_gyro_integration.hpp"
 #include "dvs/core/motion/pose_queue.hpp"
 #include "dvs/core/motion/timed_ring.hpp"
 #include "dvs/core/online/virtual_pose_predictor.hpp"

@@ -12,8 +12,8 @@
 #include <cstdint>
 #include <span>
 
-#include "dvs/core/geometry/fixed_quat.hpp"
-#include "dvs/core/lens/fixed_lens.hpp"
+#include "dvs/core/fixed/fixed_lens.hpp"
+#include "dvs/core/fixed/fixed_quat.hpp"
 
 namespace dvs::core::fx {
 

@@ -1,8 +1,8 @@
 // Integer-only: compiled with -mgeneral-regs-only on aarch64. Include nothing that brings in
 // floating point.
-#include "dvs/core/mesh/fixed_mesh.hpp"
+#include "dvs/core/fixed/fixed_mesh.hpp"
 
-#include "../geometry/fixed_int128.hpp"
+#include "fixed_int128.hpp"
 
 namespace dvs::core::fx {
 namespace {

@@ -1,8 +1,8 @@
 // Integer-only: compiled with -mgeneral-regs-only on aarch64. Include nothing that brings in
 // floating point.
-#include "dvs/core/lens/fixed_lens.hpp"
+#include "dvs/core/fixed/fixed_lens.hpp"
 
-#include "../geometry/fixed_int128.hpp"
+#include "fixed_int128.hpp"
 
 namespace dvs::core::fx {
 namespace {

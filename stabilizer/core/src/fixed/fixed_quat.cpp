@@ -1,6 +1,6 @@
 // Integer-only: compiled with -mgeneral-regs-only on aarch64. Include nothing that brings in
 // floating point.
-#include "dvs/core/geometry/fixed_quat.hpp"
+#include "dvs/core/fixed/fixed_quat.hpp"
 
 #include "fixed_int128.hpp"
 

@@ -1,4 +1,4 @@
-#include "dvs/core/geometry/fixed_convert.hpp"
+#include "dvs/core/fixed/fixed_convert.hpp"
 
 #include <cmath>
 #include <stdexcept>

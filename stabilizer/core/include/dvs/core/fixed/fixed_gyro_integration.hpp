@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <span>
 
-#include "dvs/core/geometry/fixed_quat.hpp"
+#include "dvs/core/fixed/fixed_quat.hpp"
 
 namespace dvs::core::fx {
 

@@ -5,12 +5,12 @@
 
 #include <cstdint>
 
-#include "dvs/core/geometry/fixed_quat.hpp"
-#include "dvs/core/lens/fixed_lens.hpp"
+#include "dvs/core/fixed/fixed_gyro_integration.hpp"
+#include "dvs/core/fixed/fixed_lens.hpp"
+#include "dvs/core/fixed/fixed_mesh.hpp"
+#include "dvs/core/fixed/fixed_quat.hpp"
 #include "dvs/core/lens/lens_model.hpp"
-#include "dvs/core/mesh/fixed_mesh.hpp"
 #include "dvs/core/mesh/warp_mesh.hpp"
-#include "dvs/core/motion/fixed_gyro_integration.hpp"
 #include "dvs/core/quaternion.hpp"
 #include "dvs/core/sensors/sensor_log.hpp"
 
