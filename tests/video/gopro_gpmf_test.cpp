@@ -3,9 +3,14 @@
 // in-camera stabilization verdict, and the one loader reading a GoPro MP4 with no sidecar.
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <cstdio>
+
 #include "dvs/core/sensors/axis_map.hpp"
 #include "dvs/core/sensors/gpmf_log.hpp"
 #include "dvs/video/gpmf_demux.hpp"
+#include "dvs/video/recording_sync.hpp"
 #include "dvs/video/video_recording.hpp"
 
 namespace dvs::video {
@@ -39,6 +44,77 @@ TEST(GoProGpmf, KarmaHero5ReadWithItsFittedRateAndModelTable) {
   // HERO5 stores GoPro's ORIO order Z,X,Y already: Gyroflow's XYZ.
   EXPECT_EQ(core::orientation_from_camera_map(m.camera_from_file), "XYZ");
   EXPECT_FALSE(core::gpmf_stabilization(t).in_camera);
+}
+
+// The axis map against the picture, not against our writer: karma.mp4's one clear motion is a
+// slow gimbal pan (~13 deg in 12 s). Per pair of frames, the image's horizontal shift (a
+// translation + roll fitted to KLT tracks) must follow -f x the yaw the mapped gyro turned
+// through (+omega_y pans right, the scene moves left), and not the pitch or roll rates.
+// dvs_sync cannot check this file (its pitch and roll columns carry a ~0.8 deg/s bias that the
+// gimbal-steadied picture does not show, and the vibration is not in the picture either).
+TEST(GoProGpmf, Hero5AxisTableFollowsThePictureOfThePan) {
+  const VideoRecording vr = open_video_recording(sample("karma.mp4"));
+  const core::Recording& r = vr.recording;
+  const std::vector<core::MatchRow> rows = track_features(vr.source, 2, 360, {});
+  const double cx = vr.info.width / 2.0;
+  const double cy = vr.info.height / 2.0;
+  // Integrated camera-frame rotation (rad) per axis between two times, from the gyro.
+  auto turned = [&](core::TimeNs t0, core::TimeNs t1) {
+    Eigen::Vector3d a = Eigen::Vector3d::Zero();
+    for (std::size_t i = 1; i < r.log.gyro.size(); ++i) {
+      const core::TimeNs lo = std::max(t0, r.log.gyro[i - 1].t_ns);
+      const core::TimeNs hi = std::min(t1, r.log.gyro[i].t_ns);
+      if (hi > lo) {
+        a += r.log.gyro[i].omega * (static_cast<double>(hi - lo) * 1e-9);
+      }
+    }
+    return a;
+  };
+  std::vector<double> tx;
+  std::vector<Eigen::Vector3d> rot;
+  for (std::size_t i = 0; i < rows.size();) {
+    std::size_t j = i;
+    Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    for (; j < rows.size() && rows[j].frame_a == rows[i].frame_a; ++j) {
+      const double x = rows[j].xa - cx, y = rows[j].ya - cy;
+      const double dx = rows[j].xb - rows[j].xa, dy = rows[j].yb - rows[j].ya;
+      if (std::abs(dx) > 5 || std::abs(dy) > 5) {
+        continue;
+      }
+      // dx = tx - th y, dy = ty + th x
+      const Eigen::Vector3d gx(1, 0, -y), gy(0, 1, x);
+      a += gx * gx.transpose() + gy * gy.transpose();
+      b += gx * dx + gy * dy;
+    }
+    const auto f = static_cast<std::size_t>(rows[i].frame_a);
+    tx.push_back(a.ldlt().solve(b)[0]);
+    rot.push_back(turned(r.log.frames[f].t_start_ns, r.log.frames[f + 1].t_start_ns));
+    i = j;
+  }
+  ASSERT_GT(tx.size(), 200u);
+  auto corr = [&](int axis) {
+    double mx = 0, my = 0;
+    for (std::size_t k = 0; k < tx.size(); ++k) {
+      mx += tx[k];
+      my += -rot[k][axis];
+    }
+    mx /= tx.size();
+    my /= tx.size();
+    double sxy = 0, sxx = 0, syy = 0;
+    for (std::size_t k = 0; k < tx.size(); ++k) {
+      sxy += (tx[k] - mx) * (-rot[k][axis] - my);
+      sxx += (tx[k] - mx) * (tx[k] - mx);
+      syy += (-rot[k][axis] - my) * (-rot[k][axis] - my);
+    }
+    return sxy / std::sqrt(sxx * syy);
+  };
+  std::printf("corr pitch %.3f yaw %.3f roll %.3f over %zu pairs\n", corr(0), corr(1), corr(2),
+              tx.size());
+  // Measured: yaw 0.814, pitch 0.442, roll 0.042 over 358 pairs (the pan is in the second half).
+  EXPECT_GT(corr(1), 0.75);
+  EXPECT_LT(std::abs(corr(0)), corr(1) - 0.3);
+  EXPECT_LT(std::abs(corr(2)), corr(1) - 0.3);
 }
 
 TEST(GoProGpmf, MaxHasStmpOrinAndItsImageOrientationCorrection) {
