@@ -503,14 +503,15 @@ namespace dvs::video {
 namespace {
 
 // The clip's log cut to the frames, as a camera's log is: its first sample at the first frame's
-// first row, its last at the last frame's last row (the accelerometer cut alike).
+// first row (unless `keep_start`), its last at the last frame's last row (the accelerometer cut
+// alike).
 struct CutLog {
   core::SensorLog log;
   std::vector<core::horizon::AccelSample> accel;
 };
-CutLog cut_to_the_frames(const synth::SynthClip& clip) {
+CutLog cut_to_the_frames(const synth::SynthClip& clip, bool keep_start = false) {
   const core::SensorLog& full = clip.log();
-  const core::TimeNs from = full.frames.front().t_start_ns;
+  const core::TimeNs from = keep_start ? full.gyro.front().t_ns : full.frames.front().t_start_ns;
   const core::TimeNs to = full.frames.back().t_start_ns + full.frames.back().readout_ns;
   CutLog c;
   c.log = full;
@@ -533,7 +534,8 @@ double step_deg(const core::Quat& a, const core::Quat& b) {
 // second; 90 fps, so that the last second's frames are more than the stabilizer's 64 pending
 // frames. Where the look-ahead starts to shrink the virtual path (crop limit off, so that it is
 // the predictor's own) moves by no more than it does inside the clip, and over the shrinking
-// second by at most twice that.
+// second by at most twice that. With the log cut at the end only, every frame before the
+// look-ahead shrinks is the same bits as with the whole log.
 TEST(RunPipeline, ALogThatEndsWithTheVideoGivesEveryFrameAtEachPredictor) {
   synth::SynthOptions so;
   so.profile = "walking";
@@ -549,6 +551,11 @@ TEST(RunPipeline, ALogThatEndsWithTheVideoGivesEveryFrameAtEachPredictor) {
   const fs::path video = run_dir() / "dvs_run_cut_log.mp4";
   write_frames(clip, so, video);
   const CutLog cut = cut_to_the_frames(clip);
+  const CutLog end_cut = cut_to_the_frames(clip, true);
+  CutLog whole{clip.log(), {}};
+  for (std::size_t i = 0; i < clip.log().gyro.size(); ++i) {
+    whole.accel.push_back({clip.log().gyro[i].t_ns, clip.accel()[i]});
+  }
   const long frames = clip.frame_count();
   ASSERT_GT(frames, 200);
   const std::string weights = std::string(DVS_SOURCE_DIR) + "/weights/";
@@ -612,6 +619,30 @@ TEST(RunPipeline, ALogThatEndsWithTheVideoGivesEveryFrameAtEachPredictor) {
         c.name.c_str(), r.frames, shrunk, inside, at_start, over_end);
     EXPECT_LT(at_start, inside) << c.name;
     EXPECT_LT(over_end, 2.0 * inside) << c.name;
+
+    const auto path_with = [&](const CutLog& l, const std::string& tag) {
+      RunOptions lo = o;
+      if (c.horizon) {
+        lo.accel = l.accel;
+      }
+      return run_stabilizer(video, l.log, run_dir() / ("dvs_run_" + tag + "_" + c.name + ".mp4"),
+                            c.make(), lo)
+          .virtual_path.q;
+    };
+    const auto ends = path_with(end_cut, "end_cut");
+    const auto full = path_with(whole, "whole_log");
+    long same = 0;
+    while (same < frames && ends[same].x == full[same].x && ends[same].y == full[same].y &&
+           ends[same].z == full[same].z && ends[same].w == full[same].w) {
+      ++same;
+    }
+    long end_shrunk = 0;
+    for (const auto& f : end_cut.log.frames) {
+      end_shrunk += f.centre_ns() + lookahead > end_cut.log.gyro.back().t_ns ? 1 : 0;
+    }
+    // (At least: the learned model's soft threshold can keep a step at zero a little longer.)
+    EXPECT_GE(same, frames - end_shrunk) << c.name;
+    EXPECT_LT(same, frames) << c.name;  // the end did change
   }
 }
 
