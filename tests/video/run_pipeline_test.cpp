@@ -640,6 +640,10 @@ TEST(RunPipeline, ALogThatEndsWithTheVideoGivesEveryFrameAtEachPredictor) {
     for (const auto& f : end_cut.log.frames) {
       end_shrunk += f.centre_ns() + lookahead > end_cut.log.gyro.back().t_ns ? 1 : 0;
     }
+    std::printf(
+        "%s, log cut at the end only: the first %ld frames are the whole log's bits (%ld "
+        "covered)\n",
+        c.name.c_str(), same, frames - end_shrunk);
     // (At least: the learned model's soft threshold can keep a step at zero a little longer.)
     EXPECT_GE(same, frames - end_shrunk) << c.name;
     EXPECT_LT(same, frames) << c.name;  // the end did change
