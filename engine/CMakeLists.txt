@@ -22,6 +22,7 @@ add_library(dvs_engine ${DVS_LIBRARY_TYPE}
   src/nn/layers.cpp
   src/nn/network.cpp
   src/io/weights_file.cpp
+  src/io/bounded_read.cpp
   src/optim/optimizers.cpp
 )
 # Kernel sources: compiled once per instruction set. They hold only raw-pointer loops over xsimd

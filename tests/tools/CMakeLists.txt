@@ -33,3 +33,32 @@ if(NOT CMAKE_CROSSCOMPILING)
     set_tests_properties(tools_bad_input_tests.${suite} PROPERTIES LABELS tools)
   endforeach()
 endif()
+
+# Issue 32's cases, each tool run as a user runs it: no output replaces an input, a file the run
+# reads, a device or an existing file without -y; a full disk keeps the old file; reads without
+# end (/dev/zero, FIFOs, huge files) are refused before they are read.
+if(NOT CMAKE_CROSSCOMPILING AND TARGET dvs_run)
+  add_executable(tools_output_rules_tests tools_output_rules_test.cpp)
+  target_link_libraries(tools_output_rules_tests PRIVATE GTest::gtest_main dvs_warnings)
+  target_compile_definitions(tools_output_rules_tests PRIVATE
+    DVS_RUN_EXE="$<TARGET_FILE:dvs_run>" DVS_SYNTH_EXE="$<TARGET_FILE:dvs_synth>"
+    DVS_EVAL_EXE="$<TARGET_FILE:dvs_eval>" DVS_SYNC_EXE="$<TARGET_FILE:dvs_sync>"
+    DVS_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data" DVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(tools_output_rules_tests dvs_run dvs_synth dvs_eval dvs_sync)
+  foreach(suite OutputRulesSync OutputRulesEval OutputRulesRun OutputRulesFullDisk BoundedReads)
+    add_test(NAME tools_output_rules_tests.${suite}
+             COMMAND tools_output_rules_tests --gtest_brief=1 --gtest_filter=${suite}.*)
+    set_tests_properties(tools_output_rules_tests.${suite} PROPERTIES LABELS tools)
+  endforeach()
+endif()
+
+# dvs_train's outputs (issue 32's dvs_train cases), the tool run as a user runs it.
+if(NOT CMAKE_CROSSCOMPILING AND TARGET dvs_train)
+  add_executable(tools_train_output_tests train_output_rules_test.cpp)
+  target_link_libraries(tools_train_output_tests PRIVATE GTest::gtest_main dvs_warnings)
+  target_compile_definitions(tools_train_output_tests PRIVATE
+    DVS_TRAIN_EXE="$<TARGET_FILE:dvs_train>" DVS_SYNTH_EXE="$<TARGET_FILE:dvs_synth>")
+  add_dependencies(tools_train_output_tests dvs_train dvs_synth)
+  add_test(NAME tools_train_output_tests COMMAND tools_train_output_tests --gtest_brief=1)
+  set_tests_properties(tools_train_output_tests PROPERTIES LABELS tools)
+endif()

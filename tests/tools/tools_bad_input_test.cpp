@@ -127,7 +127,7 @@ TEST(DvsSynthRerun, LeavesNoStaleFileOfAnEarlierRun) {
   const fs::path clip = synth_clip(dir, "clip", {"--ois"});
   ASSERT_TRUE(fs::exists(clip / "clip_ois.txt"));
   std::ofstream(clip / "notes.txt") << "the user's own file";
-  synth_clip(dir, "clip", {"--width", "64", "--height", "48"});
+  synth_clip(dir, "clip", {"-y", "--width", "64", "--height", "48"});
   EXPECT_FALSE(fs::exists(clip / "clip_ois.txt"));  // dvs_run would read it as this clip's OIS
   EXPECT_TRUE(fs::exists(clip / "clip.mp4"));
   EXPECT_EQ(slurp(clip / "notes.txt"), "the user's own file");  // only its own files go
@@ -506,7 +506,7 @@ TEST(DvsLensOptions, SynthWritesTheLensAndRunAppliesItWithTheHorizonLock) {
   EXPECT_NE(clash.err.find("it is the lens profile"), std::string::npos) << clash.err;
   // A rerun without --lens removes the profile of the earlier run (dvs_run would find a clip's
   // lens by it) and names none.
-  synth_clip(dir, "f", {"--width", "128", "--height", "72"});
+  synth_clip(dir, "f", {"-y", "--width", "128", "--height", "72"});
   EXPECT_FALSE(fs::exists(clip / "f.lens.json"));
   EXPECT_EQ(slurp(clip / "f.gcsv").find("lensprofile"), std::string::npos);
   fs::remove_all(dir);

@@ -16,9 +16,11 @@
 #include "dvs/core/horizon/gravity_estimator.hpp"
 #include "dvs/core/lens/lens_profile.hpp"
 #include "dvs/core/model/stab_model.hpp"
+#include "dvs/core/online/frame_coverage.hpp"
 #include "dvs/video/image_motion.hpp"
 #include "dvs/video/path_metrics.hpp"
 #include "dvs/video/synth/synth_clip.hpp"
+#include "dvs/video/video_recording.hpp"
 #include "dvs/video/video_timestamps.hpp"
 #include "test_util.hpp"
 
@@ -647,6 +649,42 @@ TEST(RunPipeline, ALogThatEndsWithTheVideoGivesEveryFrameAtEachPredictor) {
     // (At least: the learned model's soft threshold can keep a step at zero a little longer.)
     EXPECT_GE(same, frames - end_shrunk) << c.name;
     EXPECT_LT(same, frames) << c.name;  // the end did change
+  }
+}
+
+// A real camera's log: the GoPro HERO5's GPMF gyro in karma.mp4 starts 11 ms after the first
+// (global-shutter) frame and ends 35 ms after the last. At a 1 s look-ahead every one of the 362
+// frames is covered and written, by the online Gaussian and by the learned model on its base.
+TEST(RunPipeline, AGoProLogThatEndsWithTheVideoGivesEveryFrameAtAOneSecondLookAhead) {
+  const VideoRecording vr =
+      open_video_recording(std::string(DVS_TEST_DATA_DIR) + "/gopro-gpmf/karma.mp4");
+  const core::SensorLog& log = vr.recording.log;
+  ASSERT_EQ(log.frames.size(), 362u);
+  ASSERT_GT(log.gyro.front().t_ns, log.frames.front().t_start_ns);  // it does start late
+  const core::online::FrameCoverage c =
+      core::online::frame_coverage(log.frames, log.gyro, 1'000'000'000);
+  EXPECT_TRUE(c.complete()) << c.describe();
+  EXPECT_GT(c.shrunk_lookahead, 20u);
+  RunOptions o = quiet_options();
+  o.encode.crf = 30;
+  const std::vector<std::function<std::unique_ptr<core::online::VirtualPosePredictor>()>> makers{
+      [] {
+        core::smoothing::GaussianOptions g;
+        g.sigma_ns = 500'000'000;
+        g.max_future_ns = 1'000'000'000;
+        return std::make_unique<core::online::GaussianPredictor>(g);
+      },
+      [] {
+        return core::online::LearnedPredictor::load(
+            std::string(DVS_SOURCE_DIR) + "/weights/dvs_gauss1s.dvsw", true);
+      }};
+  for (std::size_t i = 0; i < makers.size(); ++i) {
+    const fs::path out = run_dir() / ("dvs_run_karma_" + std::to_string(i) + ".mp4");
+    const RunResult r = run_stabilizer(vr.source, log, out, makers[i](), o);
+    EXPECT_EQ(r.frames, 362) << i;
+    EXPECT_EQ(read_frame_times_ns(out).size(), 362u) << i;
+    // Those, and frame 0, whose centre lies before the log (its pose the first one, held).
+    EXPECT_EQ(r.frames_without_full_lookahead, static_cast<long>(c.shrunk_lookahead) + 1) << i;
   }
 }
 

@@ -5,8 +5,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <memory>
 #include <sstream>
 
+#include "dvs/engine/io/bounded_read.hpp"
 #include "dvs/engine/simd/level.hpp"
 #include "dvs/version.hpp"
 
@@ -30,6 +32,34 @@ std::string shown(double v) {
   s << v;
   return s.str();
 }
+
+// CLI11's TOML reader behind a bounded read: every --config file is a regular file of at most
+// 1 MiB, checked by name before CLI11's stream is read (no --config /dev/zero without end).
+class BoundedConfig : public CLI::ConfigTOML {
+ public:
+  explicit BoundedConfig(const CLI::App& app) : app_(app) {}
+  std::vector<CLI::ConfigItem> from_config(std::istream& input) const override {
+    constexpr engine::io::ReadLimit kConfigLimit{"--config file", 1u << 20};
+    try {
+      for (const std::string& name : app_.get_config_ptr()->as<std::vector<std::string>>()) {
+        engine::io::check_input_file(name, kConfigLimit);
+      }
+    } catch (const engine::io::InputError& e) {
+      throw CLI::FileError(e.what());
+    }
+    std::string text(kConfigLimit.max_bytes + 1, '\0');
+    input.read(text.data(), static_cast<std::streamsize>(text.size()));
+    text.resize(static_cast<std::size_t>(input.gcount()));
+    if (text.size() > kConfigLimit.max_bytes) {
+      throw CLI::FileError("a --config file grew past 1 MiB while it was read");
+    }
+    std::istringstream bounded(text);
+    return CLI::ConfigTOML::from_config(bounded);
+  }
+
+ private:
+  const CLI::App& app_;
+};
 
 void usage_message(const std::string& tool, const std::string& what) {
   std::cerr << tool << ": error: " << what << " (see " << tool << " --help)\n";
@@ -86,6 +116,7 @@ void configure(CLI::App& app, const std::string& tool, const std::string& help) 
   app.formatter_fn([text](const CLI::App*, std::string, CLI::AppFormatMode) { return text; });
   app.set_version_flag("--version", version_line(tool));
   app.set_config("--config", "", "read options from FILE");
+  app.config_formatter(std::make_shared<BoundedConfig>(app));
   // Scripts append options to override earlier ones: the last of a repeated one wins.
   app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
 }
@@ -124,11 +155,33 @@ std::optional<int> parse(CLI::App& app, int argc, char** argv, const std::functi
   }
 }
 
+std::vector<std::string> config_files(const CLI::App& app) {
+  const CLI::Option* config = app.get_config_ptr();
+  return config && config->count() > 0 ? config->as<std::vector<std::string>>()
+                                       : std::vector<std::string>{};
+}
+
+core::Overwrite OverwriteFlags::policy() const {
+  if (yes && never) {
+    throw UsageError("-y and -n contradict each other");
+  }
+  return yes ? core::Overwrite::kYes : never ? core::Overwrite::kNever : core::Overwrite::kRefuse;
+}
+
+void add_overwrite_flags(CLI::App& app, OverwriteFlags& flags) {
+  app.add_flag("-y,--overwrite", flags.yes);
+  app.add_flag("-n", flags.never);
+}
+
 int run_tool(const std::string& tool, const std::function<int()>& body) {
   try {
     return body();
   } catch (const UsageError& e) {
     usage_message(tool, e.what());
+    return 2;
+  } catch (const core::OutputRefused& e) {
+    // An output refused before any work (it is an input, exists without -y, is a device).
+    std::cerr << tool << ": error: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << tool << ": error: " << e.what() << "\n";

@@ -32,14 +32,11 @@ namespace {
 using dvs::eval_tool::Args;
 using dvs::tools::UsageError;
 
-void write_text(const std::string& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-  if (!out)
-    throw std::runtime_error(path + ": cannot write");
-}
-
-void side_by_side(const std::string& a_path, const std::string& b_path, const std::string& out) {
+void side_by_side(const std::string& a_path, const std::string& b_path, const std::string& out,
+                  dvs::core::Overwrite policy) {
+  dvs::video::EncodeOptions encode;
+  encode.codec = dvs::video::Codec::kMp4v;
+  encode.overwrite = policy;
   dvs::video::VideoReader a(a_path), b(b_path);
   const int h = std::min(360, a.info().height);
   auto scaled = [h](const cv::Mat& f) {
@@ -55,7 +52,7 @@ void side_by_side(const std::string& a_path, const std::string& b_path, const st
     cv::putText(joined, "output", {joined.cols / 2 + 10, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.7,
                 {255, 255, 255}, 2);
     if (!w)
-      w.emplace(out, joined.size(), a.info().fps > 0 ? a.info().fps : 30.0);
+      w.emplace(out, joined.size(), a.info().fps > 0 ? a.info().fps : 30.0, encode);
     w->write(joined);
   }
   if (!w)
@@ -63,25 +60,26 @@ void side_by_side(const std::string& a_path, const std::string& b_path, const st
   w->close();
 }
 
-// Every output is checked before any work: none may be an input or another output, and each
-// one's folder must exist (an existing file is replaced, as scripts rerun into one folder).
-void check_outputs(const std::vector<dvs::core::NamedPath>& inputs,
+// Every output is checked before any work: none may be an input (a --config file included) or
+// another output, each one's folder must exist, and an existing one is replaced only with -y.
+void check_outputs(const Args& a, std::vector<dvs::core::NamedPath> inputs,
                    const std::vector<dvs::core::NamedPath>& outputs) {
-  try {
-    dvs::core::check_distinct_files(inputs, outputs);
-    for (const auto& o : outputs) {
-      if (!o.path.empty())
-        dvs::core::check_output_target(o.path, dvs::core::Overwrite::kYes);
-    }
-  } catch (const dvs::core::OutputRefused& e) {
-    throw UsageError(e.what());
+  for (const std::string& c : a.config_files)
+    inputs.push_back({"--config file", c});
+  dvs::core::check_distinct_files(inputs, outputs);
+  for (const auto& o : outputs) {
+    if (!o.path.empty())
+      dvs::core::check_output_target(o.path, a.overwrite);
   }
 }
 
 int run_stabilize(const Args& a) {
   using namespace dvs;
-  check_outputs({{"--input", a.input}, {"--dataset", a.dataset}, {"--calibration", a.calibration}},
-                {{"--output", a.output}, {"--path-out", a.path_out}, {"--real-out", a.real_out}});
+  const std::vector<core::NamedPath> outputs{
+      {"--output", a.output}, {"--path-out", a.path_out}, {"--real-out", a.real_out}};
+  std::vector<core::NamedPath> inputs{
+      {"--input", a.input}, {"--dataset", a.dataset}, {"--calibration", a.calibration}};
+  check_outputs(a, inputs, outputs);
   const video::VideoInfo info = video::probe_video(a.input);
   // The recording through the one loader, with the focal length the baselines assume.
   core::RecordingHints hints;
@@ -94,6 +92,10 @@ int run_stabilize(const Args& a) {
   const core::Recording& rec = vr.recording;
   for (const auto& w : rec.warnings)
     std::cerr << "dvs_eval: warning: " << w << "\n";
+  // The files the loader found (the log beside the video, its calibration) are inputs too.
+  for (const std::string& f : rec.files_read)
+    inputs.push_back({"file of the recording", f});
+  check_outputs(a, inputs, outputs);
   const core::SensorLog& log = rec.log;
   video::GyroStabilizeOptions so;
   so.method = video::parse_gyro_baseline(a.stabilize);
@@ -101,11 +103,12 @@ int run_stabilize(const Args& a) {
     so.zoom = *a.zoom;
   if (!a.codec.empty())
     so.codec = video::parse_codec(a.codec);
+  so.overwrite = a.overwrite;
   const auto r = video::stabilize_with_baseline(a.input, log, a.output, so);
   if (!a.path_out.empty())
-    core::smoothing::write_pose_csv(a.path_out, r.virtual_path);
+    core::smoothing::write_pose_csv(a.path_out, r.virtual_path, a.overwrite);
   if (!a.real_out.empty())
-    core::smoothing::write_pose_csv(a.real_out, r.real_path);
+    core::smoothing::write_pose_csv(a.real_out, r.real_path, a.overwrite);
   std::printf(
       "dvs_eval: %s baseline: %ld frames in %.2f s (%.1f fps, decode + render + encode)%s\n",
       video::to_string(so.method), r.frames, r.seconds, r.frames / std::max(r.seconds, 1e-9),
@@ -130,12 +133,15 @@ void check_lengths(const Args& a, long in_frames, long out_frames) {
 
 int run_metrics(const Args& a) {
   using namespace dvs;
-  check_outputs({{"--input", a.input},
+  check_outputs(a,
+                {{"--input", a.input},
                  {"--stabilized", a.stabilized},
                  {"--truth", a.truth},
                  {"--path", a.path},
                  {"--real", a.real}},
                 {{"--json", a.json}, {"--plot", a.plot}, {"--side-by-side", a.side_by_side}});
+  if (!a.plot.empty() && !cv::haveImageWriter(a.plot))
+    throw UsageError("--plot " + a.plot + ": no image format for its extension (use .png)");
   const video::VideoInfo in_info = video::probe_video(a.input);
   const video::VideoInfo out_info = video::probe_video(a.stabilized);
   check_lengths(a, in_info.frame_count, out_info.frame_count);
@@ -180,7 +186,7 @@ int run_metrics(const Args& a) {
   }
   std::cout << tools::format_table(rep);
   if (!a.json.empty())
-    write_text(a.json, tools::format_json(rep));
+    core::write_file_safely(a.json, tools::format_json(rep), a.overwrite);
   if (!a.plot.empty()) {
     std::vector<video::PlotSeries> s;
     const core::smoothing::PosePath* first = path ? &*path : real ? &*real : &*truth;
@@ -202,11 +208,13 @@ int run_metrics(const Args& a) {
     if (truth)
       s.push_back(video::path_series(clipped(*truth), ref, t0, "truth", {40, 160, 40}));
     const cv::Mat img = video::plot_series(s, rep.label + ": camera paths", "deg");
-    if (!cv::imwrite(a.plot, img))
-      throw std::runtime_error(a.plot + ": cannot write");
+    std::vector<unsigned char> png;
+    if (!cv::imencode(std::filesystem::path(a.plot).extension().string(), img, png))
+      throw std::runtime_error(a.plot + ": cannot encode an image for its extension");
+    core::write_file_safely(a.plot, std::string(png.begin(), png.end()), a.overwrite);
   }
   if (!a.side_by_side.empty())
-    side_by_side(rep.input, rep.output, a.side_by_side);
+    side_by_side(rep.input, rep.output, a.side_by_side, a.overwrite);
   return 0;
 }
 

@@ -54,8 +54,11 @@ stabilize:
   --path-out FILE       write the virtual path (one pose per frame centre)
   --real-out FILE       write the real path at the frame centres
   --codec C             mp4v | h264 (mp4v)
-Outputs (--json, --plot, --side-by-side, --output, --path-out, --real-out) may not be an input or
-another output: refused with exit status 2 before any work.
+Outputs (--json, --plot, --side-by-side, --output, --path-out, --real-out) may not be an input,
+a file the recording is read from or another output: refused with exit status 2 before any work.
+Each is written under a temporary name and renamed when complete.
+  -y, --overwrite       replace outputs that exist (default: refuse, exit status 2)
+  -n                    never replace an existing file (exit status 2 when one exists)
 )";
 
 }  // namespace
@@ -90,7 +93,11 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
     std::cout << app.help();
     return 2;
   }
+  tools::OverwriteFlags overwrite;
+  tools::add_overwrite_flags(app, overwrite);
   return tools::parse(app, argc, argv, [&] {
+    a.overwrite = overwrite.policy();
+    a.config_files = tools::config_files(app);
     const auto only_for = [&](const char* mode, std::initializer_list<const char*> names) {
       for (const char* name : names) {
         if (app.count(name) > 0) {

@@ -2,6 +2,9 @@
 
 #include <optional>
 #include <string>
+#include <vector>
+
+#include "dvs/core/io/output_file.hpp"
 
 // dvs_eval's command line.
 namespace dvs::eval_tool {
@@ -17,6 +20,8 @@ struct Args {
   std::string stabilize, dataset, calibration, path_out, real_out, codec;
   double width_over_focal = 1.27;
   std::optional<double> zoom;
+  core::Overwrite overwrite = core::Overwrite::kRefuse;  // -y / -n, for every output
+  std::vector<std::string> config_files;
 };
 
 // Fills `a` from the command line; the exit status when the program must stop (--help,

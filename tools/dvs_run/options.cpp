@@ -218,6 +218,7 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
     }
     a.hints.find_calibration = !no_calibration;
     if (horizon->count() > 0) {
+    a.config_files = tools::config_files(app);
       std::string degrees = horizon_deg;
       if (!degrees.empty() && !is_number(degrees) && a.input.empty()) {
         a.input = horizon_deg;  // "--horizon-lock INPUT": the word is the video, the roll level

@@ -2,6 +2,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "dvs/core/io/output_file.hpp"
 #include "dvs/core/recording/recording.hpp"
@@ -19,6 +20,7 @@ struct Args {
   long long bitrate = 0;
   core::Overwrite overwrite = core::Overwrite::kRefuse;
   core::RecordingHints hints;
+  std::vector<std::string> config_files;  // --config FILE: inputs too
   bool allow_partial = false, sensor_only = false, fixed = false, profile = false, quiet = false;
   bool crop_limit = true;
   bool auto_sync = false;

@@ -27,8 +27,34 @@ dvs::core::TimeNs ms_to_ns(double ms) {
   return std::llround(ms * 1e6);
 }
 
+// Outputs may not be an input, a file the recording was read from or each other; each must be
+// creatable and, when it exists, replaceable under -y / -n. Checked before any tracking: first
+// against the files named (before the recording is read), then against those it was read from.
+void check_outputs(const Args& a, const std::vector<dvs::core::NamedPath>& outputs,
+                   const dvs::video::VideoRecording* vr) {
+  std::vector<dvs::core::NamedPath> inputs{{"input", a.input},
+                                           {"--sensors log", a.sensors},
+                                           {"--matches-in file", a.matches_in},
+                                           {"--lens profile", a.lens}};
+  for (const std::string& c : a.config_files)
+    inputs.push_back({"--config file", c});
+  if (vr) {
+    for (const std::string& f : vr->recording.files_read)
+      inputs.push_back({"file of the recording", f});
+    for (const auto& f : vr->source.files())
+      inputs.push_back({"input frames", f});
+  }
+  dvs::core::check_distinct_files(inputs, outputs);
+  for (const auto& o : outputs) {
+    if (vr && !o.path.empty())
+      dvs::core::check_output_target(o.path, a.overwrite);
+  }
+}
+
 int run(const Args& a) {
   using namespace dvs::core;
+  check_outputs(a, {{"--matches-out file", a.matches_out}, {"-w calibration", a.calibration_out}},
+                nullptr);
   RecordingHints hints;
   hints.sensors = a.sensors;
   hints.find_calibration = false;
@@ -62,11 +88,8 @@ int run(const Args& a) {
                                             : rec.video_path)
                      .front();
     }
-    if (fs::exists(out_path) && !a.overwrite) {
-      std::fprintf(stderr, "dvs_sync: %s exists; give -y to replace it\n", out_path.c_str());
-      return 2;
-    }
   }
+  check_outputs(a, {{"--matches-out file", a.matches_out}, {"-w calibration", out_path}}, &vr);
 
   dvs::video::RecordingSyncOptions o;
   o.first = a.first;
@@ -103,7 +126,7 @@ int run(const Args& a) {
   o.progress = [](const char* what) { std::fprintf(stderr, "dvs_sync: %s ...\n", what); };
   const dvs::video::RecordingSyncResult r = dvs::video::sync_recording(vr, o);
   if (!a.matches_out.empty()) {
-    write_match_file(a.matches_out, r.matches);
+    write_match_file(a.matches_out, r.matches, a.overwrite);
   }
   std::printf("correspondences: %zu\n", r.matches.size());
   if (r.image_sequence) {
@@ -158,8 +181,9 @@ int run(const Args& a) {
       std::fprintf(stderr, "dvs_sync: not writing a calibration with a reflection\n");
       return 1;
     }
-    write_calibration(out_path, r.calibration("dvs_sync on " + vr.source.describe() + " with " +
-                                              rec.sensor_path));
+    write_calibration(
+        out_path, r.calibration("dvs_sync on " + vr.source.describe() + " with " + rec.sensor_path),
+        a.overwrite);
     std::printf("wrote %s\n", out_path.c_str());
   }
   return 0;

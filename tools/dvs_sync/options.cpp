@@ -40,8 +40,11 @@ calibration files are ignored: the fit starts from the log as it is.
   --matches-out FILE   write the tracked correspondences
   -w, --write-calibration [FILE]
                        write the result (default: STEM.calib.txt beside the video or log, or
-                       dvs.calib.txt in a recording folder); an existing file needs -y
-  -y, --overwrite      replace an existing calibration file
+                       dvs.calib.txt in a recording folder)
+  -y, --overwrite      replace outputs that exist (default: refuse, exit status 2)
+  -n                   never replace an existing file (exit status 2 when one exists)
+No output may be an input or a file the recording is read from (refused with exit status 2,
+-y or not); each is written under a temporary name and renamed when complete.
 
 Output: median |gyro-predicted - tracked| in px before and after, the estimates, and one line
 per pairing hypothesis (image sequences). The frames tracked must lie inside the gyro log
@@ -75,8 +78,11 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
   app.add_option("--matches-in", a.matches_in);
   app.add_option("--matches-out", a.matches_out);
   CLI::Option* write = app.add_option("-w,--write-calibration", a.calibration_out)->expected(0, 1);
-  app.add_flag("-y,--overwrite", a.overwrite);
+  tools::OverwriteFlags overwrite;
+  tools::add_overwrite_flags(app, overwrite);
   return tools::parse(app, argc, argv, [&] {
+    a.overwrite = overwrite.policy();
+    a.config_files = tools::config_files(app);
     a.write_calibration = write->count() > 0;
     if (a.input.empty() && !a.calibration_out.empty()) {
       // "dvs_sync -w INPUT": the word after -w is the recording, the file the default one.

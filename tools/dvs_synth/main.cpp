@@ -1,4 +1,5 @@
 // dvs_synth: renders a shaky clip with exact ground truth (see PROFILES.md beside this file).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -46,8 +47,9 @@ dvs::core::smoothing::PosePath shifted(const dvs::core::smoothing::PosePath& p,
   return out;
 }
 
-// Every file a run writes into DIR/NAME, removed first so that a rerun leaves none from an
-// earlier one (NAME_ois.txt of an --ois run would otherwise be read as this clip's OIS).
+// Every file a run may write into DIR/NAME; those of an earlier run that this one does not write
+// are removed at the end (NAME_ois.txt of an --ois run would otherwise be read as this clip's
+// OIS).
 std::vector<std::filesystem::path> owned_files(const std::filesystem::path& dir,
                                                const std::string& name) {
   std::vector<std::filesystem::path> files;
@@ -75,6 +77,26 @@ int main(int argc, char** argv) {
   const double intended_sigma = args.intended_sigma;
   try {
     const auto start = std::chrono::steady_clock::now();
+    // The clip's files may be no input and replace an earlier run's only with -y: checked first.
+    const std::filesystem::path dir = std::filesystem::path(args.out_dir) / name;
+    std::vector<dvs::core::NamedPath> outputs;
+    for (const auto& f : owned_files(dir, name)) {
+      outputs.push_back({"output", f});
+    }
+    std::vector<dvs::core::NamedPath> inputs{{"--scene image", scene_path},
+                                             {"--near-scene image", near_scene_path},
+                                             {"--gyro-log", gyro_log},
+                                             {"--gyro-calibration", args.gyro_calibration},
+                                             {"--lens profile", lens_path}};
+    for (const std::string& c : args.config_files) {
+      inputs.push_back({"--config file", c});
+    }
+    dvs::core::check_distinct_files(inputs, outputs);
+    if (std::filesystem::is_directory(dir)) {
+      for (const auto& o : outputs) {
+        dvs::core::check_output_target(o.path, args.overwrite);
+      }
+    }
     const cv::Mat scene = cv::imread(scene_path, cv::IMREAD_COLOR);
     if (scene.empty()) {
       throw std::runtime_error(scene_path + ": cannot be read as an image");
@@ -86,8 +108,6 @@ int main(int argc, char** argv) {
         throw std::runtime_error(near_scene_path + ": cannot be read as an image");
       }
     }
-    // Read once, before DIR/NAME's old files are removed: --lens may name the NAME.lens.json
-    // of an earlier run, which this run replaces.
     std::optional<dvs::core::LensProfile> lens_profile;
     if (!lens_path.empty()) {
       o.lens = dvs::video::lens_option(lens_path, o.width, o.height);
@@ -107,6 +127,10 @@ int main(int argc, char** argv) {
       hints.video_width = o.width;
       hints.video_height = o.height;
       const dvs::core::Recording rec = dvs::core::open_recording(gyro_log, hints);
+      for (const std::string& f : rec.files_read) {
+        inputs.push_back({"file the --gyro-log is read from", f});
+      }
+      dvs::core::check_distinct_files(inputs, outputs);
       for (const auto& w : rec.warnings) {
         std::cerr << "dvs_synth: warning: " << w << "\n";
       }
@@ -115,14 +139,18 @@ int main(int argc, char** argv) {
       o.profile = "gyro-log:" + gyro_log;
     }
     dvs::video::synth::SynthClip& clip = *made;
-    const std::filesystem::path dir = std::filesystem::path(args.out_dir) / name;
     std::filesystem::create_directories(dir);
-    for (const auto& f : owned_files(dir, name)) {
-      std::filesystem::remove(f);
-    }
+    const dvs::core::Overwrite policy = args.overwrite;
+    std::vector<std::filesystem::path> written;
+    const auto file = [&](const std::string& f) {
+      written.push_back(dir / f);
+      return (dir / f).string();
+    };
 
-    dvs::video::VideoWriter writer(dir / (name + ".mp4"), {o.width, o.height}, o.fps,
-                                   dvs::video::parse_codec(args.codec));
+    dvs::video::EncodeOptions encode;
+    encode.codec = dvs::video::parse_codec(args.codec);
+    encode.overwrite = policy;
+    dvs::video::VideoWriter writer(file(name + ".mp4"), {o.width, o.height}, o.fps, encode);
     cv::Mat frame;
     double render_s = 0.0;
     for (int k = 0; k < clip.frame_count(); ++k) {
@@ -149,33 +177,36 @@ int main(int argc, char** argv) {
     for (const auto& a : clip.accel()) {
       accel_g.push_back(a / 9.80665);
     }
-    dvs::core::write_gcsv((dir / (name + ".gcsv")).string(), log, g, 0, accel_g);
+    dvs::core::write_gcsv(file(name + ".gcsv"), log, g, 0, accel_g, policy);
     if (lens_profile) {
-      dvs::core::write_lens_profile((dir / (name + ".lens.json")).string(), *lens_profile);
+      dvs::core::write_lens_profile(file(name + ".lens.json"), *lens_profile, policy);
     }
     dvs::core::PaperWriteOptions p;
     p.frame_width = o.width;
     p.prefix = name + "_";
+    p.overwrite = policy;
     dvs::core::write_paper_dataset(dir.string(), log, p);
-    dvs::core::smoothing::write_pose_csv((dir / "intended.csv").string(),
-                                         shifted(clip.intended_path(), t0));
-    dvs::core::smoothing::write_pose_csv((dir / "intended_per_frame.csv").string(),
-                                         shifted(clip.intended_at_frames(), t0));
-    dvs::core::smoothing::write_pose_csv((dir / "camera.csv").string(),
-                                         shifted(clip.camera_path(), t0));
+    file(name + "_frame.txt");
+    file(name + "_gyro.txt");
+    if (!log.ois.empty()) {
+      file(name + "_ois.txt");
+    }
+    dvs::core::smoothing::write_pose_csv(file("intended.csv"), shifted(clip.intended_path(), t0),
+                                         policy);
+    dvs::core::smoothing::write_pose_csv(file("intended_per_frame.csv"),
+                                         shifted(clip.intended_at_frames(), t0), policy);
+    dvs::core::smoothing::write_pose_csv(file("camera.csv"), shifted(clip.camera_path(), t0),
+                                         policy);
     {
-      std::ofstream tr(dir / "translation.csv");
-      tr << "t_ns,x_m,y_m,z_m\n";
+      std::string tr = "t_ns,x_m,y_m,z_m\n";
       char line[160];
       for (const auto& s : clip.translation_path()) {
         std::snprintf(line, sizeof line, "%lld,%.9f,%.9f,%.9f\n",
                       static_cast<long long>(s.t_ns - t0), s.centre.x(), s.centre.y(),
                       s.centre.z());
-        tr << line;
+        tr += line;
       }
-      if (!tr) {
-        throw std::runtime_error((dir / "translation.csv").string() + ": write failed");
-      }
+      dvs::core::write_file_safely(file("translation.csv"), tr, policy);
     }
     using json = nlohmann::ordered_json;
     json near = nullptr;
@@ -223,10 +254,12 @@ int main(int argc, char** argv) {
         {"clock", "every file: time 0 = the first frame's start (the .gcsv's and the video's)"},
         {"scene", scene_path},
         {"codec", writer.fourcc()}};
-    std::ofstream js(dir / "synth.json");
-    js << meta.dump(2) << "\n";
-    if (!js) {
-      throw std::runtime_error((dir / "synth.json").string() + ": write failed");
+    dvs::core::write_file_safely(file("synth.json"), meta.dump(2) + "\n", policy);
+    // The earlier run's files that this one did not write (its OIS log, its lens profile).
+    for (const auto& f : owned_files(dir, name)) {
+      if (std::find(written.begin(), written.end(), f) == written.end()) {
+        std::filesystem::remove(f);
+      }
     }
     const double total =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -236,6 +269,9 @@ int main(int argc, char** argv) {
         dir.string().c_str(), clip.frame_count(), o.width, o.height, render_s,
         clip.frame_count() / std::max(render_s, 1e-9), total,
         clip.frame_count() / std::max(total, 1e-9));
+  } catch (const dvs::core::OutputRefused& e) {
+    std::cerr << "dvs_synth: error: " << e.what() << "\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "dvs_synth: " << e.what() << "\n";
     return 1;

@@ -26,8 +26,13 @@ parallax profile a nearer textured board) with exact ground truth and writes, in
                             intended.csv (origin: the centre at the first gyro sample)
   NAME.lens.json            with --lens: the lens profile the clip was rendered through
   synth.json                every parameter, the intrinsics and the frame count
-A rerun into the same DIR/NAME first removes these files (only these), so none is left over from
-an earlier run with other options.
+A rerun into the same DIR/NAME replaces these files only with -y (-n: never; default: refused
+with exit status 2 before any work); each is written under a temporary name and renamed when
+complete, and then those of the earlier run that this one does not write are removed (only
+these), so none is left over from an earlier run with other options. No input (--scene, --lens,
+--gyro-log and the files it is read from, --config) may be one of them.
+  -y, --overwrite           replace the files of an earlier run in DIR/NAME
+  -n                        never replace one
 
 options:
   --profile NAME        still | walking | running | panning | driving | parallax   (walking)
@@ -124,7 +129,11 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
   add_number(app, "--gravity-roll-deg", o.gravity_roll_deg, -45, 45);
   add_number(app, "--accel-noise", o.accel_noise_m_s2, 0, 100);
   app.add_option("--codec", a.codec);
+  tools::OverwriteFlags overwrite;
+  tools::add_overwrite_flags(app, overwrite);
   return tools::parse(app, argc, argv, [&] {
+    a.overwrite = overwrite.policy();
+    a.config_files = tools::config_files(app);
     if (a.out_dir.empty()) {
       throw UsageError("--out DIR is required");
     }

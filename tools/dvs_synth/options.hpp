@@ -2,7 +2,9 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
+#include "dvs/core/io/output_file.hpp"
 #include "dvs/video/synth/synth_clip.hpp"
 
 // dvs_synth's command line.
@@ -13,6 +15,8 @@ struct Args {
   std::string out_dir, name, scene_path, codec = "mp4v", gyro_log, gyro_calibration,
                                          near_scene_path, lens_path;
   double intended_sigma = 0.5;
+  core::Overwrite overwrite = core::Overwrite::kRefuse;  // -y / -n, for the clip's files
+  std::vector<std::string> config_files;
 };
 
 // Fills `a` from the command line; the exit status when the program must stop (--help,

@@ -339,13 +339,14 @@ void save_weights(const std::string& path, const WeightFile& file) {
 }
 
 WeightFile load_weights(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw WeightFileError(path + ": cannot open");
+  std::string bytes;
+  try {
+    bytes = read_file_bounded(path, kWeightFileLimit);
+  } catch (const InputError& e) {
+    throw WeightFileError(e.what());
   }
-  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                                        std::istreambuf_iterator<char>());
-  return decode_weights(bytes, path);
+  return decode_weights(
+      std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()), path);
 }
 
 WeightFile network_weights(nn::Network& net, const std::map<std::string, std::string>& extra) {

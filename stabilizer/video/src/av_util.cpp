@@ -20,6 +20,11 @@ InputFormat open_input(const std::filesystem::path& path) {
   if (std::filesystem::is_directory(path, ec)) {
     throw VideoError(path.string() + ": is a folder, not a video file");
   }
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    // FFmpeg would wait on a FIFO for ever and read a device (/dev/zero) without end.
+    throw VideoError(path.string() +
+                     ": not a regular file (a device, FIFO or socket), expected a video file");
+  }
   AVFormatContext* raw = nullptr;
   const int err = avformat_open_input(&raw, path.c_str(), nullptr, nullptr);
   if (err < 0) {

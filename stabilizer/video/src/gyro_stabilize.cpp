@@ -145,7 +145,10 @@ GyroStabilizeResult stabilize_with_baseline(const std::filesystem::path& input,
   grid.y.resize(vertices.size());
   MeshRenderer renderer(size);
   const double fps = reader.info().fps > 0.0 ? reader.info().fps : 30.0;
-  VideoWriter writer(output, size, fps, options.codec);
+  EncodeOptions encode;
+  encode.codec = options.codec;
+  encode.overwrite = options.overwrite;
+  VideoWriter writer(output, size, fps, encode);
   cv::Mat frame, out;
   long k_frame = 0;
   while ((options.max_frames <= 0 || k_frame < options.max_frames) && reader.read(frame)) {

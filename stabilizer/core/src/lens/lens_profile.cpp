@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "dvs/engine/io/bounded_read.hpp"
+
 namespace dvs::core {
 
 namespace {
@@ -321,13 +323,15 @@ LensProfile parse_document(std::string_view text, const std::string& source) {
 }  // namespace
 
 LensProfile read_lens_profile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw LensProfileError(path + ": cannot open the lens profile");
+  // Gyroflow's profiles are a few kB; a larger file is not read (nor /dev/zero, nor a FIFO).
+  constexpr engine::io::ReadLimit kLensProfileLimit{"lens profile", 4u << 20};
+  std::string text;
+  try {
+    text = engine::io::read_file_bounded(path, kLensProfileLimit);
+  } catch (const engine::io::InputError& e) {
+    throw LensProfileError(e.what());
   }
-  std::ostringstream s;
-  s << in.rdbuf();
-  return parse_lens_profile(s.str(), path);
+  return parse_lens_profile(text, path);
 }
 
 std::string format_lens_profile(const LensProfile& p) {
@@ -373,15 +377,8 @@ std::string format_lens_profile(const LensProfile& p) {
   return root.dump(2) + "\n";
 }
 
-void write_lens_profile(const std::string& path, const LensProfile& profile) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) {
-    throw LensProfileError(path + ": cannot create the lens profile");
-  }
-  out << format_lens_profile(profile);
-  if (!out) {
-    throw LensProfileError(path + ": write failed");
-  }
+void write_lens_profile(const std::string& path, const LensProfile& profile, Overwrite policy) {
+  write_file_safely(path, format_lens_profile(profile), policy);
 }
 
 LensProfile lens_profile_from_model(const LensModel& lens, const std::string& name) {

@@ -206,25 +206,8 @@ std::string format_calibration(const Calibration& c) {
   return out;
 }
 
-void write_calibration(const std::string& path, const Calibration& c) {
-  const std::string text = format_calibration(c);
-  const std::string temp = path + ".partial-" + std::to_string(std::hash<std::string>{}(text));
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      std::filesystem::remove(temp, ec);
-      throw std::runtime_error(path + ": cannot write the calibration file");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, path, ec);
-  if (ec) {
-    std::filesystem::remove(temp, ec);
-    throw std::runtime_error(path + ": cannot write the calibration file (" + ec.message() + ")");
-  }
+void write_calibration(const std::string& path, const Calibration& c, Overwrite policy) {
+  write_file_safely(path, format_calibration(c), policy);
 }
 
 }  // namespace dvs::core

@@ -13,15 +13,16 @@
 #include "dvs/core/sensors/phone_capture.hpp"
 #include "dvs/core/sensors/plain_csv.hpp"
 
+#include "dvs/engine/io/bounded_read.hpp"
 namespace dvs::core {
 namespace {
 
 namespace fs = std::filesystem;
 
 std::string first_line(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::string line;
-  std::getline(f, line);
+// The first line of at most the sniffing prefix (a file of zeros has no end of line to look for).
+  std::string line = engine::io::read_prefix(p);
+  line.resize(std::min(line.size(), line.find('\n')));
   if (line.size() >= 3 && static_cast<unsigned char>(line[0]) == 0xEF) {
     line.erase(0, 3);  // UTF-8 byte order mark
   }
@@ -527,6 +528,7 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
         if (cal.readout_direction.value_or(0) == 1) {
           f.t_start_ns += f.readout_ns;
           f.readout_ns = -f.readout_ns;
+      r.files_read = std::move(d.files_read);
         }
       }
     }
@@ -544,6 +546,16 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
     }
   }
 
+  if (r.format == RecordingFormat::kPhoneCapture) {
+    r.files_read = {sensors + "/gyro.txt", sensors + "/framestamp.txt"};
+  } else if (!fs::is_directory(sensors, ec)) {
+    r.files_read = {sensors};
+  }
+  for (const std::string& f : {r.calibration_path, r.video_path}) {
+    if (!f.empty()) {
+      r.files_read.push_back(f);
+    }
+  }
   // Intrinsics, for the video's size when it is known.
   int w = h.video_width;
   int hh = h.video_height;

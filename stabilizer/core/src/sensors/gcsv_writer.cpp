@@ -63,13 +63,8 @@ std::string format_gcsv(const SensorLog& log, const GcsvWriteOptions& options, T
 }
 
 void write_gcsv(const std::string& path, const SensorLog& log, const GcsvWriteOptions& options,
-                TimeNs time_zero_ns, const std::vector<Eigen::Vector3d>& accel) {
-  const std::string text = format_gcsv(log, options, time_zero_ns, accel);
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  if (!out) {
-    throw std::runtime_error("write_gcsv: cannot write " + path);
-  }
+                TimeNs time_zero_ns, const std::vector<Eigen::Vector3d>& accel, Overwrite policy) {
+  write_file_safely(path, format_gcsv(log, options, time_zero_ns, accel), policy);
 }
 
 }  // namespace dvs::core

@@ -157,6 +157,10 @@ PaperDataset read_paper_dataset(const std::string& folder, const PaperDatasetOpt
   const std::string frame_path = find_one(folder, "frame", ".txt", true);
   const std::string gyro_path = find_one(folder, "gyro", "", true);
   const std::string ois_path = find_one(folder, "ois", ".txt", false);
+  out.files_read = {frame_path, gyro_path};
+  if (!ois_path.empty()) {
+    out.files_read.push_back(ois_path);
+  }
 
   for_each_line(frame_path, options.limits, [&](std::string_view line, std::size_t n) {
     const LineRef at{&frame_path, n};

@@ -26,12 +26,8 @@ std::string ns_as_us(TimeNs t) {
   return buf;
 }
 
-void write_text(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  if (!out) {
-    throw std::runtime_error("write_paper_dataset: cannot write " + path);
-  }
+void write_text(const std::string& path, const std::string& text, Overwrite policy) {
+  write_file_safely(path, text, policy);
 }
 
 }  // namespace
@@ -51,7 +47,7 @@ void write_paper_dataset(const std::string& folder, const SensorLog& log,
               std::to_string(f.readout_ns) + "," + std::to_string(t - options.ois_clock_offset_ns) +
               ",1," + std::to_string(i) + "\n";
   }
-  write_text(folder + "/" + options.prefix + "frame.txt", frames);
+  write_text(folder + "/" + options.prefix + "frame.txt", frames, options.overwrite);
 
   const Eigen::Matrix3d to_device = options.axis_map.inverse();
   // The frame id of a sample: the last frame started at or before it.
@@ -72,7 +68,7 @@ void write_paper_dataset(const std::string& folder, const SensorLog& log,
     gyro += ns_as_us(s.t_ns) + "," + exact(d.x()) + "," + exact(d.y()) + "," + exact(d.z()) + "," +
             std::to_string(s.t_ns) + "," + std::to_string(frame) + "\n";
   }
-  write_text(folder + "/" + options.prefix + "gyro.txt", gyro);
+  write_text(folder + "/" + options.prefix + "gyro.txt", gyro, options.overwrite);
 
   if (!log.ois.empty()) {
     const double scale = options.active_array_width / options.frame_width;
@@ -82,7 +78,7 @@ void write_paper_dataset(const std::string& folder, const SensorLog& log,
              exact(s.oy * scale) + "," + std::to_string(s.t_ns - options.ois_clock_offset_ns) +
              "\n";
     }
-    write_text(folder + "/" + options.prefix + "ois.txt", ois);
+    write_text(folder + "/" + options.prefix + "ois.txt", ois, options.overwrite);
   }
 }
 

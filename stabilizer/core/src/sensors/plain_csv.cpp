@@ -137,13 +137,8 @@ std::string format_plain_csv(const SensorLog& log) {
   return out;
 }
 
-void write_plain_csv(const std::string& path, const SensorLog& log) {
-  const std::string text = format_plain_csv(log);
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  if (!out) {
-    throw std::runtime_error("write_plain_csv: cannot write " + path);
-  }
+void write_plain_csv(const std::string& path, const SensorLog& log, Overwrite policy) {
+  write_file_safely(path, format_plain_csv(log), policy);
 }
 
 }  // namespace dvs::core

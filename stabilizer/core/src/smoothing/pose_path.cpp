@@ -128,21 +128,15 @@ PosePath read_pose_csv(const std::string& path) {
   return out;
 }
 
-void write_pose_csv(const std::string& path, const PosePath& p) {
-  std::ofstream out(path);
-  if (!out) {
-    throw std::runtime_error(path + ": cannot write pose CSV");
-  }
-  out << "t_ns,qx,qy,qz,qw\n";
+void write_pose_csv(const std::string& path, const PosePath& p, Overwrite policy) {
+  std::string out = "t_ns,qx,qy,qz,qw\n";
   char buf[160];
   for (std::size_t i = 0; i < p.size(); ++i) {
     std::snprintf(buf, sizeof buf, "%lld,%.12f,%.12f,%.12f,%.12f\n",
                   static_cast<long long>(p.t_ns[i]), p.q[i].x, p.q[i].y, p.q[i].z, p.q[i].w);
-    out << buf;
+    out += buf;
   }
-  if (!out) {
-    throw std::runtime_error(path + ": write failed");
-  }
+  write_file_safely(path, out, policy);
 }
 
 }  // namespace dvs::core::smoothing

@@ -72,12 +72,9 @@ std::string format_match_text(const std::vector<MatchRow>& rows) {
   return out;
 }
 
-void write_match_file(const std::string& path, const std::vector<MatchRow>& rows) {
-  std::ofstream out(path, std::ios::binary);
-  out << format_match_text(rows);
-  if (!out) {
-    throw std::runtime_error("write_match_file: cannot write " + path);
-  }
+void write_match_file(const std::string& path, const std::vector<MatchRow>& rows,
+                      Overwrite policy) {
+  write_file_safely(path, format_match_text(rows), policy);
 }
 
 SyncProblem make_sync_problem(const SensorLog& log, const std::vector<MatchRow>& rows,

@@ -6,6 +6,9 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <vector>
+
+#include "dvs/core/io/output_file.hpp"
 
 // One command-line style for every dvs tool, on CLI11:
 //   -h/--help prints the tool's own text and the common options, --version prints
@@ -38,6 +41,19 @@ std::optional<int> parse(CLI::App& app, int argc, char** argv,
 // Runs `body`, turning a UsageError into exit status 2 and any other exception into 1, each
 // printed as "<tool>: error: ...".
 int run_tool(const std::string& tool, const std::function<int()>& body);
+
+// The --config files given (after parsing): inputs, which no output may replace.
+std::vector<std::string> config_files(const CLI::App& app);
+
+// -y/--overwrite and -n, the same on every tool (dvs/core/io/output_file.hpp's rules): an
+// existing output is replaced only with -y, never with -n, and refused by default.
+struct OverwriteFlags {
+  bool yes = false;
+  bool never = false;
+  // Throws UsageError when both were given.
+  core::Overwrite policy() const;
+};
+void add_overwrite_flags(CLI::App& app, OverwriteFlags& flags);
 
 // Validators. Both refuse NaN and infinity, name the range and quote what was given.
 CLI::Validator number_in(double lo, double hi);         // a finite number in [lo, hi]

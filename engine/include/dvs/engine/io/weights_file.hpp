@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "dvs/engine/io/bounded_read.hpp"
 #include "dvs/engine/nn/network.hpp"
 #include "dvs/engine/tensor.hpp"
 
@@ -17,6 +18,10 @@ namespace dvs::engine::io {
 // The binary weight format, version 1: see engine/WEIGHTS_FORMAT.md.
 inline constexpr std::uint32_t kWeightsVersion = 1;
 inline constexpr char kWeightsMagic[4] = {'D', 'V', 'S', 'W'};
+// load_weights refuses before reading a body: what is not a regular file, files over 256 MiB
+// (dvs's models are about 1 MB) and files without the magic number.
+inline constexpr ReadLimit kWeightFileLimit{"weight file", 256u << 20,
+                                            std::string_view(kWeightsMagic, 4)};
 inline constexpr std::string_view kArchitectureKey = "architecture";
 inline constexpr std::string_view kArchitectureName = "dvs-stabnet";
 

@@ -38,7 +38,8 @@ struct GyroStabilizeOptions {
   std::optional<core::LensModel> lens;
   core::LensOutput lens_output = core::LensOutput::kPinhole;
   Codec codec = Codec::kMp4v;
-  long max_frames = 0;  // 0 = all
+  core::Overwrite overwrite = core::Overwrite::kYes;  // an existing output (VideoWriter's rules)
+  long max_frames = 0;                                // 0 = all
   // A virtual path computed elsewhere (e.g. dvs_run's --path-csv), read at each frame centre;
   // it replaces `method`. The crop limit still applies when limit_to_crop is set.
   std::optional<core::smoothing::PosePath> given_path;

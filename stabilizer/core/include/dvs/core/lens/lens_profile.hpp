@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "dvs/core/io/output_file.hpp"
 #include "dvs/core/lens/lens_model.hpp"
 
 namespace dvs::core {
@@ -61,7 +62,9 @@ LensProfile parse_lens_profile(std::string_view text, const std::string& source)
 LensProfile read_lens_profile(const std::string& path);
 // Pretty-printed JSON (2-space indent); parse_lens_profile(format_lens_profile(p)) == p.
 std::string format_lens_profile(const LensProfile& profile);
-void write_lens_profile(const std::string& path, const LensProfile& profile);
+// Written through dvs/core/io/output_file.hpp (temporary name, renamed when complete).
+void write_lens_profile(const std::string& path, const LensProfile& profile,
+                        Overwrite policy = Overwrite::kYes);
 // A profile for `lens` (what dvs_synth writes next to a clip it rendered through that lens).
 LensProfile lens_profile_from_model(const LensModel& lens, const std::string& name);
 

@@ -6,6 +6,7 @@
 #include <string_view>
 #include <vector>
 
+#include "dvs/core/io/output_file.hpp"
 #include "dvs/core/sensors/sensor_log.hpp"
 
 namespace dvs::core {
@@ -43,7 +44,8 @@ struct Calibration {
 Calibration read_calibration(const std::string& path);
 Calibration parse_calibration_text(std::string_view text, const std::string& name);
 std::string format_calibration(const Calibration& c);
-// Writes to `path` + a unique suffix, then renames over `path`; throws std::runtime_error.
-void write_calibration(const std::string& path, const Calibration& c);
+// Written through dvs/core/io/output_file.hpp (temporary name, renamed when complete; an
+// existing file only replaced as `policy` allows); throws OutputError naming the cause.
+void write_calibration(const std::string& path, const Calibration& c, Overwrite policy);
 
 }  // namespace dvs::core

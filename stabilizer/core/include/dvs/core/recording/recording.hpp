@@ -83,6 +83,9 @@ struct Recording {
   std::vector<Eigen::Vector3d> accel;  // camera frame, one per gyro sample, or empty
   std::vector<std::string> flow_forward, flow_backward;  // paper layout's precomputed flows
   std::vector<std::string> warnings;
+  // Every file the loader read (the log's files, the calibration, the video it found): outputs
+  // are checked against them (dvs/core/io/output_file.hpp's check_distinct_files).
+  std::vector<std::string> files_read;
 };
 
 // `path` is a video, a sensor log (.gcsv, dvs-sensors csv), or a folder (paper layout, phone

@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "dvs/core/io/output_file.hpp"
 #include "dvs/core/sensors/axis_map.hpp"
 #include "dvs/core/sensors/sensor_log_builder.hpp"
 
@@ -109,8 +110,10 @@ struct GcsvWriteOptions {
 // Writes log.gyro (physical camera-frame rad/s) as a .gcsv v1.3: times as integer ns (tscale 1e-9)
 // relative to `time_zero_ns` (the first video frame), rates with 17 digits. accel, if not empty,
 // must match log.gyro in length.
+// Written through dvs/core/io/output_file.hpp (temporary name, renamed when complete).
 void write_gcsv(const std::string& path, const SensorLog& log, const GcsvWriteOptions& options,
-                TimeNs time_zero_ns = 0, const std::vector<Eigen::Vector3d>& accel = {});
+                TimeNs time_zero_ns = 0, const std::vector<Eigen::Vector3d>& accel = {},
+                Overwrite policy = Overwrite::kYes);
 std::string format_gcsv(const SensorLog& log, const GcsvWriteOptions& options,
                         TimeNs time_zero_ns = 0, const std::vector<Eigen::Vector3d>& accel = {});
 

@@ -5,6 +5,7 @@
 #include <string_view>
 #include <vector>
 
+#include "dvs/core/io/output_file.hpp"
 #include "dvs/core/sensors/sensor_log_builder.hpp"
 
 namespace dvs::core {
@@ -45,6 +46,7 @@ struct PaperDataset {
   std::string video_path;                  // the folder's .mp4, empty when there is none
   std::vector<std::string> flow_forward;   // sorted flo/*.flo
   std::vector<std::string> flow_backward;  // sorted flo_back/*.flo
+  std::vector<std::string> files_read;     // the frame, gyro and OIS logs
 };
 
 // Line parsers (live feeds share them). The gyro parser needs no other file; OIS rows need the
@@ -78,6 +80,7 @@ struct PaperWriteOptions {
   // OIS clock = gyro clock - this; frame time in the OIS clock is derived with it.
   TimeNs ois_clock_offset_ns = 0;
   std::string prefix = "";  // files are <prefix>frame.txt, <prefix>gyro.txt, <prefix>ois.txt
+  Overwrite overwrite = Overwrite::kYes;  // each file through dvs/core/io/output_file.hpp
 };
 // Writes frame, gyro and OIS files (OIS file only when log.ois is not empty) into `folder`
 // (created if needed). Frame time written = t_start + exposure/2; gyro times are written in us

@@ -3,6 +3,7 @@
 #include <string>
 #include <string_view>
 
+#include "dvs/core/io/output_file.hpp"
 #include "dvs/core/sensors/sensor_log_builder.hpp"
 
 namespace dvs::core {
@@ -34,6 +35,8 @@ SensorLog read_plain_csv(const std::string& path, const SensorLimits& limits = {
 SensorLog parse_plain_csv_text(std::string_view text, const std::string& name,
                                const SensorLimits& limits = {}, SensorWarnings* warnings = nullptr);
 std::string format_plain_csv(const SensorLog& log);
-void write_plain_csv(const std::string& path, const SensorLog& log);
+// Written through dvs/core/io/output_file.hpp (temporary name, renamed when complete).
+void write_plain_csv(const std::string& path, const SensorLog& log,
+                     Overwrite policy = Overwrite::kYes);
 
 }  // namespace dvs::core

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "dvs/core/io/output_file.hpp"
 #include "dvs/core/quaternion.hpp"
 #include "dvs/core/sensors/sensor_log.hpp"
 
@@ -32,6 +33,8 @@ struct PosePath {
 // CSV with a header line `t_ns,qx,qy,qz,qw` and one row per sample. Throws std::runtime_error
 // naming the file and line on malformed input (wrong column count, non-numbers, unsorted time).
 PosePath read_pose_csv(const std::string& path);
-void write_pose_csv(const std::string& path, const PosePath& path_data);
+// Written through dvs/core/io/output_file.hpp (temporary name, renamed when complete).
+void write_pose_csv(const std::string& path, const PosePath& path_data,
+                    Overwrite policy = Overwrite::kYes);
 
 }  // namespace dvs::core::smoothing

@@ -5,6 +5,7 @@
 #include <string_view>
 #include <vector>
 
+#include "dvs/core/io/output_file.hpp"
 #include "dvs/core/sensors/sensor_log_builder.hpp"
 #include "dvs/core/sync/time_sync.hpp"
 
@@ -24,7 +25,8 @@ struct MatchRow {
 std::vector<MatchRow> parse_match_text(std::string_view text, const std::string& name);
 std::vector<MatchRow> read_match_file(const std::string& path, const SensorLimits& limits = {});
 std::string format_match_text(const std::vector<MatchRow>& rows);
-void write_match_file(const std::string& path, const std::vector<MatchRow>& rows);
+// Written through dvs/core/io/output_file.hpp (temporary name, renamed when complete).
+void write_match_file(const std::string& path, const std::vector<MatchRow>& rows, Overwrite policy);
 
 // A sync problem from a log and match rows: frame number N is log.frames[N + row_shift]. Pairs
 // whose frames fall outside the log are left out. Needs log.intrinsics.
