@@ -8,6 +8,7 @@
 #include <iostream>
 #include <map>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -16,6 +17,7 @@
 #include "dvs/core/model/stab_model.hpp"
 #include "dvs/core/training/evaluate.hpp"
 #include "dvs/core/training/gyro_corruption.hpp"
+#include "dvs/core/training/training_outputs.hpp"
 #include "dvs/core/training/training_run.hpp"
 #include "dvs/engine/io/weights_file.hpp"
 #include "dvs/tools/cli.hpp"
@@ -69,96 +71,71 @@ std::vector<TrainSequence> load_data(const Args& a, const engine::nn::NetworkCon
   return data;
 }
 
-void describe_data(const TrainingPlan& plan, std::vector<TrainSequence>& data) {
-  const core::training::GyroCorruption corruption =
-      core::training::parse_gyro_corruption(plan.gyro_corrupt);
+// Gyro corruption's draws, then each sequence; returns how many have flows.
+std::size_t describe_data(const TrainingPlan& plan, std::vector<TrainSequence>& data) {
+  const auto corruption = core::training::parse_gyro_corruption(plan.gyro_corrupt);
   if (corruption.enabled()) {
     std::cout << "gyro corruption: " << core::training::to_string(corruption) << "\n";
+    const auto draws = core::training::corrupt_measured_tracks(data, corruption);
     for (std::size_t i = 0; i < data.size(); ++i) {
-      core::training::CorruptionDraw draw;
-      data[i].measured = core::training::corrupted_track(data[i].real, corruption, i, &draw);
-      std::cout << "  " << data[i].name << ": offset " << fmt(draw.offset_ns * 1e-6)
-                << " ms, initial bias " << fmt(draw.initial_bias_dps.x()) << ", "
-                << fmt(draw.initial_bias_dps.y()) << ", " << fmt(draw.initial_bias_dps.z())
+      std::cout << "  " << data[i].name << ": offset " << fmt(draws[i].offset_ns * 1e-6)
+                << " ms, initial bias " << fmt(draws[i].initial_bias_dps.x()) << ", "
+                << fmt(draws[i].initial_bias_dps.y()) << ", " << fmt(draws[i].initial_bias_dps.z())
                 << " deg/s\n";
     }
   }
-}
-
-std::size_t sequences_with_flow(const std::vector<TrainSequence>& data) {
   std::size_t with_flow = 0;
   for (const auto& s : data) {
-    std::size_t pairs = 0;
-    for (std::size_t k = 0; k < s.flows.size(); ++k) {
-      pairs += s.has_flow(k) ? 1 : 0;
-    }
-    with_flow += pairs > 0 ? 1 : 0;
+    with_flow += s.flow_pairs() > 0 ? 1 : 0;
     std::cout << "data: " << s.name << ": " << s.frame_times.size() << " frames, "
-              << s.real.samples().size() << " poses, " << pairs << " flow pairs\n";
+              << s.real.samples().size() << " poses, " << s.flow_pairs() << " flow pairs\n";
   }
   return with_flow;
 }
 
-// The CSV log (appended when resuming) and the loss plot's series, one per update.
+// The CSV log (continued when resuming) and the loss plot's series, one per update.
 class Progress {
  public:
-  Progress(const Args& a, const TrainingPlan& plan, bool resumed)
-      : a_(a), series_(core::losses::kLossTerms + 1) {
-    const bool append = resumed && std::filesystem::exists(a.log);
-    log_.open(a.log, append ? std::ios::app : std::ios::trunc);
-    if (!log_) {
-      throw std::runtime_error("cannot write the log " + a.log);
-    }
-    if (!append) {
+  Progress(const Args& a, const TrainingPlan& plan, bool resumed) : a_(a), curves_(plan.stages) {
+    if (resumed && std::filesystem::exists(a.log)) {
+      log_ << std::ifstream(a.log, std::ios::binary).rdbuf();
+    } else {
       log_ << "update,stage,lr,total";
       for (int t = 0; t < core::losses::kLossTerms; ++t) {
         log_ << ',' << core::losses::loss_name(t);
       }
       log_ << ",grad_norm,seconds\n";
     }
-    series_[0].name = "total";
-    for (int t = 0; t < core::losses::kLossTerms; ++t) {
-      series_[static_cast<std::size_t>(t) + 1].name = core::losses::loss_name(t);
-    }
-    if (plan.stages[1] > 0) {
-      markers_.push_back({plan.stages[0] + 0.5, "stage 2"});
-    }
-    if (plan.stages[2] > 0) {
-      markers_.push_back({plan.stages[0] + plan.stages[1] + 0.5, "stage 3"});
-    }
   }
 
   void add(const core::training::UpdateReport& r) {
-    const double x = static_cast<double>(r.update + 1);
+    curves_.add(r.update + 1, r.stats);
     std::cout << "update " << r.update + 1 << "/" << r.total << " stage " << r.stage << " lr "
               << fmt(r.lr) << " total " << fmt(r.stats.total);
     log_ << r.update + 1 << ',' << r.stage << ',' << fmt(r.lr) << ',' << fmt(r.stats.total);
-    series_[0].x.push_back(x);
-    series_[0].y.push_back(r.stats.total);
     for (int t = 0; t < core::losses::kLossTerms; ++t) {
       const double v = r.stats.terms[static_cast<std::size_t>(t)];
       std::cout << ' ' << core::losses::loss_name(t) << ' ' << fmt(v);
       log_ << ',' << fmt(v);
-      series_[static_cast<std::size_t>(t) + 1].x.push_back(x);
-      series_[static_cast<std::size_t>(t) + 1].y.push_back(v);
     }
     clipped_ += r.clipped ? 1 : 0;
     std::cout << " |g| " << fmt(r.stats.grad_norm) << " " << fmt(r.seconds) << " s"
               << (r.clipped ? " clipped" : "") << "\n"
               << std::flush;
-    log_ << ',' << fmt(r.stats.grad_norm) << ',' << fmt(r.seconds) << '\n' << std::flush;
+    log_ << ',' << fmt(r.stats.grad_norm) << ',' << fmt(r.seconds) << '\n';
   }
 
-  void plot() const {
-    video::training::write_loss_plot(a_.plot, series_, "dvs_train " + a_.out, markers_);
+  // The log and the plot, whole (at each checkpoint and at the end).
+  void write() const {
+    core::write_file_safely(a_.log, log_.str(), core::Overwrite::kYes);
+    curves_.write(a_.plot, "dvs_train " + a_.out);
   }
   std::uint64_t clipped() const { return clipped_; }
 
  private:
   const Args& a_;
-  std::ofstream log_;
-  std::vector<video::training::Series> series_;
-  std::vector<video::training::Marker> markers_;
+  std::ostringstream log_;
+  video::training::LossCurves curves_;
   std::uint64_t clipped_ = 0;
 };
 
@@ -218,6 +195,23 @@ int run(Args a) {
     core::training::checkpoint_update(*resumed, a.resume);
   }
   config.validate();
+  if (a.evaluate.empty()) {  // before any work
+    std::vector<core::NamedPath> inputs;
+    for (const auto& [option, paths] : {std::pair{"--paper", a.paper},
+                                        {"--phone", a.phone},
+                                        {"--gcsv", a.gcsv},
+                                        {"--video", a.gcsv_video},
+                                        {"--config", a.config_files}}) {
+      for (const auto& p : paths) {
+        inputs.push_back({option, p});
+      }
+    }
+    for (const auto& [data, calibration] : a.calibration) {
+      inputs.push_back({"--calibration", calibration});
+    }
+    a.overwrite = core::training::check_training_outputs(
+        {a.out, a.log, a.plot, a.checkpoint, a.overwrite, a.resume}, inputs);
+  }
 
   std::vector<TrainSequence> data = load_data(a, config, model.use_flow);
   if (!a.evaluate.empty()) {
@@ -230,8 +224,7 @@ int run(Args a) {
               << " ms, look-ahead " << model.base->lookahead_ns / 1'000'000
               << " ms (the network's step corrects it)\n";
   }
-  describe_data(plan, data);
-  const std::size_t with_flow = sequences_with_flow(data);
+  const std::size_t with_flow = describe_data(plan, data);
   core::training::TrainingRun run(config, model, plan, &data);
   std::cout << "clips: " << run.sensor_clips() << " (sensor), " << run.flow_clips()
             << " (with flow), " << with_flow << " sequences with flow\n";
@@ -244,10 +237,10 @@ int run(Args a) {
   Progress progress(a, plan, resumed.has_value());
   const std::uint64_t ran =
       run.run(a.max_updates,
-              {a.checkpoint, a.checkpoint_every, core::Overwrite::kYes, [&] { progress.plot(); }},
+              {a.checkpoint, a.checkpoint_every, core::Overwrite::kYes, [&] { progress.write(); }},
               [&](const core::training::UpdateReport& r) { progress.add(r); });
-  run.save(a.out, false, core::Overwrite::kYes);
-  progress.plot();
+  run.save(a.out, false, a.overwrite);
+  progress.write();
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   std::cout << "wrote " << a.out << " (" << std::filesystem::file_size(a.out) << " bytes), "

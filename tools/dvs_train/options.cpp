@@ -99,6 +99,10 @@ Output:
   --plot FILE          PNG of the loss curves (default <out>.png)
   --checkpoint FILE    checkpoint path (default <out>.ckpt); written every --checkpoint-every
                        N updates (default 50) and at the end
+  -y, --overwrite      replace outputs that exist (default: refuse, exit status 2; a run resumed
+                       from its own --checkpoint continues its outputs)   -n  never replace one
+                       No output may be a training input or another output; each is written
+                       under a temporary name and renamed when whole (the log at checkpoints)
   --max-updates N      stop after N updates in this run (checkpointed; --resume continues)
   --resume FILE        continue from a checkpoint: its weights, Adam moments (FILE.adam) and
                        schedule: --stages, --batch, --clip, --seed, --lr, --wd, --adamw,
@@ -237,7 +241,11 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
   app.add_option("--flow-cache", a.flow_cache);
   app.add_option("--flow-preset", a.flow_preset);
   add_number(app, "--flow-width", a.flow_width, 32, 4096);
+  tools::OverwriteFlags overwrite;
+  tools::add_overwrite_flags(app, overwrite);
   return tools::parse(app, argc, argv, [&] {
+    a.overwrite = overwrite.policy();
+    a.config_files = tools::config_files(app);
     for (const CLI::Option* o : app.get_options()) {
       if (o->count() > 0) {
         a.given.insert(o->get_name());

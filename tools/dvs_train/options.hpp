@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "dvs/core/io/output_file.hpp"
 #include "dvs/core/model/stab_model.hpp"
 #include "dvs/core/training/training_plan.hpp"
 
@@ -40,6 +41,8 @@ struct Args {
   std::string evaluate;
   std::optional<double> soft_threshold;
   long max_updates = -1;
+  core::Overwrite overwrite = core::Overwrite::kRefuse;  // -y / -n
+  std::vector<std::string> config_files;                 // inputs too
   std::set<std::string> given;  // the options named on the command line (or the config file)
 };
 

@@ -9,4 +9,5 @@ target_sources(dvs_core PRIVATE
   training_plan.cpp
   training_run.cpp
   training_sequence.cpp
+  training_outputs.cpp
 )

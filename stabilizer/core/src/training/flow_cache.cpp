@@ -7,6 +7,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "dvs/core/io/output_file.hpp"
 #include "dvs/engine/io/weights_file.hpp"
 
 namespace dvs::core::training {
@@ -148,34 +149,26 @@ void write_flow_cache(const std::string& path, const std::string& key,
     }
   }
   std::filesystem::create_directories(std::filesystem::path(path).parent_path());
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) {
-      throw std::runtime_error("cannot write the flow cache " + tmp);
-    }
-    Fnv1a sum;
-    const auto write = [&](const void* src, std::size_t n) {
-      out.write(static_cast<const char*>(src), static_cast<std::streamsize>(n));
-      sum.add(src, n);
-    };
-    const std::uint64_t key_len = key.size(), count = flows.size();
-    write(kMagic, 8);
-    write(&key_len, 8);
-    write(key.data(), key.size());
-    write(&count, 8);
-    for (const auto& f : flows) {
-      const std::uint64_t n = f.size();
-      write(&n, 8);
-      write(f.data(), n * 4);
-    }
-    const std::uint64_t checksum = sum.value();
-    out.write(reinterpret_cast<const char*>(&checksum), 8);
-    if (!out) {
-      throw std::runtime_error("cannot write the flow cache " + tmp);
-    }
+  std::string bytes;
+  Fnv1a sum;
+  const auto write = [&](const void* src, std::size_t n) {
+    bytes.append(static_cast<const char*>(src), n);
+    sum.add(src, n);
+  };
+  const std::uint64_t key_len = key.size(), count = flows.size();
+  write(kMagic, 8);
+  write(&key_len, 8);
+  write(key.data(), key.size());
+  write(&count, 8);
+  for (const auto& f : flows) {
+    const std::uint64_t n = f.size();
+    write(&n, 8);
+    write(f.data(), n * 4);
   }
-  std::filesystem::rename(tmp, path);  // readers never see half a file
+  const std::uint64_t checksum = sum.value();
+  bytes.append(reinterpret_cast<const char*>(&checksum), 8);
+  // Under a unique temporary name, renamed when whole: readers never see half a file.
+  write_file_safely(path, bytes, Overwrite::kYes);
 }
 
 }  // namespace dvs::core::training

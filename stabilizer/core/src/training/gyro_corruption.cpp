@@ -169,4 +169,13 @@ std::uint64_t stream_of(const std::string& name) {
   return h;
 }
 
+std::vector<CorruptionDraw> corrupt_measured_tracks(std::vector<TrainSequence>& data,
+                                                    const GyroCorruption& c) {
+  std::vector<CorruptionDraw> draws(data.size());
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    data[i].measured = corrupted_track(data[i].real, c, i, &draws[i]);
+  }
+  return draws;
+}
+
 }  // namespace dvs::core::training

@@ -8,10 +8,13 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "dvs/core/io/output_file.hpp"
+
 namespace dvs::video::training {
 
 void write_loss_plot(const std::string& path, const std::vector<Series>& series,
-                     const std::string& title, const std::vector<Marker>& markers) {
+                     const std::string& title, const std::vector<Marker>& markers,
+                     core::Overwrite policy) {
   const int W = 1000, H = 600, L = 80, R = 170, T = 40, B = 50;
   cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
   double x0 = std::numeric_limits<double>::max(), x1 = -x0, y0 = x0, y1 = -x0;
@@ -84,9 +87,38 @@ void write_loss_plot(const std::string& path, const std::vector<Series>& series,
     cv::putText(img, series[k].name, {W - R + 10, T + 20 + 22 * static_cast<int>(k)},
                 cv::FONT_HERSHEY_SIMPLEX, 0.5, c);
   }
-  if (!cv::imwrite(path, img)) {
-    throw std::runtime_error("cannot write the loss plot " + path);
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", img, png)) {
+    throw std::runtime_error("cannot encode the loss plot " + path);
   }
+  core::write_file_safely(path, std::string(png.begin(), png.end()), policy);
+}
+
+LossCurves::LossCurves(const std::array<int, 3>& stages) : series_(core::losses::kLossTerms + 1) {
+  series_[0].name = "total";
+  for (int t = 0; t < core::losses::kLossTerms; ++t) {
+    series_[static_cast<std::size_t>(t) + 1].name = core::losses::loss_name(t);
+  }
+  if (stages[1] > 0) {
+    markers_.push_back({stages[0] + 0.5, "stage 2"});
+  }
+  if (stages[2] > 0) {
+    markers_.push_back({stages[0] + stages[1] + 0.5, "stage 3"});
+  }
+}
+
+void LossCurves::add(std::uint64_t update, const core::training::UpdateStats& stats) {
+  const double x = static_cast<double>(update);
+  series_[0].x.push_back(x);
+  series_[0].y.push_back(stats.total);
+  for (int t = 0; t < core::losses::kLossTerms; ++t) {
+    series_[static_cast<std::size_t>(t) + 1].x.push_back(x);
+    series_[static_cast<std::size_t>(t) + 1].y.push_back(stats.terms[static_cast<std::size_t>(t)]);
+  }
+}
+
+void LossCurves::write(const std::string& path, const std::string& title) const {
+  write_loss_plot(path, series_, title, markers_);
 }
 
 }  // namespace dvs::video::training

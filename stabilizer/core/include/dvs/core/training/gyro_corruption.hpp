@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "dvs/core/motion/orientation_track.hpp"
+#include "dvs/core/training/sequence.hpp"
 #include "dvs/core/sensors/sensor_log.hpp"
 
 // A corrupted gyro for training and evaluation (issue 13): the measurement a real phone's gyro
@@ -70,5 +71,9 @@ Quat viewed_camera(const Quat& virtual_pose, const Quat& measured, const Quat& t
 
 // A stable 64-bit stream id for a name (FNV-1a), for callers that key draws by recording name.
 std::uint64_t stream_of(const std::string& name);
+
+// Sets every sequence's `measured` track (stream = its index) and returns each one's draw.
+std::vector<CorruptionDraw> corrupt_measured_tracks(std::vector<TrainSequence>& data,
+                                                    const GyroCorruption& c);
 
 }  // namespace dvs::core::training

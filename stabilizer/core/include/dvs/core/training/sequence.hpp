@@ -31,6 +31,13 @@ struct TrainSequence {
   int flow_w = 0, flow_h = 0;
 
   bool has_flow(std::size_t k) const { return k < flows.size() && !flows[k].empty(); }
+  std::size_t flow_pairs() const {
+    std::size_t n = 0;
+    for (std::size_t k = 0; k < flows.size(); ++k) {
+      n += has_flow(k) ? 1 : 0;
+    }
+    return n;
+  }
 };
 
 // A training clip: `length` consecutive frames of one sequence from `start`.

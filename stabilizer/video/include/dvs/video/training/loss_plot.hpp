@@ -1,7 +1,12 @@
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
+
+#include "dvs/core/io/output_file.hpp"
+#include "dvs/core/training/trainer.hpp"
 
 // A PNG of the training curves (OpenCV drawing): one panel, log-scale y, one colour per series.
 namespace dvs::video::training {
@@ -17,7 +22,21 @@ struct Marker {
   std::string label;
 };
 
+// Written under a temporary name and renamed (core::OutputFile), as `policy` allows.
 void write_loss_plot(const std::string& path, const std::vector<Series>& series,
-                     const std::string& title, const std::vector<Marker>& markers = {});
+                     const std::string& title, const std::vector<Marker>& markers = {},
+                     core::Overwrite policy = core::Overwrite::kYes);
+
+// A training run's curves: the total and each loss term per update, the stage starts marked.
+class LossCurves {
+ public:
+  explicit LossCurves(const std::array<int, 3>& stages);
+  void add(std::uint64_t update, const core::training::UpdateStats& stats);  // update: 1-based
+  void write(const std::string& path, const std::string& title) const;
+
+ private:
+  std::vector<Series> series_;
+  std::vector<Marker> markers_;
+};
 
 }  // namespace dvs::video::training
