@@ -21,8 +21,8 @@ add_library(dvs_engine ${DVS_LIBRARY_TYPE}
   src/nn/init.cpp
   src/nn/layers.cpp
   src/nn/network.cpp
-  src/io/weights_file.cpp
   src/io/bounded_read.cpp
+  src/io/weights_file.cpp
   src/optim/optimizers.cpp
 )
 # Kernel sources: compiled once per instruction set. They hold only raw-pointer loops over xsimd

@@ -125,13 +125,13 @@ int main(int argc, char** argv) {
                                              {"--calibration input", a.hints.calibration},
                                              {"--weights input", a.weights},
                                              {"--lens input", a.lens}};
-    dvs::core::check_distinct_files(inputs, outputs);
     for (const std::string& c : a.config_files)
       inputs.push_back({"--config file", c});
+    dvs::core::check_distinct_files(inputs, outputs);
     const std::string weights = resolve_weights(a, argv[0]);
-    for (const auto& o : outputs) {
     inputs.push_back({"weight file in use", weights});  // also when found through $DVS_WEIGHTS
     dvs::core::check_distinct_files(inputs, outputs);
+    for (const auto& o : outputs) {
       if (!o.path.empty())
         dvs::core::check_output_target(o.path, a.overwrite);
     }
@@ -147,12 +147,12 @@ int main(int argc, char** argv) {
     if (!a.side_by_side.empty())
       dvs::video::check_video_output(a.side_by_side, encode);
     dvs::video::VideoRecording vr = dvs::video::open_video_recording(a.input, a.hints);
-    if (!vr.has_frames()) {
     // Every file the loader read (the log, a phone capture's gyro.txt and framestamp.txt, a
     // paper folder's logs, the calibration) is an input too.
     for (const std::string& f : vr.recording.files_read)
       inputs.push_back({"file of the recording", f});
     dvs::core::check_distinct_files(inputs, outputs);
+    if (!vr.has_frames()) {
       throw std::runtime_error(a.input + ": the recording has no video or frame images (" +
                                vr.recording.sensor_path + " names none beside it)");
     }

@@ -217,8 +217,8 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
       a.hints.format = sensor_names[i].second;
     }
     a.hints.find_calibration = !no_calibration;
-    if (horizon->count() > 0) {
     a.config_files = tools::config_files(app);
+    if (horizon->count() > 0) {
       std::string degrees = horizon_deg;
       if (!degrees.empty() && !is_number(degrees) && a.input.empty()) {
         a.input = horizon_deg;  // "--horizon-lock INPUT": the word is the video, the roll level

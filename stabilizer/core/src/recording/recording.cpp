@@ -12,15 +12,15 @@
 #include "dvs/core/sensors/paper_dataset.hpp"
 #include "dvs/core/sensors/phone_capture.hpp"
 #include "dvs/core/sensors/plain_csv.hpp"
-
 #include "dvs/engine/io/bounded_read.hpp"
+
 namespace dvs::core {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string first_line(const fs::path& p) {
 // The first line of at most the sniffing prefix (a file of zeros has no end of line to look for).
+std::string first_line(const fs::path& p) {
   std::string line = engine::io::read_prefix(p);
   line.resize(std::min(line.size(), line.find('\n')));
   if (line.size() >= 3 && static_cast<unsigned char>(line[0]) == 0xEF) {
@@ -499,6 +499,7 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
       SensorWarnings w;
       PaperDataset d = read_paper_dataset(sensors, o, &w);
       add_warnings(r, w);
+      r.files_read = std::move(d.files_read);
       r.log = std::move(d.log);
       r.flow_forward = std::move(d.flow_forward);
       r.flow_backward = std::move(d.flow_backward);
@@ -516,6 +517,16 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
     case RecordingFormat::kAuto:
       break;
   }
+  if (r.format == RecordingFormat::kPhoneCapture) {
+    r.files_read = {sensors + "/gyro.txt", sensors + "/framestamp.txt"};
+  } else if (!fs::is_directory(sensors, ec)) {
+    r.files_read = {sensors};
+  }
+  for (const std::string& f : {r.calibration_path, r.video_path}) {
+    if (!f.empty()) {
+      r.files_read.push_back(f);
+    }
+  }
   // Frames taken from the video (gcsv, embedded) already have the readout and direction.
   const bool frames_from_video_times =
       r.format == RecordingFormat::kGcsv || r.format == RecordingFormat::kEmbedded;
@@ -528,7 +539,6 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
         if (cal.readout_direction.value_or(0) == 1) {
           f.t_start_ns += f.readout_ns;
           f.readout_ns = -f.readout_ns;
-      r.files_read = std::move(d.files_read);
         }
       }
     }
@@ -546,16 +556,6 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
     }
   }
 
-  if (r.format == RecordingFormat::kPhoneCapture) {
-    r.files_read = {sensors + "/gyro.txt", sensors + "/framestamp.txt"};
-  } else if (!fs::is_directory(sensors, ec)) {
-    r.files_read = {sensors};
-  }
-  for (const std::string& f : {r.calibration_path, r.video_path}) {
-    if (!f.empty()) {
-      r.files_read.push_back(f);
-    }
-  }
   // Intrinsics, for the video's size when it is known.
   int w = h.video_width;
   int hh = h.video_height;
