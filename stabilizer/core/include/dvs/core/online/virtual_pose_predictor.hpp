@@ -96,8 +96,9 @@ class ExponentialPredictor final : public VirtualPosePredictor {
 };
 
 // Online Gaussian smoothing with a look-ahead (smoothing::gaussian_smoothed with max_future_ns):
-// the Gaussian-weighted local linear fit of the real path over [t − 3σ, t + look-ahead]. The
-// simple smoother to beat at the same latency (bench/real_motion tunes it beside the EIS).
+// the Gaussian-weighted local linear fit of the real path over [t − 3σ, t + look-ahead], cut to
+// the real poses' span() at either end of the log (the look-ahead shrinks there). The simple
+// smoother to beat at the same latency (bench/real_motion tunes it beside the EIS).
 class GaussianPredictor final : public VirtualPosePredictor {
  public:
   explicit GaussianPredictor(const smoothing::GaussianOptions& options);  // max_future_ns >= 0
