@@ -55,7 +55,7 @@ evaluate_one() {
   if [[ -n $path ]]; then
     extra=(--truth "$dir/intended.csv" --path "$path" --focal "$(grep -o '"fx": [0-9.e+-]*' "$dir/synth.json" | grep -o '[0-9.e+-]*$')")
   fi
-  "$evaluate" --input "$dir/$(basename "$dir").mp4" --stabilized "$video" --label "$label" \
+  "$evaluate" -y --input "$dir/$(basename "$dir").mp4" --stabilized "$video" --label "$label" \
     --width "$eval_width" --json "$json" "${extra[@]}" >/dev/null
   local n
   n=$(frames_of "$dir/synth.json")
@@ -75,7 +75,7 @@ for p in $profiles; do
   dir=$out/$p
   rm -rf "$dir" "$out/results/$p"  # a stale second video would confuse the dataset reader
   echo "== $p: rendering ${duration}s ${width}x${height}@${fps}" >&2
-  "$synth" --out "$out" --profile "$p" --seed "$seed" --width "$width" --height "$height" \
+  "$synth" -y --out "$out" --profile "$p" --seed "$seed" --width "$width" --height "$height" \
     --fps "$fps" --duration "$duration" >&2
   input=$dir/$p.mp4
   # Results live beside the clip folder: the dataset reader wants exactly one video in it.
@@ -87,7 +87,7 @@ for p in $profiles; do
 
   for m in exponential gaussian; do
     t0=$(now)
-    "$evaluate" --stabilize "$m" --input "$input" --dataset "$dir" --output "$res/$m.mp4" \
+    "$evaluate" -y --stabilize "$m" --input "$input" --dataset "$dir" --output "$res/$m.mp4" \
       --path-out "$res/$m.path.csv" >&2
     t1=$(now)
     evaluate_one "$m" "$dir" "$res/$m.mp4" "$(echo "$t1 - $t0" | bc -l)" "$res/$m.path.csv"

@@ -33,7 +33,7 @@ mkdir -p "$work"
 name=walk1080h264_${duration}s
 clip="$work/$name/$name.mp4"
 if [ ! -f "$clip" ]; then
-  "$build/tools/dvs_synth" --out "$work" --name "$name" --duration "$duration" --codec h264 \
+  "$build/tools/dvs_synth" -y --out "$work" --name "$name" --duration "$duration" --codec h264 \
     >/dev/null
 fi
 frames=$(ffprobe -v error -count_packets -select_streams v:0 -show_entries stream=nb_read_packets \

@@ -25,7 +25,7 @@ duration=${DURATION:-8}
 name=realmotion
 cal_args=()
 [[ -n $cal ]] && cal_args=(--gyro-calibration "$cal")
-"$build/tools/dvs_synth" --gyro-log "$log" "${cal_args[@]}" --width "$width" --height "$height" \
+"$build/tools/dvs_synth" -y --gyro-log "$log" "${cal_args[@]}" --width "$width" --height "$height" \
   --duration "$duration" --out "$work" --name "$name" --codec h264 ${SYNTH_ARGS:-} >&2
 clip=$work/$name
 fx=$(grep -o '"fx": [0-9.e+-]*' "$clip/synth.json" | grep -o '[0-9.e+-]*$')
@@ -41,7 +41,7 @@ for method in default eis; do
     --path-csv "$work/$method/path.csv" --quiet "${args[@]}" 2>"$work/$method/run.log"
   grep -m1 'sensors from' "$work/$method/run.log"
   echo "== $method"
-  "$build/tools/dvs_eval" --input "$clip/$name.mp4" --stabilized "$work/$method/out.mp4" --width 640 \
+  "$build/tools/dvs_eval" -y --input "$clip/$name.mp4" --stabilized "$work/$method/out.mp4" --width 640 \
     --truth "$clip/intended.csv" --path "$work/$method/path.csv" --focal "$fx" --zoom 1.15 \
     --image-motion --json "$work/$method/eval.json" | grep -E 'residual|image motion|stability'
   python3 - "$work/$method/path.csv" "$clip/camera.csv" <<'PY'

@@ -50,7 +50,7 @@ mkdir -p "$work"
 one_clip() {
   local seed=$1 p=$2 dir=$work/${2}_$1
   if [[ ! -f $dir/$p/synth.json ]]; then
-    "$synth" --profile "$p" --seed "$seed" --width "$width" --height "$height" --duration 8 --out "$dir" \
+    "$synth" -y --profile "$p" --seed "$seed" --width "$width" --height "$height" --duration 8 --out "$dir" \
       >/dev/null
   fi
   local clip=$dir/$p fx
@@ -61,7 +61,7 @@ one_clip() {
     "$run" "$clip/$p.mp4" -o "$o.mp4" -y --paper "$clip" --quiet --path-csv "$o.run.csv" \
       "${predictor[@]}" >"$o.run.log" 2>&1 || { cat "$o.run.log" >&2; return 1; }
     # dvs_eval reads dvs_run's path CSV as written (its virtual poses).
-    "$evaluate" --input "$clip/$p.mp4" --stabilized "$o.mp4" --width "$width" --json "$o.json" \
+    "$evaluate" -y --input "$clip/$p.mp4" --stabilized "$o.mp4" --width "$width" --json "$o.json" \
       --truth "$clip/intended.csv" --path "$o.run.csv" --focal "$fx" >/dev/null
   done
   echo "  done: $p seed $seed" >&2

@@ -28,7 +28,7 @@ for p in still walking running panning driving parallax; do
     dir=train/${p}_$s
     if [[ ! -f $dir/$p/synth.json ]]; then
       echo "rendering $dir" >&2
-      "$synth" --profile "$p" --seed "$s" --width 320 --height 180 --duration 20 --out "$dir" >/dev/null
+      "$synth" -y --profile "$p" --seed "$s" --width 320 --height 180 --duration 20 --out "$dir" >/dev/null
     fi
     data+=(--paper "$dir/$p")
   done

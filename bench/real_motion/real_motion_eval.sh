@@ -68,7 +68,7 @@ rows=$img/rows.tsv
 : >"$rows"
 score() {  # clip method input output
   local json=$img/$1/$2.json
-  "$build/tools/dvs_eval" --input "$3" --stabilized "$4" --width 640 --image-motion --zoom "$zoom" \
+  "$build/tools/dvs_eval" -y --input "$3" --stabilized "$4" --width 640 --image-motion --zoom "$zoom" \
     --max-frames "${FRAMES:-300}" --label "$2" --json "$json" >/dev/null
   printf '%s\t%s\t%s\n' "$1" "$2" "$json" >>"$rows"
 }

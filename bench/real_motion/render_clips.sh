@@ -39,10 +39,10 @@ clip() {
   local scene_opt=()
   [[ -n $scene ]] && scene_opt=(--scene "$scene")
   if [[ -n $log ]]; then
-    "$synth" --gyro-log "$log" "$@" --name "$name" --seed "$seed" --width "$w" --height "$h" \
+    "$synth" -y --gyro-log "$log" "$@" --name "$name" --seed "$seed" --width "$w" --height "$h" \
       --duration "$secs" --readout-ms 20 "${scene_opt[@]}" --codec h264 --out "$dir" >/dev/null
   else
-    "$synth" --name "$name" --seed "$seed" --width "$w" --height "$h" --duration "$secs" \
+    "$synth" -y --name "$name" --seed "$seed" --width "$w" --height "$h" --duration "$secs" \
       --readout-ms 20 "${scene_opt[@]}" --codec h264 --out "$dir" "$@" >/dev/null
   fi
 }

@@ -11,7 +11,7 @@ export DVS_RUN=$tools/dvs_run
 fail() { echo "batch test: $*" >&2; exit 1; }
 
 for seed in 1 2; do
-  "$tools/dvs_synth" --out "$work/clips" --name "clip$seed" --seed "$seed" --profile walking \
+  "$tools/dvs_synth" -y --out "$work/clips" --name "clip$seed" --seed "$seed" --profile walking \
     --width 128 --height 72 --fps 30 --duration 0.6 >/dev/null 2>&1 || fail "dvs_synth failed"
 done
 find "$work/clips" -name '*.mp4' | sort >"$work/clips.txt"
