@@ -120,5 +120,22 @@ TEST(CropNeeded, RollNeedsCropAndTheWholePathTakesTheWorstFrame) {
   EXPECT_DOUBLE_EQ(frame_crop_needed(real, rotation_exp({0.0, 1.2, 0.0}), k, 2.0), 2.0);
 }
 
+// The frame-to-frame residual against a truth: one 2-degree step the path misses in four pairs
+// is sqrt(2^2 / 4) = 1 deg/frame; a constant offset from the truth costs nothing.
+TEST(StepResidual, RmsOverFramePairsOfTheMissedSteps) {
+  const Quat still = Quat::identity();
+  const Quat turned = rotation_exp({0.0, 2.0 * M_PI / 180.0, 0.0});
+  const std::vector<Quat> truth{still, still, turned, turned, turned};
+  EXPECT_NEAR(step_residual_rms_deg(std::vector<Quat>(5, still), truth), 1.0, 1e-9);
+  const Quat offset = rotation_exp({0.1, 0.0, 0.0});
+  std::vector<Quat> shifted;
+  for (const Quat& t : truth) {
+    shifted.push_back(t * offset);
+  }
+  EXPECT_NEAR(step_residual_rms_deg(shifted, truth), 0.0, 1e-6);
+  EXPECT_THROW(step_residual_rms_deg({still}, {still}), std::invalid_argument);
+  EXPECT_THROW(step_residual_rms_deg({still, still}, truth), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace dvs::core::smoothing

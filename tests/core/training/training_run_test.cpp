@@ -9,8 +9,10 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <string>
 
+#include "dvs/core/training/evaluate.hpp"
 #include "dvs/core/training/training_sequence.hpp"
 #include "tiny_training.hpp"
 
@@ -141,6 +143,35 @@ TEST(TrainingSequence, KeepsTheLongestGapFreeStretchAndItsFrames) {
   EXPECT_EQ(seq.readout_ns, 10'000'000);
   rec.log.gyro.clear();
   EXPECT_THROW(training_sequence(rec, {"empty"}), std::runtime_error);
+}
+
+// The evaluation scores only frames whose whole input window the track holds (a Gaussian base
+// widens it), with the library's path metrics, one row per method.
+TEST(Evaluation, ScoresTheFramesTheModelsWindowCovers) {
+  const auto dir = scratch("evaluation_window");
+  const std::vector<TrainSequence> data = tiny::data(false);
+  model::ModelOptions mo;
+  mo.use_flow = false;
+  mo.base = model::ModelOptions::GaussianBase{200'000'000, 500'000'000};
+  engine::nn::Network net(tiny::config());
+  net.init(3);
+  const std::string weights = (dir / "base.dvsw").string();
+  engine::io::save_weights(weights, engine::io::network_weights(net, model::model_header(mo)));
+  std::ostringstream table;
+  evaluate_model(weights, evaluation_inputs(data, {}), std::nullopt, table);
+  const TrainSequence& seq = data[0];
+  std::size_t covered = 0;
+  for (const TimeNs t : seq.frame_times) {
+    covered += model::window_covered(model::input_window(mo), t, seq.real.front_time(),
+                                     seq.real.back_time());
+  }
+  ASSERT_GT(covered, 3u);
+  ASSERT_LT(covered, seq.frame_times.size());  // the base leaves frames out at both ends
+  const std::string row = "| " + seq.name + " | learned | " + std::to_string(covered) + " | ";
+  EXPECT_NE(table.str().find(row), std::string::npos) << table.str();
+  EXPECT_NE(table.str().find("jitter RMS (px)"), std::string::npos);
+  EXPECT_NE(table.str().find("| - |"), std::string::npos);  // no truth
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -161,4 +161,19 @@ CropNeed crop_needed(const std::vector<Quat>& real, const std::vector<Quat>& vir
   return out;
 }
 
+double step_residual_rms_deg(const std::vector<Quat>& path, const std::vector<Quat>& truth) {
+  if (path.size() != truth.size() || path.size() < 2) {
+    throw std::invalid_argument("step_residual_rms_deg: need two paths of equal length >= 2, got " +
+                                std::to_string(path.size()) + " and " +
+                                std::to_string(truth.size()));
+  }
+  double sum = 0.0;
+  for (std::size_t k = 1; k < path.size(); ++k) {
+    const double a =
+        angle_between(path[k] * conjugate(path[k - 1]), truth[k] * conjugate(truth[k - 1])) * kDeg;
+    sum += a * a;
+  }
+  return std::sqrt(sum / static_cast<double>(path.size() - 1));
+}
+
 }  // namespace dvs::core::smoothing

@@ -9,12 +9,11 @@
 #include "dvs/core/model/input_window.hpp"
 #include "dvs/core/model/stab_model.hpp"
 #include "dvs/core/smoothing/baselines.hpp"
+#include "dvs/core/smoothing/path_quality.hpp"
 #include "dvs/core/smoothing/pose_path.hpp"
 
 namespace dvs::core::training {
 namespace {
-
-constexpr double kDeg = 180.0 / 3.14159265358979323846;
 
 std::vector<core::Quat> read_truth(const std::string& path, const std::vector<core::TimeNs>& t) {
   const core::smoothing::PosePath truth = core::smoothing::read_pose_csv(path);
@@ -23,38 +22,6 @@ std::vector<core::Quat> read_truth(const std::string& path, const std::vector<co
     out.push_back(truth.at(ti));
   }
   return out;
-}
-
-struct Metrics {
-  double jerk = 0.0, dev_mean = 0.0, dev_max = 0.0, resid = -1.0;
-};
-
-Metrics metrics(const std::vector<core::Quat>& v, const std::vector<core::Quat>& real,
-                const std::vector<core::Quat>* truth) {
-  Metrics m;
-  double j2 = 0.0, r2 = 0.0;
-  for (std::size_t k = 0; k < v.size(); ++k) {
-    const double d = core::angle_between(v[k], real[k]) * kDeg;
-    m.dev_mean += d / static_cast<double>(v.size());
-    m.dev_max = std::max(m.dev_max, d);
-    if (k >= 2) {
-      const double a = core::angle_between(v[k] * core::conjugate(v[k - 1]),
-                                           v[k - 1] * core::conjugate(v[k - 2])) *
-                       kDeg;
-      j2 += a * a;
-    }
-    if (truth != nullptr && k >= 1) {
-      const double a = core::angle_between(v[k] * core::conjugate(v[k - 1]),
-                                           (*truth)[k] * core::conjugate((*truth)[k - 1])) *
-                       kDeg;
-      r2 += a * a;
-    }
-  }
-  m.jerk = std::sqrt(j2 / static_cast<double>(std::max<std::size_t>(1, v.size() - 2)));
-  if (truth != nullptr) {
-    m.resid = std::sqrt(r2 / static_cast<double>(std::max<std::size_t>(1, v.size() - 1)));
-  }
-  return m;
 }
 
 }  // namespace
@@ -78,9 +45,9 @@ std::vector<EvalInput> evaluation_inputs(const std::vector<TrainSequence>& data,
 
 void evaluate_model(const std::string& weights, const std::vector<EvalInput>& inputs,
                     std::optional<double> soft_threshold, std::ostream& out) {
-  out << "| sequence | method | frames | jerk RMS (deg/frame^2) | deviation from real mean / max "
-         "(deg) | residual vs truth RMS (deg/frame) |\n"
-      << "|---|---|---|---|---|---|\n";
+  out << "| sequence | method | frames | jitter RMS (px) | jitter RMS (deg) | kept FOV | max "
+         "deviation (deg) | residual vs truth RMS (deg/frame) |\n"
+      << "|---|---|---|---|---|---|---|---|\n";
   for (const EvalInput& in : inputs) {
     const core::training::TrainSequence& seq = *in.sequence;
     std::optional<core::OutputOptions> output;
@@ -132,18 +99,25 @@ void evaluate_model(const std::string& weights, const std::vector<EvalInput>& in
     if (!in.truth_csv.empty()) {
       truth = read_truth(in.truth_csv, times);
     }
-    const std::vector<core::Quat>* tp = truth.empty() ? nullptr : &truth;
+    const core::Intrinsics camera = seq.camera.intrinsics();
     const std::pair<const char*, const std::vector<core::Quat>*> methods[] = {
         {"unstabilized", &real}, {"causal exponential (EIS)", &expo}, {"learned", &learned}};
-    for (const auto& [name, path] : methods) {
-      const Metrics m = metrics(*path, real, tp);
-      out << "| " << seq.name << " | " << name << " | " << times.size() << " | ";
-      char figures[128];
-      std::snprintf(figures, sizeof figures, "%.4f | %.3f / %.3f | ", m.jerk, m.dev_mean,
-                    m.dev_max);
-      out << figures;
-      if (m.resid >= 0) {
-        std::snprintf(figures, sizeof figures, "%.4f |\n", m.resid);
+    for (const auto& [name, poses] : methods) {
+      // The library's path metrics (smoothing/path_quality.hpp), as the real-motion bench scores.
+      core::smoothing::PosePath path;
+      for (std::size_t k = 0; k < times.size(); ++k) {
+        path.push_back(times[k], (*poses)[k]);
+      }
+      const core::smoothing::PathJitter jitter =
+          core::smoothing::high_frequency_jitter(path, camera);
+      const core::smoothing::CropNeed crop = core::smoothing::crop_needed(real, *poses, camera);
+      char figures[160];
+      std::snprintf(figures, sizeof figures, "%.4f | %.4f | %.3f | %.3f | ", jitter.rms_px,
+                    jitter.rms_deg, crop.fov_kept, crop.max_deviation_deg);
+      out << "| " << seq.name << " | " << name << " | " << times.size() << " | " << figures;
+      if (!truth.empty()) {
+        std::snprintf(figures, sizeof figures, "%.4f |\n",
+                      core::smoothing::step_residual_rms_deg(*poses, truth));
         out << figures;
       } else {
         out << "- |\n";

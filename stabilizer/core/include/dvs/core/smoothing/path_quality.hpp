@@ -49,6 +49,11 @@ struct CropNeed {
 CropNeed crop_needed(const std::vector<Quat>& real, const std::vector<Quat>& virt,
                      const Intrinsics& camera, double zoom_limit = 4.0);
 
+// How far a path's frame-to-frame rotation strays from a true intended path's: the RMS over frame
+// pairs of the angle between q_k ⊗ q_{k−1}* and t_k ⊗ t_{k−1}*, in degrees per frame. One pose
+// per frame in each, in step; throws std::invalid_argument for fewer than 2 or unequal sizes.
+double step_residual_rms_deg(const std::vector<Quat>& path, const std::vector<Quat>& truth);
+
 // The zoom one frame needs (see crop_needed).
 double frame_crop_needed(const Quat& real, const Quat& virt, const Intrinsics& camera,
                          double zoom_limit = 4.0);

@@ -8,9 +8,11 @@
 #include "dvs/core/training/sequence.hpp"
 
 // Path-level quality of a trained model on (held-out) sequences, next to the unstabilized camera
-// and the causal exponential EIS baseline: how smooth the virtual path is, how far it strays
-// from the real camera (what the crop must absorb) and, where a true intended path is known
-// (dvs_synth's intended_per_frame.csv), the residual frame-to-frame rotation against it.
+// and the causal exponential EIS baseline, in the library's path metrics
+// (smoothing/path_quality.hpp, as bench/real_motion scores): the high-frequency jitter of the
+// virtual path, the FOV its crop keeps and how far it strays from the real camera, and, where a
+// true intended path is known (dvs_synth's intended_per_frame.csv), the residual frame-to-frame
+// rotation against it.
 namespace dvs::core::training {
 
 struct EvalInput {
