@@ -147,6 +147,48 @@ TEST(ToolCli, ConfigFileGivesOptionsAndTheCommandLineWins) {
   std::filesystem::remove_all(dir);
 }
 
+// Issue 32: a key that is none of the tool's options (a typo, another tool's option, a section, a
+// binary file's bytes) is a usage error naming it, not silently skipped; a known one still works.
+TEST(ToolCli, UnknownConfigKeysAreUsageErrorsNamingTheKey) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("dvs_tools_cli_keys_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto file = (dir / "opts.toml").string();
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {"frobnicate = 3\n", "unknown option 'frobnicate'"},
+      {"focal = 1500\nmax_frames = 3\n", "unknown option 'max_frames' (did you mean max-frames?)"},
+      {"input = \"a.mp4\"\n", "unknown option 'input' (the input is given on the command line)"},
+      {"[run]\nfocal = 1500\n", "a section [run]"},
+      {std::string("\x01\x02\xff = 1\n", 9), "unknown option '\\x01\\x02\\xff'"},
+  };
+  for (const auto& [text, needle] : cases) {
+    std::ofstream(file, std::ios::binary) << text;
+    double focal = 0;
+    long max_frames = 0;
+    CLI::App app;
+    configure(app, "dvs_test", "usage: dvs_test [options]\n");
+    add_number(app, "--focal", focal, 1, 1e6);
+    add_number(app, "--max-frames", max_frames, 1, 1e9);
+    std::vector<std::string> args{"dvs_test", "--config", file};
+    std::vector<char*> argv;
+    for (auto& a : args)
+      argv.push_back(a.data());
+    ::testing::internal::CaptureStderr();
+    const std::optional<int> status = parse(app, static_cast<int>(argv.size()), argv.data());
+    const std::string err = ::testing::internal::GetCapturedStderr();
+    ASSERT_TRUE(status) << needle;
+    EXPECT_EQ(*status, 2) << needle;
+    EXPECT_NE(err.find(file + ": " + needle), std::string::npos) << err;
+  }
+  std::ofstream(file) << "focal = 1500\nmax-frames = 7\n";
+  // Another tool's option (parse_line's app has no --max-frames) is refused the same way.
+  const Parsed other = parse_line({"--config", file, "--threads", "1"});
+  ASSERT_TRUE(other.status) << other.err;
+  EXPECT_EQ(*other.status, 2);
+  EXPECT_NE(other.err.find("unknown option 'max-frames'"), std::string::npos) << other.err;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(ToolCli, RunToolMapsUsageErrorsToTwoAndFailuresToOne) {
   ::testing::internal::CaptureStderr();
   EXPECT_EQ(run_tool("dvs_test", [] { return 0; }), 0);

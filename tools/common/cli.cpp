@@ -1,5 +1,6 @@
 #include "dvs/tools/cli.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -20,7 +21,9 @@ Common options:
   --config FILE         read options from FILE: one "name = value" a line, the name being the
                         long option without its dashes (focal = 1200); flags take true or false;
                         a repeatable option takes a list, paper = ["a", "b"]; # starts a
-                        comment; an option also given on the command line keeps that value
+                        comment; an option also given on the command line keeps that value;
+                        a name that is not an option of this tool, or a [section], is an
+                        error; at most 1 MiB
   --version             print the version, git revision and SIMD level, then exit
   -h, --help            print this text, then exit
 Values may be given as "--opt value" or "--opt=value". Exit status: 0 on success, 2 on a
@@ -33,8 +36,30 @@ std::string shown(double v) {
   return s.str();
 }
 
+// A name from a config file as it can be printed: control and non-ASCII bytes as \xNN, at most
+// 60 characters (a binary file's "names" are its bytes).
+std::string printable(const std::string& name) {
+  std::string out;
+  for (const char c : name) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x20 && u < 0x7f) {
+      out += c;
+    } else {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", u);
+      out += buf;
+    }
+    if (out.size() > 60) {
+      return out + "...";
+    }
+  }
+  return out;
+}
+
 // CLI11's TOML reader behind a bounded read: every --config file is a regular file of at most
-// 1 MiB, checked by name before CLI11's stream is read (no --config /dev/zero without end).
+// 1 MiB, checked by name before CLI11's stream is read (no --config /dev/zero without end). Every
+// key must name one of the tool's options: CLI11 skips the others, so a typo (max_frames for
+// max-frames) or another tool's option would be ignored without a word.
 class BoundedConfig : public CLI::ConfigTOML {
  public:
   explicit BoundedConfig(const CLI::App& app) : app_(app) {}
@@ -54,10 +79,47 @@ class BoundedConfig : public CLI::ConfigTOML {
       throw CLI::FileError("a --config file grew past 1 MiB while it was read");
     }
     std::istringstream bounded(text);
-    return CLI::ConfigTOML::from_config(bounded);
+    std::vector<CLI::ConfigItem> items = CLI::ConfigTOML::from_config(bounded);
+    for (const CLI::ConfigItem& item : items) {
+      check_known(item);
+    }
+    return items;
   }
 
  private:
+  std::string files() const {
+    std::string names;
+    for (const std::string& name : app_.get_config_ptr()->as<std::vector<std::string>>()) {
+      names += (names.empty() ? "" : ", ") + name;
+    }
+    return names;
+  }
+
+  void check_known(const CLI::ConfigItem& item) const {
+    if (!item.parents.empty() || item.name == "++" || item.name == "--") {
+      const std::string section = item.parents.empty() ? item.name : item.parents.front();
+      throw CLI::FileError(files() + ": a section [" + printable(section) +
+                           "]: --config files have none; write every option at the top level "
+                           "as name = value");
+    }
+    const std::string& name = item.name;
+    if (app_.get_option_no_throw("--" + name) ||
+        (name.size() == 1 && app_.get_option_no_throw("-" + name))) {
+      return;
+    }
+    std::string hint =
+        " (a line is name = value, the name a long option of this tool without its "
+        "dashes, e.g. focal = 1200)";
+    std::string dashed = name;
+    std::replace(dashed.begin(), dashed.end(), '_', '-');
+    if (dashed != name && app_.get_option_no_throw("--" + dashed)) {
+      hint = " (did you mean " + dashed + "?)";
+    } else if (name == "input" || name == "INPUT") {
+      hint = " (the input is given on the command line)";
+    }
+    throw CLI::FileError(files() + ": unknown option '" + printable(name) + "'" + hint);
+  }
+
   const CLI::App& app_;
 };
 
