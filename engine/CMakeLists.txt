@@ -17,6 +17,7 @@ add_library(dvs_engine ${DVS_LIBRARY_TYPE}
   src/ops/lstm_reference.cpp
   src/ops/gemm.cpp
   src/ops/gemm_reference.cpp
+  src/ops/kernel_table.cpp
   src/autodiff/tape.cpp
   src/nn/init.cpp
   src/nn/layers.cpp

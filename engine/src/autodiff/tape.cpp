@@ -3,9 +3,19 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "../ops/kernel_table.hpp"
+
 namespace dvs::engine {
 
-Tape::Tape(bool recording, Backend backend) : backend_(backend), recording_(recording) {}
+Tape::Tape(bool recording, Backend backend)
+    : backend_(backend),
+      kernels_(&ops::kernel_table(backend.level, backend.reference)),
+      recording_(recording) {}
+
+void Tape::set_backend(const Backend& b) {
+  backend_ = b;
+  kernels_ = &ops::kernel_table(b.level, b.reference);
+}
 
 std::size_t Tape::idx(Var v) const {
   if (v.id < 0 || static_cast<std::size_t>(v.id) >= values_.size()) {

@@ -4,10 +4,15 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "../ops/kernel_table.hpp"
 #include "dvs/engine/ops/conv.hpp"
 #include "dvs/engine/ops/elementwise.hpp"
 #include "dvs/engine/ops/linear.hpp"
 #include "dvs/engine/ops/pool.hpp"
+
+// Each layer's forward, then the backward its tape node runs, as a pair: the backward reads
+// what its forward saved, in the order the forward wrote it. Both call the tape's kernel table
+// (ops/kernel_table.hpp), which holds the references or the SIMD kernels of one level.
 
 namespace dvs::engine::nn {
 namespace {
@@ -28,228 +33,10 @@ float* grad_if(Tape& tape, Var v) {
   return needs_grad(tape, v) ? tape.grad(v) : nullptr;
 }
 
-ops::Conv3x3Shape conv_shape(const Tape& tape, Var x, const Conv3x3& layer) {
-  const Shape& s = tape.shape(x);
-  expect(s.rank == 4 && s[1] == layer.cin, [&] {
-    return layer.weight.name + ": expected input [n][" + std::to_string(layer.cin) +
-           "][h][w], got " + s.to_string();
-  });
-  return {static_cast<int>(s[0]), layer.cin, layer.cout, static_cast<int>(s[2]),
-          static_cast<int>(s[3])};
-}
-
-// ---- conv (+ ReLU) ----
-void conv_backward(Tape& tape, const TapeNode& node) {
-  const auto& layer = *static_cast<const Conv3x3*>(node.op);
-  const Var x{node.in[0]}, y{node.out[0]};
-  const ops::Conv3x3Shape s = conv_shape(tape, x, layer);
-  const float* gy = tape.grad_or_null(y);
-  float* dy = tape.temp(s.out_numel());
-  if (node.iarg) {  // ReLU: only positive outputs pass the gradient
-    std::memset(dy, 0, s.out_numel() * sizeof(float));
-    ops::relu_backward_reference(tape.data(y), gy, dy, s.out_numel());
-  } else {
-    std::memcpy(dy, gy, s.out_numel() * sizeof(float));
-  }
-  float* dx = grad_if(tape, x);
-  if (tape.backend().reference) {
-    ops::conv3x3_backward_reference(s, tape.data(x), layer.weight.value.data(), dy, dx,
-                                    layer.weight.grad().data(), layer.bias.grad().data());
-  } else {
-    float* scratch = tape.temp(ops::conv3x3_backward_scratch_floats(s));
-    ops::conv3x3_backward(s, tape.data(x), layer.weight.value.data(), dy, dx,
-                          layer.weight.grad().data(), layer.bias.grad().data(), scratch,
-                          tape.backend().level);
-  }
-}
-
-// ---- fused conv + ReLU + max-pool ----
-void conv_pool_backward(Tape& tape, const TapeNode& node) {
-  const auto& layer = *static_cast<const Conv3x3*>(node.op);
-  const Var x{node.in[0]}, y{node.out[0]};
-  const ops::Conv3x3Shape s = conv_shape(tape, x, layer);
-  const int k = node.iarg;
-  const auto* argmax = static_cast<const std::uint8_t*>(node.saved);
-  float* dx = grad_if(tape, x);  // null for the first conv: its input is the flow
-  if (tape.backend().reference) {
-    ops::conv3x3_relu_maxpool_backward_reference(
-        s, k, tape.data(x), layer.weight.value.data(), tape.data(y), tape.grad_or_null(y), argmax,
-        dx, layer.weight.grad().data(), layer.bias.grad().data());
-    return;
-  }
-  float* scratch = tape.temp(ops::conv3x3_relu_maxpool_backward_scratch_floats(s));
-  ops::conv3x3_relu_maxpool_backward(s, k, tape.data(x), layer.weight.value.data(), tape.data(y),
-                                     tape.grad_or_null(y), argmax, dx, layer.weight.grad().data(),
-                                     layer.bias.grad().data(), scratch, tape.backend().level);
-}
-
-// ---- linear (+ ReLU) ----
-void linear_backward(Tape& tape, const TapeNode& node) {
-  const auto& layer = *static_cast<const Linear*>(node.op);
-  const Var x{node.in[0]}, y{node.out[0]};
-  const ops::LinearShape s{static_cast<int>(tape.shape(x)[0]), layer.in, layer.out};
-  const std::size_t n = std::size_t(s.n) * s.out;
-  const float* gy = tape.grad_or_null(y);
-  float* dy = tape.temp(n);
-  if (node.iarg) {
-    std::memset(dy, 0, n * sizeof(float));
-    ops::relu_backward_reference(tape.data(y), gy, dy, n);
-  } else {
-    std::memcpy(dy, gy, n * sizeof(float));
-  }
-  float* dx = grad_if(tape, x);
-  if (tape.backend().reference) {
-    ops::linear_backward_reference(s, tape.data(x), layer.weight.value.data(), dy, dx,
-                                   layer.weight.grad().data(), layer.bias.grad().data());
-  } else {
-    ops::linear_backward(s, tape.data(x), layer.weight.value.data(), dy, dx,
-                         layer.weight.grad().data(), layer.bias.grad().data(),
-                         tape.backend().level);
-  }
-}
-
-// ---- LSTM cell ----
-// The saved buffer: the gate activations [n][4H], then one float that the SIMD backward sets to 1
-// once it has turned them into the gate gradients (kGatesReady), which the deferred weight
-// gradient gathers over every step of the tape.
-constexpr float kGatesReady = 1.0f;
-std::size_t lstm_saved_floats(int n, int hidden) {
-  return std::size_t(n) * 4 * hidden + 1;
-}
-
-void lstm_backward(Tape& tape, const TapeNode& node);
-
-// All steps of one cell at once: dW += dG^T [X | H] over the stacked rows of every step.
-void lstm_weight_gradients(Tape& tape, const void* key) {
-  const auto& l = *static_cast<const LstmCell*>(key);
-  const std::size_t G = 4 * std::size_t(l.hidden);
-  int rows = 0;
-  auto ready = [&](const TapeNode& node) {
-    if (node.backward != lstm_backward || node.op != key) {
-      return 0;
-    }
-    const int n = static_cast<int>(tape.shape(Var{node.in[0]})[0]);
-    return static_cast<const float*>(node.saved)[std::size_t(n) * G] == kGatesReady ? n : 0;
-  };
-  for (const TapeNode& node : tape.nodes()) {
-    rows += ready(node);
-  }
-  if (rows == 0) {
-    return;
-  }
-  const ops::LstmShape s{rows, l.in, l.hidden};
-  float* dg = tape.temp(std::size_t(rows) * G);
-  float* xs = tape.temp(std::size_t(rows) * l.in);
-  float* hs = tape.temp(std::size_t(rows) * l.hidden);
-  float* scratch = tape.temp(ops::lstm_backward_weights_scratch_floats(s));
-  std::size_t r = 0;
-  for (const TapeNode& node : tape.nodes()) {
-    const std::size_t n = static_cast<std::size_t>(ready(node));
-    if (n == 0) {
-      continue;
-    }
-    std::memcpy(dg + r * G, node.saved, n * G * sizeof(float));
-    std::memcpy(xs + r * l.in, tape.data(Var{node.in[0]}), n * l.in * sizeof(float));
-    std::memcpy(hs + r * l.hidden, tape.data(Var{node.in[1]}), n * l.hidden * sizeof(float));
-    r += n;
-  }
-  // A weight gradient left zero by zero_grad() is stored, not added to.
-  bool store_ih = false, store_hh = false;
-  float* dw_ih = l.w_ih.grad_for_overwrite(&store_ih);
-  float* dw_hh = l.w_hh.grad_for_overwrite(&store_hh);
-  ops::lstm_backward_weights(s, dg, xs, hs, dw_ih, dw_hh, l.b_ih.grad().data(),
-                             l.b_hh.grad().data(), scratch, tape.backend().level, store_ih,
-                             store_hh);
-}
-
-void lstm_backward(Tape& tape, const TapeNode& node) {
-  const auto& layer = *static_cast<const LstmCell*>(node.op);
-  const Var x{node.in[0]}, h{node.in[1]}, c{node.in[2]};
-  const Var h_out{node.out[0]}, c_out{node.out[1]};
-  const ops::LstmShape s{static_cast<int>(tape.shape(x)[0]), layer.in, layer.hidden};
-  float* gates = static_cast<float*>(node.saved);
-  float* dx = grad_if(tape, x);
-  float* dh = grad_if(tape, h);
-  float* dc = grad_if(tape, c);
-  const float* ghy = tape.grad_or_null(h_out);
-  const float* gcy = tape.grad_or_null(c_out);
-  auto& l = layer;
-  if (tape.backend().reference) {
-    float* scratch = tape.temp(std::size_t(s.n) * 4 * s.hidden);
-    ops::lstm_backward_reference(s, tape.data(x), tape.data(h), tape.data(c), l.w_ih.value.data(),
-                                 l.w_hh.value.data(), gates, tape.data(c_out), ghy, gcy, dx, dh, dc,
-                                 l.w_ih.grad().data(), l.w_hh.grad().data(), l.b_ih.grad().data(),
-                                 l.b_hh.grad().data(), scratch);
-    return;
-  }
-  // Gate gradients and input gradients now; the weight gradients of every step at the end.
-  float* scratch = tape.temp(ops::lstm_backward_inputs_scratch_floats(s));
-  ops::lstm_backward_inputs(s, l.w_ih.value.data(), l.w_hh.value.data(), &l.packed(), tape.data(c),
-                            gates, tape.data(c_out), ghy, gcy, dx, dh, dc, scratch,
-                            tape.backend().level);
-  gates[std::size_t(s.n) * 4 * s.hidden] = kGatesReady;
-  tape.defer(lstm_weight_gradients, &layer);
-}
-
-void relu_backward_node(Tape& tape, const TapeNode& node) {
-  const Var x{node.in[0]}, y{node.out[0]};
-  if (!needs_grad(tape, x)) {
-    return;
-  }
-  const std::size_t n = static_cast<std::size_t>(tape.shape(y).numel());
-  ops::relu_backward(tape.data(y), tape.grad_or_null(y), tape.grad(x), n, tape.backend().level);
-}
-
-void maxpool_backward_node(Tape& tape, const TapeNode& node) {
-  const Var x{node.in[0]}, y{node.out[0]};
-  if (!needs_grad(tape, x)) {
-    return;
-  }
-  const Shape& s = tape.shape(x);
-  const ops::MaxPoolShape ps{static_cast<int>(s[0] * s[1]), static_cast<int>(s[2]),
-                             static_cast<int>(s[3]), node.iarg};
-  ops::maxpool_backward(ps, tape.grad_or_null(y), static_cast<const std::uint8_t*>(node.saved),
-                        tape.grad(x), tape.backend().level);
-}
-
-void concat_backward_node(Tape& tape, const TapeNode& node) {
-  const Var a{node.in[0]}, b{node.in[1]}, y{node.out[0]};
-  const std::size_t rows = static_cast<std::size_t>(tape.shape(a)[0]);
-  const std::size_t na = static_cast<std::size_t>(tape.shape(a).numel()) / rows;
-  const std::size_t nb = static_cast<std::size_t>(tape.shape(b).numel()) / rows;
-  ops::concat_backward(tape.grad_or_null(y), na, nb, grad_if(tape, a), grad_if(tape, b), rows,
-                       tape.backend().level);
-}
-
-// node.saved holds the parts' ids, node.iarg their count.
-void stack_rows_backward_node(Tape& tape, const TapeNode& node) {
-  const float* gy = tape.grad_or_null(Var{node.out[0]});
-  const int* parts = static_cast<const int*>(node.saved);
-  for (int i = 0; i < node.iarg; ++i) {
-    const Var p{parts[i]};
-    const std::size_t n = static_cast<std::size_t>(tape.shape(p).numel());
-    if (needs_grad(tape, p)) {
-      float* g = tape.grad(p);
-      for (std::size_t j = 0; j < n; ++j) {
-        g[j] += gy[j];
-      }
-    }
-    gy += n;
-  }
-}
-
-void normalize_backward_node(Tape& tape, const TapeNode& node) {
-  const Var q{node.in[0]}, y{node.out[0]};
-  if (!needs_grad(tape, q)) {
-    return;
-  }
-  const std::size_t rows = static_cast<std::size_t>(tape.shape(q)[0]);
-  if (tape.backend().reference) {
-    ops::quat_normalize_backward_reference(tape.data(q), tape.grad_or_null(y), tape.grad(q), rows);
-  } else {
-    ops::quat_normalize_backward(tape.data(q), tape.grad_or_null(y), tape.grad(q), rows,
-                                 tape.backend().level);
-  }
+// Scratch of `floats` from the tape's temporary arena, or none: a backend that needs none takes
+// nothing from the arena.
+float* scratch_if(Tape& tape, std::size_t floats) {
+  return floats ? tape.temp(floats) : nullptr;
 }
 
 bool any_requires_grad(const Tape& tape, std::initializer_list<Var> vars) {
@@ -261,9 +48,43 @@ bool any_requires_grad(const Tape& tape, std::initializer_list<Var> vars) {
   return false;
 }
 
+ops::Conv3x3Shape conv_shape(const Tape& tape, Var x, const Conv3x3& layer) {
+  const Shape& s = tape.shape(x);
+  expect(s.rank == 4 && s[1] == layer.cin, [&] {
+    return layer.weight.name + ": expected input [n][" + std::to_string(layer.cin) +
+           "][h][w], got " + s.to_string();
+  });
+  return {static_cast<int>(s[0]), layer.cin, layer.cout, static_cast<int>(s[2]),
+          static_cast<int>(s[3])};
+}
+
+// dy for a layer with an optional ReLU (iarg): only positive outputs pass the gradient.
+float* masked_output_grad(Tape& tape, const TapeNode& node, std::size_t n) {
+  const Var y{node.out[0]};
+  const float* gy = tape.grad_or_null(y);
+  float* dy = tape.temp(n);
+  if (node.iarg) {
+    std::memset(dy, 0, n * sizeof(float));
+    ops::relu_backward_reference(tape.data(y), gy, dy, n);
+  } else {
+    std::memcpy(dy, gy, n * sizeof(float));
+  }
+  return dy;
+}
+
+void conv_backward(Tape& tape, const TapeNode& node);
+void conv_pool_backward(Tape& tape, const TapeNode& node);
+void linear_backward(Tape& tape, const TapeNode& node);
+void lstm_backward(Tape& tape, const TapeNode& node);
+void relu_backward_node(Tape& tape, const TapeNode& node);
+void maxpool_backward_node(Tape& tape, const TapeNode& node);
+void concat_backward_node(Tape& tape, const TapeNode& node);
+void stack_rows_backward_node(Tape& tape, const TapeNode& node);
+void normalize_backward_node(Tape& tape, const TapeNode& node);
+
 }  // namespace
 
-// ---------------------------------------------------------------------------------------------
+// ---- conv (+ ReLU) ---------------------------------------------------------------------------
 Conv3x3::Conv3x3(std::string name, int cin_, int cout_)
     : cin(cin_),
       cout(cout_),
@@ -277,8 +98,8 @@ void Conv3x3::init(Rng& rng) {
   ++bias.version;
 }
 
-const float* Conv3x3::channels_last(const ops::Conv3x3Shape& s) const {
-  if (!ops::conv3x3_prefers_channels_last(s)) {
+const float* Conv3x3::channels_last(const ops::KernelTable& k, const ops::Conv3x3Shape& s) const {
+  if (!k.conv3x3_prefers_channels_last(s)) {
     return nullptr;
   }
   const std::size_t need = ops::conv3x3_channels_last_floats(s);
@@ -297,19 +118,12 @@ const float* Conv3x3::channels_last(const ops::Conv3x3Shape& s) const {
 
 Var Conv3x3::forward(Tape& tape, Var x, bool relu) const {
   tape.begin_op();
+  const ops::KernelTable& k = tape.kernels();
   const ops::Conv3x3Shape s = conv_shape(tape, x, *this);
   const Var y = tape.make(Shape::nchw(s.n, s.cout, s.h, s.w), true);
-  float* yd = tape.mutable_data(y);
-  if (tape.backend().reference) {
-    ops::conv3x3_forward_reference(s, tape.data(x), weight.value.data(), bias.value.data(), yd);
-    if (relu) {
-      ops::relu_forward_reference(yd, yd, s.out_numel());
-    }
-  } else {
-    float* scratch = tape.temp(ops::conv3x3_scratch_floats(s));
-    ops::conv3x3_forward(s, tape.data(x), weight.value.data(), bias.value.data(), yd, relu, scratch,
-                         tape.backend().level, channels_last(s));
-  }
+  float* scratch = scratch_if(tape, k.conv3x3_forward_scratch_floats(s));
+  k.conv3x3_forward(s, tape.data(x), weight.value.data(), bias.value.data(), tape.mutable_data(y),
+                    relu, scratch, channels_last(k, s));
   TapeNode node;
   node.backward = conv_backward;
   node.in[0] = x.id;
@@ -322,8 +136,24 @@ Var Conv3x3::forward(Tape& tape, Var x, bool relu) const {
   return y;
 }
 
+namespace {
+void conv_backward(Tape& tape, const TapeNode& node) {
+  const ops::KernelTable& k = tape.kernels();
+  const auto& layer = *static_cast<const Conv3x3*>(node.op);
+  const Var x{node.in[0]};
+  const ops::Conv3x3Shape s = conv_shape(tape, x, layer);
+  const float* dy = masked_output_grad(tape, node, s.out_numel());
+  float* dx = grad_if(tape, x);
+  float* scratch = scratch_if(tape, k.conv3x3_backward_scratch_floats(s));
+  k.conv3x3_backward(s, tape.data(x), layer.weight.value.data(), dy, dx, layer.weight.grad().data(),
+                     layer.bias.grad().data(), scratch);
+}
+}  // namespace
+
+// ---- fused conv + ReLU + max-pool ------------------------------------------------------------
 Var Conv3x3::forward_relu_pool(Tape& tape, Var x, int k) const {
   tape.begin_op();
+  const ops::KernelTable& kt = tape.kernels();
   const ops::Conv3x3Shape s = conv_shape(tape, x, *this);
   expect(k >= 1 && k <= 16 && k <= s.h && k <= s.w, [&] {
     return weight.name + ": pool " + std::to_string(k) + " does not fit " +
@@ -333,17 +163,9 @@ Var Conv3x3::forward_relu_pool(Tape& tape, Var x, int k) const {
   const Var y = tape.make(Shape::nchw(s.n, s.cout, ps.out_h(), ps.out_w()), true);
   const std::size_t pooled = static_cast<std::size_t>(tape.shape(y).numel());
   std::uint8_t* argmax = tape.recording() ? tape.saved_as<std::uint8_t>(pooled) : nullptr;
-  float* yd = tape.mutable_data(y);
-  if (tape.backend().reference) {
-    float* conv = tape.temp(s.out_numel());
-    ops::conv3x3_forward_reference(s, tape.data(x), weight.value.data(), bias.value.data(), conv);
-    ops::relu_forward_reference(conv, conv, s.out_numel());
-    ops::maxpool_forward_reference(ps, conv, yd, argmax);
-  } else {
-    float* scratch = tape.temp(ops::conv3x3_scratch_floats(s));
-    ops::conv3x3_relu_maxpool_forward(s, k, tape.data(x), weight.value.data(), bias.value.data(),
-                                      yd, argmax, scratch, tape.backend().level, channels_last(s));
-  }
+  float* scratch = scratch_if(tape, kt.conv3x3_relu_maxpool_forward_scratch_floats(s));
+  kt.conv3x3_relu_maxpool_forward(s, k, tape.data(x), weight.value.data(), bias.value.data(),
+                                  tape.mutable_data(y), argmax, scratch, channels_last(kt, s));
   TapeNode node;
   node.backward = conv_pool_backward;
   node.in[0] = x.id;
@@ -357,7 +179,22 @@ Var Conv3x3::forward_relu_pool(Tape& tape, Var x, int k) const {
   return y;
 }
 
-// ---------------------------------------------------------------------------------------------
+namespace {
+void conv_pool_backward(Tape& tape, const TapeNode& node) {
+  const ops::KernelTable& kt = tape.kernels();
+  const auto& layer = *static_cast<const Conv3x3*>(node.op);
+  const Var x{node.in[0]}, y{node.out[0]};
+  const ops::Conv3x3Shape s = conv_shape(tape, x, layer);
+  const auto* argmax = static_cast<const std::uint8_t*>(node.saved);
+  float* dx = grad_if(tape, x);  // null for the first conv: its input is the flow
+  float* scratch = scratch_if(tape, kt.conv3x3_relu_maxpool_backward_scratch_floats(s));
+  kt.conv3x3_relu_maxpool_backward(s, node.iarg, tape.data(x), layer.weight.value.data(),
+                                   tape.data(y), tape.grad_or_null(y), argmax, dx,
+                                   layer.weight.grad().data(), layer.bias.grad().data(), scratch);
+}
+}  // namespace
+
+// ---- linear (+ ReLU) -------------------------------------------------------------------------
 Linear::Linear(std::string name, int in_, int out_)
     : in(in_),
       out(out_),
@@ -379,16 +216,8 @@ Var Linear::forward(Tape& tape, Var x, bool relu) const {
   });
   const ops::LinearShape s{static_cast<int>(xs[0]), in, out};
   const Var y = tape.make(Shape::nc(s.n, out), true);
-  float* yd = tape.mutable_data(y);
-  if (tape.backend().reference) {
-    ops::linear_forward_reference(s, tape.data(x), weight.value.data(), bias.value.data(), yd);
-    if (relu) {
-      ops::relu_forward_reference(yd, yd, std::size_t(s.n) * out);
-    }
-  } else {
-    ops::linear_forward(s, tape.data(x), weight.value.data(), bias.value.data(), yd, relu,
-                        tape.backend().level);
-  }
+  tape.kernels().linear_forward(s, tape.data(x), weight.value.data(), bias.value.data(),
+                                tape.mutable_data(y), relu);
   TapeNode node;
   node.backward = linear_backward;
   node.in[0] = x.id;
@@ -401,7 +230,28 @@ Var Linear::forward(Tape& tape, Var x, bool relu) const {
   return y;
 }
 
-// ---------------------------------------------------------------------------------------------
+namespace {
+void linear_backward(Tape& tape, const TapeNode& node) {
+  const auto& layer = *static_cast<const Linear*>(node.op);
+  const Var x{node.in[0]};
+  const ops::LinearShape s{static_cast<int>(tape.shape(x)[0]), layer.in, layer.out};
+  const float* dy = masked_output_grad(tape, node, std::size_t(s.n) * s.out);
+  tape.kernels().linear_backward(s, tape.data(x), layer.weight.value.data(), dy, grad_if(tape, x),
+                                 layer.weight.grad().data(), layer.bias.grad().data());
+}
+}  // namespace
+
+// ---- LSTM cell -------------------------------------------------------------------------------
+// The saved buffer: the gate activations [n][4H], then one float that a deferring backward sets
+// to 1 once it has turned them into the gate gradients (kGatesReady), which the deferred weight
+// gradient gathers over every step of the tape.
+namespace {
+constexpr float kGatesReady = 1.0f;
+std::size_t lstm_saved_floats(int n, int hidden) {
+  return std::size_t(n) * 4 * hidden + 1;
+}
+}  // namespace
+
 LstmCell::LstmCell(std::string name, int in_, int hidden_)
     : in(in_),
       hidden(hidden_),
@@ -450,16 +300,10 @@ LstmCell::State LstmCell::forward(Tape& tape, Var x, State state) const {
   if (gates) {
     gates[lstm_saved_floats(n, hidden) - 1] = 0.0f;  // not yet gate gradients
   }
-  if (tape.backend().reference) {
-    ops::lstm_forward_reference(s, tape.data(x), tape.data(state.h), tape.data(state.c),
-                                w_ih.value.data(), w_hh.value.data(), b_ih.value.data(),
-                                b_hh.value.data(), tape.mutable_data(out.h),
-                                tape.mutable_data(out.c), gates);
-  } else {
-    ops::lstm_forward(s, packed(), tape.data(x), tape.data(state.h), tape.data(state.c),
-                      tape.mutable_data(out.h), tape.mutable_data(out.c), gates,
-                      tape.backend().level);
-  }
+  tape.kernels().lstm_forward(s, packed(), tape.data(x), tape.data(state.h), tape.data(state.c),
+                              w_ih.value.data(), w_hh.value.data(), b_ih.value.data(),
+                              b_hh.value.data(), tape.mutable_data(out.h), tape.mutable_data(out.c),
+                              gates);
   TapeNode node;
   node.backward = lstm_backward;
   node.in[0] = x.id;
@@ -477,15 +321,92 @@ LstmCell::State LstmCell::forward(Tape& tape, Var x, State state) const {
   return out;
 }
 
-// ---------------------------------------------------------------------------------------------
+namespace {
+void lstm_weight_gradients(Tape& tape, const void* key);
+
+ops::LstmWeightGrads lstm_weight_grads(const void* cell) {
+  const auto& l = *static_cast<const LstmCell*>(cell);
+  return {l.w_ih.grad().data(), l.w_hh.grad().data(), l.b_ih.grad().data(), l.b_hh.grad().data()};
+}
+
+void lstm_backward(Tape& tape, const TapeNode& node) {
+  const ops::KernelTable& k = tape.kernels();
+  const auto& l = *static_cast<const LstmCell*>(node.op);
+  const Var x{node.in[0]}, h{node.in[1]}, c{node.in[2]};
+  const Var h_out{node.out[0]}, c_out{node.out[1]};
+  const ops::LstmShape s{static_cast<int>(tape.shape(x)[0]), l.in, l.hidden};
+  float* gates = static_cast<float*>(node.saved);
+  ops::LstmBackwardArgs args{};
+  args.dx = grad_if(tape, x);
+  args.dh = grad_if(tape, h);
+  args.dc = grad_if(tape, c);
+  args.dh_out = tape.grad_or_null(h_out);
+  args.dc_out = tape.grad_or_null(c_out);
+  args.x = tape.data(x);
+  args.h = tape.data(h);
+  args.c = tape.data(c);
+  args.c_out = tape.data(c_out);
+  args.w_ih = l.w_ih.value.data();
+  args.w_hh = l.w_hh.value.data();
+  args.packed = &l.packed();
+  args.gates = gates;
+  args.weight_grads = lstm_weight_grads;
+  args.cell = &l;
+  float* scratch = tape.temp(k.lstm_backward_scratch_floats(s));
+  if (k.lstm_backward(s, args, scratch)) {  // the weight gradients of every step at the end
+    gates[std::size_t(s.n) * 4 * s.hidden] = kGatesReady;
+    tape.defer(lstm_weight_gradients, &l);
+  }
+}
+
+// All steps of one cell at once: dW += dG^T [X | H] over the stacked rows of every step.
+void lstm_weight_gradients(Tape& tape, const void* key) {
+  const auto& l = *static_cast<const LstmCell*>(key);
+  const std::size_t G = 4 * std::size_t(l.hidden);
+  int rows = 0;
+  auto ready = [&](const TapeNode& node) {
+    if (node.backward != lstm_backward || node.op != key) {
+      return 0;
+    }
+    const int n = static_cast<int>(tape.shape(Var{node.in[0]})[0]);
+    return static_cast<const float*>(node.saved)[std::size_t(n) * G] == kGatesReady ? n : 0;
+  };
+  for (const TapeNode& node : tape.nodes()) {
+    rows += ready(node);
+  }
+  if (rows == 0) {
+    return;
+  }
+  const ops::LstmShape s{rows, l.in, l.hidden};
+  float* dg = tape.temp(std::size_t(rows) * G);
+  float* xs = tape.temp(std::size_t(rows) * l.in);
+  float* hs = tape.temp(std::size_t(rows) * l.hidden);
+  float* scratch = tape.temp(ops::lstm_backward_weights_scratch_floats(s));
+  std::size_t r = 0;
+  for (const TapeNode& node : tape.nodes()) {
+    const std::size_t n = static_cast<std::size_t>(ready(node));
+    if (n == 0) {
+      continue;
+    }
+    std::memcpy(dg + r * G, node.saved, n * G * sizeof(float));
+    std::memcpy(xs + r * l.in, tape.data(Var{node.in[0]}), n * l.in * sizeof(float));
+    std::memcpy(hs + r * l.hidden, tape.data(Var{node.in[1]}), n * l.hidden * sizeof(float));
+    r += n;
+  }
+  // A weight gradient left zero by zero_grad() is stored, not added to.
+  bool store_ih = false, store_hh = false;
+  float* dw_ih = l.w_ih.grad_for_overwrite(&store_ih);
+  float* dw_hh = l.w_hh.grad_for_overwrite(&store_hh);
+  tape.kernels().lstm_backward_weights(s, dg, xs, hs, dw_ih, dw_hh, l.b_ih.grad().data(),
+                                       l.b_hh.grad().data(), scratch, store_ih, store_hh);
+}
+}  // namespace
+
+// ---- ReLU ------------------------------------------------------------------------------------
 Var relu(Tape& tape, Var x) {
   const Var y = tape.make(tape.shape(x), any_requires_grad(tape, {x}));
   const std::size_t n = static_cast<std::size_t>(tape.shape(x).numel());
-  if (tape.backend().reference) {
-    ops::relu_forward_reference(tape.data(x), tape.mutable_data(y), n);
-  } else {
-    ops::relu_forward(tape.data(x), tape.mutable_data(y), n, tape.backend().level);
-  }
+  tape.kernels().relu_forward(tape.data(x), tape.mutable_data(y), n);
   TapeNode node;
   node.backward = relu_backward_node;
   node.in[0] = x.id;
@@ -496,6 +417,18 @@ Var relu(Tape& tape, Var x) {
   return y;
 }
 
+namespace {
+void relu_backward_node(Tape& tape, const TapeNode& node) {
+  const Var x{node.in[0]}, y{node.out[0]};
+  if (!needs_grad(tape, x)) {
+    return;
+  }
+  const std::size_t n = static_cast<std::size_t>(tape.shape(y).numel());
+  tape.kernels().relu_backward(tape.data(y), tape.grad_or_null(y), tape.grad(x), n);
+}
+}  // namespace
+
+// ---- max-pool --------------------------------------------------------------------------------
 Var maxpool(Tape& tape, Var x, int k) {
   tape.begin_op();
   const Shape& s = tape.shape(x);
@@ -508,11 +441,7 @@ Var maxpool(Tape& tape, Var x, int k) {
   const Var y = tape.make(Shape::nchw(s[0], s[1], ps.out_h(), ps.out_w()), grad);
   const std::size_t n = static_cast<std::size_t>(tape.shape(y).numel());
   std::uint8_t* argmax = tape.saved_as<std::uint8_t>(n);
-  if (tape.backend().reference) {
-    ops::maxpool_forward_reference(ps, tape.data(x), tape.mutable_data(y), argmax);
-  } else {
-    ops::maxpool_forward(ps, tape.data(x), tape.mutable_data(y), argmax, tape.backend().level);
-  }
+  tape.kernels().maxpool_forward(ps, tape.data(x), tape.mutable_data(y), argmax);
   TapeNode node;
   node.backward = maxpool_backward_node;
   node.in[0] = x.id;
@@ -525,6 +454,21 @@ Var maxpool(Tape& tape, Var x, int k) {
   return y;
 }
 
+namespace {
+void maxpool_backward_node(Tape& tape, const TapeNode& node) {
+  const Var x{node.in[0]}, y{node.out[0]};
+  if (!needs_grad(tape, x)) {
+    return;
+  }
+  const Shape& s = tape.shape(x);
+  const ops::MaxPoolShape ps{static_cast<int>(s[0] * s[1]), static_cast<int>(s[2]),
+                             static_cast<int>(s[3]), node.iarg};
+  tape.kernels().maxpool_backward(ps, tape.grad_or_null(y),
+                                  static_cast<const std::uint8_t*>(node.saved), tape.grad(x));
+}
+}  // namespace
+
+// ---- concat ----------------------------------------------------------------------------------
 Var concat(Tape& tape, Var a, Var b) {
   const Shape& sa = tape.shape(a);
   const Shape& sb = tape.shape(b);
@@ -536,12 +480,7 @@ Var concat(Tape& tape, Var a, Var b) {
   const std::size_t nb = static_cast<std::size_t>(sb.numel()) / rows;
   const Var y = tape.make(Shape::nc(sa[0], static_cast<std::int64_t>(na + nb)),
                           any_requires_grad(tape, {a, b}));
-  if (tape.backend().reference) {
-    ops::concat_forward_reference(tape.data(a), na, tape.data(b), nb, tape.mutable_data(y), rows);
-  } else {
-    ops::concat_forward(tape.data(a), na, tape.data(b), nb, tape.mutable_data(y), rows,
-                        tape.backend().level);
-  }
+  tape.kernels().concat_forward(tape.data(a), na, tape.data(b), nb, tape.mutable_data(y), rows);
   TapeNode node;
   node.backward = concat_backward_node;
   node.in[0] = a.id;
@@ -553,6 +492,18 @@ Var concat(Tape& tape, Var a, Var b) {
   return y;
 }
 
+namespace {
+void concat_backward_node(Tape& tape, const TapeNode& node) {
+  const Var a{node.in[0]}, b{node.in[1]}, y{node.out[0]};
+  const std::size_t rows = static_cast<std::size_t>(tape.shape(a)[0]);
+  const std::size_t na = static_cast<std::size_t>(tape.shape(a).numel()) / rows;
+  const std::size_t nb = static_cast<std::size_t>(tape.shape(b).numel()) / rows;
+  tape.kernels().concat_backward(tape.grad_or_null(y), na, nb, grad_if(tape, a), grad_if(tape, b),
+                                 rows);
+}
+}  // namespace
+
+// ---- stack rows ------------------------------------------------------------------------------
 Var stack_rows(Tape& tape, const std::vector<Var>& parts) {
   expect(!parts.empty(), [] { return std::string("stack_rows: no parts"); });
   const Shape& s0 = tape.shape(parts[0]);
@@ -590,17 +541,33 @@ Var stack_rows(Tape& tape, const std::vector<Var>& parts) {
   return y;
 }
 
+namespace {
+// node.saved holds the parts' ids, node.iarg their count.
+void stack_rows_backward_node(Tape& tape, const TapeNode& node) {
+  const float* gy = tape.grad_or_null(Var{node.out[0]});
+  const int* parts = static_cast<const int*>(node.saved);
+  for (int i = 0; i < node.iarg; ++i) {
+    const Var p{parts[i]};
+    const std::size_t n = static_cast<std::size_t>(tape.shape(p).numel());
+    if (needs_grad(tape, p)) {
+      float* g = tape.grad(p);
+      for (std::size_t j = 0; j < n; ++j) {
+        g[j] += gy[j];
+      }
+    }
+    gy += n;
+  }
+}
+}  // namespace
+
+// ---- quaternion normalization ----------------------------------------------------------------
 Var quat_normalize(Tape& tape, Var q) {
   const Shape& s = tape.shape(q);
   expect(s.numel() == s[0] * 4,
          [&] { return "quat_normalize: expected [n][4], got " + s.to_string(); });
   const Var y = tape.make(s, any_requires_grad(tape, {q}));
   const std::size_t rows = static_cast<std::size_t>(s[0]);
-  if (tape.backend().reference) {
-    ops::quat_normalize_forward_reference(tape.data(q), tape.mutable_data(y), rows);
-  } else {
-    ops::quat_normalize_forward(tape.data(q), tape.mutable_data(y), rows, tape.backend().level);
-  }
+  tape.kernels().quat_normalize_forward(tape.data(q), tape.mutable_data(y), rows);
   TapeNode node;
   node.backward = normalize_backward_node;
   node.in[0] = q.id;
@@ -610,5 +577,16 @@ Var quat_normalize(Tape& tape, Var q) {
   }
   return y;
 }
+
+namespace {
+void normalize_backward_node(Tape& tape, const TapeNode& node) {
+  const Var q{node.in[0]}, y{node.out[0]};
+  if (!needs_grad(tape, q)) {
+    return;
+  }
+  const std::size_t rows = static_cast<std::size_t>(tape.shape(q)[0]);
+  tape.kernels().quat_normalize_backward(tape.data(q), tape.grad_or_null(y), tape.grad(q), rows);
+}
+}  // namespace
 
 }  // namespace dvs::engine::nn

@@ -12,6 +12,10 @@
 
 namespace dvs::engine {
 
+namespace ops {
+struct KernelTable;  // engine/src/ops/kernel_table.hpp
+}
+
 // A trainable tensor with its gradient. `version` increases whenever `value` changes (optimizer
 // step, loading), so layers that keep a derived form (packed weights) know to rebuild it.
 struct Parameter {
@@ -97,7 +101,10 @@ class Tape {
   bool recording() const { return recording_; }
   void set_recording(bool on) { recording_ = on; }
   const Backend& backend() const { return backend_; }
-  void set_backend(const Backend& b) { backend_ = b; }
+  void set_backend(const Backend& b);
+  // The backend's op functions, looked up once here (at construction and set_backend), so
+  // that no layer branches on the backend.
+  const ops::KernelTable& kernels() const { return *kernels_; }
 
   // External memory, read-only, never copied and never differentiated.
   Var constant(const float* data, const Shape& shape);
@@ -173,6 +180,7 @@ class Tape {
   Arena arena_;
   Arena temp_;
   Backend backend_;
+  const ops::KernelTable* kernels_;
   bool recording_;
 };
 

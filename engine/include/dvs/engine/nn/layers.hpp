@@ -12,8 +12,9 @@
 namespace dvs::engine::nn {
 
 // Layers own their parameters and record themselves on a Tape: forward computes with the tape's
-// backend (SIMD or reference) and, while the tape records, leaves a node whose backward adds the
-// gradients. The same calls serve inference (tape not recording) and training.
+// kernels (Tape::kernels(), the SIMD or reference table chosen once for its backend) and, while the
+// tape records, leaves a node whose backward adds the gradients. The same calls serve inference
+// (tape not recording) and training.
 
 class Conv3x3 {
  public:
@@ -31,8 +32,8 @@ class Conv3x3 {
 
  private:
   // The channels-last repacking for narrow images (see ops/conv.hpp), rebuilt when the
-  // parameters' versions change; null when `s` takes the other path.
-  const float* channels_last(const ops::Conv3x3Shape& s) const;
+  // parameters' versions change; null when the kernels `k` take the other path for `s`.
+  const float* channels_last(const ops::KernelTable& k, const ops::Conv3x3Shape& s) const;
   mutable AlignedFloats packed_;
   mutable std::size_t packed_floats_ = 0;
   mutable std::uint64_t packed_versions_ = ~std::uint64_t{0};
