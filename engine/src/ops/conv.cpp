@@ -2,6 +2,7 @@
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "dvs/engine/ops/conv.hpp"
 #include "dvs/engine/simd/dispatch.hpp"
@@ -282,6 +283,198 @@ std::size_t conv3x3_relu_maxpool_backward_scratch_floats(const Conv3x3Shape& s) 
          (s.cin == 8 ? 2 * channels_last8_floats(s) + std::size_t(s.cout) * 96 : 0);
 }
 
+namespace {
+// The parts of conv3x3_relu_maxpool_backward's scratch (see ..._scratch_floats).
+struct PoolBackwardScratch {
+  float* wrows;       // [cout][cin][3][4]: the weight rows padded to 4 taps
+  float* acc;         // [cout][cin][3][4]: the weight gradient as the kernels sum it
+  float* gl;          // interior winners of one pooled row: gradient,
+  std::uint32_t* at;  // offset of the neighbourhood,
+  float* gb;          // border winners: gradient,
+  std::uint32_t* pb;  // pixel
+  std::int32_t* wy;   // per argmax value: the winner's row in its window,
+  std::int32_t* wx;   // column,
+  std::int32_t* wo;   // offset from the window's corner
+  float* xcl;         // [k + 2][w][4] (cl4), [k + 2][w][8] (cl8)
+  float* dxcl;        // [k + 2][w][8] (cl8), else null
+  float* wcl;         // [cout][3][4][8] (cl8), else null
+};
+
+PoolBackwardScratch carve_pool_backward_scratch(const Conv3x3Shape& s, float* scratch, bool cl8) {
+  PoolBackwardScratch b{};
+  const std::size_t wsize = std::size_t(s.cout) * s.cin * 12;
+  const std::size_t list = std::size_t(s.w) + kernels::kConvListSlack;
+  b.wrows = scratch;
+  b.acc = b.wrows + wsize;
+  b.gl = b.acc + wsize;
+  b.at = reinterpret_cast<std::uint32_t*>(b.gl + list);
+  b.gb = b.gl + 2 * list;
+  b.pb = reinterpret_cast<std::uint32_t*>(b.gl + 3 * list);
+  b.wy = reinterpret_cast<std::int32_t*>(b.gl + 4 * list);
+  b.wx = b.wy + 256;
+  b.wo = b.wx + 256;
+  b.xcl = reinterpret_cast<float*>(b.wo + 256);
+  b.dxcl = cl8 ? b.xcl + channels_last8_floats(s) : nullptr;
+  b.wcl = cl8 ? b.dxcl + channels_last8_floats(s) : nullptr;
+  return b;
+}
+
+// The winner's row and column inside its window, and its offset from the window's corner, per
+// argmax value (no division per window).
+void fill_winner_tables(int k, int w, const PoolBackwardScratch& b) {
+  for (int a = 0; a < k * k; ++a) {
+    b.wy[a] = a / k;
+    b.wx[a] = a % k;
+    b.wo[a] = (a / k) * w + a % k;
+  }
+}
+
+// The 3-tap weight rows as rows of 4 (the 4th zero): [cout][cin][3][4].
+void pad_weight_rows(const Conv3x3Shape& s, const float* weight, float* wrows) {
+  for (std::size_t i = 0; i < std::size_t(s.cout) * s.cin; ++i) {
+    for (int ky = 0; ky < 3; ++ky) {
+      for (int j = 0; j < 4; ++j) {
+        wrows[i * 12 + ky * 4 + j] = j < 3 ? weight[i * 9 + ky * 3 + j] : 0.0f;
+      }
+    }
+  }
+}
+
+// Eight input channels: the padded rows channels-last, [cout][3][4][8].
+void pack_weights_channels_last8(const Conv3x3Shape& s, const float* weight, float* wcl) {
+  for (int co = 0; co < s.cout; ++co) {
+    for (int ky = 0; ky < 3; ++ky) {
+      for (int j = 0; j < 4; ++j) {
+        for (int ci = 0; ci < 8; ++ci) {
+          wcl[co * 96 + ky * 32 + j * 8 + ci] =
+              j < 3 ? weight[(std::size_t(co) * 8 + ci) * 9 + ky * 3 + j] : 0.0f;
+        }
+      }
+    }
+  }
+}
+
+// The next pooled row's new input rows, one cache line at a time: training reads x here from
+// memory a second time (it is the flow of every step for the first conv), and the winners'
+// scattered reads of k rows of every channel defeat the hardware prefetcher. The lines are
+// spread over the output channels' passes (part of parts): all at once, they fill the miss
+// queue and the loop stalls on its own prefetches.
+struct NextRowsPrefetch {
+  const float* xn;
+  const float* dxn;
+  std::size_t plane;
+  int w, next0, next1, lines_per_row, lines;
+
+  NextRowsPrefetch(const float* xn_, const float* dxn_, std::size_t plane_, int cin, int h, int w_,
+                   int k, int oy)
+      : xn(xn_),
+        dxn(dxn_),
+        plane(plane_),
+        w(w_),
+        next0((oy + 1) * k + 1),
+        next1(std::min(h, (oy + 1) * k + k + 1)),
+        lines_per_row((w_ + 15) / 16),
+        lines(next1 > next0 ? cin * (next1 - next0) * lines_per_row : 0) {}
+
+  void part(int part, int parts) const {
+    for (int i = lines * part / parts; i < lines * (part + 1) / parts; ++i) {
+      const int row = i / lines_per_row;
+      const std::size_t off = std::size_t(row / (next1 - next0)) * plane +
+                              std::size_t(next0 + row % (next1 - next0)) * w +
+                              std::size_t(i % lines_per_row) * 16;
+      __builtin_prefetch(xn + off);
+      if (dxn) {
+        __builtin_prefetch(dxn + off, 1);
+      }
+    }
+  }
+};
+
+// The winners of pooled row oy of one output channel (y, dy, argmax at that row's first
+// window) with a gradient: those away from the border as neighbourhood offsets (at, gl), the
+// others as pixels (pb, gb); *bsum += every gradient. Returns {interior count, border count}.
+std::pair<int, int> list_row_winners(const float* y, const float* dy, const std::uint8_t* argmax,
+                                     int oy, int k, int h, int w, int ow,
+                                     const PoolBackwardScratch& b, float* bsum, simd::Level level) {
+  int count = 0, border = 0;
+  // Windows wholly inside rows [1, h-2] and columns [1, w-3] need no test of their winner.
+  const bool inner_row = oy * k >= 1 && oy * k + k + 1 <= h;
+  const int lo = inner_row ? std::min(1, ow) : ow;
+  const int hi = inner_row ? std::max(lo, std::min(ow, (w - 2) / k)) : ow;
+  const std::uint32_t corner = static_cast<std::uint32_t>((oy * k - 1) * w - 1);
+  auto any_window = [&](int ox) {
+    if (!(y[ox] > 0.0f) || dy[ox] == 0.0f) {
+      return;
+    }
+    const int a = argmax[ox];
+    const int yy = oy * k + b.wy[a], xx = ox * k + b.wx[a];  // the window's winner
+    *bsum += dy[ox];
+    if (yy >= 1 && yy + 1 < h && xx >= 1 && xx + 2 < w) {
+      b.at[count] = static_cast<std::uint32_t>((yy - 1) * w + xx - 1);
+      b.gl[count++] = dy[ox];
+    } else {
+      b.pb[border] = static_cast<std::uint32_t>(yy * w + xx);
+      b.gb[border++] = dy[ox];
+    }
+  };
+  for (int ox = 0; ox < lo; ++ox) {
+    any_window(ox);
+  }
+  if (hi > lo) {
+    simd::with_level(level, [&](auto l) {
+      count += kernels::Conv<l.value>::winner_list(y, dy, argmax, lo, hi, k, corner, b.wo,
+                                                   b.at + count, b.gl + count, bsum);
+    });
+  }
+  for (int ox = hi; ox < ow; ++ox) {
+    any_window(ox);
+  }
+  return {count, border};
+}
+
+// The border winners' gradients, bounds-checked: the weight gradient into acc_co ([cin][3][4])
+// and, when bdx is set, the input gradient at bdx[pix * pix_step + ci * ci_step].
+void add_border_winners(const std::uint32_t* pb, const float* gb, int border, int cin, int h, int w,
+                        std::size_t plane, const float* xn, const float* wc, float* acc_co,
+                        float* bdx, std::size_t pix_step, std::size_t ci_step) {
+  for (int b = 0; b < border; ++b) {
+    const int yy = static_cast<int>(pb[b] / std::uint32_t(w));
+    const int xx = static_cast<int>(pb[b] % std::uint32_t(w));
+    const float g = gb[b];
+    for (int ky = 0; ky < 3; ++ky) {
+      const int iy = yy + ky - 1;
+      if (iy < 0 || iy >= h) {
+        continue;
+      }
+      for (int kx = 0; kx < 3; ++kx) {
+        const int ix = xx + kx - 1;
+        if (ix < 0 || ix >= w) {
+          continue;
+        }
+        const std::size_t pix = std::size_t(iy) * w + ix;
+        for (int ci = 0; ci < cin; ++ci) {
+          acc_co[ci * 12 + ky * 4 + kx] += g * xn[ci * plane + pix];
+          if (bdx) {
+            bdx[pix * pix_step + ci * ci_step] += g * wc[ci * 12 + ky * 4 + kx];
+          }
+        }
+      }
+    }
+  }
+}
+
+// dweight [cout][cin][9] += the 3 taps of each padded row of acc.
+void fold_weight_gradient(const Conv3x3Shape& s, const float* acc, float* dweight) {
+  for (std::size_t i = 0; i < std::size_t(s.cout) * s.cin; ++i) {
+    for (int ky = 0; ky < 3; ++ky) {
+      for (int kx = 0; kx < 3; ++kx) {
+        dweight[i * 9 + ky * 3 + kx] += acc[i * 12 + ky * 4 + kx];
+      }
+    }
+  }
+}
+}  // namespace
+
 // Each nonzero pooled gradient g at winner (yy, xx) adds g * x[ci][yy-1..yy+1][xx-1..xx+1] to
 // dweight[co][ci] and g * weight[co][ci] to dx[ci] around (yy, xx). One pooled row at a time
 // (its k + 2 input rows of every channel stay in L1 while each output channel's winners are
@@ -306,49 +499,19 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
   const int h = s.h, w = s.w, cin = s.cin;
   const int oh = h / k, ow = w / k;
   const std::size_t plane = std::size_t(h) * w;
-  const std::size_t wsize = std::size_t(s.cout) * s.cin * 12;
-  float* wrows = scratch;      // [cout][cin][3][4]
-  float* acc = wrows + wsize;  // [cout][cin][3][4]
-  const std::size_t list = std::size_t(w) + kernels::kConvListSlack;
-  float* gl = acc + wsize;                                     // interior winners: gradient,
-  auto* at = reinterpret_cast<std::uint32_t*>(gl + list);      // offset of the neighbourhood,
-  float* gb = gl + 2 * list;                                   // border winners: gradient,
-  auto* pb = reinterpret_cast<std::uint32_t*>(gl + 3 * list);  // pixel
-  auto* wy = reinterpret_cast<std::int32_t*>(gl + 4 * list);   // winner's row,
-  auto* wx = wy + 256;                                         // column,
-  auto* wo = wx + 256;  // offset from the window's corner, per argmax value
   const bool cl4 = dweight != nullptr && channels_last4_pays(s, level);
-  float* xcl = reinterpret_cast<float*>(wo + 256);  // [k + 2][w][4] (cl4), [k + 2][w][8] (cl8)
   const bool cl8 = channels_last8_pays(s, level);
-  float* dxcl = cl8 ? xcl + channels_last8_floats(s) : nullptr;  // [k + 2][w][8]
-  float* wcl = cl8 ? dxcl + channels_last8_floats(s) : nullptr;  // [cout][3][4][8]
-  for (int a = 0; a < k * k; ++a) {
-    wy[a] = a / k;
-    wx[a] = a % k;
-    wo[a] = (a / k) * s.w + a % k;
-  }
+  const PoolBackwardScratch b = carve_pool_backward_scratch(s, scratch, cl8);
+  float* const xcl = b.xcl;
+  float* const dxcl = b.dxcl;
+  fill_winner_tables(k, s.w, b);
   if (dx) {
-    for (std::size_t i = 0; i < std::size_t(s.cout) * s.cin; ++i) {
-      for (int ky = 0; ky < 3; ++ky) {
-        for (int j = 0; j < 4; ++j) {
-          wrows[i * 12 + ky * 4 + j] = j < 3 ? weight[i * 9 + ky * 3 + j] : 0.0f;
-        }
-      }
-    }
+    pad_weight_rows(s, weight, b.wrows);
   }
   if (cl8 && dx) {
-    for (int co = 0; co < s.cout; ++co) {
-      for (int ky = 0; ky < 3; ++ky) {
-        for (int j = 0; j < 4; ++j) {
-          for (int ci = 0; ci < 8; ++ci) {
-            wcl[co * 96 + ky * 32 + j * 8 + ci] =
-                j < 3 ? weight[(std::size_t(co) * 8 + ci) * 9 + ky * 3 + j] : 0.0f;
-          }
-        }
-      }
-    }
+    pack_weights_channels_last8(s, weight, b.wcl);
   }
-  std::memset(acc, 0, wsize * sizeof(float));
+  std::memset(b.acc, 0, std::size_t(s.cout) * s.cin * 12 * sizeof(float));
   const std::size_t pooled_plane = std::size_t(oh) * ow;
   for (int n = 0; n < s.n; ++n) {
     const float* xn = x + std::size_t(n) * s.cin * plane;
@@ -363,26 +526,7 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
       });
     };
     for (int oy = 0; oy < oh; ++oy) {
-      // The next pooled row's new input rows, one cache line at a time: training reads x here
-      // from memory a second time (it is the flow of every step for the first conv), and the
-      // winners' scattered reads of k rows of every channel defeat the hardware prefetcher. The
-      // lines are spread over the output channels' passes: all at once, they fill the miss
-      // queue and the loop stalls on its own prefetches.
-      const int next0 = (oy + 1) * k + 1, next1 = std::min(h, (oy + 1) * k + k + 1);
-      const int lines_per_row = (w + 15) / 16;
-      const int lines = next1 > next0 ? cin * (next1 - next0) * lines_per_row : 0;
-      auto prefetch_part = [&](int part, int parts) {
-        for (int i = lines * part / parts; i < lines * (part + 1) / parts; ++i) {
-          const int row = i / lines_per_row;
-          const std::size_t off = std::size_t(row / (next1 - next0)) * plane +
-                                  std::size_t(next0 + row % (next1 - next0)) * w +
-                                  std::size_t(i % lines_per_row) * 16;
-          __builtin_prefetch(xn + off);
-          if (dxn) {
-            __builtin_prefetch(dxn + off, 1);
-          }
-        }
-      };
+      const NextRowsPrefetch prefetch(xn, dxn, plane, cin, h, w, k, oy);
       // The rows that this pooled row's interior winners read (yy - 1 .. yy + 1).
       const int cl_r0 = std::max(0, oy * k - 1), cl_r1 = std::min(h, oy * k + k + 1);
       if (cl4) {
@@ -411,47 +555,14 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
         band1 = cl_r1;
       }
       for (int co = 0; co < s.cout; ++co) {
-        prefetch_part(co, s.cout);
+        prefetch.part(co, s.cout);
         const std::size_t base =
             (std::size_t(n) * s.cout + co) * pooled_plane + std::size_t(oy) * ow;
-        float* acc_co = acc + std::size_t(co) * s.cin * 12;
-        const float* wc = wrows + std::size_t(co) * s.cin * 12;
-        int count = 0, border = 0;
+        float* acc_co = b.acc + std::size_t(co) * s.cin * 12;
+        const float* wc = b.wrows + std::size_t(co) * s.cin * 12;
         float bsum = 0.0f;
-        // Windows wholly inside rows [1, h-2] and columns [1, w-3] need no test of their winner.
-        const bool inner_row = oy * k >= 1 && oy * k + k + 1 <= h;
-        const int lo = inner_row ? std::min(1, ow) : ow;
-        const int hi = inner_row ? std::max(lo, std::min(ow, (w - 2) / k)) : ow;
-        const std::uint32_t corner = static_cast<std::uint32_t>((oy * k - 1) * w - 1);
-        auto any_window = [&](int ox) {
-          const std::size_t o = base + ox;
-          if (!(y[o] > 0.0f) || dy[o] == 0.0f) {
-            return;
-          }
-          const int a = argmax[o];
-          const int yy = oy * k + wy[a], xx = ox * k + wx[a];  // the window's winner
-          bsum += dy[o];
-          if (yy >= 1 && yy + 1 < h && xx >= 1 && xx + 2 < w) {
-            at[count] = static_cast<std::uint32_t>((yy - 1) * w + xx - 1);
-            gl[count++] = dy[o];
-          } else {
-            pb[border] = static_cast<std::uint32_t>(yy * w + xx);
-            gb[border++] = dy[o];
-          }
-        };
-        for (int ox = 0; ox < lo; ++ox) {
-          any_window(ox);
-        }
-        if (hi > lo) {
-          simd::with_level(level, [&](auto l) {
-            count +=
-                kernels::Conv<l.value>::winner_list(y + base, dy + base, argmax + base, lo, hi, k,
-                                                    corner, wo, at + count, gl + count, &bsum);
-          });
-        }
-        for (int ox = hi; ox < ow; ++ox) {
-          any_window(ox);
-        }
+        const auto [count, border] =
+            list_row_winners(y + base, dy + base, argmax + base, oy, k, h, w, ow, b, &bsum, level);
         if (dbias) {
           dbias[co] += bsum;
         }
@@ -460,46 +571,23 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
             using K = kernels::Conv<l.value>;
             const auto band_base = static_cast<std::uint32_t>(cl_r0 * w);
             if (cl4) {
-              K::sparse_weight_grad_cl4(xcl, w, band_base, at, gl, count, acc_co);
+              K::sparse_weight_grad_cl4(xcl, w, band_base, b.at, b.gl, count, acc_co);
             } else if (cl8 && dweight) {
-              K::sparse_weight_grad_cl8(xcl, w, band_base, at, gl, count, acc_co);
+              K::sparse_weight_grad_cl8(xcl, w, band_base, b.at, b.gl, count, acc_co);
             } else if (dweight) {
-              K::sparse_weight_grad(s.cin, plane, s.w, xn, at, gl, count, acc_co);
+              K::sparse_weight_grad(s.cin, plane, s.w, xn, b.at, b.gl, count, acc_co);
             }
             if (dxn && cl8) {
-              K::sparse_input_grad_cl8(dxcl, w, band_base, at, gl, count, wcl + co * 96);
+              K::sparse_input_grad_cl8(dxcl, w, band_base, b.at, b.gl, count, b.wcl + co * 96);
             } else if (dxn) {
-              K::sparse_input_grad(s.cin, plane, s.w, dxn, at, gl, count, wc);
+              K::sparse_input_grad(s.cin, plane, s.w, dxn, b.at, b.gl, count, wc);
             }
           });
         }
         // The border winners' input gradient: into the band (cl8) or dx, one addressing rule.
         float* bdx = dxn == nullptr ? nullptr : cl8 ? dxcl - std::ptrdiff_t(cl_r0) * w * 8 : dxn;
-        const std::size_t pix_step = cl8 ? 8 : 1, ci_step = cl8 ? 1 : plane;
-        for (int b = 0; b < border; ++b) {
-          const int yy = static_cast<int>(pb[b] / std::uint32_t(w));
-          const int xx = static_cast<int>(pb[b] % std::uint32_t(w));
-          const float g = gb[b];
-          for (int ky = 0; ky < 3; ++ky) {
-            const int iy = yy + ky - 1;
-            if (iy < 0 || iy >= h) {
-              continue;
-            }
-            for (int kx = 0; kx < 3; ++kx) {
-              const int ix = xx + kx - 1;
-              if (ix < 0 || ix >= w) {
-                continue;
-              }
-              const std::size_t pix = std::size_t(iy) * w + ix;
-              for (int ci = 0; ci < cin; ++ci) {
-                acc_co[ci * 12 + ky * 4 + kx] += g * xn[ci * plane + pix];
-                if (bdx) {
-                  bdx[pix * pix_step + ci * ci_step] += g * wc[ci * 12 + ky * 4 + kx];
-                }
-              }
-            }
-          }
-        }
+        add_border_winners(b.pb, b.gb, border, cin, h, w, plane, xn, wc, acc_co, bdx, cl8 ? 8 : 1,
+                           cl8 ? 1 : plane);
       }
     }
     if (cl8 && dxn && band1 > band0) {
@@ -507,13 +595,7 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
     }
   }
   if (dweight) {
-    for (std::size_t i = 0; i < std::size_t(s.cout) * s.cin; ++i) {
-      for (int ky = 0; ky < 3; ++ky) {
-        for (int kx = 0; kx < 3; ++kx) {
-          dweight[i * 9 + ky * 3 + kx] += acc[i * 12 + ky * 4 + kx];
-        }
-      }
-    }
+    fold_weight_gradient(s, b.acc, dweight);
     fault::negate_if("conv_pool_weights", dweight, s.weight_numel());
   }
   if (dx) {
