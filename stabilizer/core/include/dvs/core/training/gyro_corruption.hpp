@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "dvs/core/motion/orientation_track.hpp"
-#include "dvs/core/training/sequence.hpp"
 #include "dvs/core/sensors/sensor_log.hpp"
+#include "dvs/core/training/sequence.hpp"
 
 // A corrupted gyro for training and evaluation (issue 13): the measurement a real phone's gyro
 // gives of a camera whose true motion is known. On rendered clips the gyro is exact, so the
