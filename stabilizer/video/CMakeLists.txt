@@ -23,6 +23,14 @@ add_library(dvs_video ${DVS_LIBRARY_TYPE}
   src/synth/motion_profile.cpp
   src/synth/synth_clip.cpp
   src/run_pipeline.cpp
+  src/pipeline/decoder_stage.cpp
+  src/pipeline/online_options.cpp
+  src/pipeline/sensor_feed.cpp
+  src/pipeline/stabilize_stage.cpp
+  src/pipeline/render_stage.cpp
+  src/pipeline/encoder_stage.cpp
+  src/pipeline/side_by_side_output.cpp
+  src/pipeline/path_outputs.cpp
   src/run_time_sync.cpp
   src/video_recording.cpp
   src/image_motion.cpp
