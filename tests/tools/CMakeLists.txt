@@ -45,7 +45,8 @@ if(NOT CMAKE_CROSSCOMPILING AND TARGET dvs_run)
     DVS_EVAL_EXE="$<TARGET_FILE:dvs_eval>" DVS_SYNC_EXE="$<TARGET_FILE:dvs_sync>"
     DVS_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data" DVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(tools_output_rules_tests dvs_run dvs_synth dvs_eval dvs_sync)
-  foreach(suite OutputRulesSync OutputRulesEval OutputRulesRun OutputRulesFullDisk BoundedReads)
+  foreach(suite OutputRulesSync OutputRulesEval OutputRulesRun OutputRulesFullDisk BoundedReads
+                SilentlyIgnored)
     add_test(NAME tools_output_rules_tests.${suite}
              COMMAND tools_output_rules_tests --gtest_brief=1 --gtest_filter=${suite}.*)
     set_tests_properties(tools_output_rules_tests.${suite} PROPERTIES LABELS tools)

@@ -345,6 +345,22 @@ TEST(OutputRulesFullDisk, OldFilesStayWhole) {
   fs::remove_all(dir);
 }
 
+// --- Silently ignored (issue 32 item 5) --------------------------------------------------------
+
+// --crf and --preset with --codec mp4v (which has neither) are refused before any work.
+TEST(SilentlyIgnored, CodecOptionsThatDoNotApplyAreRefused) {
+  const auto dir = scratch_dir();
+  const fs::path clip = synth_clip(dir, "c");
+  const std::string in = (clip / "c.mp4").string(), out = (dir / "out.mp4").string();
+  for (const auto& option : std::vector<std::vector<std::string>>{
+           {"--crf", "20"}, {"--preset", "slow"}, {"--preset", "no-such"}}) {
+    std::vector<std::string> args{in, "-o", out, "--codec", "mp4v", "--predictor", "exponential"};
+    args.insert(args.end(), option.begin(), option.end());
+    expect_refused(DVS_RUN_EXE, args, dir, 1, {"out.mp4", "does not apply to the mp4v encoder"});
+  }
+  fs::remove_all(dir);
+}
+
 // --- Reads with no bound ------------------------------------------------------------------------
 
 constexpr rlim_t kOneGiB = rlim_t(1) << 30;

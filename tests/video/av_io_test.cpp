@@ -214,6 +214,20 @@ TEST(VideoWriter, HevcAndBitrateAndPresetsWork) {
   eo.preset = "no-such-preset";
   EXPECT_THROW(VideoWriter(dir / "bad.mp4", {64, 48}, 30.0, eo), VideoError);
   EXPECT_FALSE(fs::exists(dir / "bad.mp4"));
+  // mp4v has neither: a CRF or a preset given with it is refused, not ignored (issue 32).
+  for (const auto& [crf, preset] : {std::pair<int, const char*>{20, ""}, {-1, "slow"}}) {
+    EncodeOptions mp4v;
+    mp4v.codec = Codec::kMp4v;
+    mp4v.crf = crf;
+    mp4v.preset = preset;
+    try {
+      check_video_output(dir / "m.mp4", mp4v);
+      ADD_FAILURE() << "crf " << crf << ", preset '" << preset << "' accepted for mp4v";
+    } catch (const VideoError& e) {
+      EXPECT_NE(std::string(e.what()).find("does not apply to the mp4v encoder"), std::string::npos)
+          << e.what();
+    }
+  }
   fs::remove_all(dir);
 }
 

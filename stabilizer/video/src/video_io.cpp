@@ -559,6 +559,14 @@ EncoderChoice choose_encoder(const fs::path& path, const EncodeOptions& options)
   if (!supported) {
     throw VideoError(path.string() + ": encoder " + enc_name + " cannot encode " + want);
   }
+  if (options.codec == Codec::kMp4v && (!options.preset.empty() || options.crf >= 0)) {
+    // MPEG-4 part 2 has a fixed quantiser or a bit rate: a CRF or preset would be ignored.
+    throw VideoError(path.string() + ": " +
+                     (options.crf >= 0 ? "a CRF (--crf " + std::to_string(options.crf) + ")"
+                                       : "a preset (--preset " + options.preset + ")") +
+                     " does not apply to the mp4v encoder (MPEG-4 part 2: a fixed quantiser, or "
+                     "--bitrate); use --codec h264 or hevc, or drop it");
+  }
   if (options.codec != Codec::kMp4v) {
     const std::string preset = options.preset.empty() ? std::string("veryfast") : options.preset;
     if (std::find(std::begin(kPresets), std::end(kPresets), preset) == std::end(kPresets)) {
