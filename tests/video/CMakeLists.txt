@@ -79,3 +79,12 @@ dvs_add_test(video_gopro_gpmf_tests
   SOURCES gopro_gpmf_test.cpp
   LIBS dvs_video
   LABELS video)
+if(TARGET dvs_run)
+  # dvs_run on them: frames kept, output no shakier than the camera's file (~60 s).
+  dvs_add_test(video_gopro_run_tests
+    SOURCES gopro_run_test.cpp
+    LIBS dvs_video
+    LABELS video)
+  target_compile_definitions(video_gopro_run_tests PRIVATE DVS_RUN_EXE="$<TARGET_FILE:dvs_run>")
+  add_dependencies(video_gopro_run_tests dvs_run)
+endif()

@@ -130,9 +130,10 @@ TEST(GoProGpmf, MaxHasStmpOrinAndItsImageOrientationCorrection) {
   EXPECT_TRUE(s.in_camera);
   EXPECT_TRUE(s.undoable);
   EXPECT_NEAR(s.max_iori_deg, 19.4, 0.2);
+  EXPECT_NEAR(std::stod(t.settings.at("SROT")), 20.6, 0.01);  // udta SROT, ms
   const core::EmbeddedLog e = core::gpmf_embedded_log(t);
   ASSERT_TRUE(e.readout_ns);
-  EXPECT_NEAR(*e.readout_ns / 1e6, 20.6, 0.01);  // udta SROT
+  EXPECT_EQ(*e.readout_ns, 0);  // undone: the camera's warp corrected the shutter
 }
 
 TEST(GoProGpmf, Hero7HyperSmoothIsDetectedFromItsSettings) {
@@ -162,8 +163,53 @@ TEST(GoProGpmf, LoaderReadsKarmaWithNoSidecarAndKeepsEveryFrame) {
   EXPECT_GT(r.log.gyro.back().t_ns, r.log.frames.back().t_start_ns + 33'000'000);
 }
 
+TEST(GoProGpmf, MaxInCameraStabilizationIsUndoneFromCoriAndIori) {
+  const VideoRecording vr = open_video_recording(sample("max-heromode.mp4"));
+  const core::Recording& r = vr.recording;
+  EXPECT_FALSE(r.in_camera_stabilized);
+  EXPECT_NE(r.metadata.at("in_camera_stabilization").find("undone"), std::string::npos);
+  EXPECT_EQ(r.log.frames.size(), 315u);
+  EXPECT_EQ(r.log.frames.front().readout_ns, 0);  // the camera corrected the shutter
+  // One rate per frame, from frame 0 on: the log covers every frame.
+  EXPECT_LE(r.log.gyro.front().t_ns, r.log.frames.front().t_start_ns);
+  EXPECT_GE(r.log.gyro.back().t_ns, r.log.frames.back().t_start_ns);
+  // What the camera removed is the shake: frame to frame, the picture's rate must change far
+  // less than the body's (measured rms of successive differences: picture 0.021 rad/s, body
+  // 0.17 rad/s from the gyro averaged per frame).
+  const core::GpmfTelemetry t = telemetry("max-heromode.mp4");
+  const core::EmbeddedLog raw = core::gpmf_embedded_log(t);
+  double picture = 0.0;
+  for (std::size_t i = 2; i < r.log.gyro.size(); ++i) {
+    picture += (r.log.gyro[i].omega - r.log.gyro[i - 1].omega).squaredNorm();
+  }
+  picture = std::sqrt(picture / static_cast<double>(r.log.gyro.size() - 2));
+  const core::GpmfSeries& gy = *t.find("GYRO");
+  const core::GpmfClock c = core::fit_gpmf_clock(t, gy);
+  std::vector<Eigen::Vector3d> per_frame;
+  for (std::size_t f = 0; f + 1 < r.log.frames.size(); ++f) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int k = 0;
+    for (std::size_t i = 0; i < gy.count(); ++i) {
+      const core::TimeNs ti = c.sample_time_ns(i);
+      if (ti > r.log.frames[f].t_start_ns && ti <= r.log.frames[f + 1].t_start_ns) {
+        sum += Eigen::Vector3d(gy.values[3 * i], gy.values[3 * i + 1], gy.values[3 * i + 2]);
+        ++k;
+      }
+    }
+    per_frame.push_back(sum / std::max(k, 1));
+  }
+  double body = 0.0;
+  for (std::size_t i = 1; i < per_frame.size(); ++i) {
+    body += (per_frame[i] - per_frame[i - 1]).squaredNorm();
+  }
+  body = std::sqrt(body / static_cast<double>(per_frame.size() - 1));
+  std::printf("frame-to-frame rate change: picture %.4f rad/s, body %.4f rad/s\n", picture, body);
+  EXPECT_LT(picture, 0.25 * body);
+  EXPECT_FALSE(raw.in_camera_stabilized);
+}
+
 TEST(GoProGpmf, InCameraStabilizedFilesAreRefusedUnlessAccepted) {
-  for (const char* name : {"hero7.mp4", "max-heromode.mp4"}) {
+  for (const char* name : {"hero7.mp4"}) {
     try {
       open_video_recording(sample(name));
       ADD_FAILURE() << name << ": accepted";

@@ -8,6 +8,7 @@ target_sources(dvs_core PRIVATE
   phone_capture.cpp
   plain_csv.cpp
   sensor_error.cpp
+  sensor_log.cpp
   sensor_log_builder.cpp
   text_fields.cpp
 )
@@ -17,7 +18,7 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(
     axis_map.cpp flo.cpp gcsv_reader.cpp gcsv_writer.cpp paper_dataset_reader.cpp
     paper_dataset_writer.cpp phone_capture.cpp plain_csv.cpp sensor_error.cpp
-    sensor_log_builder.cpp text_fields.cpp
+    sensor_log.cpp sensor_log_builder.cpp text_fields.cpp
     DIRECTORY ${PROJECT_SOURCE_DIR}/stabilizer/core
     PROPERTIES COMPILE_OPTIONS -Wno-restrict)
 endif()
@@ -27,9 +28,10 @@ target_sources(dvs_core PRIVATE
   gpmf/gpmf_klv.cpp
   gpmf/gpmf_telemetry.cpp
   gpmf/gpmf_log.cpp
+  gpmf/gpmf_undo.cpp
 )
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(gpmf/gpmf_klv.cpp gpmf/gpmf_telemetry.cpp gpmf/gpmf_log.cpp
-    DIRECTORY ${PROJECT_SOURCE_DIR}/stabilizer/core
+    gpmf/gpmf_undo.cpp DIRECTORY ${PROJECT_SOURCE_DIR}/stabilizer/core
     PROPERTIES COMPILE_OPTIONS -Wno-restrict)
 endif()

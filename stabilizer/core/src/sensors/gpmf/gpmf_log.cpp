@@ -109,15 +109,6 @@ EmbeddedLog gpmf_embedded_log(const GpmfTelemetry& t) {
     }
   }
 
-  const GpmfStabilization st = gpmf_stabilization(t);
-  e.in_camera_stabilized = st.in_camera;
-  e.in_camera_evidence = st.evidence;
-  e.metadata["in_camera_stabilization"] = st.evidence;
-  if (st.in_camera) {
-    e.how_to_avoid =
-        "turn off the camera's stabilization before filming (HERO7 and later: HyperSmooth off; "
-        "MAX: HyperSmooth / Horizon Leveling off; in GoPro Quik: Preferences > Stabilization)";
-  }
   const auto vfov = t.settings.find("VFOV");
   const std::string mode = vfov != t.settings.end() ? vfov->second : std::string();
   if (mode == "L") {
@@ -127,6 +118,34 @@ EmbeddedLog gpmf_embedded_log(const GpmfTelemetry& t) {
                   (mode.empty() ? std::string("lens mode not recorded (Wide by default)")
                                 : "lens mode VFOV '" + mode + "'") +
                   ": the wide modes are fisheye";
+  }
+  const GpmfStabilization st = gpmf_stabilization(t);
+  e.in_camera_stabilized = st.in_camera;
+  e.in_camera_evidence = st.evidence;
+  e.metadata["in_camera_stabilization"] = st.evidence;
+  if (st.undoable) {
+    const GpmfUndo u = undo_in_camera_stabilization(t, e);
+    if (u.done) {
+      e.in_camera_stabilized = false;
+      e.axis_source += "; in-camera stabilization undone from CORI/IORI";
+      e.metadata["in_camera_stabilization"] =
+          st.evidence + "; undone: the log is the picture's motion (CORI/gyro lag " +
+          fixed(u.lag_ms, 0) + " ms, correlation " + fixed(u.correlation[0], 3) + ", " +
+          fixed(u.correlation[1], 3) + ", " + fixed(u.correlation[2], 3) + ")";
+      e.metadata["readout"] = "0 (corrected in the camera)";
+      e.metadata["gyro_rate_hz"] = fixed(1e9 / fit_gpmf_clock(t, *t.find("CORI")).period_ns, 3) +
+                                   " (the picture's orientation per frame; the body gyro " +
+                                   fixed(clock.rate_hz(), 3) + " Hz)";
+      e.warnings.push_back(t.source + ": stabilized in the camera (" + st.evidence +
+                           "); undone from its CORI/IORI streams, dvs smooths what is left");
+      return e;
+    }
+    e.in_camera_evidence += "; not undone: " + u.why_not;
+  }
+  if (st.in_camera) {
+    e.how_to_avoid =
+        "turn off the camera's stabilization before filming (HERO7 and later: HyperSmooth off; "
+        "MAX: HyperSmooth / Horizon Leveling off; in GoPro Quik: Preferences > Stabilization)";
   }
   return e;
 }
