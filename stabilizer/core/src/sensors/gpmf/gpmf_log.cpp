@@ -50,12 +50,11 @@ EmbeddedLog gpmf_embedded_log(const GpmfTelemetry& t) {
   e.metadata["camera"] = model;
   e.metadata["gyro_stream"] = gyro.name;
   e.metadata["gyro_rate_hz"] = fixed(clock.rate_hz(), 3);
-  e.metadata["gyro_clock"] = std::string(clock.from_stmp ? "STMP" : "MP4 payload times") + ", " +
-                             std::to_string(clock.boundaries_used) + " of " +
-                             std::to_string(t.payload_start_ns.size() + 1) +
-                             " payload boundaries, residual rms " +
-                             fixed(clock.rms_residual_ns / 1e6, 3) + " ms, max " +
-                             fixed(clock.max_residual_ns / 1e6, 3) + " ms";
+  e.metadata["gyro_clock"] =
+      std::string(clock.from_stmp ? "STMP" : "MP4 payload times") + ", " +
+      std::to_string(clock.boundaries_used) + " of " + std::to_string(clock.boundaries_total) +
+      " payload boundaries, residual rms " + fixed(clock.rms_residual_ns / 1e6, 3) + " ms, max " +
+      fixed(clock.max_residual_ns / 1e6, 3) + " ms";
 
   e.log.source = t.source;
   e.log.gyro.reserve(gyro.count());

@@ -193,6 +193,7 @@ GpmfClock fit_gpmf_clock(const GpmfTelemetry& t, const GpmfSeries& s) {
     }
     c.rms_residual_ns = std::sqrt(ss / m);
     c.boundaries_used = static_cast<std::size_t>(m);
+    c.boundaries_total = x.size();
     if (c.max_residual_ns <= kOutlierNs || m <= 3) {
       break;
     }
@@ -267,6 +268,12 @@ GpmfStabilization gpmf_stabilization(const GpmfTelemetry& t) {
 std::string gpmf_camera_model(const GpmfTelemetry& t) {
   if (const auto it = t.settings.find("MINF"); it != t.settings.end() && !it->second.empty()) {
     return it->second;
+  }
+  // HERO5 names its device "Camera"; its firmware (the container's tag) is HD5.xx: HERO5.
+  const auto fw = t.settings.find("firmware");
+  if (fw != t.settings.end() && fw->second.size() > 3 && fw->second.compare(0, 2, "HD") == 0 &&
+      std::isdigit(static_cast<unsigned char>(fw->second[2])) && fw->second[3] == '.') {
+    return "HERO" + fw->second.substr(2, 1) + " (firmware " + fw->second + ")";
   }
   return t.device;
 }

@@ -62,6 +62,7 @@ struct GpmfClock {
   double rms_residual_ns = 0.0;  // of the boundaries about the fit
   double max_residual_ns = 0.0;
   std::size_t boundaries_used = 0;  // after dropping outliers (> 25 ms off the fit)
+  std::size_t boundaries_total = 0;
   bool from_stmp = false;
   double rate_hz() const { return period_ns > 0.0 ? 1e9 / period_ns : 0.0; }
   // Sample i covers [t0 + i p, t0 + (i + 1) p]; dvs stamps a rate at the end of the interval it
@@ -91,7 +92,8 @@ struct GpmfStabilization {
 };
 GpmfStabilization gpmf_stabilization(const GpmfTelemetry& t);
 
-// The camera model, as well as the file says it (udta MINF, else the camera device's DVNM).
+// The camera model, as well as the file says it (udta MINF; a HERO5's "HDn." firmware tag, once
+// the video library added it as settings["firmware"]; else the camera device's DVNM).
 std::string gpmf_camera_model(const GpmfTelemetry& t);
 
 }  // namespace dvs::core
