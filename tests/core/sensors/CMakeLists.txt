@@ -8,6 +8,7 @@ dvs_add_test(core_sensors_tests
     phone_capture_test.cpp
     plain_csv_test.cpp
     sensor_log_builder_test.cpp
+    sensor_log_test.cpp
     text_fields_test.cpp
     gyro_rate_limit_test.cpp
     gpmf_test.cpp

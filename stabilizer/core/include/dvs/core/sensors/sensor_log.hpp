@@ -43,6 +43,9 @@ struct Intrinsics {
   double cy = 0.0;
   int width = 0;
   int height = 0;
+  // The same camera for frames of w x h pixels (x scaled by w / width, y by h / height); itself
+  // when it already describes w x h or when w or h is not positive.
+  Intrinsics scaled_to(int w, int h) const;
 };
 
 // Everything a stabilizer needs to know about one recording, whatever file format it came from.
@@ -52,6 +55,17 @@ struct SensorLog {
   std::vector<FrameTiming> frames;  // strictly increasing t_start_ns
   std::optional<Intrinsics> intrinsics;
   std::string source;  // file or folder it was read from, for messages
+
+  // The log for frames of w x h pixels: the intrinsics and the OIS offsets, which are pixels of
+  // the frame the intrinsics describe, scaled together. Unchanged without intrinsics, when they
+  // already describe w x h, or when w or h is not positive.
+  SensorLog scaled_to(int w, int h) const&;
+  SensorLog scaled_to(int w, int h) &&;
+  // The sensor clock moved onto the frame clock: every gyro and OIS time plus ns (the frames are
+  // on the frame clock already). Throws std::runtime_error, naming `source`, when a time would
+  // leave int64 nanoseconds.
+  SensorLog shifted_by(TimeNs ns) const&;
+  SensorLog shifted_by(TimeNs ns) &&;
 };
 
 }  // namespace dvs::core
