@@ -189,6 +189,26 @@ TEST(ToolCli, UnknownConfigKeysAreUsageErrorsNamingTheKey) {
   std::filesystem::remove_all(dir);
 }
 
+// "-o=FILE" gives FILE, as "--output=FILE" does (it gave "=FILE": issue 32's -o=-out.mp4).
+TEST(ToolCli, AShortOptionsEqualsSignOnlySeparates) {
+  for (const auto& [arg, expected] :
+       std::vector<std::pair<std::string, std::string>>{{"-o=-out.mp4", "-out.mp4"},
+                                                        {"-o=x.mp4", "x.mp4"},
+                                                        {"--output=y.mp4", "y.mp4"},
+                                                        {"-oz.mp4", "z.mp4"}}) {
+    CLI::App app;
+    configure(app, "dvs_test", "usage: dvs_test [options]\n");
+    std::string out;
+    app.add_option("-o,--output", out);
+    std::vector<std::string> args{"dvs_test", arg};
+    std::vector<char*> argv;
+    for (auto& a : args)
+      argv.push_back(a.data());
+    EXPECT_FALSE(parse(app, static_cast<int>(argv.size()), argv.data())) << arg;
+    EXPECT_EQ(out, expected) << arg;
+  }
+}
+
 TEST(ToolCli, RunToolMapsUsageErrorsToTwoAndFailuresToOne) {
   ::testing::internal::CaptureStderr();
   EXPECT_EQ(run_tool("dvs_test", [] { return 0; }), 0);

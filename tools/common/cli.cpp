@@ -1,6 +1,7 @@
 #include "dvs/tools/cli.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -8,6 +9,7 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <vector>
 
 #include "dvs/engine/io/bounded_read.hpp"
 #include "dvs/engine/simd/level.hpp"
@@ -184,8 +186,22 @@ void configure(CLI::App& app, const std::string& tool, const std::string& help) 
 }
 
 std::optional<int> parse(CLI::App& app, int argc, char** argv, const std::function<void()>& check) {
+  // "-o=FILE" is CLI11's -o with the value "=FILE" (issue 32: -o=-out.mp4 wrote "=-out.mp4"); the
+  // '=' only separates, as in --output=FILE, so it becomes -oFILE.
+  std::vector<std::string> args(argv, argv + argc);
+  for (std::size_t i = 1; i < args.size() && args[i] != "--"; ++i) {
+    std::string& a = args[i];
+    if (a.size() > 3 && a[0] == '-' && std::isalpha(static_cast<unsigned char>(a[1])) &&
+        a[2] == '=') {
+      a.erase(2, 1);
+    }
+  }
+  std::vector<char*> pointers;
+  for (std::string& a : args) {
+    pointers.push_back(a.data());
+  }
   try {
-    app.parse(argc, argv);
+    app.parse(static_cast<int>(pointers.size()), pointers.data());
     if (check) {
       check();
     }
