@@ -188,6 +188,13 @@ TEST(TrainFlowFromVideo, CacheRoundTripsAndAChangedSettingMisses) {
   video::training::load_paper_folder(dir.string(), s);  // the first entry is still there
   EXPECT_EQ(stats.cache_hits, 2);
   EXPECT_EQ(stats.cache_misses, 3);
+  // Flows a build with another flow computation cached are not reused: a miss, recomputed.
+  video::training::FlowSettings newer = s;
+  newer.flow_input_version = s.flow_input_version + 1;
+  const auto recomputed = video::training::load_paper_folder(dir.string(), newer);
+  EXPECT_EQ(stats.cache_misses, 4);
+  EXPECT_EQ(stats.cache_hits, 2);
+  EXPECT_EQ(recomputed.flows, first.flows);  // same code here, so the same flows
 }
 
 void expect_count_error(const fs::path& dir, const std::string& video_count,

@@ -54,6 +54,26 @@ TEST(FlowCache, ReadsBackExactlyAndMissesOnAnotherKey) {
   fs::remove_all(dir);
 }
 
+// Flows cached by a build whose flow computation differed (another kFlowInputVersion) are a
+// plain miss, never handed out.
+TEST(FlowCache, FlowsOfAnotherFlowInputVersionMiss) {
+  const auto dir = scratch("flow_cache_version");
+  const std::string what = "video|16x8|x.mp4:1:2:abc";
+  const std::string old_key = flow_cache_key(kFlowInputVersion, what);
+  const std::string new_key = flow_cache_key(kFlowInputVersion + 1, what);
+  EXPECT_NE(old_key, new_key);
+  EXPECT_NE(flow_cache_path(dir.string(), old_key), flow_cache_path(dir.string(), new_key));
+  const std::string path = flow_cache_path(dir.string(), old_key);
+  write_flow_cache(path, old_key, some_flows());
+  ASSERT_TRUE(read_flow_cache(path, old_key));
+  // Even read from the old file (a hash collision, or a path computed from the old key).
+  std::string problem;
+  EXPECT_FALSE(read_flow_cache(path, new_key, &problem));
+  EXPECT_EQ(problem, "");
+  EXPECT_FALSE(read_flow_cache(flow_cache_path(dir.string(), new_key), new_key));
+  fs::remove_all(dir);
+}
+
 TEST(FlowCache, ANaNWrittenOverTheDataOrACutFileIsRefused) {
   const auto dir = scratch("flow_cache_damage");
   const std::string key = "paper|16x8|a";

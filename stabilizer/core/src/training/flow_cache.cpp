@@ -63,6 +63,10 @@ std::string input_identity(const std::string& path) {
   return path + ":" + std::to_string(size) + ":" + std::to_string(time) + ":" + hex;
 }
 
+std::string flow_cache_key(int flow_input_version, const std::string& what) {
+  return "flowv" + std::to_string(flow_input_version) + "|" + what;
+}
+
 std::string flow_cache_path(const std::string& dir, const std::string& key) {
   const auto* bytes = reinterpret_cast<const std::uint8_t*>(key.data());
   const std::uint64_t h = engine::io::fnv1a64({bytes, key.size()});

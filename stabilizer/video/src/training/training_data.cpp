@@ -40,6 +40,7 @@ VideoFlowOptions video_options(const FlowSettings& flow) {
   o.preset = flow.preset;
   o.cache_dir = flow.cache_dir;
   o.verbose = flow.verbose;
+  o.flow_input_version = flow.flow_input_version;
   return o;
 }
 
@@ -73,11 +74,12 @@ std::vector<std::vector<float>> paper_flows(const core::Recording& ds, const std
     throw std::runtime_error(folder + ": flo/ has " + std::to_string(ds.flow_forward.size()) +
                              " files but flo_back/ has " + std::to_string(ds.flow_backward.size()));
   }
-  std::string key = "paper|" + std::to_string(flow.w) + "x" + std::to_string(flow.h);
+  std::string what = "paper|" + std::to_string(flow.w) + "x" + std::to_string(flow.h);
   for (std::size_t i = 0; i < ds.flow_forward.size(); ++i) {
-    key.append("|").append(input_identity(ds.flow_forward[i]));
-    key.append("|").append(input_identity(ds.flow_backward[i]));
+    what.append("|").append(input_identity(ds.flow_forward[i]));
+    what.append("|").append(input_identity(ds.flow_backward[i]));
   }
+  const std::string key = core::training::flow_cache_key(flow.flow_input_version, what);
   const std::string cache =
       flow.cache_dir.empty() ? std::string() : flow_cache_path(flow.cache_dir, key);
   if (!cache.empty()) {

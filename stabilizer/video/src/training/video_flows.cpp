@@ -77,9 +77,11 @@ VideoFlowResult video_flow_inputs(const std::string& video, const core::SensorLo
                                   const VideoFlowOptions& options) {
   const video::FlowPreset preset = video::parse_flow_preset(options.preset);
   const auto t0 = Clock::now();
-  const std::string key = "video|" + std::to_string(options.w) + "x" + std::to_string(options.h) +
-                          "|luma|dis:" + options.preset + ":" + std::to_string(options.dis_width) +
-                          "|" + input_identity(video) + "|" + timing_and_ois_key(log);
+  const std::string key = core::training::flow_cache_key(
+      options.flow_input_version, "video|" + std::to_string(options.w) + "x" +
+                                      std::to_string(options.h) + "|luma|dis:" + options.preset +
+                                      ":" + std::to_string(options.dis_width) + "|" +
+                                      input_identity(video) + "|" + timing_and_ois_key(log));
   const std::string cache =
       options.cache_dir.empty() ? std::string() : flow_cache_path(options.cache_dir, key);
   VideoFlowResult r;

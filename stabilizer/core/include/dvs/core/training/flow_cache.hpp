@@ -17,6 +17,16 @@ namespace dvs::core::training {
 // size and time is still told apart unless only its middle differs).
 std::string input_identity(const std::string& path);
 
+// The version of the computation that makes the network's flow input from an input: for a video,
+// video::FlowFeatures (decoding, DIS, OIS removal, resampling to the network's size, scaling);
+// for a paper folder, the .flo reading and resampling. Every key starts with it
+// (flow_cache_key), so flows that an older build computed differently are a miss, not reused.
+// Raise it with every change that alters those flows.
+inline constexpr int kFlowInputVersion = 1;
+
+// A cache key: "flowv<version>|" + what identifies the input and the settings.
+std::string flow_cache_key(int flow_input_version, const std::string& what);
+
 std::string flow_cache_path(const std::string& dir, const std::string& key);
 // The flows stored for `key`, or nothing: a missing file or another key is a plain miss; a file
 // that is truncated, fails its checksum or holds non-finite values is a miss too, with the cause

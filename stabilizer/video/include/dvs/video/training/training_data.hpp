@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dvs/core/recording/recording.hpp"
+#include "dvs/core/training/flow_cache.hpp"
 #include "dvs/core/training/sequence.hpp"
 
 // Loading training recordings into TrainSequence for dvs_train.
@@ -28,6 +29,8 @@ struct FlowSettings {
   std::string preset = "ultrafast";
   bool verbose = true;             // cache hit/miss, timing and progress lines on stdout
   FlowLoadStats* stats = nullptr;  // accumulated when set
+  // Part of every cache key (core::training::kFlowInputVersion); another value only in tests.
+  int flow_input_version = core::training::kFlowInputVersion;
 };
 
 // How a recording is read (calibration file, focal length): core::open_recording's hints.

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "dvs/core/sensors/sensor_log.hpp"
+#include "dvs/core/training/flow_cache.hpp"
 
 // The network's flow inputs for a whole decoded video, computed exactly as dvs_run computes them
 // at inference (dvs::video::FlowFeatures), and cached.
@@ -15,6 +16,8 @@ struct VideoFlowOptions {
   std::string preset = "ultrafast";  // DIS preset (dvs_run's --flow-preset)
   std::string cache_dir;             // empty: no cache
   bool verbose = true;               // cache hit/miss, timing and progress lines on stdout
+  // Part of the cache key (core::training::kFlowInputVersion); another value only in tests.
+  int flow_input_version = core::training::kFlowInputVersion;
 };
 
 struct VideoFlowResult {
@@ -26,8 +29,9 @@ struct VideoFlowResult {
 
 // `log` times the video's frames (its frame count must equal the video's: a clear error names
 // both otherwise) and gives the OIS that is removed from the flows (scaled by its intrinsics to
-// the video's size). The cache key holds the video's identity (input_identity), the flow size,
-// the DIS preset and width, and a hash of the frame timings and OIS samples.
+// the video's size). The cache key holds the flow input version, the video's identity
+// (input_identity), the flow size, the DIS preset and width, and a hash of the frame timings and
+// OIS samples.
 VideoFlowResult video_flow_inputs(const std::string& video, const core::SensorLog& log,
                                   const VideoFlowOptions& options);
 
