@@ -14,6 +14,7 @@
 #include "dvs/core/motion/orientation_track.hpp"
 #include "dvs/core/motion/pose_history.hpp"
 #include "dvs/core/motion/pose_queue.hpp"
+#include "dvs/core/sensors/reference_camera.hpp"
 
 namespace dvs::core {
 namespace {
@@ -129,7 +130,7 @@ void BM_HistoryPerFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_HistoryPerFrame);
 
-const Intrinsics kHd{1511.8, 1511.8, 960.0, 540.0, 1920, 1080};
+const Intrinsics kHd = kReferenceCamera;
 
 std::vector<RowPose> row_poses() {
   const auto track = OrientationTrack::from_gyro(gyro());

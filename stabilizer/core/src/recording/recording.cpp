@@ -132,15 +132,6 @@ bool is_image(const fs::path& p) {
   return e == ".jpg" || e == ".jpeg" || e == ".png" || e == ".bmp" || e == ".tif" || e == ".tiff";
 }
 
-Intrinsics scaled(const Intrinsics& k, int w, int h) {
-  if (w <= 0 || h <= 0 || (k.width == w && k.height == h)) {
-    return k;
-  }
-  const double sx = static_cast<double>(w) / k.width;
-  const double sy = static_cast<double>(h) / k.height;
-  return {k.fx * sx, k.fy * sy, k.cx * sx, k.cy * sy, w, h};
-}
-
 void add_warnings(Recording& r, const SensorWarnings& w) {
   for (const auto& s : w) {
     r.warnings.push_back(s.to_string());
@@ -544,19 +535,11 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
     }
   }
 
-  const TimeNs shift = h.time_offset_ns.value_or(cal.time_offset_ns.value_or(0));
-  for (auto& g : r.log.gyro) {
-    if (__builtin_add_overflow(g.t_ns, shift, &g.t_ns)) {
-      throw std::runtime_error(sensors + ": the time offset moves a gyro time outside int64 ns");
-    }
-  }
-  for (auto& s : r.log.ois) {
-    if (__builtin_add_overflow(s.t_ns, shift, &s.t_ns)) {
-      throw std::runtime_error(sensors + ": the time offset moves an OIS time outside int64 ns");
-    }
-  }
+  r.log = std::move(r.log).shifted_by(h.time_offset_ns.value_or(cal.time_offset_ns.value_or(0)));
 
-  // Intrinsics, for the video's size when it is known.
+  // Intrinsics, for the video's size when it is known. The log's OIS offsets are pixels of the
+  // frame its intrinsics describe, so they go to that size with them (SensorLog::scaled_to),
+  // whichever intrinsics are used.
   int w = h.video_width;
   int hh = h.video_height;
   if (w <= 0 || hh <= 0) {
@@ -580,12 +563,14 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
       f = 0.5 * w / std::tan(0.5 * *h.fov_deg * std::numbers::pi / 180.0);
       r.intrinsics_source = "--fov-deg";
     }
+    r.log = std::move(r.log).scaled_to(w, hh);
     r.log.intrinsics = Intrinsics{f, f, w / 2.0, hh / 2.0, w, hh};
   } else if (cal.intrinsics) {
-    r.log.intrinsics = scaled(*cal.intrinsics, w, hh);
+    r.log = std::move(r.log).scaled_to(w, hh);
+    r.log.intrinsics = cal.intrinsics->scaled_to(w, hh);
     r.intrinsics_source = "calibration";
   } else if (r.log.intrinsics) {
-    r.log.intrinsics = scaled(*r.log.intrinsics, w, hh);
+    r.log = std::move(r.log).scaled_to(w, hh);
     r.intrinsics_source = "log";
   } else {
     if (w <= 0 || hh <= 0) {

@@ -1,12 +1,13 @@
 #pragma once
 
+#include "dvs/core/sensors/reference_camera.hpp"
 #include "dvs/core/smoothing/pose_path.hpp"
 #include "dvs/video/homography_metrics.hpp"
 
 namespace dvs::video {
 
 struct PathResidualOptions {
-  double focal_px = 1511.8;  // converts angles to pixels at the image centre
+  double focal_px = core::kReferenceCamera.fx;  // converts angles to pixels at the image centre
   // The residual's slow part (a centred moving average over this window) is a choice of the
   // stabilizer (how closely to follow); what is left after removing it is the shake it let through.
   core::TimeNs highpass_window_ns = 1'000'000'000;

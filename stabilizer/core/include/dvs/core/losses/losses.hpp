@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "dvs/core/losses/quat4.hpp"
+#include "dvs/core/sensors/reference_camera.hpp"
 #include "dvs/core/sensors/sensor_log.hpp"
 
 // The unsupervised losses of docs/architecture.md §5, each a function of one step's network output
@@ -28,8 +29,9 @@ struct StepPoses {
 
 // The camera of the frame (pixels) for protrusion and flow losses.
 struct LossCamera {
-  double fx = 1511.8, fy = 1511.8, cx = 960.0, cy = 540.0;
-  double width = 1920.0, height = 1080.0;
+  double fx = kReferenceCamera.fx, fy = kReferenceCamera.fy;
+  double cx = kReferenceCamera.cx, cy = kReferenceCamera.cy;
+  double width = kReferenceCamera.width, height = kReferenceCamera.height;
   static LossCamera from(const Intrinsics& k) {
     return {k.fx, k.fy, k.cx, k.cy, double(k.width), double(k.height)};
   }

@@ -8,6 +8,7 @@
 
 #include "dvs/core/recording/calibration.hpp"
 #include "dvs/core/recording/embedded_log.hpp"
+#include "dvs/core/sensors/reference_camera.hpp"
 #include "dvs/core/sensors/sensor_log.hpp"
 #include "dvs/core/sensors/sensor_log_builder.hpp"
 
@@ -42,7 +43,7 @@ struct RecordingHints {
   bool find_calibration = true;
   // When neither log, calibration nor option gives a focal length: f = width / this (the
   // reference's 1920 / 1511.8).
-  double default_width_over_focal = 1920.0 / 1511.8;
+  double default_width_over_focal = kReferenceCamera.width / kReferenceCamera.fx;
   // Gaps are warnings by default: real logs have holes (the phone capture: 235 ms), and the
   // stabilizer interpolates across them and reports frames it could not cover.
   SensorLimits limits = [] {

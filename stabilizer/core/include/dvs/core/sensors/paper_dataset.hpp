@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "dvs/core/io/output_file.hpp"
+#include "dvs/core/sensors/reference_camera.hpp"
 #include "dvs/core/sensors/sensor_log_builder.hpp"
 
 namespace dvs::core {
@@ -26,7 +27,7 @@ struct PaperDatasetOptions {
   // is the same motion.)
   Eigen::Matrix3d axis_map = (Eigen::Matrix3d() << 0, -1, 0, -1, 0, 0, 0, 0, -1).finished();
   double active_array_width = 4032.0;
-  Intrinsics intrinsics{1511.8, 1511.8, 960.0, 540.0, 1920, 1080};
+  Intrinsics intrinsics = kReferenceCamera;
   SensorLimits limits;
 };
 
@@ -76,7 +77,7 @@ PaperDataset read_paper_dataset(const std::string& folder, const PaperDatasetOpt
 struct PaperWriteOptions {
   Eigen::Matrix3d axis_map = PaperDatasetOptions{}.axis_map;  // inverted on writing
   double active_array_width = 4032.0;
-  int frame_width = 1920;
+  int frame_width = kReferenceCamera.width;
   // OIS clock = gyro clock - this; frame time in the OIS clock is derived with it.
   TimeNs ois_clock_offset_ns = 0;
   std::string prefix = "";  // files are <prefix>frame.txt, <prefix>gyro.txt, <prefix>ois.txt

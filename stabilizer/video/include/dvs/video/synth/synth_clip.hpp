@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "dvs/core/lens/lens_model.hpp"
+#include "dvs/core/sensors/reference_camera.hpp"
 #include "dvs/core/sensors/sensor_log.hpp"
 #include "dvs/core/smoothing/pose_path.hpp"
 #include "dvs/video/synth/motion_profile.hpp"
@@ -18,13 +19,13 @@ namespace dvs::video::synth {
 struct SynthOptions {
   std::string profile = "walking";
   std::uint64_t seed = 1;
-  int width = 1920;
-  int height = 1080;
+  int width = core::kReferenceCamera.width;
+  int height = core::kReferenceCamera.height;
   double fps = 30.0;
   double duration_s = 10.0;
-  double width_over_focal = 1.27;  // W / f, the reference camera's
-  double readout_ms = 25.0;        // rolling-shutter readout, top to bottom; 0 = global shutter
-  double exposure_ms = 10.0;       // logged only (no motion blur is rendered)
+  double width_over_focal = core::kReferenceWidthOverFocal;  // W / f
+  double readout_ms = 25.0;   // rolling-shutter readout, top to bottom; 0 = global shutter
+  double exposure_ms = 10.0;  // logged only (no motion blur is rendered)
   double gyro_hz = 400.0;
   double gyro_noise_rad_s = 0.003;  // white noise, standard deviation per sample and axis
   Eigen::Vector3d gyro_bias_rad_s = Eigen::Vector3d::Zero();
