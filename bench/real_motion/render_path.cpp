@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "dvs/core/sensors/reference_camera.hpp"
 #include "dvs/core/smoothing/camera_path_csv.hpp"
 #include "dvs/tools/cli.hpp"
 #include "dvs/video/gyro_stabilize.hpp"
@@ -47,7 +48,7 @@ int main(int argc, char** argv) {
   CLI::App app;
   dvs::tools::configure(app, "dvs_render_path", kHelp);
   std::string input, dataset, method = "none", path_csv, output, axis = "y";
-  double zoom = 1.15, width_over_focal = 1.27, perturb_deg = 0.0;
+  double zoom = 1.15, width_over_focal = core::kReferenceWidthOverFocal, perturb_deg = 0.0;
   bool overwrite = false;
   app.add_option("-i,--input", input, "the video")->required()->check(CLI::ExistingFile);
   app.add_option("--dataset", dataset,

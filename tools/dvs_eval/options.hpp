@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "dvs/core/io/output_file.hpp"
+#include "dvs/core/sensors/reference_camera.hpp"
 
 // dvs_eval's command line.
 namespace dvs::eval_tool {
@@ -18,7 +19,7 @@ struct Args {
   std::optional<double> focal_px;
   bool image_motion = false;
   std::string stabilize, dataset, calibration, path_out, real_out, codec;
-  double width_over_focal = 1.27;
+  double width_over_focal = core::kReferenceWidthOverFocal;
   std::optional<double> zoom;
   core::Overwrite overwrite = core::Overwrite::kRefuse;  // -y / -n, for every output
   std::vector<std::string> config_files;
