@@ -8,3 +8,7 @@ add_executable(dvs_render_path render_path.cpp sweep_methods.cpp)
 target_include_directories(dvs_render_path SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(dvs_render_path PRIVATE dvs_tool_cli dvs_core dvs_video ${OpenCV_LIBS}
                                               dvs_warnings)
+add_executable(dvs_limit_diagnosis limit_diagnosis.cpp)
+target_include_directories(dvs_limit_diagnosis SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(dvs_limit_diagnosis PRIVATE dvs_tool_cli dvs_core dvs_video ${OpenCV_LIBS}
+                                                  dvs_warnings)

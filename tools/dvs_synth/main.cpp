@@ -1,5 +1,6 @@
 // dvs_synth: renders a shaky clip with exact ground truth (see PROFILES.md beside this file).
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -17,12 +18,23 @@
 #include "dvs/core/sensors/gcsv.hpp"
 #include "dvs/core/sensors/paper_dataset.hpp"
 #include "dvs/core/smoothing/pose_path.hpp"
+#include "dvs/video/embedded_readers.hpp"
 #include "dvs/video/lens_options.hpp"
 #include "dvs/video/synth/synth_clip.hpp"
 #include "dvs/video/video_io.hpp"
+#include "dvs/video/video_timestamps.hpp"
 #include "options.hpp"
 
 namespace {
+
+// An MP4 or MOV file: where a camera stores its log inside the video (any other file is left to
+// open_recording, whose message names the formats it looked for).
+bool is_camera_video(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return (ext == ".mp4" || ext == ".mov") && std::filesystem::is_regular_file(path);
+}
 
 // The same samples on a clock `t0` earlier.
 dvs::core::SensorLog shifted(dvs::core::SensorLog log, dvs::core::TimeNs t0) {
@@ -123,9 +135,17 @@ int main(int argc, char** argv) {
       hints.calibration = args.gyro_calibration;
       if (dvs::core::detect_format(gyro_log) == dvs::core::RecordingFormat::kGcsv) {
         hints.video_frame_times_ns = {0};  // a .gcsv needs frame times; none are used here
+      } else if (is_camera_video(gyro_log)) {
+        // A log inside the video (GoPro GPMF) is placed on its frames' clock.
+        hints.video_frame_times_ns = dvs::video::read_frame_times_ns(gyro_log);
       }
       hints.video_width = o.width;
       hints.video_height = o.height;
+      // A camera's own MP4 (GoPro GPMF) is read as dvs_run reads it. Only its log is used, never
+      // its picture, so a file the camera stabilized is accepted (its raw gyro, or the picture's
+      // motion where the reader undoes the camera's stabilization).
+      hints.embedded_readers = dvs::video::embedded_log_readers();
+      hints.in_camera_stabilization = dvs::core::InCameraStabilization::kAccept;
       const dvs::core::Recording rec = dvs::core::open_recording(gyro_log, hints);
       for (const std::string& f : rec.files_read) {
         inputs.push_back({"file the --gyro-log is read from", f});

@@ -120,6 +120,9 @@ cv::Mat plot_series(const std::vector<PlotSeries>& series, const std::string& ti
   // Legend on the title line, left to right after the title.
   int lx = std::max(size.width / 2, 20 + 14 * static_cast<int>(title.size()));
   for (const auto& s : series) {
+    if (s.name.empty()) {
+      continue;  // a further piece of a series already named (one curve drawn in parts)
+    }
     cv::line(img, {lx, 25}, {lx + 30, 25}, s.color, 3, cv::LINE_AA);
     cv::putText(img, s.name, {lx + 38, 30}, font, 0.5, ink, 1, cv::LINE_AA);
     lx += 60 + 10 * static_cast<int>(s.name.size());

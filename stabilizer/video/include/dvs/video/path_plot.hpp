@@ -22,7 +22,8 @@ PlotSeries path_series(const core::smoothing::PosePath& path, const core::Quat& 
                        core::TimeNs t0_ns, const std::string& name, cv::Scalar color);
 
 // Three stacked panels (x, y, z) of line plots with axes, ticks, labels and a legend, drawn with
-// OpenCV. Throws std::invalid_argument when no series has a point.
+// OpenCV. A series with an empty name is left out of the legend. Throws std::invalid_argument
+// when no series has a point.
 cv::Mat plot_series(const std::vector<PlotSeries>& series, const std::string& title,
                     const std::string& y_label, cv::Size size = {1200, 900});
 
