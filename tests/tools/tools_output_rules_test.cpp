@@ -361,6 +361,26 @@ TEST(SilentlyIgnored, CodecOptionsThatDoNotApplyAreRefused) {
   fs::remove_all(dir);
 }
 
+// horizon-lock = true in a --config file (the help says flags take true or false) holds the
+// horizon level; false holds none.
+TEST(SilentlyIgnored, HorizonLockTakesTrueOrFalse) {
+  const auto dir = scratch_dir();
+  const fs::path clip = synth_clip(dir, "c");
+  const std::string in = (clip / "c.mp4").string();
+  for (const auto& [value, locked] :
+       std::vector<std::pair<std::string, bool>>{{"true", true}, {"false", false}}) {
+    std::ofstream(dir / "c.toml") << "horizon-lock = " << value
+                                  << "\npredictor = \"exponential\"\n";
+    const ToolRun r = run_tool(DVS_RUN_EXE,
+                               {in, "-o", (dir / ("o_" + value + ".mp4")).string(), "--config",
+                                (dir / "c.toml").string(), "--quiet"},
+                               dir);
+    EXPECT_EQ(r.status, 0) << value << ": " << r.err;
+    EXPECT_EQ(has(r.err, "horizon lock at 0.00 deg"), locked) << value << ": " << r.err;
+  }
+  fs::remove_all(dir);
+}
+
 // --- Reads with no bound ------------------------------------------------------------------------
 
 constexpr rlim_t kOneGiB = rlim_t(1) << 30;

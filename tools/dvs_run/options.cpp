@@ -218,8 +218,10 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
     }
     a.hints.find_calibration = !no_calibration;
     a.config_files = tools::config_files(app);
-    if (horizon->count() > 0) {
-      std::string degrees = horizon_deg;
+    // A flag's true / false, as the help promises (a --config file's horizon-lock = true): level,
+    // or no lock.
+    if (horizon->count() > 0 && horizon_deg != "false") {
+      std::string degrees = horizon_deg == "true" ? std::string() : horizon_deg;
       if (!degrees.empty() && !is_number(degrees) && a.input.empty()) {
         a.input = horizon_deg;  // "--horizon-lock INPUT": the word is the video, the roll level
         degrees.clear();
