@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -140,6 +142,33 @@ TEST(WeightFile, RefusesWrongShapeMissingAndExtraTensorsByName) {
   other.fc_hidden = 9;
   nn::Network net2(other);
   EXPECT_THROW(load_into(network_weights(net), net2, "mem"), WeightFileError);
+}
+
+// The checksum passes (the file is intact), the numbers do not: refused when loaded into a network,
+// naming the tensor and the element. The edges of the range pass.
+TEST(WeightFile, RefusesNonFiniteAndHugeParameters) {
+  nn::Network net(small_config());
+  net.init(3);
+  for (const float v : {kMaxWeightMagnitude, -kMaxWeightMagnitude, 0.0f}) {
+    WeightFile file = network_weights(net);
+    file.tensors[1].data[2] = v;
+    EXPECT_EQ(message_of(encode_weights(file)), "") << v;
+  }
+  for (const float v : {std::nextafter(kMaxWeightMagnitude, 2e3f), -1e30f, std::nanf(""),
+                        std::numeric_limits<float>::infinity()}) {
+    WeightFile file = network_weights(net);
+    file.tensors[1].data[2] = v;
+    const std::string m = message_of(encode_weights(file));
+    EXPECT_NE(m.find("w.dvsw: tensor '" + file.tensors[1].name + "' element 2 is "),
+              std::string::npos)
+        << v << ": " << m;
+    EXPECT_NE(m.find("finite weights within +-1000"), std::string::npos) << m;
+    EXPECT_THROW(load_into(file, net, "mem"), WeightFileError) << v;
+  }
+  // An optimizer's moments (not parameters) are read as they are.
+  WeightFile moments = network_weights(net);
+  moments.tensors[0].data[0] = 1e30f;
+  EXPECT_NO_THROW(decode_weights(encode_weights(moments), "m.adam"));
 }
 
 TEST(WeightFile, ChecksumIsFnv1a64) {

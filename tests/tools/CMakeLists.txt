@@ -63,3 +63,22 @@ if(NOT CMAKE_CROSSCOMPILING AND TARGET dvs_train)
   add_test(NAME tools_train_output_tests COMMAND tools_train_output_tests --gtest_brief=1)
   set_tests_properties(tools_train_output_tests PROPERTIES LABELS tools)
 endif()
+
+# Issue 32 items 2 and 4, each tool run as a user runs it: numbers that describe no camera are
+# refused before any work, relative to the video; dvs_sync and --time-offset-ms auto write or
+# apply only what they measured.
+if(NOT CMAKE_CROSSCOMPILING AND TARGET dvs_run)
+  add_executable(tools_plausibility_tests tools_plausibility_test.cpp)
+  target_link_libraries(tools_plausibility_tests PRIVATE GTest::gtest_main dvs_warnings)
+  target_compile_definitions(tools_plausibility_tests PRIVATE
+    DVS_RUN_EXE="$<TARGET_FILE:dvs_run>" DVS_SYNTH_EXE="$<TARGET_FILE:dvs_synth>"
+    DVS_SYNC_EXE="$<TARGET_FILE:dvs_sync>" DVS_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
+    DVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(tools_plausibility_tests dvs_run dvs_synth dvs_sync)
+  foreach(suite PlausibilityCalibration PlausibilityOptions PlausibilityGcsv PlausibilityLens
+                PlausibilityWeights PlausibilityHorizonLock NoGuessesSync NoGuessesAutoOffset)
+    add_test(NAME tools_plausibility_tests.${suite}
+             COMMAND tools_plausibility_tests --gtest_brief=1 --gtest_filter=${suite}.*)
+    set_tests_properties(tools_plausibility_tests.${suite} PROPERTIES LABELS tools)
+  endforeach()
+endif()

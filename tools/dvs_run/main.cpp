@@ -16,6 +16,7 @@
 #include "dvs/core/online/frame_coverage.hpp"
 #include "dvs/core/online/online_stabilizer.hpp"
 #include "dvs/core/sensors/axis_map.hpp"
+#include "dvs/core/sync/sync_evidence.hpp"
 #include "dvs/engine/io/weights_file.hpp"
 #include "dvs/tools/cli.hpp"
 #include "dvs/video/lens_options.hpp"
@@ -161,8 +162,18 @@ int main(int argc, char** argv) {
     for (const std::string& w : sensors.warnings)
       std::cerr << "dvs_run: warning: " << w << "\n";
     if (a.auto_sync) {
+      const dvs::video::AutoSyncOptions auto_sync;
       const dvs::core::SyncResult sr =
-          dvs::video::estimate_video_time_offset(vr.source, sensors.log);
+          dvs::video::estimate_video_time_offset(vr.source, sensors.log, auto_sync);
+      // Only a measured offset is applied (dvs/core/sync/sync_evidence.hpp), never a guess.
+      dvs::core::SyncOptions searched;
+      searched.offset_min_ns = -auto_sync.search_ns;
+      searched.offset_max_ns = auto_sync.search_ns;
+      const dvs::core::SyncEvidence evidence = dvs::core::judge_sync(sr, searched);
+      if (!evidence.informative)
+        throw std::runtime_error("--time-offset-ms auto: " + vr.source.describe() +
+                                 ": the time sync measured no offset: " + evidence.reason +
+                                 "; give --time-offset-ms MS (0: the log's own clock)");
       for (auto& g : sensors.log.gyro)
         g.t_ns -= sr.offset_ns;
       for (auto& o : sensors.log.ois)
@@ -195,6 +206,10 @@ int main(int argc, char** argv) {
       if (!(*a.fov_deg > 1.0 && *a.fov_deg <= full))
         throw std::invalid_argument("--fov-deg must be in (1, " + std::to_string(full) + "]");
       ro.zoom = std::tan(0.5 * full * M_PI / 180.0) / std::tan(0.5 * *a.fov_deg * M_PI / 180.0);
+      if (a.horizon_lock && a.crop_limit && !(ro.zoom > 1.0))
+        throw std::invalid_argument(
+            "--horizon-lock needs a crop margin, and --fov-deg " + std::to_string(*a.fov_deg) +
+            " (the input's full field) leaves none; give a smaller --fov-deg or --no-crop-limit");
     }
     ro.mesh_rows = a.mesh_rows;
     ro.mesh_cols = a.mesh_cols;

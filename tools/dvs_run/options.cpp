@@ -40,11 +40,14 @@ STEM.sensors.csv, STEM.csv, STEM.gcsv, a paper-layout folder, a phone capture):
   --no-calibration      do not look for one
   --time-offset-ms MS   added to every sensor time (sensor clock -> frame clock), within +-1e7,
                         overriding the calibration (0); "auto" estimates it with the core's time
-                        sync on KLT tracks of the first 90 frames (offsets within +-200 ms)
+                        sync on KLT tracks of the first 90 frames (offsets within +-200 ms),
+                        applied only when the fit measured one, as dvs_sync judges it (else
+                        refused, naming why)
   --readout-ms MS       rolling-shutter readout in [0, 1000], overriding the log and the
-                        calibration
-  --focal PX            the camera's focal length in video pixels, in [1, 1e6] (default: the
-                        log's or the calibration's intrinsics, else width / 1.27 with a warning)
+                        calibration; at most one frame period of the video
+  --focal PX            the camera's focal length in video pixels, in [1, 1e6] and a horizontal
+                        field of view of 1..179 deg on the video (default: the log's or the
+                        calibration's intrinsics, else width / 1.27 with a warning)
   --camera-fov-deg D    alternatively: the camera's horizontal field of view, in [1, 179]
   --lens FILE           the camera's lens: a Gyroflow lens profile (.json; opencv_fisheye or
                         opencv_standard), scaled to the video (same aspect ratio); replaces the
@@ -84,7 +87,8 @@ Stabilizer:
   --horizon-lock [DEG]  keep the output's roll level (or at DEG, in [-45, 45]) against gravity
                         from the accelerometer fused with the gyro (needs ax,ay,az in the log);
                         within the crop margin: where the roll needed exceeds it, the lock
-                        yields smoothly and comes back when the margin allows
+                        yields smoothly and comes back when the margin allows; refused at
+                        --zoom 1, which leaves no margin (unless --no-crop-limit)
   --mesh RxC            warp mesh vertices, 2..256 each (12x12)
   --fixed-point         integer Q2.30 / Q20.12 rotation pipeline (default: double)
   --flow-preset NAME    ultrafast | fast | medium (ultrafast)
@@ -239,6 +243,14 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
       throw UsageError(e.what());
     }
     a.crop_limit = !no_crop_limit;
+    if (a.horizon_lock && a.crop_limit && !a.fov_deg && !(a.zoom > 1.0)) {
+      // The lock turns the picture within the crop margin; at zoom 1 there is none, so it would
+      // either never act or (as it did) act at full strength with black corners.
+      throw UsageError(
+          "--horizon-lock needs a crop margin to turn the picture in, and --zoom 1 leaves none "
+          "(every levelled frame would show black corners); give --zoom above 1 (default 1.15), "
+          "or --no-crop-limit to accept the corners");
+    }
     if (time_offset == "auto") {
       a.auto_sync = true;
     } else if (!time_offset.empty()) {

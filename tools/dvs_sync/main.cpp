@@ -13,6 +13,7 @@
 #include "dvs/core/recording/calibration.hpp"
 #include "dvs/core/sensors/axis_map.hpp"
 #include "dvs/core/sync/match_file.hpp"
+#include "dvs/core/sync/sync_evidence.hpp"
 #include "dvs/tools/cli.hpp"
 #include "dvs/video/lens_options.hpp"
 #include "dvs/video/recording_sync.hpp"
@@ -125,7 +126,10 @@ int run(const Args& a) {
   }
   o.progress = [](const char* what) { std::fprintf(stderr, "dvs_sync: %s ...\n", what); };
   const dvs::video::RecordingSyncResult r = dvs::video::sync_recording(vr, o);
-  if (!a.matches_out.empty()) {
+  // A fit that measured nothing (static scene, a gyro of noise, tied maps, an offset at the
+  // search's edge) is reported, but nothing is written and the exit status is 1.
+  const SyncEvidence evidence = judge_sync(r.sync, o.sync);
+  if (!a.matches_out.empty() && evidence.informative) {
     write_match_file(a.matches_out, r.matches, a.overwrite);
   }
   std::printf("correspondences: %zu\n", r.matches.size());
@@ -175,6 +179,11 @@ int run(const Args& a) {
         "  warning: the best axis map is a reflection. Physical gyro rates always fit a "
         "rotation, so the log's rates have the wrong sign (or its reader a wrong convention); "
         "the calibration keeps the best rotation only when --axes proper is used\n");
+  }
+  if (!evidence.informative) {
+    std::fprintf(stderr, "dvs_sync: error: %s: not informative: %s; nothing written\n",
+                 a.input.c_str(), evidence.reason.c_str());
+    return 1;
   }
   if (a.write_calibration) {
     if (r.reflection) {

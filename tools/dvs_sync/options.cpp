@@ -49,6 +49,12 @@ No output may be an input or a file the recording is read from (refused with exi
 Output: median |gyro-predicted - tracked| in px before and after, the estimates, and one line
 per pairing hypothesis (image sequences). The frames tracked must lie inside the gyro log
 (refused otherwise, naming the frames it covers).
+
+A fit that measured nothing is reported and refused (exit status 1, nothing written, no -w
+calibration, no --matches-out): the picture barely moves (median motion under 0.25 px), the fit
+leaves more than 70% of the motion unexplained (a gyro of noise, another clip's), the two best
+axis maps lie within 10% of each other, or the offset lies within 5% of the search range's edge
+(dvs/core/sync/sync_evidence.hpp).
 )";
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "dvs/engine/io/weights_file.hpp"
 
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -179,6 +181,7 @@ void check_tensors(const WeightFile& file, const nn::NetworkConfig& config,
       throw WeightFileError(std::string(source) + ": tensor '" + name + "' has shape " +
                             it->second->shape.to_string() + ", expected " + shape.to_string());
     }
+    check_weight_values(*it->second, source);
     by_name.erase(it);
   }
   if (!by_name.empty()) {
@@ -188,6 +191,22 @@ void check_tensors(const WeightFile& file, const nn::NetworkConfig& config,
 }
 
 }  // namespace
+
+void check_weight_values(const WeightTensor& t, std::string_view source) {
+  for (std::size_t i = 0; i < t.data.size(); ++i) {
+    const float v = t.data[i];
+    if (!(std::fabs(v) <= kMaxWeightMagnitude)) {  // NaN fails too
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%g", static_cast<double>(v));
+      throw WeightFileError(std::string(source) + ": tensor '" + t.name + "' element " +
+                            std::to_string(i) + " is " + buf +
+                            "; expected finite weights within +-" +
+                            std::to_string(static_cast<int>(kMaxWeightMagnitude)) +
+                            " (a trained network's are below 1; this one would give NaN or "
+                            "saturated outputs: a damaged or wrongly exported file)");
+    }
+  }
+}
 
 std::uint64_t fnv1a64(std::span<const std::uint8_t> bytes) {
   std::uint64_t h = 0xcbf29ce484222325ull;

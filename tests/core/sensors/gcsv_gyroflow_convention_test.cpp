@@ -79,7 +79,10 @@ TEST(GcsvGyroflowConvention, OrientationStringsAndPermutedColumnsAgree) {
     return integrate_gyro(parse_gcsv_text(text, orientation + ".gcsv").log.gyro);
   };
   const auto reference = write("YxZ");
-  for (const char* o : {"XYZ", "xzY", "yxz", "ZyX", "zXy"}) {
+  // Proper rotations only: a reflection (xzY: one swap, two negations) is refused like a
+  // calibration file's (issue 32), since physical rates never need a mirror.
+  EXPECT_THROW(write("xzY"), SensorFormatError);
+  for (const char* o : {"XYZ", "XzY", "yxz", "ZyX", "zXy"}) {
     SCOPED_TRACE(o);
     const auto other = write(o);
     ASSERT_EQ(other.size(), reference.size());

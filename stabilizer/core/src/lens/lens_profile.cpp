@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "dvs/core/recording/plausibility.hpp"
 #include "dvs/engine/io/bounded_read.hpp"
 
 namespace dvs::core {
@@ -237,7 +238,13 @@ LensModel LensProfile::lens_for_frame(int w, int h) const {
                            " (another aspect ratio: a crop or another sensor mode needs its own "
                            "profile)");
   }
-  return lens().scaled_to(w, h);
+  LensModel m = lens().scaled_to(w, h);
+  try {
+    check_lens_over_frame(m, source);
+  } catch (const ImplausibleValue& e) {
+    throw LensProfileError(e.what());
+  }
+  return m;
 }
 
 namespace {

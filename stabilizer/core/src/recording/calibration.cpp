@@ -8,6 +8,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "dvs/core/recording/plausibility.hpp"
 #include "dvs/core/sensors/axis_map.hpp"
 #include "dvs/core/sensors/sensor_log_builder.hpp"
 #include "dvs/core/sensors/text_fields.hpp"
@@ -71,8 +72,7 @@ class CalibrationParser {
           m(i / 3, i % 3) = parse_finite_double(f[static_cast<std::size_t>(i + 1)], at, "axis_map");
         }
       }
-      const double orthogonality = (m * m.transpose() - Eigen::Matrix3d::Identity()).norm();
-      if (!(orthogonality <= 1e-6) || !(m.determinant() > 0.0)) {  // NaN fails too
+      if (!is_proper_rotation(m)) {
         throw_format_error(at,
                            "a proper rotation (orthonormal, determinant +1; a reflection means the "
                            "rates have the wrong sign convention)",

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "dvs/core/recording/plausibility.hpp"
 #include "dvs/core/sensors/gcsv.hpp"
 #include "dvs/core/sensors/paper_dataset.hpp"
 #include "dvs/core/sensors/phone_capture.hpp"
@@ -320,6 +321,35 @@ void read_phone_into(Recording& r, const RecordingHints& h,
   r.frame_table = std::move(all.frames);
 }
 
+// Every number against the video, before any work (dvs/core/recording/plausibility.hpp): the
+// intrinsics the recording will use, the readout against the frame period, the rates against a
+// camera gyro's range. Each message names where the value came from.
+void check_plausible(Recording& r, const RecordingHints& h, const Calibration& cal,
+                     const std::string& sensors) {
+  const Intrinsics& k = *r.log.intrinsics;
+  const std::string intrinsics_from =
+      r.intrinsics_source == "calibration"
+          ? r.calibration_path + ": intrinsics (scaled to the video)"
+      : r.intrinsics_source == "log" ? sensors + ": the log's intrinsics (scaled to the video)"
+                                     : "the intrinsics (" + r.intrinsics_source + ")";
+  check_intrinsics(k, k.width, k.height, intrinsics_from);
+  if (const auto period = median_frame_period(r.log.frames)) {
+    TimeNs longest = 0;
+    for (const FrameTiming& f : r.log.frames) {
+      longest = std::max(longest, f.readout_ns < 0 ? -f.readout_ns : f.readout_ns);
+    }
+    const std::string readout_from = h.readout_ns     ? std::string("--readout-ms")
+                                     : cal.readout_ns ? r.calibration_path + ": readout_ns"
+                                     : r.format == RecordingFormat::kGcsv
+                                         ? sensors + ": frame_readout_time"
+                                         : sensors + ": the log's frame readout";
+    check_readout(longest, *period, readout_from);
+  }
+  if (auto warning = check_gyro_rates(r.log.gyro, sensors)) {
+    r.warnings.push_back(std::move(*warning));
+  }
+}
+
 }  // namespace
 
 const char* format_name(RecordingFormat f) {
@@ -559,17 +589,21 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
     if (h.focal_px) {
       f = *h.focal_px;
       r.intrinsics_source = "--focal";
+      check_focal_length(f, w, "--focal");
     } else {
+      check_field_of_view(*h.fov_deg, "--camera-fov-deg");
       f = 0.5 * w / std::tan(0.5 * *h.fov_deg * std::numbers::pi / 180.0);
       r.intrinsics_source = "--fov-deg";
     }
     r.log = std::move(r.log).scaled_to(w, hh);
     r.log.intrinsics = Intrinsics{f, f, w / 2.0, hh / 2.0, w, hh};
   } else if (cal.intrinsics) {
+    check_same_aspect(*cal.intrinsics, w, hh, r.calibration_path + ": intrinsics");
     r.log = std::move(r.log).scaled_to(w, hh);
     r.log.intrinsics = cal.intrinsics->scaled_to(w, hh);
     r.intrinsics_source = "calibration";
   } else if (r.log.intrinsics) {
+    check_same_aspect(*r.log.intrinsics, w, hh, sensors + ": the log's intrinsics");
     r.log = std::move(r.log).scaled_to(w, hh);
     r.intrinsics_source = "log";
   } else {
@@ -598,6 +632,7 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
                          " frames in the log, " + std::to_string(h.video_frame_times_ns.size()) +
                          " in the video");
   }
+  check_plausible(r, h, cal, sensors);
   r.log.source = sensors;
   return r;
 }

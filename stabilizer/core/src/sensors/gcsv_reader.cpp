@@ -1,6 +1,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "dvs/core/recording/plausibility.hpp"
 #include "dvs/core/sensors/axis_map.hpp"
 #include "dvs/core/sensors/gcsv.hpp"
 #include "dvs/core/sensors/text_fields.hpp"
@@ -126,10 +127,19 @@ void GcsvParser::parse_meta(std::string_view line, const LineRef& at) {
   } else if (key == "id") {
     meta_.id = value;
   } else if (key == "orientation") {
+    Eigen::Matrix3d m;
     try {
-      camera_map_from_orientation(value);
+      m = camera_map_from_orientation(value);
     } catch (const std::invalid_argument& e) {
       throw_format_error(at, "an orientation like YxZ", quote_field(value));
+    }
+    if (!is_proper_rotation(m)) {
+      // As a calibration file's orientation: physical rates never need a mirror.
+      throw_format_error(at,
+                         "an orientation that is a proper rotation (an odd number of swaps or "
+                         "negations is a reflection: the rates would have the wrong sign "
+                         "convention)",
+                         quote_field(value) + " (determinant -1)");
     }
     meta_.orientation = value;
     meta_.orientation_given = true;

@@ -1,5 +1,6 @@
 target_sources(dvs_core PRIVATE
   match_file.cpp
+  sync_evidence.cpp
   time_sync.cpp
 )
 # GCC 12's false -Wrestrict in std::string operator+ (GCC bug 105651), as in src/sensors.

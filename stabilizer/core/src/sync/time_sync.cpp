@@ -311,7 +311,9 @@ SyncResult estimate_time_sync(const SyncProblem& problem, const SyncOptions& opt
   // Coarse grid over offset, every candidate map at every offset.
   std::vector<double> best_cost(maps.size(), std::numeric_limits<double>::infinity());
   std::vector<double> best_offset(maps.size(), 0.0);
+  TimeNs last_grid_point = options.offset_min_ns;
   for (TimeNs c = options.offset_min_ns; c <= options.offset_max_ns; c += options.coarse_step_ns) {
+    last_grid_point = c;
     const auto costs = ev.coarse_costs(static_cast<double>(c), readout, maps);
     for (std::size_t m = 0; m < maps.size(); ++m) {
       if (costs[m] < best_cost[m]) {
@@ -323,6 +325,9 @@ SyncResult estimate_time_sync(const SyncProblem& problem, const SyncOptions& opt
   const std::size_t m = static_cast<std::size_t>(
       std::min_element(best_cost.begin(), best_cost.end()) - best_cost.begin());
   result.axis_map_costs = best_cost;
+  result.offset_at_search_edge = best_offset[m] == static_cast<double>(options.offset_min_ns) ||
+                                 (best_offset[m] == static_cast<double>(last_grid_point) &&
+                                  last_grid_point > options.offset_min_ns);
   const Eigen::Matrix3d M = maps[m];
   const double step = static_cast<double>(options.coarse_step_ns);
 

@@ -42,6 +42,14 @@ struct WeightFile {
   std::vector<WeightTensor> tensors;
 };
 
+// A network's parameters are finite and within +-kMaxWeightMagnitude: a NaN or a 1e30 passes the
+// checksum (the file is intact, its numbers are not) and gives NaN poses or saturated
+// activations, black frames or another path with exit status 0. dvs's trained models stay below
+// 0.32; an optimizer's moments (also stored as weight files) are not parameters and not checked.
+inline constexpr float kMaxWeightMagnitude = 1000.0f;
+// Throws WeightFileError naming `source`, the tensor, the element, its value and the limit.
+void check_weight_values(const WeightTensor& tensor, std::string_view source);
+
 // 64-bit FNV-1a, the format's checksum.
 std::uint64_t fnv1a64(std::span<const std::uint8_t> bytes);
 
@@ -56,7 +64,8 @@ WeightFile load_weights(const std::string& path);
 // The network's parameters and configuration as a weight file (`extra` goes into the header).
 WeightFile network_weights(nn::Network& net, const std::map<std::string, std::string>& extra = {});
 // Copies the file's tensors into `net` after checking that the architecture and its
-// configuration match and that every parameter is present once with its exact shape.
+// configuration match, that every parameter is present once with its exact shape, and that its
+// values pass check_weight_values.
 void load_into(const WeightFile& file, nn::Network& net, std::string_view source);
 // Builds the network the file describes (its header's configuration) and loads it. Every check
 // runs before the network is allocated.

@@ -82,6 +82,9 @@ struct SyncResult {
   double median_px_no_rotation = 0.0;  // with no rotation at all (how much the image moved)
   std::vector<double> axis_map_costs;  // best coarse cost per candidate map (search order)
   std::size_t points_used = 0;
+  // The coarse grid's best offset was its first or last point: the cost may still fall beyond
+  // the search range, and the offset is no measurement (sync_evidence.hpp).
+  bool offset_at_search_edge = false;
 };
 
 // Residuals (px) of every point for the given parameters, in pair/point order. readout_ns < 0
