@@ -111,19 +111,14 @@ GyroStabilizeResult stabilize_with_baseline(const std::filesystem::path& input,
   check_log(log);
   VideoReader reader(input);
   const cv::Size size(reader.info().width, reader.info().height);
-  core::Intrinsics k = *log.intrinsics;
-  if (k.width != size.width || k.height != size.height) {
-    const double sx = static_cast<double>(size.width) / k.width;
-    const double sy = static_cast<double>(size.height) / k.height;
-    k = {k.fx * sx, k.fy * sy, k.cx * sx, k.cy * sy, size.width, size.height};
-  }
+  // The log for the video's frames: its intrinsics and OIS offsets together.
+  core::SensorLog scaled = log.scaled_to(size.width, size.height);
   std::optional<core::LensModel> lens;
   if (options.lens) {
     lens = options.lens->scaled_to(size.width, size.height);
-    k = lens->intrinsics();
+    scaled.intrinsics = lens->intrinsics();
   }
-  core::SensorLog scaled = log;
-  scaled.intrinsics = k;
+  const core::Intrinsics& k = *scaled.intrinsics;
   GyroStabilizeResult result;
   result.virtual_path = baseline_virtual_path(scaled, options);
   const auto track = core::OrientationTrack::from_gyro(log.gyro);
@@ -157,7 +152,7 @@ GyroStabilizeResult stabilize_with_baseline(const std::filesystem::path& input,
                        std::to_string(log.frames.size()) + ")");
     }
     const auto& timing = log.frames[static_cast<std::size_t>(k_frame)];
-    core::sample_row_poses(track, log.ois, timing, rows);
+    core::sample_row_poses(track, scaled.ois, timing, rows);
     warp.set_frame(rows, result.virtual_path.q[static_cast<std::size_t>(k_frame)]);
     result.mesh_not_converged += warp.inverse_mesh(vertices);
     for (std::size_t v = 0; v < vertices.size(); ++v) {
