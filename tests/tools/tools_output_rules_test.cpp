@@ -381,6 +381,24 @@ TEST(SilentlyIgnored, HorizonLockTakesTrueOrFalse) {
   fs::remove_all(dir);
 }
 
+// A text file and a picture given as the video (with a log beside them) are refused, not decoded
+// by FFmpeg's text or image demuxers and stabilized.
+TEST(SilentlyIgnored, TextAndImagesAreNotVideos) {
+  const auto dir = scratch_dir();
+  const fs::path clip = synth_clip(dir, "c");
+  std::ofstream(dir / "notes.nfo") << slurp(fs::path(DVS_SOURCE_DIR) / "README.md");
+  fs::copy_file(fs::path(DVS_SOURCE_DIR) / "docs/img/gauss1s_jitter_vs_fov_real.png",
+                dir / "picture.mp4");
+  for (const char* stem : {"notes", "picture"})
+    fs::copy_file(clip / "c.gcsv", dir / (std::string(stem) + ".gcsv"));
+  const std::string out = (dir / "out.mp4").string();
+  expect_refused(DVS_RUN_EXE, {(dir / "notes.nfo").string(), "-o", out, "--predictor", "none"}, dir,
+                 1, {"notes.nfo: not a video: FFmpeg reads it as text"});
+  expect_refused(DVS_RUN_EXE, {(dir / "picture.mp4").string(), "-o", out, "--predictor", "none"},
+                 dir, 1, {"picture.mp4: not a video: FFmpeg reads it as an image (png_pipe)"});
+  fs::remove_all(dir);
+}
+
 // --- Reads with no bound ------------------------------------------------------------------------
 
 constexpr rlim_t kOneGiB = rlim_t(1) << 30;

@@ -63,7 +63,8 @@ TEST(VideoWriter, RejectsWrongFrameSizeAndEmptyStreams) {
   EXPECT_THROW(w.write(cv::Mat(32, 32, CV_8UC1)), VideoError);
   EXPECT_THROW(w.close(), VideoError);  // nothing was written
   EXPECT_FALSE(std::filesystem::exists(dir / "a.mp4"));
-  EXPECT_THROW(VideoWriter(dir / "missing" / "b.mp4", {32, 32}, 30.0), VideoError);
+  // The output rules (dvs/core/io/output_file.hpp) refuse a missing folder.
+  EXPECT_THROW(VideoWriter(dir / "missing" / "b.mp4", {32, 32}, 30.0), core::OutputError);
   EXPECT_THROW(VideoWriter(dir / "c.mp4", {0, 32}, 30.0), VideoError);
   EXPECT_THROW(VideoWriter(dir / "d.mp4", {32, 32}, 0.0), VideoError);
   std::filesystem::remove_all(dir);

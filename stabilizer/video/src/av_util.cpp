@@ -34,6 +34,15 @@ InputFormat open_input(const std::filesystem::path& path) {
     throw VideoError(path.string() + ": cannot be opened as a video (" + error_string(err) + ")");
   }
   InputFormat f(raw);
+  // FFmpeg's probe hands any text to its tty demuxer (rendered as a picture of the characters)
+  // and a lone image to an image demuxer: neither is a video that was asked for.
+  const std::string demuxer = raw->iformat->name;
+  if (demuxer == "tty" || demuxer.rfind("image2", 0) == 0 ||
+      (demuxer.size() > 5 && demuxer.compare(demuxer.size() - 5, 5, "_pipe") == 0)) {
+    throw VideoError(path.string() + ": not a video: FFmpeg reads it as " +
+                     (demuxer == "tty" ? std::string("text") : "an image (" + demuxer + ")") +
+                     "; expected a video file (.mp4, .mov, .mkv, ...)");
+  }
   const int info = avformat_find_stream_info(f.get(), nullptr);
   if (info < 0) {
     throw VideoError(path.string() + ": cannot read the stream info (" + error_string(info) + ")");
