@@ -72,9 +72,9 @@ if(NOT CMAKE_CROSSCOMPILING AND TARGET dvs_run)
   target_link_libraries(tools_plausibility_tests PRIVATE GTest::gtest_main dvs_warnings)
   target_compile_definitions(tools_plausibility_tests PRIVATE
     DVS_RUN_EXE="$<TARGET_FILE:dvs_run>" DVS_SYNTH_EXE="$<TARGET_FILE:dvs_synth>"
-    DVS_SYNC_EXE="$<TARGET_FILE:dvs_sync>" DVS_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
-    DVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  add_dependencies(tools_plausibility_tests dvs_run dvs_synth dvs_sync)
+    DVS_SYNC_EXE="$<TARGET_FILE:dvs_sync>" DVS_EVAL_EXE="$<TARGET_FILE:dvs_eval>"
+    DVS_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data" DVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(tools_plausibility_tests dvs_run dvs_synth dvs_sync dvs_eval)
   foreach(suite PlausibilityCalibration PlausibilityOptions PlausibilityGcsv PlausibilityLens
                 PlausibilityWeights PlausibilityHorizonLock NoGuessesSync NoGuessesAutoOffset)
     add_test(NAME tools_plausibility_tests.${suite}

@@ -172,6 +172,11 @@ TEST(PlausibilityOptions, FocalAndFieldOfViewFollowTheVideo) {
   const ToolRun sync = run_tool(DVS_SYNC_EXE, {video.string(), "--focal", "1e6"}, dir);
   EXPECT_EQ(sync.status, 1) << sync.err;
   EXPECT_TRUE(has(sync.err, "--focal") && has(sync.err, "1 to 179 deg")) << sync.err;
+  const ToolRun eval =
+      run_tool(DVS_EVAL_EXE,
+               {"--input", video.string(), "--stabilized", video.string(), "--focal", "1e6"}, dir);
+  EXPECT_EQ(eval.status, 1) << eval.err;
+  EXPECT_TRUE(has(eval.err, "--focal") && has(eval.err, "320-px-wide")) << eval.err;
   fs::remove_all(dir);
 }
 

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "dvs/core/io/output_file.hpp"
+#include "dvs/core/recording/plausibility.hpp"
 #include "dvs/core/recording/recording.hpp"
 #include "dvs/core/sensors/paper_dataset.hpp"
 #include "dvs/core/smoothing/camera_path_csv.hpp"
@@ -145,6 +146,8 @@ int run_metrics(const Args& a) {
   const video::VideoInfo in_info = video::probe_video(a.input);
   const video::VideoInfo out_info = video::probe_video(a.stabilized);
   check_lengths(a, in_info.frame_count, out_info.frame_count);
+  if (a.focal_px)  // as a field of view of the video, before any work
+    core::check_focal_length(*a.focal_px, in_info.width, "--focal");
   std::optional<core::smoothing::PosePath> truth, path, real;
   if (!a.truth.empty())
     truth = core::smoothing::read_pose_csv(a.truth);
