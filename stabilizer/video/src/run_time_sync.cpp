@@ -6,7 +6,6 @@
 #include <string>
 #include <vector>
 
-#include "dvs/video/run_pipeline.hpp"
 #include "dvs/video/video_io.hpp"
 
 namespace dvs::video {
@@ -21,7 +20,7 @@ core::SyncResult estimate_video_time_offset(const VideoSource& video, const core
   const int h = reader.info().height;
   core::SyncProblem problem;
   problem.gyro = log.gyro;
-  problem.intrinsics = scale_intrinsics(*log.intrinsics, w, h);
+  problem.intrinsics = log.intrinsics->scaled_to(w, h);
   const std::size_t n =
       std::min<std::size_t>(log.frames.size(), static_cast<std::size_t>(options.max_frames));
   problem.frames.assign(log.frames.begin(), log.frames.begin() + static_cast<long>(n));
