@@ -561,8 +561,12 @@ void conv3x3_relu_maxpool_backward(const Conv3x3Shape& s, int k, const float* x,
         float* acc_co = b.acc + std::size_t(co) * s.cin * 12;
         const float* wc = b.wrows + std::size_t(co) * s.cin * 12;
         float bsum = 0.0f;
-        const auto [count, border] =
+        // Plain ints, not a structured binding: clang 14 (the fuzz stage) cannot capture a
+        // binding in the lambda below.
+        const std::pair<int, int> winners =
             list_row_winners(y + base, dy + base, argmax + base, oy, k, h, w, ow, b, &bsum, level);
+        const int count = winners.first;
+        const int border = winners.second;
         if (dbias) {
           dbias[co] += bsum;
         }
