@@ -140,6 +140,55 @@ void check_gyro_covers(const core::Recording& rec, long first, long last) {
                                    : std::string("; it covers no two frames")));
 }
 
+// Golden section on log(scale) of the median residual, at the fitted offset, readout and map;
+// then the offset and readout are fitted again at that focal length. Updates `out`.
+void fit_focal_length(const core::SyncProblem& best_problem, const RecordingSyncOptions& o,
+                      RecordingSyncResult& out) {
+  if (o.progress) {
+    o.progress("fitting the focal length");
+  }
+  core::SyncOptions fixed = o.sync;
+  fixed.axis_search = core::AxisSearch::kFixed;
+  fixed.axis_map = out.sync.axis_map;
+  double lo = std::log(o.focal_min_scale);
+  double hi = std::log(o.focal_max_scale);
+  const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+  const auto cost = [&](double ls) {
+    return core::median_of(core::sync_residuals(with_focal_scale(best_problem, std::exp(ls)),
+                                                out.sync.offset_ns, out.sync.readout_ns,
+                                                out.sync.axis_map));
+  };
+  double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
+  double f1 = cost(x1), f2 = cost(x2);
+  while (hi - lo > 1e-4) {
+    if (f1 < f2) {
+      hi = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = hi - g * (hi - lo);
+      f1 = cost(x1);
+    } else {
+      lo = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = lo + g * (hi - lo);
+      f2 = cost(x2);
+    }
+  }
+  const double scale = std::exp(0.5 * (lo + hi));
+  const core::SyncProblem scaled = with_focal_scale(best_problem, scale);
+  fixed.readout_ns = out.sync.readout_ns;
+  const core::SyncResult again = core::estimate_time_sync(scaled, fixed);
+  const double initial = out.sync.median_px_initial;
+  out.sync.offset_ns = again.offset_ns;
+  out.sync.readout_ns = again.readout_ns;
+  out.sync.median_px = again.median_px;
+  out.sync.cost = again.cost;
+  out.sync.median_px_initial = initial;
+  out.intrinsics = scaled.intrinsics;
+  out.focal_estimated = true;
+}
+
 }  // namespace
 
 RecordingSyncResult sync_recording(const VideoRecording& vr, const RecordingSyncOptions& o) {
@@ -249,51 +298,7 @@ RecordingSyncResult sync_recording(const VideoRecording& vr, const RecordingSync
   out.focal_px_initial = best_problem.intrinsics.fx;
   out.median_px_initial_focal = out.sync.median_px;
   if (o.estimate_focal) {
-    if (o.progress) {
-      o.progress("fitting the focal length");
-    }
-    // Golden section on log(scale) of the median residual, at the fitted offset, readout and map;
-    // then the offset and readout are fitted again at that focal length.
-    core::SyncOptions fixed = o.sync;
-    fixed.axis_search = core::AxisSearch::kFixed;
-    fixed.axis_map = out.sync.axis_map;
-    double lo = std::log(o.focal_min_scale);
-    double hi = std::log(o.focal_max_scale);
-    const double g = 0.5 * (std::sqrt(5.0) - 1.0);
-    const auto cost = [&](double ls) {
-      return core::median_of(core::sync_residuals(with_focal_scale(best_problem, std::exp(ls)),
-                                                  out.sync.offset_ns, out.sync.readout_ns,
-                                                  out.sync.axis_map));
-    };
-    double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
-    double f1 = cost(x1), f2 = cost(x2);
-    while (hi - lo > 1e-4) {
-      if (f1 < f2) {
-        hi = x2;
-        x2 = x1;
-        f2 = f1;
-        x1 = hi - g * (hi - lo);
-        f1 = cost(x1);
-      } else {
-        lo = x1;
-        x1 = x2;
-        f1 = f2;
-        x2 = lo + g * (hi - lo);
-        f2 = cost(x2);
-      }
-    }
-    const double scale = std::exp(0.5 * (lo + hi));
-    const core::SyncProblem scaled = with_focal_scale(best_problem, scale);
-    fixed.readout_ns = out.sync.readout_ns;
-    const core::SyncResult again = core::estimate_time_sync(scaled, fixed);
-    const double initial = out.sync.median_px_initial;
-    out.sync.offset_ns = again.offset_ns;
-    out.sync.readout_ns = again.readout_ns;
-    out.sync.median_px = again.median_px;
-    out.sync.cost = again.cost;
-    out.sync.median_px_initial = initial;
-    out.intrinsics = scaled.intrinsics;
-    out.focal_estimated = true;
+    fit_focal_length(best_problem, o, out);
   }
   out.reflection = out.sync.axis_map.determinant() < 0;
   return out;

@@ -581,6 +581,55 @@ EncoderChoice choose_encoder(const fs::path& path, const EncodeOptions& options)
   return c;
 }
 
+// Quality: mpeg4 at a fixed quantizer (or a bitrate), x264/x265 at a CRF (or a bitrate) and a
+// preset.
+void set_encoder_quality(AVCodecContext* c, const fs::path& path, const EncodeOptions& options,
+                         const char* enc_name) {
+  if (options.codec == Codec::kMp4v) {
+    if (options.bitrate > 0) {
+      c->bit_rate = options.bitrate;
+    } else {
+      c->flags |= AV_CODEC_FLAG_QSCALE;
+      c->global_quality = FF_QP2LAMBDA * 3;
+    }
+    c->gop_size = 12;
+  } else {
+    const std::string preset = options.preset.empty() ? std::string("veryfast") : options.preset;
+    if (av_opt_set(c->priv_data, "preset", preset.c_str(), 0) < 0) {
+      throw VideoError(path.string() + ": " + enc_name + " has no preset '" + preset + "'");
+    }
+    if (options.bitrate > 0) {
+      c->bit_rate = options.bitrate;
+    } else {
+      const int crf = options.crf >= 0 ? options.crf : (options.codec == Codec::kHevc ? 24 : 20);
+      if (crf > 51) {
+        throw VideoError(path.string() + ": --crf must be 0..51, got " + std::to_string(crf));
+      }
+      av_opt_set(c->priv_data, "crf", std::to_string(crf).c_str(), 0);
+    }
+    if (options.codec == Codec::kHevc) {
+      av_opt_set(c->priv_data, "x265-params", "log-level=error", 0);
+    }
+  }
+}
+
+// The source video's tags, disposition and rotation (display matrix) onto the output video.
+void copy_video_tags(AVFormatContext* oc, AVStream* vst, const AVFormatContext* src,
+                     const AVStream* src_video) {
+  av_dict_copy(&oc->metadata, src->metadata, 0);
+  av_dict_copy(&vst->metadata, src_video->metadata, 0);
+  av_dict_set(&vst->metadata, "encoder", nullptr, 0);
+  vst->disposition = src_video->disposition;
+  size_t sd_size = 0;
+  const std::uint8_t* sd = av_stream_get_side_data(src_video, AV_PKT_DATA_DISPLAYMATRIX, &sd_size);
+  if (sd && sd_size >= 9 * sizeof(std::int32_t)) {
+    std::uint8_t* dst = av_stream_new_side_data(vst, AV_PKT_DATA_DISPLAYMATRIX, sd_size);
+    if (dst) {
+      std::memcpy(dst, sd, sd_size);
+    }
+  }
+}
+
 }  // namespace
 
 void check_video_output(const fs::path& path, const EncodeOptions& options) {
@@ -677,6 +726,72 @@ struct VideoWriter::Impl {
     }
     return r;
   }
+
+  // The container on the output's temporary file, written through custom I/O.
+  void open_container(const fs::path& path, const AVOutputFormat* ofmt, core::Overwrite overwrite) {
+    file = std::make_unique<core::OutputFile>(path, overwrite);
+    if (avformat_alloc_output_context2(&oc, ofmt, nullptr, path.c_str()) < 0 || !oc) {
+      throw VideoError(path.string() + ": cannot set up the " + ofmt->name + " container");
+    }
+    constexpr int kIoBuffer = 1 << 16;
+    auto* buf = static_cast<unsigned char*>(av_malloc(kIoBuffer));
+    io = avio_alloc_context(buf, kIoBuffer, 1, this, nullptr, &Impl::write_cb, &Impl::seek_cb);
+    if (!io) {
+      av_free(buf);
+      throw VideoError("out of memory (avio_alloc_context)");
+    }
+    oc->pb = io;
+    oc->flags |= AVFMT_FLAG_CUSTOM_IO;
+  }
+
+  // The source's other streams, set up to be copied with their times from the first frame
+  // written. Returns how many; `notes` says which were left out and why.
+  int add_copied_streams(const fs::path& path, const EncodeOptions& options,
+                         const AVOutputFormat* ofmt, const AVStream* src_video,
+                         std::vector<std::string>& notes) {
+    int copied = 0;
+    const std::int64_t video_start =
+        src_video->start_time != AV_NOPTS_VALUE ? src_video->start_time : 0;
+    const std::int64_t origin_ns =
+        av::to_ns(video_start, src_video->time_base) + options.time_origin_ns;
+    out_index.assign(src->nb_streams, -1);
+    src_offset.assign(src->nb_streams, 0);
+    for (unsigned i = 0; i < src->nb_streams; ++i) {
+      AVStream* s = src->streams[i];
+      if (s == src_video) {
+        s->discard = AVDISCARD_ALL;
+        continue;
+      }
+      const AVCodecDescriptor* d = avcodec_descriptor_get(s->codecpar->codec_id);
+      const std::string what = "stream #" + std::to_string(i) + " (" +
+                               av_get_media_type_string(s->codecpar->codec_type) + ", " +
+                               (d ? d->name : "unknown codec") + ")";
+      if (s->codecpar->codec_id == AV_CODEC_ID_NONE ||
+          avformat_query_codec(ofmt, s->codecpar->codec_id, FF_COMPLIANCE_NORMAL) != 1 ||
+          s->codecpar->codec_type == AVMEDIA_TYPE_ATTACHMENT) {
+        notes.push_back(what + " of " + options.copy_from.string() + " left out: the " +
+                        ofmt->name + " container cannot hold it");
+        s->discard = AVDISCARD_ALL;
+        continue;
+      }
+      AVStream* o = avformat_new_stream(oc, nullptr);
+      if (!o || avcodec_parameters_copy(o->codecpar, s->codecpar) < 0) {
+        throw VideoError(path.string() + ": cannot add copied " + what);
+      }
+      o->codecpar->codec_tag = 0;
+      o->time_base = s->time_base;
+      o->disposition = s->disposition;
+      av_dict_copy(&o->metadata, s->metadata, 0);
+      out_index[i] = o->index;
+      src_offset[i] = av_rescale_q(origin_ns, AVRational{1, 1000000000}, s->time_base);
+      ++copied;
+    }
+    trim_start = options.time_origin_ns > 0;
+    end_ns = options.time_end_ns;
+    src_done = copied == 0;
+    cpkt = av::make_packet();
+    return copied;
+  }
 };
 
 VideoWriter::VideoWriter(const fs::path& path, cv::Size size, double fps, Codec codec)
@@ -735,20 +850,7 @@ VideoWriter::VideoWriter(const fs::path& path, cv::Size size, double fps,
   }
 
   // Output file and container.
-  m.file = std::make_unique<core::OutputFile>(path, options.overwrite);
-  if (avformat_alloc_output_context2(&m.oc, ofmt, nullptr, path.c_str()) < 0 || !m.oc) {
-    throw VideoError(path.string() + ": cannot set up the " + ofmt->name + " container");
-  }
-  constexpr int kIoBuffer = 1 << 16;
-  auto* buf = static_cast<unsigned char*>(av_malloc(kIoBuffer));
-  m.io = avio_alloc_context(buf, kIoBuffer, 1, &m, nullptr, &Impl::write_cb, &Impl::seek_cb);
-  if (!m.io) {
-    av_free(buf);
-    throw VideoError("out of memory (avio_alloc_context)");
-  }
-  m.oc->pb = m.io;
-  m.oc->flags |= AVFMT_FLAG_CUSTOM_IO;
-
+  m.open_container(path, ofmt, options.overwrite);
   m.enc.reset(avcodec_alloc_context3(codec));
   AVCodecContext* c = m.enc.get();
   c->width = size.width;
@@ -774,32 +876,7 @@ VideoWriter::VideoWriter(const fs::path& path, cv::Size size, double fps,
   if (m.oc->oformat->flags & AVFMT_GLOBALHEADER) {
     c->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
   }
-  if (options.codec == Codec::kMp4v) {
-    if (options.bitrate > 0) {
-      c->bit_rate = options.bitrate;
-    } else {
-      c->flags |= AV_CODEC_FLAG_QSCALE;
-      c->global_quality = FF_QP2LAMBDA * 3;
-    }
-    c->gop_size = 12;
-  } else {
-    const std::string preset = options.preset.empty() ? std::string("veryfast") : options.preset;
-    if (av_opt_set(c->priv_data, "preset", preset.c_str(), 0) < 0) {
-      throw VideoError(path.string() + ": " + enc_name + " has no preset '" + preset + "'");
-    }
-    if (options.bitrate > 0) {
-      c->bit_rate = options.bitrate;
-    } else {
-      const int crf = options.crf >= 0 ? options.crf : (options.codec == Codec::kHevc ? 24 : 20);
-      if (crf > 51) {
-        throw VideoError(path.string() + ": --crf must be 0..51, got " + std::to_string(crf));
-      }
-      av_opt_set(c->priv_data, "crf", std::to_string(crf).c_str(), 0);
-    }
-    if (options.codec == Codec::kHevc) {
-      av_opt_set(c->priv_data, "x265-params", "log-level=error", 0);
-    }
-  }
+  set_encoder_quality(c, path, options, enc_name);
   m.nominal_duration = std::max<std::int64_t>(1, av_rescale_q(1, av_inv_q(rate), tb));
   int err = avcodec_open2(c, codec, nullptr);
   if (err < 0) {
@@ -817,59 +894,8 @@ VideoWriter::VideoWriter(const fs::path& path, cv::Size size, double fps,
   }
 
   if (src_video) {
-    av_dict_copy(&m.oc->metadata, m.src->metadata, 0);
-    av_dict_copy(&m.vst->metadata, src_video->metadata, 0);
-    av_dict_set(&m.vst->metadata, "encoder", nullptr, 0);
-    m.vst->disposition = src_video->disposition;
-    size_t sd_size = 0;
-    const std::uint8_t* sd =
-        av_stream_get_side_data(src_video, AV_PKT_DATA_DISPLAYMATRIX, &sd_size);
-    if (sd && sd_size >= 9 * sizeof(std::int32_t)) {
-      std::uint8_t* dst = av_stream_new_side_data(m.vst, AV_PKT_DATA_DISPLAYMATRIX, sd_size);
-      if (dst) {
-        std::memcpy(dst, sd, sd_size);
-      }
-    }
-    const std::int64_t video_start =
-        src_video->start_time != AV_NOPTS_VALUE ? src_video->start_time : 0;
-    const std::int64_t origin_ns =
-        av::to_ns(video_start, src_video->time_base) + options.time_origin_ns;
-    m.out_index.assign(m.src->nb_streams, -1);
-    m.src_offset.assign(m.src->nb_streams, 0);
-    for (unsigned i = 0; i < m.src->nb_streams; ++i) {
-      AVStream* s = m.src->streams[i];
-      if (s == src_video) {
-        s->discard = AVDISCARD_ALL;
-        continue;
-      }
-      const AVCodecDescriptor* d = avcodec_descriptor_get(s->codecpar->codec_id);
-      const std::string what = "stream #" + std::to_string(i) + " (" +
-                               av_get_media_type_string(s->codecpar->codec_type) + ", " +
-                               (d ? d->name : "unknown codec") + ")";
-      if (s->codecpar->codec_id == AV_CODEC_ID_NONE ||
-          avformat_query_codec(ofmt, s->codecpar->codec_id, FF_COMPLIANCE_NORMAL) != 1 ||
-          s->codecpar->codec_type == AVMEDIA_TYPE_ATTACHMENT) {
-        notes_.push_back(what + " of " + options.copy_from.string() + " left out: the " +
-                         ofmt->name + " container cannot hold it");
-        s->discard = AVDISCARD_ALL;
-        continue;
-      }
-      AVStream* o = avformat_new_stream(m.oc, nullptr);
-      if (!o || avcodec_parameters_copy(o->codecpar, s->codecpar) < 0) {
-        throw VideoError(path.string() + ": cannot add copied " + what);
-      }
-      o->codecpar->codec_tag = 0;
-      o->time_base = s->time_base;
-      o->disposition = s->disposition;
-      av_dict_copy(&o->metadata, s->metadata, 0);
-      m.out_index[i] = o->index;
-      m.src_offset[i] = av_rescale_q(origin_ns, AVRational{1, 1000000000}, s->time_base);
-      ++copied_streams_;
-    }
-    m.trim_start = options.time_origin_ns > 0;
-    m.end_ns = options.time_end_ns;
-    m.src_done = copied_streams_ == 0;
-    m.cpkt = av::make_packet();
+    copy_video_tags(m.oc, m.vst, m.src.get(), src_video);
+    copied_streams_ = m.add_copied_streams(path, options, ofmt, src_video, notes_);
   }
   av_dict_set(&m.oc->metadata, "encoder", nullptr, 0);
 
