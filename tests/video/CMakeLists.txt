@@ -36,6 +36,13 @@ dvs_add_test(video_metrics_clip_tests
   LIBS dvs_video
   LABELS video)
 
+# The shipped default weights through dvs_run's loader and pipeline on the bundled phone sample,
+# judged by the output's image motion.
+dvs_add_test(video_bundled_weights_tests
+  SOURCES bundled_weights_video_test.cpp
+  LIBS dvs_video PkgConfig::DVS_LIBAV
+  LABELS video)
+
 # dvs_run's pipeline end to end on 320x180 synthetic clips made at test time.
 dvs_add_test(video_run_tests
   SOURCES run_pipeline_test.cpp
