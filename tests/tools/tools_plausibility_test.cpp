@@ -358,6 +358,9 @@ void expect_no_guess(const fs::path& dir, const fs::path& video,
     EXPECT_TRUE(has(r.err, n)) << joined(args) << "\nmissing '" << n << "' in\n" << r.err;
   }
   EXPECT_TRUE(has(r.err, "nothing written")) << r.err;
+  // and no estimate printed as a result (the diagnostics stay)
+  EXPECT_FALSE(has(r.out, "result:\n") || has(r.out, "= frame time")) << r.out;
+  EXPECT_TRUE(has(r.out, "no result (not informative)") && has(r.out, "median px")) << r.out;
   EXPECT_FALSE(fs::exists(cal)) << joined(args);
   EXPECT_FALSE(fs::exists(matches)) << joined(args);
   // and nothing dvs_run would pick up by itself beside the video

@@ -160,15 +160,18 @@ int run(const Args& a) {
     }
     std::printf("\n");
   }
-  std::printf("\nresult:\n");
-  if (r.image_sequence) {
+  // The estimates only when they are measurements: a guess is not reported as a result.
+  std::printf(evidence.informative ? "\nresult:\n" : "\nno result (not informative):\n");
+  if (r.image_sequence && evidence.informative) {
     std::printf("  image N is frame-log row N%+ld (0-based; 1-based row N%+ld)\n", r.shift,
                 r.shift + 1);
   }
-  std::printf("  sensor time + %.3f ms = frame time; readout %.3f ms; axes %s (det %+.0f)\n",
-              -s.offset_ns / 1e6, s.readout_ns / 1e6,
-              orientation_from_camera_map(s.axis_map).c_str(), s.axis_map.determinant());
-  if (r.focal_estimated) {
+  if (evidence.informative) {
+    std::printf("  sensor time + %.3f ms = frame time; readout %.3f ms; axes %s (det %+.0f)\n",
+                -s.offset_ns / 1e6, s.readout_ns / 1e6,
+                orientation_from_camera_map(s.axis_map).c_str(), s.axis_map.determinant());
+  }
+  if (r.focal_estimated && evidence.informative) {
     std::printf("  focal %.2f px (started from %.2f px; median %.3f px there after sync)\n",
                 r.intrinsics.fx, r.focal_px_initial, r.median_px_initial_focal);
   }
