@@ -65,6 +65,12 @@ void check_outputs(const VideoSource& input, const std::filesystem::path& output
   }
 }
 
+RunResult result_named(const core::online::VirtualPosePredictor& predictor) {
+  RunResult r;
+  r.predictor = predictor.name();
+  return r;
+}
+
 ReadOptions read_options(const RunOptions& options) {
   const std::string& forced = options.encode.pix_fmt;
   ReadOptions ro;
@@ -124,7 +130,7 @@ RunPipeline::RunPipeline(const VideoSource& input, const core::SensorLog& log,
       options_(options),
       start_(start),
       last_frame_(last_frame),
-      result_{.predictor = predictor->name()},
+      result_(result_named(*predictor)),
       reader_(input, read_options(options)),
       size_(reader_.info().width, reader_.info().height),
       fps_(reader_.info().fps > 0.0 ? reader_.info().fps : 30.0),
