@@ -19,6 +19,7 @@
 #include "dvs/core/training/gyro_corruption.hpp"
 #include "dvs/tools/cli.hpp"
 #include "dvs/video/training/training_data.hpp"
+#include "split_check.hpp"
 #include "sweep_methods.hpp"
 
 namespace fs = std::filesystem;
@@ -286,7 +287,9 @@ OUT/sweep.csv, OUT/tuning.csv, OUT/summary.md and OUT/jitter_vs_fov_<kind>.png. 
 high-frequency residual of the virtual camera's frame-to-frame rotation (0.25 s Gaussian
 low-pass removed), in input pixels; kept FOV: 1 / the crop the path needs.
 
-  --clip SPLIT:KIND:FOLDER  split train | val, kind real | synthetic | parallax (repeatable)
+  --clip SPLIT:KIND:FOLDER  split train | val, kind real | synthetic | parallax (repeatable);
+                        FOLDER a dvs_synth clip: a recording (its gyro log, or its profile
+                        and seed, from synth.json) in both splits is refused
   --method M            none | eis:TAU:LOOKAHEAD | gaussian:SIGMA[:LOOKAHEAD] (seconds; no
                         look-ahead: offline) |
                         learned:LABEL:FILE[:full|sensor|zeroflow[:st=X,warmup=N]] (a soft
@@ -372,6 +375,16 @@ int main(int argc, char** argv) {
         }
       }
     }
+    // A val clip made from a train recording would score tuning data as held out: refused
+    // before anything is loaded.
+    std::vector<bench_rm::SplitClip> split;
+    for (const std::string& spec : clip_specs) {
+      const std::size_t a = spec.find(':'), b = spec.find(':', a + 1);
+      if (a != std::string::npos && b != std::string::npos) {  // else load_clip says what is wrong
+        split.push_back({spec.substr(0, a), spec.substr(b + 1)});
+      }
+    }
+    bench_rm::check_split(split);
     std::vector<Clip> clips;
     for (const std::string& spec : clip_specs) {
       video::training::FlowSettings f = flow;
