@@ -77,8 +77,15 @@ class Trainer {
  private:
   void make_residual_flows(const engine::nn::NetworkConfig& config);
   struct Worker;
+  struct Pass;
+  class Rollout;
   UpdateStats run(std::span<const ClipRef> batch, int stage, std::uint64_t update_index, bool train,
                   bool augment);
+  losses::LossWeights stage_weights(int stage) const;
+  void check_clips(std::span<const ClipRef> batch) const;
+  void start_workers(bool train);
+  UpdateStats mean_stats(std::size_t parts) const;
+  double gather_gradients(std::size_t parts);
 
   TrainerOptions options_;
   const std::vector<TrainSequence>* data_;
