@@ -11,9 +11,9 @@
 #include <string>
 
 #include "dvs/core/io/output_file.hpp"
-#include "dvs/core/recording/plausibility.hpp"
 #include "dvs/core/recording/recording.hpp"
 #include "dvs/core/sensors/paper_dataset.hpp"
+#include "dvs/core/sensors/plausibility.hpp"
 #include "dvs/core/smoothing/camera_path_csv.hpp"
 #include "dvs/core/smoothing/pose_path.hpp"
 #include "dvs/tools/cli.hpp"

@@ -1,4 +1,5 @@
-#include "dvs/core/recording/plausibility.hpp"
+#include "dvs/core/sensors/plausibility.hpp"
+#include "dvs/core/lens/lens_plausibility.hpp"
 
 #include <gtest/gtest.h>
 

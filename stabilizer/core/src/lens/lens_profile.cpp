@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "dvs/core/recording/plausibility.hpp"
+#include "dvs/core/lens/lens_plausibility.hpp"
 #include "dvs/engine/io/bounded_read.hpp"
 
 namespace dvs::core {

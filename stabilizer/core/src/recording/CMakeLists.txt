@@ -1,6 +1,5 @@
 target_sources(dvs_core PRIVATE
   calibration.cpp
-  plausibility.cpp
   recording.cpp
 )
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")

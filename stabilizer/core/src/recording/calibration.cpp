@@ -8,8 +8,8 @@
 #include <set>
 #include <stdexcept>
 
-#include "dvs/core/recording/plausibility.hpp"
 #include "dvs/core/sensors/axis_map.hpp"
+#include "dvs/core/sensors/plausibility.hpp"
 #include "dvs/core/sensors/sensor_log_builder.hpp"
 #include "dvs/core/sensors/text_fields.hpp"
 

@@ -8,11 +8,11 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "dvs/core/recording/plausibility.hpp"
 #include "dvs/core/sensors/gcsv.hpp"
 #include "dvs/core/sensors/paper_dataset.hpp"
 #include "dvs/core/sensors/phone_capture.hpp"
 #include "dvs/core/sensors/plain_csv.hpp"
+#include "dvs/core/sensors/plausibility.hpp"
 #include "dvs/engine/io/bounded_read.hpp"
 
 namespace dvs::core {
@@ -321,7 +321,7 @@ void read_phone_into(Recording& r, const RecordingHints& h,
   r.frame_table = std::move(all.frames);
 }
 
-// Every number against the video, before any work (dvs/core/recording/plausibility.hpp): the
+// Every number against the video, before any work (dvs/core/sensors/plausibility.hpp): the
 // intrinsics the recording will use, the readout against the frame period, the rates against a
 // camera gyro's range. Each message names where the value came from.
 void check_plausible(Recording& r, const RecordingHints& h, const Calibration& cal,

@@ -7,6 +7,7 @@ target_sources(dvs_core PRIVATE
   paper_dataset_writer.cpp
   phone_capture.cpp
   plain_csv.cpp
+  plausibility.cpp
   sensor_error.cpp
   sensor_log.cpp
   sensor_log_builder.cpp
@@ -17,7 +18,7 @@ target_sources(dvs_core PRIVATE
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(
     axis_map.cpp flo.cpp gcsv_reader.cpp gcsv_writer.cpp paper_dataset_reader.cpp
-    paper_dataset_writer.cpp phone_capture.cpp plain_csv.cpp sensor_error.cpp
+    paper_dataset_writer.cpp phone_capture.cpp plain_csv.cpp plausibility.cpp sensor_error.cpp
     sensor_log.cpp sensor_log_builder.cpp text_fields.cpp
     DIRECTORY ${PROJECT_SOURCE_DIR}/stabilizer/core
     PROPERTIES COMPILE_OPTIONS -Wno-restrict)

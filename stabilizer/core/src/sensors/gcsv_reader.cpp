@@ -1,9 +1,9 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "dvs/core/recording/plausibility.hpp"
 #include "dvs/core/sensors/axis_map.hpp"
 #include "dvs/core/sensors/gcsv.hpp"
+#include "dvs/core/sensors/plausibility.hpp"
 #include "dvs/core/sensors/text_fields.hpp"
 
 namespace dvs::core {

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "dvs/core/recording/calibration.hpp"
-#include "dvs/core/recording/embedded_log.hpp"
+#include "dvs/core/sensors/embedded_log.hpp"
 #include "dvs/core/sensors/reference_camera.hpp"
 #include "dvs/core/sensors/sensor_log.hpp"
 #include "dvs/core/sensors/sensor_log_builder.hpp"

@@ -1,6 +1,6 @@
 #pragma once
 
-#include "dvs/core/recording/embedded_log.hpp"
+#include "dvs/core/sensors/embedded_log.hpp"
 #include "dvs/core/sensors/gpmf_telemetry.hpp"
 
 namespace dvs::core {

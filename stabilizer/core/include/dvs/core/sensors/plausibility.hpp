@@ -10,8 +10,6 @@
 
 namespace dvs::core {
 
-class LensModel;
-
 // Physical plausibility of a recording's numbers, each judged against the video it describes and
 // checked once, before any work, by every reader (open_recording, the lens profile, the sync):
 // a number that passes its parser's syntax can still describe no camera (a focal length of
@@ -62,12 +60,6 @@ void check_readout(TimeNs readout_ns, TimeNs frame_period_ns, const std::string&
 // when the median rate looks like deg/s read as rad/s.
 std::optional<std::string> check_gyro_rates(const std::vector<GyroSample>& gyro,
                                             const std::string& what);
-
-// A lens for its frame: the principal point inside it, and its radial map increasing from the
-// centre out to the farthest corner (a polynomial that folds inside the frame maps two rays to one
-// pixel: fx = 1e-9, k1 = -5 or 1e10 from another lens). A pinhole's focal length as a field of
-// view (check_focal_length).
-void check_lens_over_frame(const LensModel& lens, const std::string& what);
 
 // Orthonormal with determinant +1 (NaN fails): a reflection means the rates have the wrong sign
 // convention, which no physical gyro has.
