@@ -73,7 +73,7 @@ TEST(SensorLog, ShiftedByRefusesATimeOutsideInt64) {
   constexpr TimeNs kMax = std::numeric_limits<TimeNs>::max();
   expect_refused(small_log(), kMax - 15, "gyro time");
   SensorLog ois_last = small_log();
-  ois_last.gyro = {{-kMax, {}}};
+  ois_last.gyro = {{-kMax, Eigen::Vector3d::Zero()}};
   expect_refused(ois_last, kMax - 20, "OIS time");
   SensorLog early = small_log();
   early.gyro[0].t_ns = -10;
