@@ -19,6 +19,7 @@
 #include "dvs/core/training/gyro_corruption.hpp"
 #include "dvs/tools/cli.hpp"
 #include "dvs/video/training/training_data.hpp"
+#include "fov_curve.hpp"
 #include "split_check.hpp"
 #include "sweep_methods.hpp"
 
@@ -181,25 +182,13 @@ MeanTable means(const std::vector<Row>& rows, const std::string& split, const st
   return t;
 }
 
-// The method's mean jitter at a kept FOV, interpolated along its zoom curve. Below the curve's
-// smallest FOV the path already fits (a larger zoom changes nothing but the crop), so the curve
-// extends flat; above its largest FOV it is NaN: the method cannot keep that much.
+// The method's mean jitter at a kept FOV, interpolated along its zoom curve (fov_curve.hpp).
 double jitter_at_fov(const std::map<double, Mean>& curve, double fov) {
   std::vector<std::pair<double, double>> pts;
   for (const auto& [z, m] : curve) {
     pts.emplace_back(m.fov, m.hf_px);
   }
-  std::sort(pts.begin(), pts.end());
-  if (!pts.empty() && fov <= pts.front().first) {
-    return pts.front().second;
-  }
-  for (std::size_t i = 1; i < pts.size(); ++i) {
-    if (pts[i - 1].first <= fov && fov <= pts[i].first && pts[i].first > pts[i - 1].first) {
-      const double a = (fov - pts[i - 1].first) / (pts[i].first - pts[i - 1].first);
-      return pts[i - 1].second + a * (pts[i].second - pts[i - 1].second);
-    }
-  }
-  return std::nan("");
+  return bench_rm::value_at_fov(std::move(pts), fov);
 }
 
 // Geometric mean over the clips of (split, kind) of each clip's jitter at the kept FOV, each
