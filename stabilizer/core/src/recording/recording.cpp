@@ -399,8 +399,10 @@ std::vector<std::string> calibration_candidates(const std::string& path) {
   return {c.string(), (dir / "dvs.calib.txt").string()};
 }
 
-Recording open_recording(const std::string& path, const RecordingHints& h) {
-  Recording r;
+namespace {
+
+// A path open_recording can read: it exists, and is a file or a folder.
+void check_readable(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) {
     throw std::runtime_error(path + ": no such file or folder");
@@ -411,9 +413,15 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
                              ": not a regular file or a folder (a device, FIFO or socket); "
                              "expected a video, a sensor log or a recording folder");
   }
+}
+
+// Where the sensor log is: the one the hints name, the path itself, a log beside the video, or
+// one inside the video (read into `embedded`). Sets the video path where `path` is a video.
+std::string locate_sensors(Recording& r, const std::string& path, const RecordingHints& h,
+                           std::optional<EmbeddedLog>& embedded) {
+  std::error_code ec;
   const RecordingFormat path_format = sniff(path);
   std::string sensors = h.sensors;
-  std::optional<EmbeddedLog> embedded;
   if (sensors.empty()) {
     if (path_format != RecordingFormat::kAuto) {
       sensors = path;
@@ -441,24 +449,32 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
   if (!fs::exists(sensors, ec)) {
     throw std::runtime_error(sensors + ": no such file or folder");
   }
-  r.sensor_path = sensors;
-  r.format = embedded                             ? RecordingFormat::kEmbedded
-             : h.format != RecordingFormat::kAuto ? h.format
-                                                  : sniff(sensors);
-  if (r.format == RecordingFormat::kEmbedded && !embedded) {
+  return sensors;
+}
+
+// The log's format: embedded when a reader found one, else the hint's, else sniffed.
+RecordingFormat choose_format(const std::string& sensors, const RecordingHints& h, bool embedded) {
+  const RecordingFormat format = embedded                             ? RecordingFormat::kEmbedded
+                                 : h.format != RecordingFormat::kAuto ? h.format
+                                                                      : sniff(sensors);
+  if (format == RecordingFormat::kEmbedded && !embedded) {
     throw std::runtime_error(sensors +
                              ": an embedded log is read from the video it is in, not "
                              "named as a format");
   }
-  if (r.format == RecordingFormat::kAuto) {
+  if (format == RecordingFormat::kAuto) {
     throw std::runtime_error(
         sensors +
         ": not a sensor log dvs knows (a .gcsv starts with 'GYROFLOW IMU LOG', "
         "a dvs plain log with 'dvs-sensors,1'; folders hold the paper layout "
         "or a phone capture)");
   }
+  return format;
+}
 
-  // The calibration: named, or the first candidate beside the video or the log.
+// The calibration: named, or the first candidate beside the video or the log.
+void read_calibration_into(Recording& r, const RecordingHints& h, const std::string& sensors) {
+  std::error_code ec;
   if (!h.calibration.empty()) {
     r.calibration_path = h.calibration;
   } else if (h.find_calibration) {
@@ -480,8 +496,11 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
   if (!r.calibration_path.empty()) {
     r.calibration = read_calibration(r.calibration_path);
   }
-  const Calibration cal = r.calibration.value_or(Calibration{});
+}
 
+// The gyro's axes in the camera: the option's, the calibration's, or none (the format's own).
+std::optional<Eigen::Matrix3d> choose_axis_map(Recording& r, const RecordingHints& h,
+                                               const Calibration& cal) {
   std::optional<Eigen::Matrix3d> map = h.axis_map;
   r.axis_source = "option";
   if (!map && cal.axis_map) {
@@ -491,44 +510,57 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
   if (!map) {
     r.axis_source = "format";
   }
-  const std::optional<TimeNs> readout = h.readout_ns ? h.readout_ns : cal.readout_ns;
+  return map;
+}
 
-  switch (r.format) {
-    case RecordingFormat::kPlainCsv: {
-      SensorWarnings w;
-      r.log = read_plain_csv(sensors, h.limits, &w);
-      add_warnings(r, w);
-      if (map) {
-        for (auto& g : r.log.gyro) {
-          g.omega = *map * g.omega;
-        }
-      }
-      break;
+void read_plain_csv_into(Recording& r, const RecordingHints& h,
+                         const std::optional<Eigen::Matrix3d>& map) {
+  SensorWarnings w;
+  r.log = read_plain_csv(r.sensor_path, h.limits, &w);
+  add_warnings(r, w);
+  if (map) {
+    for (auto& g : r.log.gyro) {
+      g.omega = *map * g.omega;
     }
+  }
+}
+
+void read_paper_into(Recording& r, const RecordingHints& h,
+                     const std::optional<Eigen::Matrix3d>& map) {
+  PaperDatasetOptions o;
+  if (map) {
+    o.axis_map = *map;
+  }
+  o.limits = h.limits;
+  SensorWarnings w;
+  PaperDataset d = read_paper_dataset(r.sensor_path, o, &w);
+  add_warnings(r, w);
+  r.files_read = std::move(d.files_read);
+  r.log = std::move(d.log);
+  r.flow_forward = std::move(d.flow_forward);
+  r.flow_backward = std::move(d.flow_backward);
+  if (r.video_path.empty()) {
+    r.video_path = d.video_path;
+  }
+}
+
+// The log, by its format, through the axis map.
+void read_log_into(Recording& r, const RecordingHints& h, const Calibration& cal,
+                   const std::optional<Eigen::Matrix3d>& map, const std::optional<TimeNs>& readout,
+                   std::optional<EmbeddedLog>& embedded) {
+  switch (r.format) {
+    case RecordingFormat::kPlainCsv:
+      read_plain_csv_into(r, h, map);
+      break;
     case RecordingFormat::kGcsv:
       if (r.video_path.empty()) {
-        r.video_path = video_beside(sensors);
+        r.video_path = video_beside(r.sensor_path);
       }
       read_gcsv_into(r, h, map, readout, cal.readout_direction);
       break;
-    case RecordingFormat::kPaperDataset: {
-      PaperDatasetOptions o;
-      if (map) {
-        o.axis_map = *map;
-      }
-      o.limits = h.limits;
-      SensorWarnings w;
-      PaperDataset d = read_paper_dataset(sensors, o, &w);
-      add_warnings(r, w);
-      r.files_read = std::move(d.files_read);
-      r.log = std::move(d.log);
-      r.flow_forward = std::move(d.flow_forward);
-      r.flow_backward = std::move(d.flow_backward);
-      if (r.video_path.empty()) {
-        r.video_path = d.video_path;
-      }
+    case RecordingFormat::kPaperDataset:
+      read_paper_into(r, h, map);
       break;
-    }
     case RecordingFormat::kPhoneCapture:
       read_phone_into(r, h, map, cal.frame_index_offset);
       break;
@@ -538,6 +570,10 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
     case RecordingFormat::kAuto:
       break;
   }
+}
+
+void list_files_read(Recording& r, const std::string& sensors) {
+  std::error_code ec;
   if (r.format == RecordingFormat::kPhoneCapture) {
     r.files_read = {sensors + "/gyro.txt", sensors + "/framestamp.txt"};
   } else if (!fs::is_directory(sensors, ec)) {
@@ -548,28 +584,58 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
       r.files_read.push_back(f);
     }
   }
-  // Frames taken from the video (gcsv, embedded) already have the readout and direction.
-  const bool frames_from_video_times =
-      r.format == RecordingFormat::kGcsv || r.format == RecordingFormat::kEmbedded;
-  if (!frames_from_video_times) {
-    for (auto* frames : {&r.log.frames, &r.frame_table}) {
-      for (auto& f : *frames) {
-        if (readout) {
-          f.readout_ns = *readout;
-        }
-        if (cal.readout_direction.value_or(0) == 1) {
-          f.t_start_ns += f.readout_ns;
-          f.readout_ns = -f.readout_ns;
-        }
+}
+
+// Frames taken from the video (gcsv, embedded) already have the readout and direction.
+bool frames_timed_by_video(RecordingFormat f) {
+  return f == RecordingFormat::kGcsv || f == RecordingFormat::kEmbedded;
+}
+
+// The readout and its direction on the frames the log timed itself.
+void apply_readout(Recording& r, const std::optional<TimeNs>& readout, const Calibration& cal) {
+  if (frames_timed_by_video(r.format)) {
+    return;
+  }
+  for (auto* frames : {&r.log.frames, &r.frame_table}) {
+    for (auto& f : *frames) {
+      if (readout) {
+        f.readout_ns = *readout;
+      }
+      if (cal.readout_direction.value_or(0) == 1) {
+        f.t_start_ns += f.readout_ns;
+        f.readout_ns = -f.readout_ns;
       }
     }
   }
+}
 
-  r.log = std::move(r.log).shifted_by(h.time_offset_ns.value_or(cal.time_offset_ns.value_or(0)));
+// Intrinsics from a focal length or a field of view given as an option, for a w x hh frame.
+void set_option_intrinsics(Recording& r, const RecordingHints& h, const std::string& sensors, int w,
+                           int hh) {
+  if (w <= 0 || hh <= 0) {
+    throw std::runtime_error(sensors +
+                             ": a focal length or field of view needs the frame size, "
+                             "and neither the video nor the log gives it");
+  }
+  double f = 0.0;
+  if (h.focal_px) {
+    f = *h.focal_px;
+    r.intrinsics_source = "--focal";
+    check_focal_length(f, w, "--focal");
+  } else {
+    check_field_of_view(*h.fov_deg, "--camera-fov-deg");
+    f = 0.5 * w / std::tan(0.5 * *h.fov_deg * std::numbers::pi / 180.0);
+    r.intrinsics_source = "--fov-deg";
+  }
+  r.log = std::move(r.log).scaled_to(w, hh);
+  r.log.intrinsics = Intrinsics{f, f, w / 2.0, hh / 2.0, w, hh};
+}
 
-  // Intrinsics, for the video's size when it is known. The log's OIS offsets are pixels of the
-  // frame its intrinsics describe, so they go to that size with them (SensorLog::scaled_to),
-  // whichever intrinsics are used.
+// Intrinsics, for the video's size when it is known. The log's OIS offsets are pixels of the
+// frame its intrinsics describe, so they go to that size with them (SensorLog::scaled_to),
+// whichever intrinsics are used.
+void set_intrinsics(Recording& r, const RecordingHints& h, const Calibration& cal,
+                    const std::string& sensors) {
   int w = h.video_width;
   int hh = h.video_height;
   if (w <= 0 || hh <= 0) {
@@ -580,23 +646,7 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
     }
   }
   if (h.focal_px || h.fov_deg) {
-    if (w <= 0 || hh <= 0) {
-      throw std::runtime_error(sensors +
-                               ": a focal length or field of view needs the frame size, "
-                               "and neither the video nor the log gives it");
-    }
-    double f = 0.0;
-    if (h.focal_px) {
-      f = *h.focal_px;
-      r.intrinsics_source = "--focal";
-      check_focal_length(f, w, "--focal");
-    } else {
-      check_field_of_view(*h.fov_deg, "--camera-fov-deg");
-      f = 0.5 * w / std::tan(0.5 * *h.fov_deg * std::numbers::pi / 180.0);
-      r.intrinsics_source = "--fov-deg";
-    }
-    r.log = std::move(r.log).scaled_to(w, hh);
-    r.log.intrinsics = Intrinsics{f, f, w / 2.0, hh / 2.0, w, hh};
+    set_option_intrinsics(r, h, sensors, w, hh);
   } else if (cal.intrinsics) {
     check_same_aspect(*cal.intrinsics, w, hh, r.calibration_path + ": intrinsics");
     r.log = std::move(r.log).scaled_to(w, hh);
@@ -619,19 +669,43 @@ Recording open_recording(const std::string& path, const RecordingHints& h) {
         sensors + ": no focal length in the log; assumed width / 1.27 = " + std::to_string(f) +
         " px (give --focal, --camera-fov-deg or a calibration)");
   }
+}
 
+// A log with gyro samples and frames, and a warning when its frames and the video's disagree.
+void check_complete(Recording& r, const RecordingHints& h, const std::string& sensors) {
   if (r.log.gyro.empty()) {
     throw std::runtime_error(sensors + ": the sensor log has no gyro samples");
   }
   if (r.log.frames.empty()) {
     throw std::runtime_error(sensors + ": the sensor log has no frame timing");
   }
-  if (!h.video_frame_times_ns.empty() && !frames_from_video_times &&
+  if (!h.video_frame_times_ns.empty() && !frames_timed_by_video(r.format) &&
       h.video_frame_times_ns.size() != r.log.frames.size()) {
     r.warnings.push_back(sensors + ": " + std::to_string(r.log.frames.size()) +
                          " frames in the log, " + std::to_string(h.video_frame_times_ns.size()) +
                          " in the video");
   }
+}
+
+}  // namespace
+
+Recording open_recording(const std::string& path, const RecordingHints& h) {
+  Recording r;
+  check_readable(path);
+  std::optional<EmbeddedLog> embedded;
+  const std::string sensors = locate_sensors(r, path, h, embedded);
+  r.sensor_path = sensors;
+  r.format = choose_format(sensors, h, embedded.has_value());
+  read_calibration_into(r, h, sensors);
+  const Calibration cal = r.calibration.value_or(Calibration{});
+  const std::optional<Eigen::Matrix3d> map = choose_axis_map(r, h, cal);
+  const std::optional<TimeNs> readout = h.readout_ns ? h.readout_ns : cal.readout_ns;
+  read_log_into(r, h, cal, map, readout, embedded);
+  list_files_read(r, sensors);
+  apply_readout(r, readout, cal);
+  r.log = std::move(r.log).shifted_by(h.time_offset_ns.value_or(cal.time_offset_ns.value_or(0)));
+  set_intrinsics(r, h, cal, sensors);
+  check_complete(r, h, sensors);
   check_plausible(r, h, cal, sensors);
   r.log.source = sensors;
   return r;
