@@ -399,6 +399,41 @@ TEST(SilentlyIgnored, TextAndImagesAreNotVideos) {
   fs::remove_all(dir);
 }
 
+// A video cut short (a copy that stopped half-way: its header still counts every frame) is
+// refused naming the file and both counts, not stabilized short with a note about the log;
+// --allow-partial writes the frames it holds.
+TEST(SilentlyIgnored, ATruncatedVideoIsRefused) {
+  const auto dir = scratch_dir();
+  const fs::path clip = synth_clip(dir, "c");
+  // Matroska keeps its duration at the front, so a file cut in half still opens.
+  const ToolRun whole = run_tool(DVS_RUN_EXE,
+                                 {(clip / "c.mp4").string(), "-o", (dir / "whole.mkv").string(),
+                                  "--predictor", "none", "--quiet"},
+                                 dir);
+  ASSERT_EQ(whole.status, 0) << whole.err;
+  const std::string bytes = slurp(dir / "whole.mkv");
+  std::ofstream(dir / "half.mkv", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  fs::copy_file(clip / "c.gcsv", dir / "half.gcsv");
+  fs::remove(dir / "whole.mkv");
+  const std::string in = (dir / "half.mkv").string(), out = (dir / "out.mp4").string();
+  expect_refused(DVS_RUN_EXE, {in, "-o", out, "--predictor", "none"}, dir, 1,
+                 {"half.mkv: the video is short or damaged: the container reports 10 frames, the "
+                  "file holds ",
+                  "(FFmpeg: End of file)", "--allow-partial"});
+  const ToolRun r = run_tool(
+      DVS_RUN_EXE, {in, "-o", out, "--predictor", "none", "--allow-partial", "--quiet"}, dir);
+  EXPECT_EQ(r.status, 0) << r.err;
+  const std::size_t at = r.err.find("the file holds ");
+  ASSERT_NE(at, std::string::npos) << r.err;
+  const long held = std::stol(r.err.substr(at + 15));
+  EXPECT_GT(held, 0);
+  EXPECT_LT(held, 10);
+  EXPECT_TRUE(has(r.err, "dvs_run: " + std::to_string(held) + " frames in ")) << r.err;
+  EXPECT_FALSE(has(r.err, "the sensor log times")) << r.err;
+  EXPECT_TRUE(fs::exists(out));
+  fs::remove_all(dir);
+}
+
 // --- Reads with no bound ------------------------------------------------------------------------
 
 constexpr rlim_t kOneGiB = rlim_t(1) << 30;

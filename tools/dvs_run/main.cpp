@@ -161,6 +161,14 @@ int main(int argc, char** argv) {
     dvs::core::Recording& sensors = vr.recording;
     for (const std::string& w : sensors.warnings)
       std::cerr << "dvs_run: warning: " << w << "\n";
+    // A truncated file ends before the frames its header counts (it is not the log's fault):
+    // refused unless --allow-partial, which stabilizes the frames it holds.
+    const std::string short_video = dvs::video::describe_short_video(vr);
+    if (!short_video.empty()) {
+      if (!a.allow_partial)
+        throw std::runtime_error(short_video + " (--allow-partial stabilizes those)");
+      std::cerr << "dvs_run: warning: " << short_video << "; writing only those\n";
+    }
     if (a.auto_sync) {
       const dvs::video::AutoSyncOptions auto_sync;
       const dvs::core::SyncResult sr =
@@ -234,7 +242,8 @@ int main(int argc, char** argv) {
     ro.path_csv = a.path_csv;
     ro.side_by_side = a.side_by_side;
     ro.plot_png = a.plot;
-    check_coverage(sensors.log, predictor->lookahead_ns(), info.frame_count, a.allow_partial, ro);
+    check_coverage(sensors.log, predictor->lookahead_ns(),
+                   short_video.empty() ? info.frame_count : 0, a.allow_partial, ro);
     if (a.max_frames >= 0) {
       ro.frame_count = ro.frame_count < 0 ? a.max_frames : std::min(ro.frame_count, a.max_frames);
     }

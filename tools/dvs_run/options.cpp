@@ -60,7 +60,9 @@ STEM.sensors.csv, STEM.csv, STEM.gcsv, a paper-layout folder, a phone capture):
   --allow-partial       when the gyro does not reach some frames at all (it starts after or ends
                         before their readout, by more than half a frame interval), stabilize and
                         write the others (default: refuse, naming them). A log that ends with
-                        the video needs no flag: the look-ahead shrinks over its last second
+                        the video needs no flag: the look-ahead shrinks over its last second.
+                        Also a truncated video (fewer frames than its container reports):
+                        stabilize the frames it holds (default: refuse, naming both counts)
 
 Stabilizer:
   --predictor NAME      learned | exponential | gaussian | none (learned)

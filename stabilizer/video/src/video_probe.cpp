@@ -39,6 +39,7 @@ VideoInfo probe_video(const std::filesystem::path& path) {
   } else if (f->duration != AV_NOPTS_VALUE && f->duration > 0) {
     info.duration_s = static_cast<double>(f->duration) / AV_TIME_BASE;
   }
+  info.frame_count_stored = s->nb_frames > 0;
   info.frame_count = s->nb_frames > 0 ? static_cast<long>(s->nb_frames)
                                       : static_cast<long>(std::lround(info.duration_s * info.fps));
   info.codec = tag_to_string(par->codec_tag);

@@ -44,7 +44,7 @@ VideoRecording open_video_recording(const std::string& path, core::RecordingHint
     hints.video_width = out.info.width;
     hints.video_height = out.info.height;
     if (hints.video_frame_times_ns.empty()) {
-      hints.video_frame_times_ns = read_frame_times_ns(video);
+      hints.video_frame_times_ns = read_frame_times_ns(video, &out.demuxed);
     }
     out.source = VideoSource(fs::path(video));
   }
@@ -72,6 +72,16 @@ VideoRecording open_video_recording(const std::string& path, core::RecordingHint
     }
   }
   return out;
+}
+
+std::string describe_short_video(const VideoRecording& r) {
+  const long expected = r.info.frame_count;
+  const long held = r.demuxed.packets;
+  if (held < 0 || expected <= 0 || held >= expected - (r.info.frame_count_stored ? 0 : 1))
+    return {};
+  return r.source.video.string() + ": the video is short or damaged: the container reports " +
+         std::to_string(expected) + " frames, the file holds " + std::to_string(held) +
+         " (FFmpeg: " + r.demuxed.reason + ")";
 }
 
 }  // namespace dvs::video

@@ -14,6 +14,7 @@ struct VideoInfo {
   double fps = 0.0;  // average frame rate (variable-rate clips: frames / duration)
   // As the container reports it (nb_frames), else estimated from duration x fps.
   long frame_count = 0;
+  bool frame_count_stored = false;  // nb_frames (exact), not the estimate
   std::string codec;        // FourCC / codec tag when the container has one ("mp4v", "avc1")
   std::string codec_name;   // FFmpeg's decoder name ("mpeg4", "h264", "hevc")
   std::string pix_fmt;      // decoder pixel format ("yuv420p", "yuv420p10le")

@@ -4,6 +4,7 @@
 
 #include "dvs/core/recording/recording.hpp"
 #include "dvs/video/video_io.hpp"
+#include "dvs/video/video_timestamps.hpp"
 
 namespace dvs::video {
 
@@ -14,8 +15,16 @@ struct VideoRecording {
   core::Recording recording;
   VideoSource source;  // the video file or the image files; empty when the recording has neither
   VideoInfo info;      // of the source (for images: the first image's size, the frames' rate)
+  // How reading the video's packets ended (packets -1: not read here, the caller gave the times).
+  DemuxEnd demuxed{-1, {}};
   bool has_frames() const { return !source.video.empty() || source.is_images(); }
 };
+
+// "FILE: the video is short or damaged: the container reports N frames, the file holds M
+// (FFmpeg: REASON)" when a truncated file ends before the frames its header counts, else empty.
+// A frame count the container stores (nb_frames) must be met exactly; one estimated from the
+// duration may be one frame over (rounding).
+std::string describe_short_video(const VideoRecording& r);
 
 // `path`: a video (its log found beside it or named in hints.sensors), a sensor file with a video
 // beside it, or a recording folder (paper layout with its .mp4, phone capture with frames/).
