@@ -1,24 +1,24 @@
 # libdvs_video: the video layer. Decode/encode/mux through FFmpeg's libraries (libavformat,
 # libavcodec, libswscale, libavutil); optical flow, rendering, metrics and plots through OpenCV.
 add_library(dvs_video ${DVS_LIBRARY_TYPE}
-  src/av_util.cpp
-  src/decoder_frame_pool.cpp
-  src/image_codec.cpp
-  src/video_probe.cpp
-  src/video_timestamps.cpp
-  src/video_io.cpp
-  src/optical_flow.cpp
-  src/flow_features.cpp
-  src/coarse_flow_input.cpp
-  src/flow_luma.cpp
-  src/mesh_render.cpp
-  src/i420_planes.cpp
-  src/i420_render.cpp
-  src/homography_metrics.cpp
-  src/frame_matcher.cpp
-  src/video_metrics.cpp
-  src/path_metrics.cpp
-  src/path_plot.cpp
+  src/io/av_util.cpp
+  src/io/decoder_frame_pool.cpp
+  src/io/image_codec.cpp
+  src/io/video_probe.cpp
+  src/io/video_timestamps.cpp
+  src/io/video_io.cpp
+  src/flow/optical_flow.cpp
+  src/flow/flow_features.cpp
+  src/flow/coarse_flow_input.cpp
+  src/flow/flow_luma.cpp
+  src/render/mesh_render.cpp
+  src/render/i420_planes.cpp
+  src/render/i420_render.cpp
+  src/metrics/homography_metrics.cpp
+  src/sync/frame_matcher.cpp
+  src/metrics/video_metrics.cpp
+  src/metrics/path_metrics.cpp
+  src/metrics/path_plot.cpp
   src/gyro_stabilize.cpp
   src/synth/motion_profile.cpp
   src/synth/synth_clip.cpp
@@ -31,12 +31,12 @@ add_library(dvs_video ${DVS_LIBRARY_TYPE}
   src/pipeline/encoder_stage.cpp
   src/pipeline/side_by_side_output.cpp
   src/pipeline/path_outputs.cpp
-  src/run_time_sync.cpp
-  src/video_recording.cpp
-  src/image_motion.cpp
-  src/recording_sync.cpp
-  src/lens_options.cpp
-  src/warp_reference.cpp
+  src/sync/run_time_sync.cpp
+  src/io/video_recording.cpp
+  src/metrics/image_motion.cpp
+  src/sync/recording_sync.cpp
+  src/io/lens_options.cpp
+  src/render/warp_reference.cpp
   src/telemetry/gpmf_demux.cpp
   src/telemetry/gpmf_reader.cpp
   src/telemetry/embedded_readers.cpp
@@ -46,11 +46,13 @@ add_library(dvs_video ${DVS_LIBRARY_TYPE}
 )
 # The plane warp: one kernel per instruction set beside its reference. No level may fuse the
 # coordinate's multiply and add, or its bits would differ from the reference's.
-dvs_add_simd_kernels(dvs_video src/warp.kernel.cpp OPTIONS -ffp-contract=off)
-set_source_files_properties(src/warp_reference.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+dvs_add_simd_kernels(dvs_video src/render/warp.kernel.cpp OPTIONS -ffp-contract=off)
+set_source_files_properties(src/render/warp_reference.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 dvs_library(dvs_video video)
 target_include_directories(dvs_video PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# The private headers are named from src/, by area ("io/av_util.hpp").
+target_include_directories(dvs_video PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # FFmpeg is private: a static dvs_video still names it (as $<LINK_ONLY:PkgConfig::DVS_LIBAV>),
 # which is why dvsConfig.cmake recreates that target.
 target_link_libraries(dvs_video PUBLIC dvs_core ${OpenCV_LIBS}

@@ -19,7 +19,8 @@ dvs_add_test(video_av_io_tests
   LABELS video)
 # decoder_frame_pool_test.cpp and image_codec_test.cpp test private parts of dvs_video against
 # FFmpeg's own buffers and OpenCV's image codecs.
-target_include_directories(video_av_io_tests PRIVATE ${PROJECT_SOURCE_DIR}/stabilizer/video/src)
+target_include_directories(video_av_io_tests PRIVATE ${PROJECT_SOURCE_DIR}/stabilizer/video/src
+                                                 ${PROJECT_SOURCE_DIR}/stabilizer/video/src/io)
 if(TARGET dvs_run)
   dvs_add_test(video_dvs_run_output_tests
     SOURCES dvs_run_output_test.cpp

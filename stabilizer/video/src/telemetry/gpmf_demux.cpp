@@ -6,7 +6,7 @@
 #include <fstream>
 #include <limits>
 
-#include "../av_util.hpp"
+#include "io/av_util.hpp"
 
 namespace dvs::video {
 namespace {

@@ -72,7 +72,7 @@ class MeshRenderer {
   void prepare(const WarpGrid& grid);
   void fill_map_rows(const WarpGrid& grid, int y0, int y1, cv::Mat& rows) const;
   // Rows [y0, y1) of `output`, sampled from `input` through `grid` by dvs's own bilinear kernel
-  // at `level` (stabilizer/video/src/warp.kernel.cpp), with no dense map: each row's source
+  // at `level` (stabilizer/video/src/render/warp.kernel.cpp), with no dense map: each row's source
   // coordinates are made in cache and used at once. prepare() the grid first. Both planes have
   // one channel of 8 or 16 bits and the same type; `output` has the output size. Needs
   // INTER_LINEAR and BORDER_CONSTANT (border_value[0]). Positions are quantized to 1/128 pixel
