@@ -24,7 +24,7 @@ target_include_directories(video_av_io_tests PRIVATE ${PROJECT_SOURCE_DIR}/stabi
 if(TARGET dvs_run)
   dvs_add_test(video_dvs_run_output_tests
     SOURCES dvs_run_output_test.cpp
-    LIBS dvs_video
+    LIBS dvs_video PkgConfig::DVS_LIBAV
     LABELS video)
   target_compile_definitions(video_dvs_run_output_tests PRIVATE DVS_RUN_EXE="$<TARGET_FILE:dvs_run>")
   add_dependencies(video_dvs_run_output_tests dvs_run)

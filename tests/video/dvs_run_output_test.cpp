@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "av_test_clip.hpp"
 #include "dvs/video/video_io.hpp"
 #include "dvs/video/video_timestamps.hpp"
 #include "test_util.hpp"
@@ -192,6 +193,40 @@ TEST(DvsRunCoverage, ALogThatEndsWithTheVideoGivesEveryFrame) {
         << none.err;
     EXPECT_FALSE(fs::exists(dir / "after_out.mp4"));
   }
+  fs::remove_all(dir);
+}
+
+// A rotated input written to .mkv (FFmpeg 5.1's Matroska muxer stores no display matrix) gets a
+// warning naming the container; .mp4 and .mov keep the tag, and an unrotated input needs none.
+TEST(DvsRunOutputs, AContainerThatDropsTheRotationTagIsNamed) {
+  const auto dir = testing::scratch("dvs_run_rotation");
+  const fs::path plain = clip_with_gyro(dir, "plain", 0.0, 1000.0);
+  testing::TestClip clip;
+  for (int k = 0; k < 30; ++k) {
+    clip.frames.push_back(testing::textured_image({64, 48}, 3 + k));
+    clip.t_ms.push_back(k * 1000 / 30);
+  }
+  clip.rotation_deg = 90;
+  testing::write_test_clip(dir / "turned.mp4", clip);
+  fs::copy_file(dir / "plain.gcsv", dir / "turned.gcsv");
+  const std::string warning = "container does not keep the input's rotation tag";
+  const auto run = [&](const fs::path& in, const std::string& out) {
+    return dvs_run({in.string(), "-o", (dir / out).string(), "--predictor", "none", "--focal", "60",
+                    "--quiet"},
+                   dir);
+  };
+  const RunOutcome mkv = run(dir / "turned.mp4", "turned.mkv");
+  ASSERT_EQ(mkv.status, 0) << mkv.err;
+  EXPECT_NE(mkv.err.find("turned.mkv: the matroska " + warning), std::string::npos) << mkv.err;
+  EXPECT_NE(mkv.err.find("use .mp4 or .mov to keep it"), std::string::npos) << mkv.err;
+  for (const char* kept : {"turned.mp4.out.mp4", "turned.mov"}) {
+    const RunOutcome r = run(dir / "turned.mp4", kept);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(r.err.find(warning), std::string::npos) << kept << ": " << r.err;
+  }
+  const RunOutcome unrotated = run(plain, "plain.mkv");
+  ASSERT_EQ(unrotated.status, 0) << unrotated.err;
+  EXPECT_EQ(unrotated.err.find(warning), std::string::npos) << unrotated.err;
   fs::remove_all(dir);
 }
 

@@ -158,6 +158,11 @@ int main(int argc, char** argv) {
                                vr.recording.sensor_path + " names none beside it)");
     }
     const dvs::video::VideoInfo& info = vr.info;
+    for (const std::string& video_out : {a.output, a.side_by_side}) {
+      if (const std::string w = dvs::video::rotation_dropped_by(video_out, info.rotation_deg);
+          !video_out.empty() && !w.empty())
+        std::cerr << "dvs_run: warning: " << w << "\n";
+    }
     dvs::core::Recording& sensors = vr.recording;
     for (const std::string& w : sensors.warnings)
       std::cerr << "dvs_run: warning: " << w << "\n";

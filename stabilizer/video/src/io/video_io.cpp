@@ -649,6 +649,24 @@ std::string rotation_dropped_by(const fs::path& path, int rotation_deg) {
     if (name == keeps)
       return {};
   }
+  return path.string() + ": the " + name +
+         " container does not keep the input's rotation tag (display matrix): players will show "
+         "the frames as stored, unrotated; use .mp4 or .mov to keep it";
+}
+
+std::string rotation_dropped_by(const fs::path& path, int rotation_deg) {
+  if (rotation_deg == 0)
+    return {};
+  const AVOutputFormat* f = av_guess_format(nullptr, path.filename().c_str(), nullptr);
+  if (!f)
+    return {};
+  // Of FFmpeg's muxers only the MOV family writes the display matrix (the track header's);
+  // Matroska stores none in FFmpeg 5.1.
+  const std::string name = f->name;
+  for (const char* keeps : {"mov", "mp4", "ipod", "ismv", "3gp", "3g2", "psp", "f4v"}) {
+    if (name == keeps)
+      return {};
+  }
   return path.string() + ": the " + name + " container does not keep the input's rotation tag (" +
          std::to_string(rotation_deg) +
          " deg): players will show the frames as stored, unrotated; use .mp4 or .mov to keep it";

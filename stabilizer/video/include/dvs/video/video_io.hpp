@@ -152,6 +152,10 @@ struct EncodeOptions {
 // or core::OutputError (core::OutputRefused for an existing file) naming the cause.
 void check_video_output(const std::filesystem::path& path, const EncodeOptions& options);
 
+// The warning for a video written to `path` from an input rotated by `rotation_deg` (clockwise)
+// when its container cannot store the rotation (FFmpeg's Matroska muxer), else empty.
+std::string rotation_dropped_by(const std::filesystem::path& path, int rotation_deg);
+
 // Writes a video through an OutputFile (unique temporary name beside the target, every write
 // checked, renamed only after the trailer is written): an interrupted or failed run never leaves
 // a truncated file under the final name and never touches an existing one. The container comes
