@@ -6,7 +6,12 @@ add_library(dvs_video ${DVS_LIBRARY_TYPE}
   src/io/image_codec.cpp
   src/io/video_probe.cpp
   src/io/video_timestamps.cpp
-  src/io/video_io.cpp
+  src/io/video_reader.cpp
+  src/io/bgr_converter.cpp
+  src/io/frame_planes.cpp
+  src/io/encoder_choice.cpp
+  src/io/video_writer.cpp
+  src/io/source_copy.cpp
   src/flow/optical_flow.cpp
   src/flow/flow_features.cpp
   src/flow/coarse_flow_input.cpp
