@@ -1,4 +1,5 @@
 add_subdirectory(core)
+add_subdirectory(cli)  # the tools' shared command-line layer (no OpenCV)
 if(DVS_WITH_OPENCV)
   add_subdirectory(video)
 endif()

@@ -2,12 +2,11 @@
 # <build>/tools/ whichever folder defines it. Tools that need OpenCV are skipped without it.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set(DVS_TOOLS_WITHOUT_OPENCV dvs_sysinfo dvs_capture_example)
-add_subdirectory(common)  # the shared command-line layer (no OpenCV)
 file(GLOB tool_dirs LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
      ${CMAKE_CURRENT_SOURCE_DIR}/*)
 list(SORT tool_dirs)
 foreach(tool IN LISTS tool_dirs)
-  if(tool STREQUAL "common" OR NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${tool}/CMakeLists.txt)
+  if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${tool}/CMakeLists.txt)
     continue()
   endif()
   if(NOT DVS_WITH_OPENCV AND NOT tool IN_LIST DVS_TOOLS_WITHOUT_OPENCV)
