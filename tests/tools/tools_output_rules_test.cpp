@@ -361,6 +361,22 @@ TEST(SilentlyIgnored, CodecOptionsThatDoNotApplyAreRefused) {
   fs::remove_all(dir);
 }
 
+// Encoder options that the chosen encoder would ignore: a usage error naming both options.
+TEST(SilentlyIgnored, EncoderOptionsThatContradictAreUsageErrors) {
+  const auto dir = scratch_dir();
+  const fs::path clip = synth_clip(dir, "c");
+  const std::string in = (clip / "c.mp4").string(), out = (dir / "out.mp4").string();
+  expect_refused(DVS_RUN_EXE, {in, "-o", out, "--crf", "18", "--bitrate", "2M"}, dir, 2,
+                 {"--crf and --bitrate contradict each other"});
+  expect_refused(DVS_RUN_EXE, {in, "-o", out, "--codec", "mp4v", "--pix-fmt", "yuv420p10le"}, dir,
+                 2, {"--pix-fmt yuv420p10le does not apply to --codec mp4v"});
+  // --bitrate alone still runs.
+  const ToolRun r = run_tool(
+      DVS_RUN_EXE, {in, "-o", out, "--bitrate", "2M", "--predictor", "none", "--quiet"}, dir);
+  EXPECT_EQ(r.status, 0) << r.err;
+  fs::remove_all(dir);
+}
+
 // horizon-lock = true in a --config file (the help says flags take true or false) holds the
 // horizon level; false holds none.
 TEST(SilentlyIgnored, HorizonLockTakesTrueOrFalse) {

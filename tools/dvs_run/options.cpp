@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -9,6 +10,7 @@
 #include "dvs/tools/cli.hpp"
 #include "dvs/video/lens_options.hpp"
 #include "dvs/video/optical_flow.hpp"
+#include "dvs/video/video_io.hpp"
 
 namespace dvs::run_tool {
 namespace {
@@ -105,8 +107,9 @@ Output (no output may be an input or another output: refused with exit status 2)
   --codec NAME          h264 (libx264, default) | hevc (libx265) | mp4v (MPEG-4 part 2)
   --crf N               constant rate factor, 0..51 (h264 20, hevc 24)
   --preset NAME         x264 / x265 preset, ultrafast .. veryslow (veryfast)
-  --bitrate RATE        average bit rate instead of CRF, e.g. 8M or 2500k
-  --pix-fmt NAME        yuv420p | yuv420p10le (default: 10-bit for 10-bit input, else 8-bit)
+  --bitrate RATE        average bit rate instead of CRF, e.g. 8M or 2500k (not with --crf)
+  --pix-fmt NAME        yuv420p | yuv420p10le (default: 10-bit for 10-bit input, else 8-bit;
+                        mp4v: 8-bit only)
   --path-csv FILE       camera path: t_ns, real and virtual quaternions per frame
   --side-by-side FILE   input | output video at half size (same encoder settings)
   --plot FILE.png       real vs virtual rotation per axis
@@ -129,6 +132,15 @@ long long parse_bitrate(const std::string& v) {
     throw UsageError("--bitrate: expected 10k .. 10000M, got '" + v + "'");
   }
   return std::llround(std::stod(num) * mult);
+}
+
+// An unknown codec name is refused later, where it is parsed (main).
+bool is_mp4v(const std::string& codec) {
+  try {
+    return video::parse_codec(codec) == video::Codec::kMp4v;
+  } catch (const std::invalid_argument&) {
+    return false;
+  }
 }
 
 bool is_number(std::string text) {
@@ -304,6 +316,18 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
     }
     if (!a.pix_fmt.empty() && a.pix_fmt != "yuv420p" && a.pix_fmt != "yuv420p10le") {
       throw UsageError("--pix-fmt: expected yuv420p or yuv420p10le, got '" + a.pix_fmt + "'");
+    }
+    // Options the encoder would ignore are refused (issue 32: nothing silently ignored); those
+    // of mp4v's own (a CRF, a preset) are the video layer's check_video_output.
+    if (a.crf >= 0 && a.bitrate > 0) {
+      throw UsageError(
+          "--crf and --bitrate contradict each other: the encoder takes one rate "
+          "control, a constant rate factor or an average bit rate; give one");
+    }
+    if (a.pix_fmt == "yuv420p10le" && is_mp4v(a.codec)) {
+      throw UsageError(
+          "--pix-fmt yuv420p10le does not apply to --codec mp4v (MPEG-4 part 2 is "
+          "8-bit only); use --codec h264 or hevc for 10-bit output");
     }
     if (a.input.empty() && !a.hints.sensors.empty() &&
         std::filesystem::is_directory(a.hints.sensors)) {
