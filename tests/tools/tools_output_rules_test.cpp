@@ -450,6 +450,42 @@ TEST(SilentlyIgnored, ATruncatedVideoIsRefused) {
   fs::remove_all(dir);
 }
 
+// A folder or a FIFO given as a file input is named for what it is, not "no such file" or "not
+// readable (missing?)", and a --config FIFO is not opened (that blocked).
+TEST(MisleadingWording, FoldersAndFifosAreNamedForWhatTheyAre) {
+  const auto dir = scratch_dir();
+  const fs::path clip = synth_clip(dir, "c");
+  fs::create_directories(dir / "folder");
+  ASSERT_EQ(::mkfifo((dir / "pipe").c_str(), 0600), 0);
+  const std::string in = (clip / "c.mp4").string(), out = (dir / "out.mp4").string();
+  struct Case {
+    std::string option;
+    int status;
+    std::string folder, fifo;
+  };
+  for (const Case& c : std::vector<Case>{
+           {"--weights", 1, "is a folder, expected a .dvsw file", "is a FIFO (named pipe)"},
+           {"--config", 2, "(--config file): is a folder", "(--config file): is a FIFO"},
+           {"--gcsv", 1, "expected a readable file, found a folder",
+            "expected a readable file, found a FIFO (named pipe)"},
+           {"--calibration", 1, "expected a readable file, found a folder",
+            "expected a readable file, found a FIFO (named pipe)"}}) {
+    for (const auto& [node, needle] : {std::pair{"folder", c.folder}, std::pair{"pipe", c.fifo}}) {
+      // --weights is read by the learned predictor only.
+      const std::string predictor = c.option == "--weights" ? "learned" : "exponential";
+      const std::vector<std::string> args{
+          in, "-o", out, "--predictor", predictor, c.option, (dir / node).string()};
+      const ToolRun r = run_bounded(DVS_RUN_EXE, args, dir, 30, 4 * (rlim_t(1) << 30));
+      EXPECT_EQ(r.status, c.status) << joined(args) << "\n" << r.err;
+      EXPECT_TRUE(has(r.err, needle)) << "expected '" << needle << "' from " << joined(args) << "\n"
+                                      << r.err;
+      EXPECT_FALSE(fs::exists(out)) << joined(args);
+      fs::remove(out);
+    }
+  }
+  fs::remove_all(dir);
+}
+
 // --- Reads with no bound ------------------------------------------------------------------------
 
 constexpr rlim_t kOneGiB = rlim_t(1) << 30;

@@ -58,6 +58,8 @@ std::string printable(const std::string& name) {
   return out;
 }
 
+constexpr engine::io::ReadLimit kConfigLimit{"--config file", 1u << 20};
+
 // CLI11's TOML reader behind a bounded read: every --config file is a regular file of at most
 // 1 MiB, checked by name before CLI11's stream is read (no --config /dev/zero without end). Every
 // key must name one of the tool's options: CLI11 skips the others, so a typo (max_frames for
@@ -66,7 +68,6 @@ class BoundedConfig : public CLI::ConfigTOML {
  public:
   explicit BoundedConfig(const CLI::App& app) : app_(app) {}
   std::vector<CLI::ConfigItem> from_config(std::istream& input) const override {
-    constexpr engine::io::ReadLimit kConfigLimit{"--config file", 1u << 20};
     try {
       for (const std::string& name : app_.get_config_ptr()->as<std::vector<std::string>>()) {
         engine::io::check_input_file(name, kConfigLimit);
@@ -199,6 +200,20 @@ std::optional<int> parse(CLI::App& app, int argc, char** argv, const std::functi
   std::vector<char*> pointers;
   for (std::string& a : args) {
     pointers.push_back(a.data());
+  }
+  // --config files are checked before CLI11 opens them: it reports a folder as "not readable
+  // (missing?)" and blocks opening a FIFO.
+  for (std::size_t i = 1; i < args.size() && args[i] != "--"; ++i) {
+    const std::string& a = args[i];
+    const bool split = a == "--config" && i + 1 < args.size();
+    if (!split && a.rfind("--config=", 0) != 0)
+      continue;
+    try {
+      engine::io::check_input_file(split ? args[i + 1] : a.substr(9), kConfigLimit);
+    } catch (const engine::io::InputError& e) {
+      usage_message(app.get_name(), e.what());
+      return 2;
+    }
   }
   try {
     app.parse(static_cast<int>(pointers.size()), pointers.data());

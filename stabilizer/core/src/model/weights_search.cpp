@@ -75,8 +75,19 @@ WeightsLookup search_weights(const WeightsSearch& s) {
   WeightsLookup r;
   std::error_code ec;
   if (!s.explicit_file.empty()) {
-    if (!fs::is_regular_file(s.explicit_file, ec))
-      throw std::runtime_error("--weights " + s.explicit_file.string() + ": no such file");
+    const fs::file_status st = fs::status(s.explicit_file, ec);
+    if (!fs::is_regular_file(st)) {
+      // Say what the path is: "no such file" for a folder or a FIFO sends the user looking
+      // for a typo.
+      const std::string what = !fs::exists(st)        ? "no such file"
+                               : fs::is_directory(st) ? "is a folder, expected a .dvsw file"
+                               : fs::is_fifo(st)      ? "is a FIFO (named pipe), expected a file"
+                               : fs::is_socket(st)    ? "is a socket, expected a file"
+                               : fs::is_character_file(st) || fs::is_block_file(st)
+                                   ? "is a device, expected a file"
+                                   : "is not a regular file";
+      throw std::runtime_error("--weights " + s.explicit_file.string() + ": " + what);
+    }
     r.found = s.explicit_file;
     r.origin = "--weights";
     return r;

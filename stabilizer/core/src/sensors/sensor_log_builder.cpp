@@ -150,8 +150,21 @@ void for_each_line_in(std::string_view text,
 
 void for_each_line(const std::string& path, const SensorLimits& limits,
                    const std::function<void(std::string_view, std::size_t)>& line_fn) {
+  namespace fs = std::filesystem;
   std::error_code ec;
-  const auto size = std::filesystem::file_size(path, ec);
+  // What the path is, when it is not a file: file_size's own text for a FIFO is "Operation not
+  // supported", and a folder would read as a missing file.
+  const fs::file_status st = fs::status(path, ec);
+  if (!ec && fs::exists(st) && !fs::is_regular_file(st)) {
+    throw SensorFormatError(path, 0, "a readable file",
+                            fs::is_directory(st) ? "a folder"
+                            : fs::is_fifo(st)    ? "a FIFO (named pipe)"
+                            : fs::is_socket(st)  ? "a socket"
+                            : fs::is_character_file(st) || fs::is_block_file(st)
+                                ? "a device"
+                                : "a special file");
+  }
+  const auto size = fs::file_size(path, ec);
   if (ec) {
     throw SensorFormatError(path, 0, "a readable file", ec.message());
   }
