@@ -104,7 +104,8 @@ TEST(DvsRunOutputs, RefusalsExitTwoAndLeaveTheInputUnchanged) {
       {{i, "-o", d + "/out.mp4", "--side-by-side", d + "/sbs.xyz"}, "unknown video container"},
       {{i, "-o", d + "/out.mp4", "--preset", "fastest"}, "unknown libx264 preset 'fastest'"},
       {{i, "-o", d + "/out.mp4", "--codec", "vp9"}, "unknown codec 'vp9'"},
-      {{i, "-o", d + "/out.mp4", "--codec", "mp4v", "--pix-fmt", "yuv420p10le"}, "cannot encode"},
+      {{i, "-o", d + "/out.mp4", "--codec", "mp4v", "--pix-fmt", "yuv420p10le"},
+       "does not apply to --codec mp4v"},
   };
   for (const auto& [args, cause] : bad) {
     const RunOutcome r = dvs_run(args, dir);
