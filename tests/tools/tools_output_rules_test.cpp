@@ -82,6 +82,21 @@ fs::path synth_clip(const fs::path& dir, const std::string& name) {
   return dir / name;
 }
 
+// AddressSanitizer reserves terabytes of shadow address space when a tool starts, so an
+// address-space limit would stop every sanitized run before main; there the time limit alone
+// bounds a read without end (it then fails as a time-out, status -2).
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSpaceLimitWorks = false;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kAddressSpaceLimitWorks = false;
+#else
+constexpr bool kAddressSpaceLimitWorks = true;
+#endif
+#else
+constexpr bool kAddressSpaceLimitWorks = true;
+#endif
+
 // A run with a time limit and an address-space limit: a read without end fails (or is killed)
 // instead of taking the machine. status -1: killed by a signal; -2: timed out.
 ToolRun run_bounded(const std::string& exe, const std::vector<std::string>& args,
@@ -92,8 +107,10 @@ ToolRun run_bounded(const std::string& exe, const std::vector<std::string>& args
   std::fflush(stderr);
   const pid_t pid = ::fork();
   if (pid == 0) {
-    const rlimit lim{address_space, address_space};
-    ::setrlimit(RLIMIT_AS, &lim);
+    if (kAddressSpaceLimitWorks) {
+      const rlimit lim{address_space, address_space};
+      ::setrlimit(RLIMIT_AS, &lim);
+    }
     std::vector<std::string> copy = args;
     std::string name = exe;
     std::vector<char*> argv{name.data()};
