@@ -7,12 +7,16 @@
 #include <numbers>
 
 namespace dvs::core {
-namespace {
-
-std::string num(double v) {
+std::string plausibility_number(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.6g", v);
   return buf;
+}
+
+namespace {
+
+std::string num(double v) {
+  return plausibility_number(v);
 }
 
 }  // namespace

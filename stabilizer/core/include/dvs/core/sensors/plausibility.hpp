@@ -35,6 +35,10 @@ inline constexpr double kDegreesLikeMedianRadS = 1.0;
 // much (rounding of the sizes) before they would be stretched anisotropically.
 inline constexpr double kAspectTolerance = 0.01;
 
+// A value as every plausibility message shows it (6 significant digits), so the sensors' and the
+// lens's checks word their numbers alike.
+std::string plausibility_number(double v);
+
 // The horizontal field of view, in degrees, of a pinhole focal length fx on a frame `width` wide.
 double horizontal_fov_deg(double fx, int width);
 
