@@ -4,9 +4,10 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
+
+#include "dvs/video/path_plot.hpp"
 
 namespace dvs::bench_rm {
 namespace {
@@ -86,9 +87,8 @@ void write_curve_plot(const std::string& path, const std::string& title, const s
                 0.45, cv::Scalar(0, 0, 0));
     legend_y += 22;
   }
-  if (!cv::imwrite(path, img)) {
-    throw std::runtime_error(path + ": cannot write the plot");
-  }
+  // The sweep scripts rewrite their own plots on every run.
+  video::write_plot_png(path, img, core::Overwrite::kYes);
 }
 
 }  // namespace dvs::bench_rm

@@ -8,14 +8,13 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "dvs/core/io/output_file.hpp"
 #include "dvs/core/smoothing/camera_path_csv.hpp"
 #include "dvs/core/smoothing/crop_limit.hpp"
 #include "dvs/core/smoothing/pose_path.hpp"
@@ -325,18 +324,13 @@ int main(int argc, char** argv) {
         const std::string file = plot_prefix + "_" + m.label + ".png";
         const cv::Mat img = video::plot_series(
             series, title + ", " + m.label + ", zoom " + fmt(zoom, 2), "deg", {1400, 900});
-        if (!cv::imwrite(file, img)) {
-          throw std::runtime_error(file + ": cannot write the plot");
-        }
+        // The script rewrites its own outputs on every run.
+        video::write_plot_png(file, img, core::Overwrite::kYes);
       }
     }
     std::cout << table.str();
     if (!summary.empty()) {
-      std::ofstream f(summary);
-      f << table.str();
-      if (!f) {
-        throw std::runtime_error(summary + ": cannot write the table");
-      }
+      core::write_file_safely(summary, table.str(), core::Overwrite::kYes);
     }
   } catch (const std::exception& e) {
     std::cerr << "dvs_limit_diagnosis: " << e.what() << "\n";

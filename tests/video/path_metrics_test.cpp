@@ -1,9 +1,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 
 #include "dvs/video/path_metrics.hpp"
 #include "dvs/video/path_plot.hpp"
+#include "test_util.hpp"
 
 namespace dvs::video {
 namespace {
@@ -82,6 +85,28 @@ TEST(PathPlot, DrawsThreePanelsWithALegend) {
   cv::inRange(img, cv::Scalar(0, 0, 200), cv::Scalar(60, 60, 255), red);
   EXPECT_GT(cv::countNonZero(red), 200);
   EXPECT_THROW(plot_series({}, "x", "deg"), std::invalid_argument);
+}
+
+// A plot leaves as a lossless PNG under the output rules: it decodes to the drawn pixels, an
+// existing file is kept without kYes, and a device is never written.
+TEST(PathPlot, WritePlotPngKeepsThePixelsAndTheOutputRules) {
+  PosePath p;
+  for (int k = 0; k < 20; ++k) {
+    p.t_ns.push_back(k * 100'000'000LL);
+    p.q.push_back(rotation_exp(Eigen::Vector3d(0.0, 0.01 * k, 0.0)));
+  }
+  const cv::Mat img = plot_series({path_series(p, core::Quat::identity(), 0, "real", {0, 0, 255})},
+                                  "t", "deg", {400, 300});
+  const auto dir = testing::scratch("write_plot_png");
+  const auto file = dir / "plot.png";
+  write_plot_png(file, img, core::Overwrite::kRefuse);
+  const cv::Mat back = cv::imread(file.string(), cv::IMREAD_COLOR);
+  ASSERT_EQ(back.size(), img.size());
+  EXPECT_EQ(cv::norm(back, img, cv::NORM_INF), 0.0);
+  EXPECT_THROW(write_plot_png(file, img, core::Overwrite::kRefuse), core::OutputRefused);
+  write_plot_png(file, img, core::Overwrite::kYes);
+  EXPECT_ANY_THROW(write_plot_png("/dev/null", img, core::Overwrite::kYes));
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

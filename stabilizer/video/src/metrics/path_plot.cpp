@@ -7,6 +7,8 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "image_codec.hpp"
+
 namespace dvs::video {
 
 PlotSeries path_series(const core::smoothing::PosePath& path, const core::Quat& reference,
@@ -128,6 +130,11 @@ cv::Mat plot_series(const std::vector<PlotSeries>& series, const std::string& ti
     lx += 60 + 10 * static_cast<int>(s.name.size());
   }
   return img;
+}
+
+void write_plot_png(const std::filesystem::path& target, const cv::Mat& bgr,
+                    core::Overwrite policy) {
+  core::write_file_safely(target, write_png_bytes(bgr), policy);
 }
 
 }  // namespace dvs::video

@@ -1,10 +1,12 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <filesystem>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
+#include "dvs/core/io/output_file.hpp"
 #include "dvs/core/smoothing/pose_path.hpp"
 
 namespace dvs::video {
@@ -26,5 +28,10 @@ PlotSeries path_series(const core::smoothing::PosePath& path, const core::Quat& 
 // when no series has a point.
 cv::Mat plot_series(const std::vector<PlotSeries>& series, const std::string& title,
                     const std::string& y_label, cv::Size size = {1200, 900});
+
+// Writes a plot as PNG under the output rules (core::write_file_safely: a temporary beside the
+// target, renamed when complete; never onto a device, FIFO or socket).
+void write_plot_png(const std::filesystem::path& target, const cv::Mat& bgr,
+                    core::Overwrite policy);
 
 }  // namespace dvs::video
